@@ -1,0 +1,51 @@
+"""trajrt-convert CKPT CONFIG --env eth_ucy|nuscenes|ENV.json -o OUT.trajrt
+
+Converts a Trajectron++ model registrar checkpoint and its config.json into a .trajrt file.
+"""
+import argparse
+import sys
+
+from .convert import convert, ConversionError
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(
+        prog="trajrt-convert",
+        description="Convert a Trajectron++ checkpoint (model_registrar-*.pt + config.json) to a .trajrt model file.")
+    p.add_argument("inputs", nargs="+", metavar="FILE",
+                   help="CKPT CONFIG (the checkpoint and its config.json); with --random-init only CONFIG")
+    p.add_argument("--env", required=True,
+                   help="environment preset (eth_ucy, nuscenes) or a JSON file with dt, node_types, "
+                        "standardization, attention_radius (and robot_type)")
+    p.add_argument("-o", "--output", required=True, help="output .trajrt file")
+    p.add_argument("--random-init", action="store_true",
+                   help="write seeded random weights for CONFIG instead of reading a checkpoint")
+    p.add_argument("--seed", type=int, default=0, help="seed for --random-init (default 0)")
+    p.add_argument("--dump-tensors", metavar="FILE",
+                   help="also write every tensor as a TRJDUMP1 file (for the bit-exactness tests)")
+    p.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
+    args = p.parse_args(argv)
+
+    if args.random_init:
+        if len(args.inputs) != 1:
+            p.error("with --random-init give only CONFIG")
+        ckpt, config = None, args.inputs[0]
+    else:
+        if len(args.inputs) != 2:
+            p.error("give CKPT and CONFIG")
+        ckpt, config = args.inputs
+    try:
+        summary = convert(ckpt, config, args.env, args.output, seed=args.seed if args.random_init else None,
+                          dump_path=args.dump_tensors)
+    except ConversionError as e:
+        print(f"trajrt-convert: error: {e}", file=sys.stderr)
+        return 1
+    if not args.quiet:
+        print(f"wrote {args.output}: {summary['bytes']} bytes, agent types {', '.join(summary['agents'])}, "
+              f"{summary['inference_params']} inference parameters "
+              f"({summary['total_params']} with training-only)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,194 @@
+"""Converter tests: all released checkpoints convert bit-exactly; bad inputs are refused by name."""
+import copy
+import json
+import os
+import sys
+import tempfile
+import unittest
+import warnings
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(REPO, "converter"))
+
+from trajrt_convert import FILE_IDENTIFIER, SCHEMA_VERSION  # noqa: E402
+from trajrt_convert.checkpoint import load_registrar  # noqa: E402
+from trajrt_convert.convert import convert, ConversionError  # noqa: E402
+from trajrt_convert.fb_codegen import module  # noqa: E402
+
+SHARED = os.environ.get("TRAJRT_SHARED_DIR", os.path.join(REPO, "..", "shared"))
+MODELS = os.path.join(SHARED, "trajectron", "models")
+NUSCENES_MODELS = ("vel_ee", "int_ee", "int_ee_me", "robot")
+
+
+def released_models():
+    return sorted(d for d in os.listdir(MODELS) if os.path.isdir(os.path.join(MODELS, d)))
+
+
+def model_paths(name):
+    d = os.path.join(MODELS, name)
+    ckpt = [f for f in os.listdir(d) if f.startswith("model_registrar-") and f.endswith(".pt")][0]
+    return os.path.join(d, ckpt), os.path.join(d, "config.json"), ("nuscenes" if name in NUSCENES_MODELS else "eth_ucy")
+
+
+def read_model(path):
+    with open(path, "rb") as f:
+        buf = bytearray(f.read())
+    Model = module("Model").Model
+    assert Model.ModelBufferHasIdentifier(buf, 0)
+    return buf, Model.GetRootAs(buf, 0)
+
+
+class ReleasedModelsConvert(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_all_fourteen_convert_bit_exactly(self):
+        names = released_models()
+        self.assertEqual(len(names), 14, names)
+        for name in names:
+            with self.subTest(model=name):
+                ckpt, config, env = model_paths(name)
+                out = os.path.join(self.tmp.name, name + ".trajrt")
+                convert(ckpt, config, env, out)
+                buf, m = read_model(out)
+                self.assertEqual(m.SchemaVersion(), SCHEMA_VERSION)
+                self.assertEqual(bytes(buf[4:8]), FILE_IDENTIFIER)
+                params, _ = load_registrar(ckpt)
+                expected = {f"{k}.{n}": a for k, p in params.items() for n, a in p.items()}
+                self.assertEqual(m.TensorsLength(), len(expected))
+                for i in range(m.TensorsLength()):
+                    t = m.Tensors(i)
+                    tname = t.Name().decode()
+                    self.assertIn(tname, expected)
+                    ref = expected.pop(tname)
+                    self.assertEqual(list(t.ShapeAsNumpy()), list(ref.shape), tname)
+                    b = m.Buffers(t.Buffer())
+                    data = b.DataAsNumpy()
+                    # 64-byte alignment of every weight relative to the file start.
+                    start = b._tab.Vector(b._tab.Offset(4))
+                    self.assertEqual(start % 64, 0, f"{tname} data at offset {start}")
+                    self.assertEqual(data.tobytes(), ref.astype("<f4").tobytes(), f"{tname} not bit-identical")
+                self.assertEqual(expected, {})
+
+    def test_map_and_robot_encoders_are_in_the_graph(self):
+        for name, must in (("int_ee_me", "Conv2d"), ("robot", "LSTM")):
+            ckpt, config, env = model_paths(name)
+            out = os.path.join(self.tmp.name, name + "_g.trajrt")
+            convert(ckpt, config, env, out)
+            _, m = read_model(out)
+            OpKind = module("OpKind").OpKind
+            kinds = set()
+            names = set()
+            for a in range(m.AgentsLength()):
+                enc = m.Agents(a).Encoder()
+                for i in range(enc.OpsLength()):
+                    kinds.add(enc.Ops(i).Kind())
+                    names.add((enc.Ops(i).Name() or b"").decode())
+            self.assertIn(getattr(OpKind, must), kinds)
+            if name == "robot":
+                self.assertIn("robot_future_encoder", names)
+            else:
+                self.assertIn("VEHICLE/map_encoder/convs.0", names)
+
+
+class RefusesBadInput(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.ckpt, self.config, self.env = model_paths("eth_vel")
+        with open(self.config) as f:
+            self.cfg = json.load(f)
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def write_config(self, cfg):
+        path = os.path.join(self.tmp.name, "config.json")
+        with open(path, "w") as f:
+            json.dump(cfg, f)
+        return path
+
+    def assertRefused(self, ckpt, config, *fragments, env=None):
+        with self.assertRaises(ConversionError) as ctx:
+            convert(ckpt, config, env or self.env, os.path.join(self.tmp.name, "out.trajrt"))
+        for frag in fragments:
+            self.assertIn(frag, str(ctx.exception))
+
+    def test_unsupported_edge_influence_combine(self):
+        cfg = dict(self.cfg, edge_influence_combine_method="bi-rnn")
+        self.assertRefused(self.ckpt, self.write_config(cfg), "bi-rnn", "not supported")
+
+    def test_shape_mismatch_names_module_and_shapes(self):
+        cfg = dict(self.cfg, dec_rnn_dim=64)
+        self.assertRefused(self.ckpt, self.write_config(cfg), "PEDESTRIAN/decoder/initial_h", "[64, 89]", "[128, 89]")
+
+    def test_altered_checkpoint_in_zip_format(self):
+        import torch
+        from trajrt_convert import checkpoint as ck
+        finder = ck._StubFinder()
+        sys.meta_path.insert(0, finder)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                reg = torch.load(self.ckpt, map_location="cpu")
+            # Zip-format (newer torch) file of the unchanged registrar converts.
+            good = os.path.join(self.tmp.name, "good.pt")
+            torch.save(reg, good, _use_new_zipfile_serialization=True)
+            bad_reg = copy.deepcopy(reg)
+            lstm = bad_reg["PEDESTRIAN/node_history_encoder"]
+            lstm.weight_hh_l0 = torch.nn.Parameter(torch.zeros(128, 31))
+            bad = os.path.join(self.tmp.name, "bad.pt")
+            torch.save(bad_reg, bad, _use_new_zipfile_serialization=True)
+            extra_reg = copy.deepcopy(reg)
+            extra_reg["PEDESTRIAN/mystery"] = torch.nn.Linear(3, 3)
+            extra = os.path.join(self.tmp.name, "extra.pt")
+            torch.save(extra_reg, extra)
+        finally:
+            sys.meta_path.remove(finder)
+        convert(good, self.config, self.env, os.path.join(self.tmp.name, "good.trajrt"))
+        self.assertRefused(bad, self.config, "PEDESTRIAN/node_history_encoder", "weight_hh_l0", "[128, 32]", "[128, 31]")
+        self.assertRefused(extra, self.config, "PEDESTRIAN/mystery")
+
+    def test_missing_attention_radius_in_environment(self):
+        env = {"dt": 0.4, "node_types": ["PEDESTRIAN"], "attention_radius": {},
+               "standardization": {"PEDESTRIAN": {}}}
+        path = os.path.join(self.tmp.name, "env.json")
+        with open(path, "w") as f:
+            json.dump(env, f)
+        self.assertRefused(self.ckpt, self.config, "PEDESTRIAN->PEDESTRIAN", env=path)
+
+    def test_unreadable_checkpoint(self):
+        junk = os.path.join(self.tmp.name, "junk.pt")
+        with open(junk, "wb") as f:
+            f.write(b"not a pickle at all")
+        self.assertRefused(junk, self.config, "cannot read checkpoint")
+
+
+class RandomInit(unittest.TestCase):
+    def test_seeded_random_weights_are_reproducible(self):
+        _, config, env = model_paths("int_ee_me")
+        with tempfile.TemporaryDirectory() as tmp:
+            paths = [os.path.join(tmp, f"{i}.trajrt") for i in range(3)]
+            convert(None, config, env, paths[0], seed=7)
+            convert(None, config, env, paths[1], seed=7)
+            convert(None, config, env, paths[2], seed=8)
+            data = []
+            for p in paths:
+                with open(p, "rb") as f:
+                    data.append(f.read())
+            self.assertEqual(data[0], data[1])
+            self.assertNotEqual(data[0], data[2])
+            _, m = read_model(paths[0])
+            self.assertEqual(m.Provenance().RandomInitSeed(), 7)
+            self.assertEqual(m.AgentsLength(), 2)
+
+
+if __name__ == "__main__":
+    unittest.main()
