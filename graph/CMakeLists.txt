@@ -1,0 +1,13 @@
+# trajrt_graph: the model file (mmap + checks) and the in-memory model graph.
+add_library(trajrt_graph STATIC
+  src/status.cpp
+  src/model_file.cpp
+  src/validate_model.cpp
+  src/model.cpp
+  src/inspect.cpp
+  src/arena_planner.cpp)
+target_include_directories(trajrt_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(trajrt_graph
+  PUBLIC trajrt_schema
+  PRIVATE nlohmann_json::nlohmann_json)
+trajrt_enable_warnings(trajrt_graph)

@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# convert_all.sh BUILD_DIR SHARED_DIR
+# Converts the 14 released Trajectron++ models into BUILD_DIR/models/<name>.trajrt
+# (+ <name>.dump, every tensor, for the bit-exactness test). The CTest fixture
+# `convert_models` runs this before every test that reads a model.
+# A model is reconverted only when its output is older than its checkpoint,
+# config, the schema or any converter source, so repeated ctest runs are quick.
+set -euo pipefail
+
+if [[ $# -ne 2 ]]; then
+  echo "usage: $0 BUILD_DIR SHARED_DIR" >&2
+  exit 2
+fi
+build_dir=$(cd "$1" && pwd)
+models_src="$2/trajectron/models"
+repo_dir=$(cd "$(dirname "$0")/.." && pwd)
+convert="$build_dir/bin/trajrt-convert"
+out_dir="$build_dir/models"
+
+[[ -x "$convert" ]] || { echo "convert_all: $convert missing (configure the build first)" >&2; exit 1; }
+[[ -d "$models_src" ]] || { echo "convert_all: no models in $models_src (set TRAJRT_SHARED_DIR)" >&2; exit 1; }
+mkdir -p "$out_dir"
+
+pedestrian_models=()
+for scene in eth hotel univ zara1 zara2; do
+  pedestrian_models+=("${scene}_vel" "${scene}_attention_radius_3")
+done
+nuscenes_models=(vel_ee int_ee int_ee_me robot)
+
+# Newest converter input besides the checkpoint itself.
+newest_tool=$(find "$repo_dir/converter" "$repo_dir/schema" "$convert" -type f \
+                \( -name '*.py' -o -name '*.fbs' -o -name trajrt-convert \) -printf '%T@\n' |
+              sort -n | tail -1)
+
+up_to_date() {  # name ckpt config
+  local out="$out_dir/$1.trajrt" dump="$out_dir/$1.dump"
+  [[ -f "$out" && -f "$dump" && "$out" -nt "$2" && "$out" -nt "$3" && "$dump" -nt "$2" ]] || return 1
+  local out_time
+  out_time=$(stat -c '%Y' "$out")
+  # Whole-second resolution: reconvert when in doubt.
+  [[ "$out_time" -gt "${newest_tool%.*}" ]]
+}
+
+convert_one() {  # name env checkpoint_file
+  local name=$1 env=$2 ckpt="$models_src/$1/$3" config="$models_src/$1/config.json"
+  if up_to_date "$name" "$ckpt" "$config"; then
+    echo "convert_all: $name up to date"
+    return 0
+  fi
+  # Write to temporaries so an interrupted run never leaves a half file that looks current.
+  "$convert" "$ckpt" "$config" --env "$env" -o "$out_dir/$name.trajrt.tmp" \
+    --dump-tensors "$out_dir/$name.dump.tmp" -q
+  mv "$out_dir/$name.dump.tmp" "$out_dir/$name.dump"
+  mv "$out_dir/$name.trajrt.tmp" "$out_dir/$name.trajrt"
+  echo "convert_all: $name converted"
+}
+
+failed=0
+for name in "${pedestrian_models[@]}"; do
+  convert_one "$name" eth_ucy model_registrar-100.pt || { echo "convert_all: $name FAILED" >&2; failed=1; }
+done
+for name in "${nuscenes_models[@]}"; do
+  convert_one "$name" nuscenes model_registrar-12.pt || { echo "convert_all: $name FAILED" >&2; failed=1; }
+done
+exit $failed

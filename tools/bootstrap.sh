@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs the Debian packages trajrt builds and tests with. Idempotent: when
+# every package is already installed it only runs dpkg-query (well under a
+# second) and never touches the network. Runs as root (CI images have no sudo).
+set -euo pipefail
+
+packages=(
+  build-essential cmake
+  libeigen3-dev libxsimd-dev
+  libflatbuffers-dev flatbuffers-compiler
+  libbenchmark-dev libgtest-dev
+  python3-torch python3-flatbuffers python3-numpy
+  nlohmann-json3-dev
+  clang libclang-rt-14-dev
+)
+
+missing=()
+for pkg in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$pkg")
+done
+
+if ((${#missing[@]} == 0)); then
+  echo "bootstrap: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "bootstrap: installing ${missing[*]}"
+if [[ $(id -u) -ne 0 ]]; then
+  echo "bootstrap: must run as root to install packages" >&2
+  exit 1
+fi
+export DEBIAN_FRONTEND=noninteractive
+apt-get update
+apt-get install -y "${missing[@]}"

@@ -1,0 +1,68 @@
+// trajrt inspect FILE [--json]: load a model (all load-time checks) and print
+// its summary.
+#include <iostream>
+#include <string>
+
+#include "commands.h"
+#include "trajrt/inspect.h"
+#include "trajrt/model.h"
+
+namespace trajrt::cli {
+namespace {
+
+void print_help(std::ostream& os) {
+  os << "usage: trajrt inspect FILE.trajrt [--json]\n"
+        "\n"
+        "Loads FILE (verifies and validates it) and prints its provenance, environment,\n"
+        "hyperparameters, every graph's ops with value and parameter shapes, and the\n"
+        "parameter counts.\n"
+        "\n"
+        "  --json    print the summary as one JSON document\n"
+        "  --help    show this help\n";
+}
+
+int run(int argc, char** argv) {
+  std::string path;
+  bool json = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      print_help(std::cout);
+      return kExitOk;
+    } else if (arg == "--json") {
+      json = true;
+    } else if (!arg.empty() && arg[0] == '-') {
+      std::cerr << "trajrt inspect: unknown option '" << arg << "'\n";
+      print_help(std::cerr);
+      return kExitUsage;
+    } else if (path.empty()) {
+      path = arg;
+    } else {
+      std::cerr << "trajrt inspect: more than one FILE given\n";
+      return kExitUsage;
+    }
+  }
+  if (path.empty()) {
+    std::cerr << "trajrt inspect: missing FILE\n";
+    print_help(std::cerr);
+    return kExitUsage;
+  }
+  auto model = Model::load(path);
+  if (!model.ok()) {
+    std::cerr << "trajrt inspect: " << model.status() << "\n";
+    return kExitUsage;
+  }
+  if (json) {
+    print_model_summary_json(**model, std::cout);
+  } else {
+    print_model_summary(**model, std::cout);
+  }
+  return std::cout.good() ? kExitOk : kExitFailure;
+}
+
+}  // namespace
+
+const Command kInspectCommand{"inspect", "print a model file's contents (ops, shapes, hyperparameters)", run,
+                              print_help};
+
+}  // namespace trajrt::cli
