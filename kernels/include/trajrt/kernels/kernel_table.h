@@ -1,0 +1,49 @@
+// KernelTable: the numeric kernels every graph op and the decoder rollout use.
+//
+// Kernels are pure functions on caller-owned float arrays: no allocation, no
+// state, no knowledge of models or scenes. One table per instruction-set path
+// is filled once; the runtime picks one at load (scalar_kernels() is the
+// portable reference every faster path is tested against).
+//
+// Layout conventions: row-major; a batch of `rows` vectors is stored with a
+// leading dimension (`ld*`, in floats) so kernels can read and write slices of
+// wider arrays (e.g. a column block of a concatenation) in place.
+#pragma once
+
+#include <cstddef>
+
+namespace trajrt::kernels {
+
+struct KernelTable {
+  const char* name;
+
+  // y[r, o] = bias[o] + sum_i W[o, i] * x[r, i]   (W is [out, in], PyTorch layout;
+  // bias may be null). Accumulates onto y instead when `accumulate` is true.
+  void (*linear)(const float* x, size_t ldx, size_t rows, size_t in, const float* W, const float* bias,
+                 size_t out, float* y, size_t ldy, bool accumulate);
+
+  // LSTM cell update from pre-activations g[r, 4H] (gate order i, f, g, o as PyTorch):
+  // c = sigmoid(f) * c + sigmoid(i) * tanh(g);  h = sigmoid(o) * tanh(c). Rows with
+  // active[r] == 0 are left unchanged (variable-length sequences); active may be null.
+  void (*lstm_cell)(const float* gates, size_t rows, size_t hidden, const unsigned char* active, float* h,
+                    float* c);
+
+  // GRU cell update (PyTorch gate order r, z, n): gi = W_ih x + b_ih, gh = W_hh h + b_hh,
+  // r = sigmoid(gi_r + gh_r), z = sigmoid(gi_z + gh_z), n = tanh(gi_n + r * gh_n),
+  // h = (1 - z) * n + z * h.
+  void (*gru_cell)(const float* gi, const float* gh, size_t rows, size_t hidden, float* h);
+
+  // In-place elementwise activations on n floats.
+  void (*relu)(float* x, size_t n);
+  void (*leaky_relu)(float* x, size_t n, float negative_slope);
+  void (*tanh)(float* x, size_t n);
+
+  // Direct convolution, no padding: x [cin, h, w] -> y [cout, ho, wo], W [cout, cin, kh, kw].
+  void (*conv2d)(const float* x, size_t cin, size_t h, size_t w, const float* W, const float* bias,
+                 size_t cout, size_t kh, size_t kw, size_t sh, size_t sw, float* y);
+};
+
+// The portable scalar path (always available).
+const KernelTable& scalar_kernels();
+
+}  // namespace trajrt::kernels

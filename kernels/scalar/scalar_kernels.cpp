@@ -1,0 +1,95 @@
+// Scalar reference kernels: the plain versions every optimized path is compared to.
+#include <cmath>
+
+#include "trajrt/kernels/kernel_table.h"
+
+namespace trajrt::kernels {
+namespace {
+
+void linear(const float* x, size_t ldx, size_t rows, size_t in, const float* W, const float* bias, size_t out,
+            float* y, size_t ldy, bool accumulate) {
+  for (size_t r = 0; r < rows; ++r) {
+    const float* xr = x + r * ldx;
+    float* yr = y + r * ldy;
+    for (size_t o = 0; o < out; ++o) {
+      const float* w = W + o * in;
+      float acc = 0.f;
+      for (size_t i = 0; i < in; ++i) acc += w[i] * xr[i];
+      if (bias) acc += bias[o];
+      yr[o] = accumulate ? yr[o] + acc : acc;
+    }
+  }
+}
+
+inline float sigmoid(float v) { return 1.f / (1.f + std::exp(-v)); }
+
+void lstm_cell(const float* gates, size_t rows, size_t hidden, const unsigned char* active, float* h, float* c) {
+  for (size_t r = 0; r < rows; ++r) {
+    if (active && !active[r]) continue;
+    const float* g = gates + r * 4 * hidden;
+    float* hr = h + r * hidden;
+    float* cr = c + r * hidden;
+    for (size_t j = 0; j < hidden; ++j) {
+      const float i_gate = sigmoid(g[j]);
+      const float f_gate = sigmoid(g[hidden + j]);
+      const float g_gate = std::tanh(g[2 * hidden + j]);
+      const float o_gate = sigmoid(g[3 * hidden + j]);
+      cr[j] = f_gate * cr[j] + i_gate * g_gate;
+      hr[j] = o_gate * std::tanh(cr[j]);
+    }
+  }
+}
+
+void gru_cell(const float* gi, const float* gh, size_t rows, size_t hidden, float* h) {
+  for (size_t r = 0; r < rows; ++r) {
+    const float* a = gi + r * 3 * hidden;
+    const float* b = gh + r * 3 * hidden;
+    float* hr = h + r * hidden;
+    for (size_t j = 0; j < hidden; ++j) {
+      const float reset = sigmoid(a[j] + b[j]);
+      const float update = sigmoid(a[hidden + j] + b[hidden + j]);
+      const float cand = std::tanh(a[2 * hidden + j] + reset * b[2 * hidden + j]);
+      hr[j] = (1.f - update) * cand + update * hr[j];
+    }
+  }
+}
+
+void relu(float* x, size_t n) {
+  for (size_t i = 0; i < n; ++i) x[i] = x[i] > 0.f ? x[i] : 0.f;
+}
+
+void leaky_relu(float* x, size_t n, float slope) {
+  for (size_t i = 0; i < n; ++i) x[i] = x[i] >= 0.f ? x[i] : x[i] * slope;
+}
+
+void tanh_inplace(float* x, size_t n) {
+  for (size_t i = 0; i < n; ++i) x[i] = std::tanh(x[i]);
+}
+
+void conv2d(const float* x, size_t cin, size_t h, size_t w, const float* W, const float* bias, size_t cout,
+            size_t kh, size_t kw, size_t sh, size_t sw, float* y) {
+  const size_t ho = (h - kh) / sh + 1, wo = (w - kw) / sw + 1;
+  for (size_t co = 0; co < cout; ++co) {
+    for (size_t oy = 0; oy < ho; ++oy) {
+      for (size_t ox = 0; ox < wo; ++ox) {
+        float acc = bias ? bias[co] : 0.f;
+        for (size_t ci = 0; ci < cin; ++ci) {
+          const float* wk = W + ((co * cin + ci) * kh) * kw;
+          const float* xc = x + (ci * h + oy * sh) * w + ox * sw;
+          for (size_t ky = 0; ky < kh; ++ky)
+            for (size_t kx = 0; kx < kw; ++kx) acc += wk[ky * kw + kx] * xc[ky * w + kx];
+        }
+        y[(co * ho + oy) * wo + ox] = acc;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+const KernelTable& scalar_kernels() {
+  static const KernelTable table{"scalar", linear, lstm_cell, gru_cell, relu, leaky_relu, tanh_inplace, conv2d};
+  return table;
+}
+
+}  // namespace trajrt::kernels

@@ -1,0 +1,12 @@
+# trajrt_runtime: the public predictor API, the scene front end, the graph
+# executor and the decoder rollout.
+add_library(trajrt_runtime STATIC
+  src/scene_inputs.cpp
+  src/graph_executor.cpp
+  src/dynamics.cpp
+  src/map_patch.cpp
+  src/predictor.cpp)
+target_include_directories(trajrt_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(trajrt_runtime PUBLIC trajrt_graph trajrt_kernels)
+trajrt_enable_warnings(trajrt_runtime)

@@ -1,0 +1,108 @@
+// PredictRequest and Prediction: which outputs a predict() call computes, and
+// the caller-owned buffers it writes them into.
+//
+// A Prediction is sized once for a predictor's capacity
+// (Predictor::make_prediction allocates it); predict() then only overwrites it
+// and never allocates. Every array is row-major float32 in world metres (or
+// the model's pred_state units where noted). Accessors return pointers into
+// the buffers, valid until the next predict() into the same Prediction.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace trajrt {
+
+struct PredictRequest {
+  // Argmax z with the GMM mode fed back at every step (Trajectron's
+  // predict(z_mode=True, gmm_mode=True, full_dist=False)).
+  bool most_likely = true;
+  // One trajectory per latent value z = e_k with the GMM mode fed back, and p(z|x).
+  bool all_modes = false;
+  // Position-space Gaussian per step of the most-likely path (velocity GMM pushed
+  // through the dynamics' linearised covariance propagation).
+  bool most_likely_distribution = false;
+  // The per-step mixture over all z (weights p(z|x)) in the model's output space:
+  // position space when the model's dynamics has distribution = true, else pred_state.
+  bool full_distribution = false;
+  // N samples: z ~ p(z|x), a GMM sample fed back at every step, the returned path a
+  // second independent draw from the per-step GMMs (as the original). Seeded and
+  // reproducible for a given seed, whatever the thread count.
+  int num_samples = 0;
+  uint64_t seed = 0;
+  // Copy the condition vector x of every agent into the Prediction (for checks).
+  bool keep_condition = false;
+  // Predict only these agents (indices into Scene::agents); null: every eligible agent.
+  // Agents listed but not eligible (absent at t, too little history) are skipped.
+  const size_t* only_agents = nullptr;
+  size_t num_only_agents = 0;
+};
+
+// One 2D Gaussian: mean and covariance [[xx, xy], [xy, yy]].
+struct Gaussian2 {
+  float mu[2];
+  float cov[4];
+};
+
+// One decoder step's Gaussian in the model's pred_state (control) space.
+struct ControlGaussian {
+  float mu[2];
+  float log_sigma[2];
+  float corr;
+};
+
+// One mixture component of the full distribution at one step.
+struct MixtureComponent {
+  float log_weight;  // log p(z = k | x)
+  Gaussian2 gaussian;
+};
+
+struct AgentPrediction {
+  size_t scene_index = 0;   // index into Scene::agents
+  int agent_type = 0;       // index into the model's agents (Model::agents)
+  int most_likely_z = 0;    // argmax p(z|x)
+};
+
+class Prediction {
+ public:
+  Prediction() = default;
+  // Sizes every buffer for up to `max_agents` agents (normally via Predictor::make_prediction).
+  Prediction(size_t max_agents, int latent_k, int horizon, int max_samples, int max_condition);
+
+  size_t num_agents() const { return num_agents_; }
+  int horizon() const { return horizon_; }
+  int latent_k() const { return latent_k_; }
+  int num_samples() const { return num_samples_; }
+  size_t capacity() const { return agents_.size(); }
+  bool full_distribution_in_position_space(size_t a) const { return dist_in_position_[a] != 0; }
+
+  const AgentPrediction& agent(size_t a) const { return agents_[a]; }
+  const float* pz(size_t a) const { return &pz_[a * latent_k_]; }                       // [K]
+  const float* most_likely(size_t a) const { return &ml_[a * horizon_ * 2]; }          // [PH][2]
+  const float* mode(size_t a, int k) const { return &modes_[((a * latent_k_) + k) * horizon_ * 2]; }  // [PH][2]
+  const float* sample(size_t a, int s) const {
+    return &samples_[((a * max_samples_) + static_cast<size_t>(s)) * horizon_ * 2];
+  }
+  const Gaussian2* most_likely_distribution(size_t a) const { return &ml_dist_[a * horizon_]; }  // [PH]
+  // The decoder's per-step Gaussian of the most-likely path before the dynamics
+  // (filled with most_likely_distribution).
+  const ControlGaussian* most_likely_controls(size_t a) const { return &ml_controls_[a * horizon_]; }  // [PH]
+  const MixtureComponent* full_distribution(size_t a, int step) const {                 // [K]
+    return &full_dist_[(a * horizon_ + step) * latent_k_];
+  }
+  const float* condition(size_t a) const { return &condition_[a * max_condition_]; }    // [X of its type]
+
+ private:
+  friend class Predictor;
+  size_t num_agents_ = 0;
+  int latent_k_ = 0, horizon_ = 0, max_samples_ = 0, num_samples_ = 0, max_condition_ = 0;
+  std::vector<AgentPrediction> agents_;
+  std::vector<float> pz_, ml_, modes_, samples_, condition_;
+  std::vector<Gaussian2> ml_dist_;
+  std::vector<ControlGaussian> ml_controls_;
+  std::vector<MixtureComponent> full_dist_;
+  std::vector<unsigned char> dist_in_position_;
+};
+
+}  // namespace trajrt

@@ -1,0 +1,77 @@
+// Predictor: runs a loaded model on scenes, without touching the heap.
+//
+//   auto model = trajrt::Model::load("eth_vel.trajrt");          // Result<shared_ptr<const Model>>
+//   auto predictor = trajrt::Predictor::create(*model, {.max_agents = 256});
+//   trajrt::Prediction out = predictor->make_prediction();
+//   trajrt::Status s = predictor->predict(scene, t, request, out);
+//
+// What it does per predict(): builds the spatio-temporal graph of the scene at
+// t (edge scaling from the model's addition/removal filters), the standardized
+// node and neighbour histories of every agent of a predicted type that has at
+// least minimum_history_length steps of history, runs each agent type's
+// encoder graph from the model file as one batch, p(z|x), then the decoder
+// step graph over rows = agents x latent modes (or samples) in tiles, and the
+// dynamics.
+//
+// Memory: create() plans one arena from the options and the model's graphs
+// (liveness-based reuse between values) and allocates it, plus every scratch
+// buffer. predict() allocates nothing. make_prediction() allocates the output
+// buffers (call it once, reuse the Prediction).
+//
+// Errors: predict() returns a non-ok Status for a scene it cannot run (NaN or
+// infinite states, unknown agent type, wrong state size, duplicate ids,
+// more agents or neighbours than the options allow, dt mismatch) and stays
+// usable; the Prediction then holds no agents.
+//
+// Thread-safety: one predict() at a time per Predictor (it owns its arena);
+// use one Predictor per thread. Several Predictors may share one Model.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include "trajrt/model.h"
+#include "trajrt/prediction.h"
+#include "trajrt/scene.h"
+#include "trajrt/status.h"
+
+namespace trajrt {
+
+struct PredictorOptions {
+  size_t max_agents = 256;     // agents in a scene (all types, neighbours included)
+  size_t max_neighbors = 64;   // neighbours of one agent across its edge types
+  int max_samples = 2000;      // PredictRequest::num_samples limit
+  int threads = 1;             // decoder worker threads (1 for now; see docs/performance.md)
+  size_t decoder_tile_rows = 256;  // rows (agent x mode/sample) one decoder pass holds
+};
+
+class Predictor {
+ public:
+  static Result<std::unique_ptr<Predictor>> create(std::shared_ptr<const Model> model,
+                                                   const PredictorOptions& options);
+  ~Predictor();
+  Predictor(const Predictor&) = delete;
+  Predictor& operator=(const Predictor&) = delete;
+
+  // Predicts every agent of a predicted type present at scene timestep t.
+  Status predict(const Scene& scene, int t, const PredictRequest& request, Prediction& out);
+
+  // Output buffers sized for this predictor's capacity.
+  Prediction make_prediction() const;
+
+  const Model& model() const { return *model_; }
+  const PredictorOptions& options() const { return options_; }
+  // Bytes of the working arena planned at creation.
+  size_t arena_bytes() const;
+
+  struct Impl;
+
+ private:
+  Predictor(std::shared_ptr<const Model> model, const PredictorOptions& options);
+  std::shared_ptr<const Model> model_;
+  PredictorOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace trajrt

@@ -1,0 +1,299 @@
+#include "graph_executor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+namespace trajrt {
+namespace {
+
+size_t product(const std::vector<int>& shape) {
+  size_t n = 1;
+  for (int d : shape) n *= static_cast<size_t>(std::max(d, 0));
+  return n;
+}
+
+size_t last_dim(const std::vector<int>& shape) { return shape.empty() ? 1 : static_cast<size_t>(shape.back()); }
+
+const char* kind_name(OpKind k) { return fb::EnumNameOpKind(k); }
+
+}  // namespace
+
+Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kernels::KernelTable& kernels) {
+  graph_ = &graph;
+  k_ = &kernels;
+  max_rows_ = max_rows;
+  planner_ = ArenaPlanner(64);
+  const size_t nv = graph.values.size(), nops = graph.ops.size();
+  sizes_.resize(nv);
+  for (size_t v = 0; v < nv; ++v) sizes_[v] = product(graph.values[v].shape);
+
+  // Lifetimes in op steps: inputs are live from step -1.
+  std::vector<int> first(nv, -2), last(nv, -2);
+  for (int v : graph.inputs) first[static_cast<size_t>(v)] = -1;
+  for (size_t i = 0; i < nops; ++i) {
+    for (int v : graph.ops[i].outputs)
+      if (first[static_cast<size_t>(v)] == -2) first[static_cast<size_t>(v)] = static_cast<int>(i);
+    for (int v : graph.ops[i].inputs) last[static_cast<size_t>(v)] = static_cast<int>(i);
+  }
+  // Inputs and outputs stay live across the whole run: callers fill inputs once and run a
+  // step body repeatedly (the decoder), and read inputs back afterwards.
+  for (int v : graph.outputs) last[static_cast<size_t>(v)] = static_cast<int>(nops);
+  for (int v : graph.inputs) last[static_cast<size_t>(v)] = static_cast<int>(nops);
+
+  value_buffer_.assign(nv, -1);
+  for (size_t v = 0; v < nv; ++v) {
+    if (first[v] == -2) continue;  // never produced nor an input: unused
+    const int lo = first[v] + 1, hi = std::max(last[v], first[v]) + 1;  // shift so inputs start at 0
+    value_buffer_[v] = planner_.add_buffer(sizes_[v] * max_rows * sizeof(float), lo, hi);
+  }
+
+  scratch_buffer_.assign(nops, -1);
+  for (size_t i = 0; i < nops; ++i) {
+    const OpNode& op = graph.ops[i];
+    size_t floats = 0;
+    switch (op.kind) {
+      case OpKind::Linear: case OpKind::Concat: case OpKind::Relu: case OpKind::LeakyRelu: case OpKind::Tanh:
+      case OpKind::Scale: case OpKind::Conv2d: case OpKind::Flatten: case OpKind::Sum: case OpKind::Mean:
+      case OpKind::Max:
+        break;
+      case OpKind::LSTM: {
+        const auto& a = std::get<LstmAttrs>(op.attrs);
+        const size_t H = static_cast<size_t>(a.hidden_size);
+        floats = max_rows * (4 * H + 4 * H + 1);
+        break;
+      }
+      case OpKind::GRUCell: {
+        const auto& a = std::get<GruCellAttrs>(op.attrs);
+        floats = max_rows * 6 * static_cast<size_t>(a.hidden_size);
+        break;
+      }
+      case OpKind::AdditiveAttention: {
+        const auto& a = std::get<AttentionAttrs>(op.attrs);
+        floats = max_rows * (2 * static_cast<size_t>(a.hidden_size) + op.inputs.size());
+        break;
+      }
+      default:
+        return Status::Unsupported("graph '" + graph.name + "': op '" + op.name + "' of kind " +
+                                   kind_name(op.kind) + " is not implemented by this runtime");
+    }
+    if (op.kind == OpKind::LSTM) {
+      const auto& a = std::get<LstmAttrs>(op.attrs);
+      if (a.start == LstmStart::FirstHistoryIndex && a.bidirectional)
+        return Status::Unsupported("op '" + op.name + "': a bidirectional LSTM from first_history_index");
+    }
+    if (floats) scratch_buffer_[i] = planner_.add_buffer(floats * sizeof(float), static_cast<int>(i) + 1,
+                                                         static_cast<int>(i) + 1);
+  }
+  planner_.plan();
+  arena_bytes_ = planner_.arena_bytes();
+  values_.assign(nv, nullptr);
+  scratch_.assign(nops, nullptr);
+  return Status::Ok();
+}
+
+void GraphExecutor::bind(unsigned char* arena) {
+  for (size_t v = 0; v < values_.size(); ++v)
+    values_[v] = value_buffer_[v] < 0 ? nullptr
+                                      : reinterpret_cast<float*>(arena + planner_.offset(value_buffer_[v]));
+  for (size_t i = 0; i < scratch_.size(); ++i)
+    scratch_[i] = scratch_buffer_[i] < 0 ? nullptr
+                                         : reinterpret_cast<float*>(arena + planner_.offset(scratch_buffer_[i]));
+}
+
+void GraphExecutor::run(size_t rows, const int* first_history_index) {
+  for (size_t i = 0; i < graph_->ops.size(); ++i) run_op(graph_->ops[i], i, rows, first_history_index);
+}
+
+void GraphExecutor::run_lstm(const OpNode& op, const LstmAttrs& a, float* scratch, size_t rows, const int* fhi) {
+  const size_t H = static_cast<size_t>(a.hidden_size), in = static_cast<size_t>(a.input_size);
+  const int x_id = op.inputs[0];
+  const size_t T = size(x_id) / in;
+  const float* x = value(x_id);
+  float* gates = scratch;
+  float* hf = gates + rows * 4 * H;
+  float* cf = hf + rows * H;
+  float* hb = cf + rows * H;
+  float* cb = hb + rows * H;
+  unsigned char* active = reinterpret_cast<unsigned char*>(cb + rows * H);
+
+  auto start_of = [&](size_t r) { return a.start == LstmStart::FirstHistoryIndex && fhi ? fhi[r] : 0; };
+  auto direction = [&](size_t param0, float* h, float* c, bool backward) {
+    const TensorView* W_ih = op.params[param0];
+    const TensorView* W_hh = op.params[param0 + 1];
+    const TensorView* b_ih = op.params[param0 + 2];
+    const TensorView* b_hh = op.params[param0 + 3];
+    for (size_t step = 0; step < T; ++step) {
+      const size_t t = backward ? T - 1 - step : step;
+      for (size_t r = 0; r < rows; ++r) active[r] = static_cast<int>(t) >= start_of(r);
+      k_->linear(x + t * in, T * in, rows, in, W_ih->data, b_ih->data, 4 * H, gates, 4 * H, false);
+      k_->linear(h, H, rows, H, W_hh->data, b_hh->data, 4 * H, gates, 4 * H, true);
+      k_->lstm_cell(gates, rows, H, active, h, c);
+    }
+  };
+
+  if (a.initial_state) {
+    std::memcpy(hf, value(op.inputs[1]), rows * H * sizeof(float));
+    std::memcpy(cf, value(op.inputs[2]), rows * H * sizeof(float));
+  } else {
+    std::fill(hf, hf + rows * H, 0.f);
+    std::fill(cf, cf + rows * H, 0.f);
+  }
+  direction(0, hf, cf, false);
+  float* out = value(op.outputs[0]);
+  const size_t out_dim = size(op.outputs[0]);
+  if (a.bidirectional) {
+    std::fill(hb, hb + rows * H, 0.f);
+    std::fill(cb, cb + rows * H, 0.f);
+    direction(4, hb, cb, true);
+  }
+  for (size_t r = 0; r < rows; ++r) {
+    float* o = out + r * out_dim;
+    std::memcpy(o, hf + r * H, H * sizeof(float));
+    size_t at = H;
+    if (a.bidirectional) {
+      std::memcpy(o + at, hb + r * H, H * sizeof(float));
+      at += H;
+    }
+    if (a.output == LstmOutput::FinalStates) {
+      std::memcpy(o + at, cf + r * H, H * sizeof(float));
+      at += H;
+      if (a.bidirectional) std::memcpy(o + at, cb + r * H, H * sizeof(float));
+    }
+  }
+}
+
+void GraphExecutor::run_op(const OpNode& op, size_t op_index, size_t rows, const int* fhi) {
+  float* scratch = scratch_[op_index];
+  const int out_id = op.outputs[0];
+  float* out = value(out_id);
+  const size_t out_size = size(out_id);
+  switch (op.kind) {
+    case OpKind::Linear: {
+      const auto& a = std::get<LinearAttrs>(op.attrs);
+      const size_t in = static_cast<size_t>(a.in_features), o = static_cast<size_t>(a.out_features);
+      const size_t vecs = size(op.inputs[0]) / in;  // a sequence value applies per time step
+      k_->linear(value(op.inputs[0]), in, rows * vecs, in, op.params[0]->data,
+                 a.bias ? op.params[1]->data : nullptr, o, out, o, false);
+      break;
+    }
+    case OpKind::Concat: {
+      const size_t outer = out_size / last_dim(graph_->values[static_cast<size_t>(out_id)].shape);
+      const size_t width = out_size / outer;
+      for (size_t r = 0; r < rows; ++r) {
+        size_t col = 0;
+        for (int in_id : op.inputs) {
+          const size_t w = size(in_id) / outer;
+          const float* src = value(in_id) + r * size(in_id);
+          float* dst = out + r * out_size;
+          for (size_t t = 0; t < outer; ++t) std::memcpy(dst + t * width + col, src + t * w, w * sizeof(float));
+          col += w;
+        }
+      }
+      break;
+    }
+    case OpKind::Relu:
+      std::memcpy(out, value(op.inputs[0]), rows * out_size * sizeof(float));
+      k_->relu(out, rows * out_size);
+      break;
+    case OpKind::LeakyRelu:
+      std::memcpy(out, value(op.inputs[0]), rows * out_size * sizeof(float));
+      k_->leaky_relu(out, rows * out_size, std::get<LeakyReluAttrs>(op.attrs).negative_slope);
+      break;
+    case OpKind::Tanh:
+      std::memcpy(out, value(op.inputs[0]), rows * out_size * sizeof(float));
+      k_->tanh(out, rows * out_size);
+      break;
+    case OpKind::Flatten:
+      std::memcpy(out, value(op.inputs[0]), rows * out_size * sizeof(float));
+      break;
+    case OpKind::Scale: {
+      const float* x = value(op.inputs[0]);
+      const float* s = value(op.inputs[1]);
+      const size_t ss = size(op.inputs[1]);
+      for (size_t r = 0; r < rows; ++r)
+        for (size_t j = 0; j < out_size; ++j) out[r * out_size + j] = x[r * out_size + j] * s[r * ss];
+      break;
+    }
+    case OpKind::Sum: case OpKind::Mean: case OpKind::Max: {
+      const size_t n = rows * out_size;
+      std::memcpy(out, value(op.inputs[0]), n * sizeof(float));
+      for (size_t i = 1; i < op.inputs.size(); ++i) {
+        const float* x = value(op.inputs[i]);
+        if (op.kind == OpKind::Max)
+          for (size_t j = 0; j < n; ++j) out[j] = std::max(out[j], x[j]);
+        else
+          for (size_t j = 0; j < n; ++j) out[j] += x[j];
+      }
+      if (op.kind == OpKind::Mean)
+        for (size_t j = 0; j < n; ++j) out[j] /= static_cast<float>(op.inputs.size());
+      break;
+    }
+    case OpKind::LSTM:
+      run_lstm(op, std::get<LstmAttrs>(op.attrs), scratch, rows, fhi);
+      break;
+    case OpKind::GRUCell: {
+      const auto& a = std::get<GruCellAttrs>(op.attrs);
+      const size_t H = static_cast<size_t>(a.hidden_size), in = static_cast<size_t>(a.input_size);
+      float* gi = scratch;
+      float* gh = scratch + rows * 3 * H;
+      k_->linear(value(op.inputs[0]), in, rows, in, op.params[0]->data, op.params[2]->data, 3 * H, gi, 3 * H, false);
+      k_->linear(value(op.inputs[1]), H, rows, H, op.params[1]->data, op.params[3]->data, 3 * H, gh, 3 * H, false);
+      std::memcpy(out, value(op.inputs[1]), rows * H * sizeof(float));
+      k_->gru_cell(gi, gh, rows, H, out);
+      break;
+    }
+    case OpKind::AdditiveAttention: {
+      // score_i = v . tanh(W1 key_i + W2 query); softmax over keys; weighted sum of keys.
+      const auto& a = std::get<AttentionAttrs>(op.attrs);
+      const size_t hid = static_cast<size_t>(a.hidden_size), ks = static_cast<size_t>(a.key_size);
+      const size_t qs = static_cast<size_t>(a.query_size), nkeys = op.inputs.size() - 1;
+      float* qproj = scratch;
+      float* tmp = qproj + rows * hid;
+      float* scores = tmp + rows * hid;
+      k_->linear(value(op.inputs[0]), qs, rows, qs, op.params[1]->data, nullptr, hid, qproj, hid, false);
+      const float* v = op.params[2]->data;
+      for (size_t i = 0; i < nkeys; ++i) {
+        std::memcpy(tmp, qproj, rows * hid * sizeof(float));
+        k_->linear(value(op.inputs[1 + i]), ks, rows, ks, op.params[0]->data, nullptr, hid, tmp, hid, true);
+        k_->tanh(tmp, rows * hid);
+        for (size_t r = 0; r < rows; ++r) {
+          float acc = 0.f;
+          for (size_t j = 0; j < hid; ++j) acc += v[j] * tmp[r * hid + j];
+          scores[r * nkeys + i] = acc;
+        }
+      }
+      for (size_t r = 0; r < rows; ++r) {
+        float* s = scores + r * nkeys;
+        const float m = *std::max_element(s, s + nkeys);
+        float total = 0.f;
+        for (size_t i = 0; i < nkeys; ++i) total += (s[i] = std::exp(s[i] - m));
+        float* o = out + r * ks;
+        std::fill(o, o + ks, 0.f);
+        for (size_t i = 0; i < nkeys; ++i) {
+          const float w = s[i] / total;
+          const float* key = value(op.inputs[1 + i]) + r * ks;
+          for (size_t j = 0; j < ks; ++j) o[j] += w * key[j];
+        }
+      }
+      break;
+    }
+    case OpKind::Conv2d: {
+      const auto& a = std::get<Conv2dAttrs>(op.attrs);
+      const auto& in_shape = graph_->values[static_cast<size_t>(op.inputs[0])].shape;
+      const size_t in_size = size(op.inputs[0]);
+      for (size_t r = 0; r < rows; ++r)
+        k_->conv2d(value(op.inputs[0]) + r * in_size, static_cast<size_t>(in_shape[0]),
+                   static_cast<size_t>(in_shape[1]), static_cast<size_t>(in_shape[2]), op.params[0]->data,
+                   op.params[1]->data, static_cast<size_t>(a.out_channels), static_cast<size_t>(a.kernel[0]),
+                   static_cast<size_t>(a.kernel[1]), static_cast<size_t>(a.stride[0]),
+                   static_cast<size_t>(a.stride[1]), out + r * out_size);
+      break;
+    }
+    default:
+      break;  // refused in prepare()
+  }
+}
+
+}  // namespace trajrt

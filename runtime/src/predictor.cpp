@@ -1,0 +1,588 @@
+#include "trajrt/predictor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <new>
+#include <string>
+
+#include "dynamics.h"
+#include "graph_executor.h"
+#include "random.h"
+#include "trajrt/scene_inputs.h"
+
+namespace trajrt {
+
+// ------------------------------------------------------------------ Prediction
+
+Prediction::Prediction(size_t max_agents, int latent_k, int horizon, int max_samples, int max_condition)
+    : latent_k_(latent_k), horizon_(horizon), max_samples_(max_samples), max_condition_(max_condition) {
+  const size_t K = static_cast<size_t>(latent_k), PH = static_cast<size_t>(horizon);
+  agents_.resize(max_agents);
+  pz_.resize(max_agents * K);
+  ml_.resize(max_agents * PH * 2);
+  modes_.resize(max_agents * K * PH * 2);
+  samples_.resize(max_agents * static_cast<size_t>(max_samples) * PH * 2);
+  condition_.resize(max_agents * static_cast<size_t>(max_condition));
+  ml_dist_.resize(max_agents * PH);
+  ml_controls_.resize(max_agents * PH);
+  full_dist_.resize(max_agents * PH * K);
+  dist_in_position_.resize(max_agents);
+}
+
+// ------------------------------------------------------------------ Impl
+
+namespace {
+
+struct AlignedArena {
+  unsigned char* data = nullptr;
+  size_t bytes = 0;
+  void allocate(size_t n) {
+    bytes = n;
+    data = static_cast<unsigned char*>(std::aligned_alloc(64, std::max<size_t>(64, (n + 63) / 64 * 64)));
+    if (data) std::memset(data, 0, n);
+  }
+  ~AlignedArena() { std::free(data); }
+};
+
+// Per agent type: the executors of its graphs and the batch it predicts.
+struct AgentRuntime {
+  const AgentModel* def = nullptr;
+  GraphExecutor encoder, decoder_initial, decoder_step, initializer;
+  bool unicycle = false;
+  int D = 0, X = 0, K = 0, P = 0, T = 0, Dr = 0;
+  // encoder bindings
+  int in_history = -1, in_mask = -1, out_condition = -1, out_logits = -1;
+  int in_robot_present = -1, in_robot_future = -1, in_map = -1;
+  // dynamics initializer bindings (Unicycle)
+  int ii_x = -1, ii_phi = -1, io_correction = -1;
+  int ds_robot = -1;
+  std::vector<int> in_edges;  // per edge type (or -1)
+  // decoder bindings
+  int di_z = -1, di_x = -1, di_state = -1, do_h = -1, do_a = -1;
+  int ds_z = -1, ds_x = -1, ds_a = -1, ds_h = -1, so_h = -1, so_mus = -1, so_log_sigmas = -1, so_corrs = -1;
+  // batch of this type at the current predict()
+  std::vector<size_t> scene_index;  // [max_agents]
+  std::vector<int> fhi;             // [max_agents]
+  std::vector<int> out_slot;        // Prediction slot per batch entry
+  std::vector<UnicycleState> start; // Unicycle initial state per batch entry
+  size_t count = 0;
+  bool needs_robot() const { return in_robot_future >= 0 || ds_robot >= 0; }
+};
+
+constexpr size_t kMaxEdgeTypes = 16;
+constexpr int kMaxHorizon = 128;
+
+// What a decoder row computes.
+enum class RowKind { mode, sample };
+
+}  // namespace
+
+struct Predictor::Impl {
+  const kernels::KernelTable* k = &kernels::scalar_kernels();
+  SceneInputs inputs;
+  std::vector<AgentRuntime> agents;
+  AlignedArena arena;
+  std::vector<int> type_of;
+  std::vector<unsigned char> selected;  // per scene agent: requested by only_agents
+  // decoder tile scratch
+  size_t tile = 0;
+  std::vector<StepGaussian> step_gmm;  // [tile][PH]
+  std::vector<float> actions;          // [tile][PH][2]
+  std::vector<size_t> row_agent;       // batch entry per row
+  std::vector<int> row_z, row_sample;
+  std::vector<RowRandom> row_rng;
+  std::vector<float> neighbor_scratch;
+  std::vector<int> tile_fhi;
+
+  explicit Impl(const Model& model) : inputs(model) {}
+};
+
+Predictor::Predictor(std::shared_ptr<const Model> model, const PredictorOptions& options)
+    : model_(std::move(model)), options_(options), impl_(std::make_unique<Impl>(*model_)) {}
+
+Predictor::~Predictor() = default;
+
+size_t Predictor::arena_bytes() const { return impl_->arena.bytes; }
+
+Prediction Predictor::make_prediction() const {
+  int max_x = 0;
+  for (const auto& a : impl_->agents) max_x = std::max(max_x, a.X);
+  return Prediction(options_.max_agents, model_->hyperparameters.latent_n * model_->hyperparameters.latent_k,
+                    model_->hyperparameters.prediction_horizon, options_.max_samples, max_x);
+}
+
+Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model> model,
+                                                     const PredictorOptions& options) {
+  if (!model) return Status::InvalidArgument("no model");
+  if (options.max_agents == 0) return Status::InvalidArgument("max_agents must be at least 1");
+  if (options.max_samples < 0) return Status::InvalidArgument("max_samples must not be negative");
+  if (options.decoder_tile_rows == 0) return Status::InvalidArgument("decoder_tile_rows must be at least 1");
+  if (options.threads != 1)
+    return Status::Unsupported("threads = " + std::to_string(options.threads) +
+                               ": this build runs the decoder on the calling thread only (threads = 1)");
+  const Hyperparameters& h = model->hyperparameters;
+  if (h.prediction_horizon < 1 || h.prediction_horizon > kMaxHorizon)
+    return Status::Unsupported("prediction_horizon = " + std::to_string(h.prediction_horizon) + " (1.." +
+                               std::to_string(kMaxHorizon) + " supported)");
+  if (h.gmm_components != 1)
+    return Status::Unsupported("GMM_components = " + std::to_string(h.gmm_components) + " (only 1 is supported)");
+
+  std::unique_ptr<Predictor> p(new (std::nothrow) Predictor(model, options));
+  if (!p) return Status::Internal("out of memory");
+  Impl& im = *p->impl_;
+  const size_t max_agents = options.max_agents;
+  const int PH = h.prediction_horizon;
+  im.tile = options.decoder_tile_rows;
+
+  size_t total = 0;
+  std::vector<size_t> offsets;
+  im.agents.resize(model->agents.size());
+  size_t max_nbr_dim = 0;
+  for (size_t ai = 0; ai < model->agents.size(); ++ai) {
+    const AgentModel& def = model->agents[ai];
+    AgentRuntime& ar = im.agents[ai];
+    ar.def = &def;
+    if (def.edge_types.size() > kMaxEdgeTypes)
+      return Status::Unsupported(def.node_type + ": " + std::to_string(def.edge_types.size()) +
+                                 " edge types; this runtime handles up to " + std::to_string(kMaxEdgeTypes));
+    ar.unicycle = def.dynamics.kind == DynamicsKind::Unicycle;
+    if (ar.unicycle && !def.dynamics.initializer)
+      return Status::CorruptModel(def.node_type + ": Unicycle dynamics without an initializer graph");
+    TRAJRT_RETURN_IF_ERROR(ar.encoder.prepare(def.encoder, max_agents, *im.k));
+    TRAJRT_RETURN_IF_ERROR(ar.decoder_initial.prepare(def.decoder_initial, im.tile, *im.k));
+    TRAJRT_RETURN_IF_ERROR(ar.decoder_step.prepare(def.decoder_step, im.tile, *im.k));
+    if (ar.unicycle) TRAJRT_RETURN_IF_ERROR(ar.initializer.prepare(*def.dynamics.initializer, max_agents, *im.k));
+    for (GraphExecutor* e : {&ar.encoder, &ar.decoder_initial, &ar.decoder_step, &ar.initializer}) {
+      offsets.push_back(total);
+      total += (e->arena_bytes() + 63) / 64 * 64;
+    }
+
+    auto need = [&](int v, const char* what, const GraphDef& g) -> Status {
+      if (v < 0) return Status::CorruptModel("graph '" + g.name + "' has no " + what);
+      return Status::Ok();
+    };
+    const GraphDef& enc = def.encoder;
+    ar.in_history = ar.encoder.input(ValueRole::NodeHistory);
+    ar.in_mask = ar.encoder.input(ValueRole::EdgeMask);
+    ar.out_condition = ar.encoder.output(ValueRole::Condition);
+    ar.out_logits = ar.encoder.output(ValueRole::LatentLogits);
+    TRAJRT_RETURN_IF_ERROR(need(ar.in_history, "NodeHistory input", enc));
+    TRAJRT_RETURN_IF_ERROR(need(ar.out_condition, "Condition output", enc));
+    TRAJRT_RETURN_IF_ERROR(need(ar.out_logits, "LatentLogits output", enc));
+    ar.in_edges.assign(def.edge_types.size(), -1);
+    for (int v : enc.inputs) {
+      const ValueDef& vd = enc.values[static_cast<size_t>(v)];
+      if (vd.role == ValueRole::EdgeNeighbors) {
+        if (vd.edge_type < 0 || static_cast<size_t>(vd.edge_type) >= def.edge_types.size())
+          return Status::CorruptModel("graph '" + enc.name + "': EdgeNeighbors input '" + vd.name +
+                                      "' names no edge type");
+        ar.in_edges[static_cast<size_t>(vd.edge_type)] = v;
+        max_nbr_dim = std::max(max_nbr_dim, ar.encoder.size(v));
+      }
+    }
+    ar.in_robot_present = ar.encoder.input(ValueRole::RobotPresent);
+    ar.in_robot_future = ar.encoder.input(ValueRole::RobotFuture);
+    ar.in_map = ar.encoder.input(ValueRole::MapPatch);
+    if ((ar.in_robot_present >= 0) != (ar.in_robot_future >= 0))
+      return Status::CorruptModel("graph '" + enc.name + "': RobotPresent and RobotFuture come together");
+    if (ar.in_robot_future >= 0) {
+      const NodeTypeDef* robot_type = model->find_node_type(model->environment.robot_type);
+      if (!robot_type) return Status::CorruptModel("the model reads a robot future but names no robot type");
+      ar.Dr = static_cast<int>(robot_type->state.size());
+      if (ar.encoder.size(ar.in_robot_present) != static_cast<size_t>(ar.Dr) ||
+          ar.encoder.size(ar.in_robot_future) != static_cast<size_t>(ar.Dr * h.prediction_horizon))
+        return Status::CorruptModel("graph '" + enc.name + "': robot inputs are not [" + std::to_string(ar.Dr) +
+                                    "] and [prediction_horizon, " + std::to_string(ar.Dr) + "]");
+    }
+    if (ar.in_map >= 0) {
+      if (!def.map_encoder) return Status::CorruptModel(def.node_type + ": the encoder reads a map but has no map spec");
+      const MapEncoderDef& m = *def.map_encoder;
+      const auto& shape = enc.values[static_cast<size_t>(ar.in_map)].shape;
+      if (m.patch_size.size() != 4 || shape.size() != 3 || shape[0] != m.map_channels ||
+          shape[1] != m.patch_size[1] + m.patch_size[3] || shape[2] != m.patch_size[0] + m.patch_size[2] ||
+          m.heading_state_index < 0 || m.heading_state_index >= static_cast<int>(def.state.size()))
+        return Status::CorruptModel(def.node_type + ": the MapPatch input does not match the map encoder spec");
+    }
+    ar.T = enc.values[static_cast<size_t>(ar.in_history)].shape[0];
+    ar.D = enc.values[static_cast<size_t>(ar.in_history)].shape[1];
+    ar.X = static_cast<int>(ar.encoder.size(ar.out_condition));
+    ar.K = static_cast<int>(ar.encoder.size(ar.out_logits));
+    if (ar.T != im.inputs.history_steps())
+      return Status::CorruptModel("graph '" + enc.name + "': NodeHistory has " + std::to_string(ar.T) +
+                                  " rows; maximum_history_length + 1 = " + std::to_string(im.inputs.history_steps()));
+    if (ar.K != h.latent_n * h.latent_k)
+      return Status::CorruptModel("graph '" + enc.name + "': LatentLogits size does not equal N * K");
+
+    ar.di_z = ar.decoder_initial.input(ValueRole::LatentSample);
+    ar.di_x = ar.decoder_initial.input(ValueRole::Condition);
+    ar.di_state = ar.decoder_initial.input(ValueRole::NodeCurrentState);
+    ar.do_h = ar.decoder_initial.output(ValueRole::DecoderHidden);
+    ar.do_a = ar.decoder_initial.output(ValueRole::DecoderAction);
+    ar.ds_z = ar.decoder_step.input(ValueRole::LatentSample);
+    ar.ds_x = ar.decoder_step.input(ValueRole::Condition);
+    ar.ds_a = ar.decoder_step.input(ValueRole::DecoderAction);
+    ar.ds_h = ar.decoder_step.input(ValueRole::DecoderHidden);
+    ar.so_h = ar.decoder_step.output(ValueRole::DecoderHidden);
+    ar.so_mus = ar.decoder_step.output(ValueRole::GmmMus);
+    ar.so_log_sigmas = ar.decoder_step.output(ValueRole::GmmLogSigmas);
+    ar.so_corrs = ar.decoder_step.output(ValueRole::GmmCorrs);
+    for (auto [v, what, g] : {std::tuple{ar.di_x, "Condition input", &def.decoder_initial},
+                              std::tuple{ar.di_state, "NodeCurrentState input", &def.decoder_initial},
+                              std::tuple{ar.do_h, "DecoderHidden output", &def.decoder_initial},
+                              std::tuple{ar.do_a, "DecoderAction output", &def.decoder_initial},
+                              std::tuple{ar.ds_a, "DecoderAction input", &def.decoder_step},
+                              std::tuple{ar.ds_h, "DecoderHidden input", &def.decoder_step},
+                              std::tuple{ar.so_h, "DecoderHidden output", &def.decoder_step},
+                              std::tuple{ar.so_mus, "GmmMus output", &def.decoder_step},
+                              std::tuple{ar.so_log_sigmas, "GmmLogSigmas output", &def.decoder_step},
+                              std::tuple{ar.so_corrs, "GmmCorrs output", &def.decoder_step}})
+      TRAJRT_RETURN_IF_ERROR(need(v, what, *g));
+    ar.P = static_cast<int>(ar.decoder_initial.size(ar.do_a));
+    if (ar.P != 2 || ar.decoder_step.size(ar.so_mus) != 2 || ar.decoder_step.size(ar.so_log_sigmas) != 2)
+      return Status::Unsupported(def.node_type + ": the decoder predicts " + std::to_string(ar.P) +
+                                 " dims; the dynamics need 2");
+    if (static_cast<int>(ar.decoder_initial.size(ar.di_state)) != ar.D ||
+        (ar.di_x >= 0 && static_cast<int>(ar.decoder_initial.size(ar.di_x)) != ar.X) ||
+        (ar.ds_x >= 0 && static_cast<int>(ar.decoder_step.size(ar.ds_x)) != ar.X) ||
+        ar.decoder_step.size(ar.ds_h) != ar.decoder_initial.size(ar.do_h) ||
+        ar.decoder_step.size(ar.so_h) != ar.decoder_step.size(ar.ds_h))
+      return Status::CorruptModel(def.node_type + ": decoder graphs disagree with the encoder on value sizes");
+    ar.ds_robot = ar.decoder_step.input(ValueRole::RobotStep);
+    if (ar.ds_robot >= 0 && (ar.in_robot_future < 0 || ar.decoder_step.size(ar.ds_robot) != static_cast<size_t>(ar.Dr)))
+      return Status::CorruptModel(def.node_type + ": the decoder reads robot rows the encoder does not have");
+    if (ar.unicycle) {
+      ar.ii_x = ar.initializer.input(ValueRole::Condition);
+      ar.ii_phi = ar.initializer.input(ValueRole::VelocityHeading);
+      ar.io_correction = ar.initializer.output(ValueRole::HeadingCorrection);
+      if (ar.ii_x < 0 || ar.ii_phi < 0 || ar.io_correction < 0 ||
+          ar.initializer.size(ar.ii_x) != static_cast<size_t>(ar.X) || ar.initializer.size(ar.ii_phi) != 1 ||
+          ar.initializer.size(ar.io_correction) != 1)
+        return Status::CorruptModel(def.node_type + ": the Unicycle initializer graph does not read [x, heading]");
+    }
+    ar.start.assign(max_agents, UnicycleState{});
+    ar.scene_index.assign(max_agents, 0);
+    ar.fhi.assign(max_agents, 0);
+    ar.out_slot.assign(max_agents, 0);
+  }
+
+  im.arena.allocate(total);
+  if (!im.arena.data && total) return Status::Internal("cannot allocate the " + std::to_string(total) + "-byte arena");
+  size_t next = 0;
+  for (AgentRuntime& ar : im.agents)
+    for (GraphExecutor* e : {&ar.encoder, &ar.decoder_initial, &ar.decoder_step, &ar.initializer})
+      e->bind(im.arena.data + offsets[next++]);
+
+  im.type_of.assign(max_agents, -1);
+  im.selected.assign(max_agents, 0);
+  im.step_gmm.resize(im.tile * static_cast<size_t>(PH));
+  im.actions.resize(im.tile * static_cast<size_t>(PH) * 2);
+  im.row_agent.resize(im.tile);
+  im.row_z.resize(im.tile);
+  im.row_sample.resize(im.tile);
+  im.row_rng.resize(im.tile);
+  im.tile_fhi.resize(im.tile);
+  im.neighbor_scratch.resize(std::max<size_t>(max_nbr_dim, 1));
+  return p;
+}
+
+// ------------------------------------------------------------------ predict
+
+namespace {
+
+void softmax_centered(const float* logits, int n, float* p) {
+  // Trajectron subtracts the mean of the logits before the softmax (DiscreteLatent).
+  float mean = 0.f;
+  for (int i = 0; i < n; ++i) mean += logits[i];
+  mean /= static_cast<float>(n);
+  float m = -std::numeric_limits<float>::infinity();
+  for (int i = 0; i < n; ++i) m = std::max(m, logits[i] - mean);
+  float total = 0.f;
+  for (int i = 0; i < n; ++i) total += (p[i] = std::exp(logits[i] - mean - m));
+  for (int i = 0; i < n; ++i) p[i] /= total;
+}
+
+int argmax(const float* p, int n) {
+  int best = 0;
+  for (int i = 1; i < n; ++i)
+    if (p[i] > p[best]) best = i;
+  return best;
+}
+
+void sample_gaussian(const StepGaussian& g, RowRandom& rng, float out[2]) {
+  // mu + L eps with L the Cholesky factor of [[sx^2, r sx sy], [r sx sy, sy^2]] (GMM2D.rsample).
+  double e0, e1;
+  rng.normal2(e0, e1);
+  const float sx = std::exp(g.log_sigma[0]), sy = std::exp(g.log_sigma[1]);
+  out[0] = g.mu[0] + sx * static_cast<float>(e0);
+  out[1] = g.mu[1] + sy * (g.corr * static_cast<float>(e0) + std::sqrt(1.f - g.corr * g.corr) * static_cast<float>(e1));
+}
+
+}  // namespace
+
+Status Predictor::predict(const Scene& scene, int t, const PredictRequest& request, Prediction& out) {
+  Impl& im = *impl_;
+  out.num_agents_ = 0;
+  out.num_samples_ = 0;
+  const Hyperparameters& h = model_->hyperparameters;
+  const int K = h.latent_n * h.latent_k, PH = h.prediction_horizon;
+  if (out.capacity() < options_.max_agents || out.latent_k_ != K || out.horizon_ != PH ||
+      out.max_samples_ < options_.max_samples)
+    return Status::InvalidArgument("the Prediction was not made by this predictor's make_prediction()");
+  if (request.num_samples < 0 || request.num_samples > options_.max_samples)
+    return Status::CapacityExceeded("num_samples = " + std::to_string(request.num_samples) +
+                                    " exceeds max_samples = " + std::to_string(options_.max_samples));
+  int robot = -1;
+  TRAJRT_RETURN_IF_ERROR(im.inputs.resolve(scene, options_, im.type_of.data(), robot));
+
+  // Which agents are predicted: of a predicted type, present at t with enough history.
+  if (request.only_agents) {
+    std::fill(im.selected.begin(), im.selected.begin() + static_cast<long>(scene.num_agents), 0);
+    for (size_t k = 0; k < request.num_only_agents; ++k) {
+      if (request.only_agents[k] >= scene.num_agents)
+        return Status::InvalidArgument("only_agents lists agent " + std::to_string(request.only_agents[k]) +
+                                       " of a scene with " + std::to_string(scene.num_agents));
+      im.selected[request.only_agents[k]] = 1;
+    }
+  }
+  size_t slots = 0;
+  for (size_t ai = 0; ai < im.agents.size(); ++ai) im.agents[ai].count = 0;
+  for (size_t i = 0; i < scene.num_agents; ++i) {
+    const AgentTrack& a = scene.agents[i];
+    if (!SceneInputs::present(a, t) || t - a.first_timestep < h.minimum_history_length) continue;
+    if (a.is_robot && h.incl_robot_node) continue;  // the robot conditions, it is not predicted
+    if (request.only_agents && !im.selected[i]) continue;
+    for (size_t ai = 0; ai < im.agents.size(); ++ai) {
+      AgentRuntime& ar = im.agents[ai];
+      if (ar.def->node_type != a.type) continue;
+      ar.scene_index[ar.count] = i;
+      ar.out_slot[ar.count] = static_cast<int>(slots);
+      ar.fhi[ar.count] = im.inputs.first_history_index(a, t);
+      ++ar.count;
+      out.agents_[slots] = {i, static_cast<int>(ai), 0};
+      ++slots;
+    }
+  }
+
+  // What the agents to predict need from the scene besides their tracks.
+  for (const AgentRuntime& ar : im.agents) {
+    if (ar.count == 0) continue;
+    if (ar.needs_robot()) {
+      if (robot < 0)
+        return Status::InvalidArgument("the model conditions " + ar.def->node_type +
+                                       " predictions on the robot's future, but the scene has no robot agent "
+                                       "(AgentTrack::is_robot)");
+      const AgentTrack& r = scene.agents[robot];
+      if (!SceneInputs::present(r, t) || !SceneInputs::present(r, t + PH))
+        return Status::InvalidArgument("robot future missing: the model needs robot '" + std::string(r.id) +
+                                       "' states from t = " + std::to_string(t) + " to t + " + std::to_string(PH) +
+                                       ", its track covers " + std::to_string(r.first_timestep) + ".." +
+                                       std::to_string(r.first_timestep + r.num_steps - 1));
+    }
+    if (ar.in_map >= 0) {
+      const MapEncoderDef& m = *ar.def->map_encoder;
+      if (!scene.map)
+        return Status::InvalidArgument("map missing: the model encodes a map for " + ar.def->node_type +
+                                       " but the scene has none (Scene::map)");
+      const SceneMap& map = *scene.map;
+      bool finite = true;
+      for (const auto& row : map.homography)
+        for (double v : row) finite = finite && std::isfinite(v);
+      if (!map.data || map.channels != m.map_channels || map.size_x <= 0 || map.size_y <= 0 || !finite)
+        return Status::InvalidArgument("the scene map has " + std::to_string(map.channels) + " layers of " +
+                                       std::to_string(map.size_x) + " x " + std::to_string(map.size_y) +
+                                       (finite ? "" : " with a non-finite homography") + "; the model's map encoder needs " +
+                                       std::to_string(m.map_channels) + " layers");
+    }
+  }
+
+  // Encoders: one batch per agent type.
+  for (AgentRuntime& ar : im.agents) {
+    if (ar.count == 0) continue;
+    const int agent = static_cast<int>(&ar - im.agents.data());
+    float* edge_ptrs[kMaxEdgeTypes];
+    const size_t n_edges = ar.in_edges.size();
+    for (size_t b = 0; b < ar.count; ++b) {
+      for (size_t e = 0; e < n_edges; ++e)
+        edge_ptrs[e] = ar.in_edges[e] < 0 ? nullptr
+                                          : ar.encoder.value(ar.in_edges[e]) + b * ar.encoder.size(ar.in_edges[e]);
+      float* mask = ar.in_mask < 0 ? nullptr : ar.encoder.value(ar.in_mask) + b;
+      TRAJRT_RETURN_IF_ERROR(im.inputs.encoder_inputs(
+          scene, im.type_of.data(), ar.scene_index[b], static_cast<int>(&ar - im.agents.data()), t,
+          options_.max_neighbors, ar.encoder.value(ar.in_history) + b * ar.encoder.size(ar.in_history),
+          edge_ptrs, mask, im.neighbor_scratch.data()));
+      const AgentTrack& node = scene.agents[ar.scene_index[b]];
+      if (ar.in_robot_future >= 0)
+        im.inputs.robot_future(node, scene.agents[robot], agent, t, PH,
+                               ar.encoder.value(ar.in_robot_present) + b * ar.encoder.size(ar.in_robot_present),
+                               ar.encoder.value(ar.in_robot_future) + b * ar.encoder.size(ar.in_robot_future));
+      if (ar.in_map >= 0)
+        im.inputs.map_input(*scene.map, node, agent, t, ar.encoder.value(ar.in_map) + b * ar.encoder.size(ar.in_map));
+    }
+    ar.encoder.run(ar.count, ar.fhi.data());
+    if (ar.unicycle) {
+      // The initial heading: velocity direction plus the learned correction.
+      for (size_t b = 0; b < ar.count; ++b) {
+        const double* cur = SceneInputs::state_at(scene.agents[ar.scene_index[b]], t);
+        const float v0[2] = {static_cast<float>(cur[2]), static_cast<float>(cur[3])};
+        std::memcpy(ar.initializer.value(ar.ii_x) + b * ar.X, ar.encoder.value(ar.out_condition) + b * ar.X,
+                    static_cast<size_t>(ar.X) * sizeof(float));
+        ar.initializer.value(ar.ii_phi)[b] = std::atan2(v0[1], v0[0]);
+      }
+      ar.initializer.run(ar.count, nullptr);
+      for (size_t b = 0; b < ar.count; ++b) {
+        const double* cur = SceneInputs::state_at(scene.agents[ar.scene_index[b]], t);
+        const float p0[2] = {static_cast<float>(cur[0]), static_cast<float>(cur[1])};
+        const float v0[2] = {static_cast<float>(cur[2]), static_cast<float>(cur[3])};
+        ar.start[b] = unicycle_initial_state(p0, v0, ar.initializer.value(ar.io_correction)[b]);
+      }
+    }
+    for (size_t b = 0; b < ar.count; ++b) {
+      const size_t slot = static_cast<size_t>(ar.out_slot[b]);
+      float* pz = &out.pz_[slot * static_cast<size_t>(K)];
+      softmax_centered(ar.encoder.value(ar.out_logits) + b * static_cast<size_t>(K), K, pz);
+      out.agents_[slot].most_likely_z = argmax(pz, K);
+      out.dist_in_position_[slot] = ar.def->dynamics.distribution ? 1 : 0;
+      if (request.keep_condition)
+        std::memcpy(&out.condition_[slot * static_cast<size_t>(out.max_condition_)],
+                    ar.encoder.value(ar.out_condition) + b * static_cast<size_t>(ar.X),
+                    static_cast<size_t>(ar.X) * sizeof(float));
+    }
+  }
+
+  // Decoders: rows = agents x modes (GMM mode fed back) or agents x samples.
+  const bool need_modes = request.all_modes || request.full_distribution;
+  const bool need_ml = request.most_likely || request.most_likely_distribution;
+  const float dt = model_->environment.dt;
+  for (AgentRuntime& ar : im.agents) {
+    if (ar.count == 0) continue;
+    for (RowKind kind : {RowKind::mode, RowKind::sample}) {
+      const size_t per_agent = kind == RowKind::mode ? (need_modes ? static_cast<size_t>(K) : need_ml ? 1 : 0)
+                                                     : static_cast<size_t>(request.num_samples);
+      if (per_agent == 0) continue;
+      const size_t total_rows = ar.count * per_agent;
+      for (size_t first = 0; first < total_rows; first += im.tile) {
+        const size_t rows = std::min(im.tile, total_rows - first);
+        // Row set-up: z, condition, current state.
+        float* z = ar.decoder_initial.value(ar.di_z);
+        for (size_t r = 0; r < rows; ++r) {
+          const size_t idx = first + r, b = idx / per_agent, j = idx % per_agent;
+          const size_t slot = static_cast<size_t>(ar.out_slot[b]);
+          im.row_agent[r] = b;
+          im.row_sample[r] = static_cast<int>(j);
+          if (kind == RowKind::mode) {
+            im.row_z[r] = need_modes ? static_cast<int>(j) : out.agents_[slot].most_likely_z;
+          } else {
+            im.row_rng[r] = RowRandom(request.seed, ar.scene_index[b], j);
+            im.row_z[r] = im.row_rng[r].categorical(&out.pz_[slot * static_cast<size_t>(K)], K);
+          }
+          if (ar.di_z >= 0) {
+            std::fill(z + r * K, z + (r + 1) * K, 0.f);
+            z[r * K + static_cast<size_t>(im.row_z[r])] = 1.f;
+          }
+          if (ar.di_x >= 0)
+            std::memcpy(ar.decoder_initial.value(ar.di_x) + r * ar.X,
+                        ar.encoder.value(ar.out_condition) + b * ar.X, static_cast<size_t>(ar.X) * sizeof(float));
+          const float* hist = ar.encoder.value(ar.in_history) + b * ar.encoder.size(ar.in_history);
+          std::memcpy(ar.decoder_initial.value(ar.di_state) + r * ar.D, hist + static_cast<size_t>(ar.T - 1) * ar.D,
+                      static_cast<size_t>(ar.D) * sizeof(float));
+        }
+        ar.decoder_initial.run(rows, nullptr);
+        // Step inputs that stay fixed over the rollout.
+        if (ar.ds_z >= 0) std::memcpy(ar.decoder_step.value(ar.ds_z), z, rows * K * sizeof(float));
+        if (ar.ds_x >= 0)
+          std::memcpy(ar.decoder_step.value(ar.ds_x), ar.decoder_initial.value(ar.di_x), rows * ar.X * sizeof(float));
+        const size_t H = ar.decoder_step.size(ar.ds_h);
+        std::memcpy(ar.decoder_step.value(ar.ds_h), ar.decoder_initial.value(ar.do_h), rows * H * sizeof(float));
+        std::memcpy(ar.decoder_step.value(ar.ds_a), ar.decoder_initial.value(ar.do_a), rows * 2 * sizeof(float));
+        for (int step = 0; step < PH; ++step) {
+          if (ar.ds_robot >= 0) {
+            // Step k reads robot row k: the present at k = 0, then the future t+1, t+2, ...
+            for (size_t r = 0; r < rows; ++r) {
+              const size_t b = im.row_agent[r];
+              const float* src = step == 0 ? ar.encoder.value(ar.in_robot_present) + b * ar.Dr
+                                           : ar.encoder.value(ar.in_robot_future) + b * ar.Dr * PH +
+                                                 static_cast<size_t>(step - 1) * ar.Dr;
+              std::memcpy(ar.decoder_step.value(ar.ds_robot) + r * ar.Dr, src, static_cast<size_t>(ar.Dr) * sizeof(float));
+            }
+          }
+          ar.decoder_step.run(rows, nullptr);
+          const float* mus = ar.decoder_step.value(ar.so_mus);
+          const float* ls = ar.decoder_step.value(ar.so_log_sigmas);
+          const float* cs = ar.decoder_step.value(ar.so_corrs);
+          float* a_next = ar.decoder_step.value(ar.ds_a);
+          for (size_t r = 0; r < rows; ++r) {
+            StepGaussian& g = im.step_gmm[r * PH + step];
+            g = {{mus[2 * r], mus[2 * r + 1]}, {ls[2 * r], ls[2 * r + 1]}, cs[r]};
+            if (kind == RowKind::mode) {
+              a_next[2 * r] = g.mu[0];
+              a_next[2 * r + 1] = g.mu[1];
+            } else {
+              sample_gaussian(g, im.row_rng[r], &a_next[2 * r]);
+            }
+          }
+          std::memcpy(ar.decoder_step.value(ar.ds_h), ar.decoder_step.value(ar.so_h), rows * H * sizeof(float));
+        }
+        // Dynamics and outputs.
+        for (size_t r = 0; r < rows; ++r) {
+          const size_t b = im.row_agent[r];
+          const size_t slot = static_cast<size_t>(ar.out_slot[b]);
+          const AgentTrack& a = scene.agents[ar.scene_index[b]];
+          const double* cur = SceneInputs::state_at(a, t);
+          const float p0[2] = {static_cast<float>(cur[0]), static_cast<float>(cur[1])};
+          const StepGaussian* g = &im.step_gmm[r * PH];
+          auto integrate = [&](const float* controls, float* positions) {
+            if (ar.unicycle) integrate_unicycle(ar.start[b], controls, PH, dt, positions);
+            else integrate_single_integrator(p0, controls, PH, dt, positions);
+          };
+          auto integrate_distribution = [&](Gaussian2* dist) {
+            if (ar.unicycle) integrate_unicycle_distribution(ar.start[b], g, PH, dt, dist);
+            else integrate_single_integrator_distribution(p0, g, PH, dt, dist);
+          };
+          float* act = &im.actions[r * PH * 2];
+          if (kind == RowKind::mode) {
+            for (int s = 0; s < PH; ++s) act[2 * s] = g[s].mu[0], act[2 * s + 1] = g[s].mu[1];
+            const int zk = im.row_z[r];
+            const bool is_ml = zk == out.agents_[slot].most_likely_z;
+            if (need_modes) integrate(act, &out.modes_[((slot * K) + static_cast<size_t>(zk)) * PH * 2]);
+            if (is_ml && request.most_likely) integrate(act, &out.ml_[slot * PH * 2]);
+            if (is_ml && request.most_likely_distribution) {
+              integrate_distribution(&out.ml_dist_[slot * PH]);
+              for (int k = 0; k < PH; ++k)
+                out.ml_controls_[slot * PH + static_cast<size_t>(k)] = {
+                    {g[k].mu[0], g[k].mu[1]}, {g[k].log_sigma[0], g[k].log_sigma[1]}, g[k].corr};
+            }
+            if (request.full_distribution) {
+              const float log_w = std::log(out.pz_[slot * K + static_cast<size_t>(zk)]);
+              Gaussian2 pos[kMaxHorizon];
+              const bool position = ar.def->dynamics.distribution;
+              if (position) integrate_distribution(pos);
+              for (int s = 0; s < PH; ++s) {
+                MixtureComponent& c = out.full_dist_[(slot * PH + static_cast<size_t>(s)) * K + static_cast<size_t>(zk)];
+                c.log_weight = log_w;
+                if (position) {
+                  c.gaussian = pos[s];
+                } else {
+                  c.gaussian.mu[0] = g[s].mu[0];
+                  c.gaussian.mu[1] = g[s].mu[1];
+                  step_covariance(g[s], c.gaussian.cov);
+                }
+              }
+            }
+          } else {
+            // The returned sample is a second, independent draw from the per-step GMMs.
+            for (int s = 0; s < PH; ++s) sample_gaussian(g[s], im.row_rng[r], &act[2 * s]);
+            integrate(act, &out.samples_[((slot * out.max_samples_) + static_cast<size_t>(im.row_sample[r])) * PH * 2]);
+          }
+        }
+      }
+    }
+  }
+  out.num_agents_ = slots;
+  out.num_samples_ = request.num_samples;
+  return Status::Ok();
+}
+
+}  // namespace trajrt

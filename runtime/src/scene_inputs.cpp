@@ -1,0 +1,272 @@
+#include "trajrt/scene_inputs.h"
+
+#include "map_patch.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace trajrt {
+namespace {
+
+int env_type_index(const Model& model, std::string_view name) {
+  const auto& types = model.environment.node_types;
+  for (size_t i = 0; i < types.size(); ++i)
+    if (types[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+}  // namespace
+
+SceneInputs::SceneInputs(const Model& model) : model_(model) {
+  const auto& h = model.hyperparameters;
+  max_ht_ = h.maximum_history_length;
+  history_steps_ = max_ht_ + 1;
+  addition_filter_ = h.edge_addition_filter;
+  removal_filter_ = h.edge_removal_filter;
+  threshold_ = h.edge_connection_threshold;
+
+  const auto& types = model.environment.node_types;
+  radius_.assign(types.size(), std::vector<float>(types.size(), 0.f));
+  for (size_t s = 0; s < types.size(); ++s)
+    for (size_t d = 0; d < types.size(); ++d) radius_[s][d] = model.attention_radius(types[s].name, types[d].name);
+
+  for (const AgentModel& agent : model.agents) {
+    AgentTables tables;
+    tables.node_type = env_type_index(model, agent.node_type);
+    const NodeTypeDef& nt = types[static_cast<size_t>(tables.node_type)];
+    tables.history_std.assign(nt.std_dev.begin(), nt.std_dev.end());
+    const float self_radius = radius_[static_cast<size_t>(tables.node_type)][static_cast<size_t>(tables.node_type)];
+    tables.history_std[0] = tables.history_std[1] = self_radius;
+    for (const EdgeTypeDef& e : agent.edge_types) {
+      AgentTables::Edge edge;
+      edge.dst_type = env_type_index(model, e.dst);
+      const NodeTypeDef& dst = types[static_cast<size_t>(edge.dst_type)];
+      edge.std.assign(dst.std_dev.begin(), dst.std_dev.end());
+      edge.std[0] = edge.std[1] = e.attention_radius;
+      tables.edges.push_back(std::move(edge));
+    }
+    const int robot_type = env_type_index(model, model.environment.robot_type);
+    if (robot_type >= 0) {
+      const NodeTypeDef& rt = types[static_cast<size_t>(robot_type)];
+      tables.robot_std.assign(rt.std_dev.begin(), rt.std_dev.end());
+      tables.robot_std[0] = tables.robot_std[1] =
+          radius_[static_cast<size_t>(tables.node_type)][static_cast<size_t>(robot_type)];
+    }
+    agents_.push_back(std::move(tables));
+  }
+}
+
+Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options, int* type_of, int& robot) const {
+  if (scene.num_agents > 0 && scene.agents == nullptr) return Status::InvalidArgument("scene has agents but no agent array");
+  if (scene.num_agents > options.max_agents)
+    return Status::CapacityExceeded("scene has " + std::to_string(scene.num_agents) +
+                                    " agents; the predictor was built for max_agents = " +
+                                    std::to_string(options.max_agents));
+  if (!(std::fabs(scene.dt - model_.environment.dt) <= 1e-6 * std::max(1.0, std::fabs(scene.dt))))
+    return Status::InvalidArgument("scene dt " + std::to_string(scene.dt) + " s does not match the model's dt " +
+                                   std::to_string(model_.environment.dt) + " s");
+  robot = -1;
+  const auto& types = model_.environment.node_types;
+  for (size_t i = 0; i < scene.num_agents; ++i) {
+    const AgentTrack& a = scene.agents[i];
+    const int type = env_type_index(model_, a.type);
+    if (type < 0)
+      return Status::InvalidArgument("agent '" + std::string(a.id) + "' has type '" + std::string(a.type) +
+                                     "', which the model's environment does not know");
+    const size_t dim = types[static_cast<size_t>(type)].state.size();
+    if (a.state_dim != static_cast<int>(dim))
+      return Status::InvalidArgument("agent '" + std::string(a.id) + "' of type " + std::string(a.type) + " has " +
+                                     std::to_string(a.state_dim) + " state dims; the model expects " +
+                                     std::to_string(dim));
+    if (a.num_steps < 1 || a.states == nullptr)
+      return Status::InvalidArgument("agent '" + std::string(a.id) + "' has no states");
+    for (size_t k = 0; k < static_cast<size_t>(a.num_steps) * dim; ++k)
+      if (!std::isfinite(a.states[k]))
+        return Status::InvalidArgument("agent '" + std::string(a.id) + "' has a non-finite state at timestep " +
+                                       std::to_string(a.first_timestep + static_cast<int>(k / dim)));
+    for (size_t j = 0; j < i; ++j)
+      if (scene.agents[j].id == a.id)
+        return Status::InvalidArgument("agent id '" + std::string(a.id) + "' appears twice in the scene");
+    if (a.is_robot) {
+      if (robot >= 0) return Status::InvalidArgument("scene has more than one robot agent");
+      robot = static_cast<int>(i);
+    }
+    type_of[i] = type;
+  }
+  return Status::Ok();
+}
+
+int SceneInputs::first_history_index(const AgentTrack& a, int t) const {
+  return std::max(0, max_ht_ - (t - a.first_timestep));
+}
+
+float SceneInputs::adjacency(const AgentTrack& a, const AgentTrack& b, int b_type, float radius, int t) const {
+  if (radius <= 0.f || !present(a, t) || !present(b, t)) return 0.f;
+  const double* pa = state_at(a, t);
+  const double* pb = state_at(b, t);
+  const double dx = pa[0] - pb[0], dy = pa[1] - pb[1];
+  // Trajectron multiplies the adjacency by its node-type matrix, whose entries are the
+  // neighbour type's enum value (environment index + 1), not 1: an edge to the second
+  // node type ramps in twice as fast. The goldens show it; copy it.
+  return std::sqrt(dx * dx + dy * dy) <= static_cast<double>(radius) ? static_cast<float>(b_type + 1) : 0.f;
+}
+
+float SceneInputs::edge_scaling(const Scene& scene, const int* type_of, size_t node, size_t other, int t) const {
+  if (node == other) return 0.f;
+  const AgentTrack& a = scene.agents[node];
+  const AgentTrack& b = scene.agents[other];
+  const float radius = radius_[static_cast<size_t>(type_of[node])][static_cast<size_t>(type_of[other])];
+  // new[s] = A[s] * min(1, sum_k f[k] A[s-k]);  result = min(1, sum_k r[k] new[t-k]).
+  double result = 0;
+  for (size_t k = 0; k < removal_filter_.size(); ++k) {
+    const int s = t - static_cast<int>(k);
+    if (s < 0 || removal_filter_[k] == 0.f) continue;
+    if (adjacency(a, b, type_of[other], radius, s) == 0.f) continue;
+    double added = 0;
+    for (size_t m = 0; m < addition_filter_.size(); ++m) {
+      const int u = s - static_cast<int>(m);
+      if (u >= 0) added += static_cast<double>(addition_filter_[m]) * adjacency(a, b, type_of[other], radius, u);
+    }
+    result += static_cast<double>(removal_filter_[k]) * std::min(1.0, added);
+  }
+  return static_cast<float>(std::min(1.0, result));
+}
+
+void SceneInputs::node_history(const AgentTrack& a, int agent, int t, float* out) const {
+  const AgentTables& tab = agents_[static_cast<size_t>(agent)];
+  const size_t D = tab.history_std.size();
+  const double* cur = state_at(a, t);
+  for (int row = 0; row < history_steps_; ++row) {
+    const int s = t - max_ht_ + row;
+    float* o = out + static_cast<size_t>(row) * D;
+    if (!present(a, s)) {
+      std::fill(o, o + D, std::numeric_limits<float>::quiet_NaN());
+      continue;
+    }
+    const double* x = state_at(a, s);
+    for (size_t d = 0; d < D; ++d) {
+      // Trajectron passes mean = [p_t, 0, ...] explicitly: the environment means are not used.
+      const double rel = d < 2 ? cur[d] : 0.0;
+      o[d] = static_cast<float>((x[d] - rel) / static_cast<double>(tab.history_std[d]));
+    }
+  }
+}
+
+void SceneInputs::neighbor_history(const AgentTrack& node, const AgentTrack& nb, int agent, int edge, int t,
+                                   float* out) const {
+  const AgentTables::Edge& e = agents_[static_cast<size_t>(agent)].edges[static_cast<size_t>(edge)];
+  const size_t Dn = e.std.size();
+  const size_t shared = std::min(Dn, static_cast<size_t>(node.state_dim));
+  const double* cur = state_at(node, t);
+  for (int row = 0; row < history_steps_; ++row) {
+    const int s = t - max_ht_ + row;
+    const double* x = present(nb, s) ? state_at(nb, s) : nullptr;
+    float* o = out + static_cast<size_t>(row) * Dn;
+    for (size_t d = 0; d < Dn; ++d) {
+      const double value = x ? x[d] : 0.0;  // missing steps are 0.0 in world units
+      const double rel = d < shared ? cur[d] : 0.0;
+      o[d] = static_cast<float>((value - rel) / static_cast<double>(e.std[d]));
+    }
+  }
+}
+
+size_t SceneInputs::neighbors(const Scene& scene, const int* type_of, size_t node, int agent, int edge, int t,
+                              size_t* indices, float* scaling, size_t capacity) const {
+  const int dst = agents_[static_cast<size_t>(agent)].edges[static_cast<size_t>(edge)].dst_type;
+  size_t count = 0;
+  for (size_t j = 0; j < scene.num_agents; ++j) {
+    if (j == node || type_of[j] != dst) continue;
+    const float s = edge_scaling(scene, type_of, node, j, t);
+    if (s > threshold_) {
+      if (count < capacity) {
+        indices[count] = j;
+        if (scaling) scaling[count] = s;
+      }
+      ++count;
+    }
+  }
+  return count;
+}
+
+float SceneInputs::edge_mask(const Scene& scene, const int* type_of, size_t node, int t) const {
+  double sum = 0;
+  for (size_t j = 0; j < scene.num_agents; ++j) {
+    const float s = edge_scaling(scene, type_of, node, j, t);
+    if (s > threshold_) sum += s;
+  }
+  return static_cast<float>(std::min(1.0, sum));
+}
+
+Status SceneInputs::encoder_inputs(const Scene& scene, const int* type_of, size_t node, int agent, int t,
+                                   size_t max_neighbors, float* history, float* const* edge_neighbors,
+                                   float* mask, float* scratch) const {
+  const AgentTrack& a = scene.agents[node];
+  node_history(a, agent, t, history);
+  const AgentTables& tab = agents_[static_cast<size_t>(agent)];
+  const auto combine = model_.hyperparameters.edge_state_combine;
+  size_t total_neighbors = 0;
+  for (size_t e = 0; e < tab.edges.size(); ++e) {
+    if (edge_neighbors == nullptr || edge_neighbors[e] == nullptr) continue;
+    const size_t Dn = tab.edges[e].std.size();
+    const size_t n = static_cast<size_t>(history_steps_) * Dn;
+    float* out = edge_neighbors[e];
+    std::fill(out, out + n, 0.f);  // no neighbour gives a zero block
+    size_t count = 0;
+    const int dst = tab.edges[e].dst_type;
+    for (size_t j = 0; j < scene.num_agents; ++j) {
+      if (j == node || type_of[j] != dst) continue;
+      if (edge_scaling(scene, type_of, node, j, t) <= threshold_) continue;
+      if (++total_neighbors > max_neighbors)
+        return Status::CapacityExceeded("agent '" + std::string(a.id) + "' has more than max_neighbors = " +
+                                        std::to_string(max_neighbors) + " neighbours at timestep " +
+                                        std::to_string(t));
+      neighbor_history(a, scene.agents[j], agent, static_cast<int>(e), t, scratch);
+      for (size_t k = 0; k < n; ++k) {
+        switch (combine) {
+          case EdgeStateCombine::Max: out[k] = count == 0 ? scratch[k] : std::max(out[k], scratch[k]); break;
+          default: out[k] += scratch[k]; break;  // Sum, and Mean before its division below
+        }
+      }
+      ++count;
+    }
+    if (combine == EdgeStateCombine::Mean && count > 0)
+      for (size_t k = 0; k < n; ++k) out[k] /= static_cast<float>(count);
+  }
+  if (mask) *mask = edge_mask(scene, type_of, node, t);
+  return Status::Ok();
+}
+
+void SceneInputs::robot_future(const AgentTrack& node, const AgentTrack& robot, int agent, int t, int horizon,
+                               float* present_row, float* future) const {
+  const std::vector<float>& std_dev = agents_[static_cast<size_t>(agent)].robot_std;
+  const size_t Dr = std_dev.size();
+  const size_t shared = std::min(Dr, static_cast<size_t>(node.state_dim));
+  for (int k = 0; k <= horizon; ++k) {
+    float* o = k == 0 ? present_row : future + static_cast<size_t>(k - 1) * Dr;
+    const int s = t + k;
+    if (!present(robot, s) || !present(node, s)) {
+      std::fill(o, o + Dr, 0.f);
+      continue;
+    }
+    const double* r = state_at(robot, s);
+    const double* n = state_at(node, s);
+    for (size_t d = 0; d < Dr; ++d) {
+      const double rel = d < shared ? n[d] : 0.0;
+      o[d] = static_cast<float>((r[d] - rel) / static_cast<double>(std_dev[d]));
+    }
+  }
+}
+
+void SceneInputs::map_input(const SceneMap& map, const AgentTrack& node, int agent, int t, float* out) const {
+  const AgentModel& am = model_.agents[static_cast<size_t>(agent)];
+  const MapEncoderDef& spec = *am.map_encoder;
+  const double* cur = state_at(node, t);
+  crop_map_patch(map, cur[0], cur[1], cur[spec.heading_state_index], spec, out);
+  const size_t n = static_cast<size_t>(map.channels) * static_cast<size_t>(spec.patch_size[1] + spec.patch_size[3]) *
+                   static_cast<size_t>(spec.patch_size[0] + spec.patch_size[2]);
+  for (size_t i = 0; i < n; ++i) out[i] = out[i] * 2.f - 1.f;
+}
+
+}  // namespace trajrt
