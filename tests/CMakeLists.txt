@@ -1,0 +1,106 @@
+# Tests. Everything that reads a converted model requires the `convert_models`
+# fixture, which fills ${CMAKE_BINARY_DIR}/models from ${TRAJRT_SHARED_DIR}.
+include(GoogleTest)
+
+set(TRAJRT_TEST_MODELS_DIR ${CMAKE_BINARY_DIR}/models)
+
+add_test(NAME convert_models
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/convert_all.sh ${CMAKE_BINARY_DIR} ${TRAJRT_SHARED_DIR})
+set_tests_properties(convert_models PROPERTIES FIXTURES_SETUP convert_models TIMEOUT 900 LABELS converter)
+
+# trajrt_gtest(name SOURCES... [MODELS]): one GoogleTest executable; MODELS
+# makes each of its tests require the convert_models fixture.
+function(trajrt_gtest name)
+  cmake_parse_arguments(ARG "MODELS" "" "SOURCES" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE trajrt_graph GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(${name} PRIVATE TRAJRT_TEST_MODELS_DIR="${TRAJRT_TEST_MODELS_DIR}")
+  trajrt_enable_warnings(${name})
+  set(props LABELS unit)
+  if(ARG_MODELS)
+    list(APPEND props FIXTURES_REQUIRED convert_models)
+  endif()
+  # PRE_TEST: list the tests when ctest runs, so building never runs test code.
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES ${props})
+endfunction()
+
+trajrt_gtest(status_test SOURCES graph/status_test.cpp)
+trajrt_gtest(model_loader_test SOURCES graph/model_loader_test.cpp MODELS)
+trajrt_gtest(tensor_dump_test SOURCES graph/tensor_dump_test.cpp MODELS)
+trajrt_gtest(inspect_test SOURCES graph/inspect_test.cpp MODELS)
+
+# The CLI: help, inspect of the optional encoder parts, exit code 2 for unusable input.
+add_test(NAME cli.help COMMAND trajrt --help)
+set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "inspect")
+add_test(NAME cli.inspect_help COMMAND trajrt inspect --help)
+set_tests_properties(cli.inspect_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: trajrt inspect")
+add_test(NAME cli.inspect_map_encoder COMMAND trajrt inspect ${TRAJRT_TEST_MODELS_DIR}/int_ee_me.trajrt)
+set_tests_properties(cli.inspect_map_encoder PROPERTIES
+  FIXTURES_REQUIRED convert_models
+  PASS_REGULAR_EXPRESSION "Conv2d 'VEHICLE/map_encoder/convs\\.0'[^\n]*\n *in: *map_patch[^\n]*\\(MapPatch\\)")
+add_test(NAME cli.inspect_robot_future COMMAND trajrt inspect ${TRAJRT_TEST_MODELS_DIR}/robot.trajrt)
+set_tests_properties(cli.inspect_robot_future PROPERTIES
+  FIXTURES_REQUIRED convert_models
+  PASS_REGULAR_EXPRESSION "LSTM 'robot_future_encoder' \\([^)]*bidirectional[^\n]*\n *in: *[^\n]*\\(RobotFuture\\)")
+add_test(NAME cli.inspect_json COMMAND trajrt inspect --json ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt)
+set_tests_properties(cli.inspect_json PROPERTIES
+  FIXTURES_REQUIRED convert_models PASS_REGULAR_EXPRESSION "\"prediction_horizon\": 12")
+# Exit code 2 (not 1, not a crash) for a missing file, a non-model file, an unknown command.
+function(trajrt_cli_exit2_test name)
+  add_test(NAME cli.exit2_${name} COMMAND sh -c "\"$0\" \"$@\"; test $? -eq 2" $<TARGET_FILE:trajrt> ${ARGN})
+endfunction()
+trajrt_cli_exit2_test(missing_file inspect /nonexistent.trajrt)
+trajrt_cli_exit2_test(not_a_model inspect ${CMAKE_CURRENT_SOURCE_DIR}/convert_all.sh)
+trajrt_cli_exit2_test(no_file inspect)
+trajrt_cli_exit2_test(unknown_command no-such-command)
+
+# Converter unit tests (Python), when present.
+file(GLOB TRAJRT_CONVERTER_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/converter/test_*.py)
+if(TRAJRT_CONVERTER_TESTS)
+  add_test(NAME converter_python
+           COMMAND ${TRAJRT_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/converter -v)
+  set_tests_properties(converter_python PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${TRAJRT_CONVERTER_PYTHONPATH};TRAJRT_BUILD_DIR=${CMAKE_BINARY_DIR};TRAJRT_SHARED_DIR=${TRAJRT_SHARED_DIR}"
+    FIXTURES_REQUIRED convert_models
+    LABELS converter
+    TIMEOUT 900)
+endif()
+
+# Runtime, data and golden tests: they also link the runtime and the tools'
+# libraries, and read ../shared (TRAJRT_SHARED_DIR) directly.
+function(trajrt_runtime_gtest name)
+  trajrt_gtest(${name} SOURCES ${ARGN} MODELS)
+  target_link_libraries(${name} PRIVATE trajrt_runtime trajrt_golden trajrt_data)
+  target_compile_definitions(${name} PRIVATE TRAJRT_SHARED_DIR="${TRAJRT_SHARED_DIR}")
+endfunction()
+
+trajrt_runtime_gtest(arena_planner_test graph/arena_planner_test.cpp)
+trajrt_runtime_gtest(golden_test runtime/golden_test.cpp)
+trajrt_runtime_gtest(no_allocation_test runtime/no_allocation_test.cpp)
+trajrt_runtime_gtest(predictor_input_errors_test runtime/predictor_input_errors_test.cpp)
+trajrt_runtime_gtest(prediction_outputs_test runtime/prediction_outputs_test.cpp)
+trajrt_runtime_gtest(eth_ucy_reader_test data/eth_ucy_reader_test.cpp)
+
+# check-golden's exit codes: 0 within tolerance, 2 unusable input.
+add_test(NAME cli.check_golden_eth_vel
+         COMMAND trajrt check-golden --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                 --golden ${TRAJRT_SHARED_DIR}/trajectron/goldens/eth_vel/eth_test_biwi_eth.json --json)
+set_tests_properties(cli.check_golden_eth_vel PROPERTIES FIXTURES_REQUIRED convert_models
+                     PASS_REGULAR_EXPRESSION "\"ok\":true")
+trajrt_cli_exit2_test(check_golden_missing check-golden --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                      --golden /nonexistent.json)
+# A golden of another model fails the check (exit 1), it does not crash.
+add_test(NAME cli.check_golden_wrong_model
+         COMMAND sh -c "\"$0\" \"$@\"; test $? -eq 1" $<TARGET_FILE:trajrt> check-golden
+                 --model ${TRAJRT_TEST_MODELS_DIR}/hotel_vel.trajrt
+                 --golden ${TRAJRT_SHARED_DIR}/trajectron/goldens/eth_vel/eth_test_biwi_eth.json)
+set_tests_properties(cli.check_golden_wrong_model PROPERTIES FIXTURES_REQUIRED convert_models)
+add_test(NAME cli.predict_json
+         COMMAND trajrt predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                 --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --json)
+set_tests_properties(cli.predict_json PROPERTIES FIXTURES_REQUIRED convert_models
+                     PASS_REGULAR_EXPRESSION "^\\{\"agents\":\\[\\{\"id\":\"41\"")
+trajrt_cli_exit2_test(predict_bad_derivative predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                      --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --derivative future)
+trajrt_cli_exit2_test(predict_missing_data predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                      --data /nonexistent.txt --t 3)

@@ -1,0 +1,66 @@
+// The six pedestrian models against the original Trajectron++ outputs
+// (../shared/trajectron/goldens): every field within the tolerances of
+// tools/golden/golden_check.h. Prints the max error per field and model.
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include "../graph/test_files.h"
+#include "golden_check.h"
+
+namespace trajrt {
+namespace {
+
+struct GoldenCaseFile {
+  const char* model;
+  const char* file;
+};
+
+class PedestrianGoldens : public ::testing::TestWithParam<GoldenCaseFile> {};
+
+TEST_P(PedestrianGoldens, EveryFieldWithinTolerance) {
+  const GoldenCaseFile& g = GetParam();
+  auto model = Model::load(testing::model_path(g.model));
+  ASSERT_TRUE(model.ok()) << model.status();
+  const std::string path = std::string(TRAJRT_SHARED_DIR) + "/trajectron/goldens/" + g.model + "/" + g.file;
+  auto golden = golden::GoldenFile::load(path);
+  ASSERT_TRUE(golden.ok()) << golden.status();
+  ASSERT_EQ(golden->cases.size(), 150u);
+  auto result = golden::check_golden(*model, *golden);
+  ASSERT_TRUE(result.ok()) << result.status();
+  std::cout << result->to_text();
+  for (const char* field : {"x_st", "states_st", "edge_scaling", "neighbor_ids", "x_enc", "pz", "ml", "modes"}) {
+    bool found = false;
+    for (const auto& f : result->fields) found |= f.name == field;
+    EXPECT_TRUE(found) << "field " << field << " was not compared";
+  }
+  for (const auto& f : result->fields)
+    EXPECT_LE(f.max_error, f.tolerance) << g.model << " " << f.name << " worst at " << f.worst_case;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Models, PedestrianGoldens,
+    ::testing::Values(GoldenCaseFile{"eth_vel", "eth_test_biwi_eth.json"},
+                      GoldenCaseFile{"eth_attention_radius_3", "eth_test_biwi_eth.json"},
+                      GoldenCaseFile{"hotel_vel", "hotel_test_biwi_hotel.json"},
+                      GoldenCaseFile{"hotel_attention_radius_3", "hotel_test_biwi_hotel.json"},
+                      GoldenCaseFile{"zara1_vel", "zara1_test_crowds_zara01.json"},
+                      GoldenCaseFile{"zara1_attention_radius_3", "zara1_test_crowds_zara01.json"}),
+    [](const ::testing::TestParamInfo<GoldenCaseFile>& param) { return std::string(param.param.model); });
+
+// The position-distribution models must also have compared their ml_gmm.
+TEST(PedestrianGoldens, DistributionModelsCompareTheirGmm) {
+  auto model = Model::load(testing::model_path("eth_attention_radius_3"));
+  ASSERT_TRUE(model.ok()) << model.status();
+  auto golden = golden::GoldenFile::load(std::string(TRAJRT_SHARED_DIR) +
+                                         "/trajectron/goldens/eth_attention_radius_3/eth_test_biwi_eth.json");
+  ASSERT_TRUE(golden.ok()) << golden.status();
+  auto result = golden::check_golden(*model, *golden);
+  ASSERT_TRUE(result.ok()) << result.status();
+  int gmm_fields = 0;
+  for (const auto& f : result->fields) gmm_fields += (f.name == "ml_gmm_mus" || f.name == "ml_gmm_cov") && f.compared > 0;
+  EXPECT_EQ(gmm_fields, 2);
+}
+
+}  // namespace
+}  // namespace trajrt

@@ -1,0 +1,101 @@
+// predict() performs zero heap allocations: every operator new in this binary
+// is counted while a predict() runs (Eigen's test/nomalloc.cpp does the same).
+// Error paths may allocate their message; successful calls never do.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "../graph/test_files.h"
+#include "test_scenes.h"
+#include "trajrt/predictor.h"
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+
+void* counted_alloc(std::size_t n, std::size_t align = 0) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  void* p = align ? std::aligned_alloc(align, (n + align - 1) / align * align) : std::malloc(n ? n : 1);
+  if (!p) throw std::bad_alloc();
+  return p;
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return counted_alloc(n); }
+void* operator new[](std::size_t n) { return counted_alloc(n); }
+void* operator new(std::size_t n, std::align_val_t a) { return counted_alloc(n, static_cast<std::size_t>(a)); }
+void* operator new[](std::size_t n, std::align_val_t a) { return counted_alloc(n, static_cast<std::size_t>(a)); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  try { return counted_alloc(n); } catch (...) { return nullptr; }
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+
+namespace trajrt {
+namespace {
+
+class CountAllocations {
+ public:
+  CountAllocations() { g_allocations = 0; g_counting = true; }
+  ~CountAllocations() { g_counting = false; }
+  long count() const { return g_allocations.load(); }
+};
+
+TEST(NoAllocation, CounterSeesAllocations) {
+  CountAllocations counter;
+  auto* v = new std::vector<int>(100);
+  delete v;
+  EXPECT_GE(counter.count(), 2);  // the hook works, so a zero below means something
+}
+
+TEST(NoAllocation, PredictAllocatesNothingAcrossVaryingScenes) {
+  for (const char* name : {"eth_vel", "eth_attention_radius_3"}) {
+    auto model = Model::load(testing::model_path(name));
+    ASSERT_TRUE(model.ok()) << model.status();
+    auto scene = testing::eth_scene();
+    ASSERT_GT(scene.agents.size(), 100u);
+    PredictorOptions options;
+    options.max_agents = 512;
+    options.max_neighbors = 64;
+    options.max_samples = 64;
+    options.decoder_tile_rows = 100;  // several tiles per call
+    auto predictor = Predictor::create(*model, options);
+    ASSERT_TRUE(predictor.ok()) << predictor.status();
+    Prediction out = (*predictor)->make_prediction();
+    PredictRequest request;
+    request.all_modes = true;
+    request.most_likely_distribution = true;
+    request.full_distribution = true;
+    request.num_samples = 20;
+    request.keep_condition = true;
+    const Scene view = scene.scene();
+    size_t max_agents_seen = 0, min_agents_seen = 1000, calls = 0;
+    long allocations = 0;
+    for (int t = 5; t < 400; t += 13) {
+      request.seed = static_cast<uint64_t>(t);
+      request.num_samples = (t % 3) * 10;
+      Status s;
+      {
+        CountAllocations counter;
+        s = (*predictor)->predict(view, t, request, out);
+        allocations += counter.count();
+      }
+      ASSERT_TRUE(s.ok()) << s;
+      max_agents_seen = std::max(max_agents_seen, out.num_agents());
+      min_agents_seen = std::min(min_agents_seen, out.num_agents());
+      ++calls;
+    }
+    EXPECT_EQ(allocations, 0) << name << ": heap allocations inside predict() over " << calls << " calls";
+    EXPECT_GT(max_agents_seen, min_agents_seen) << "the scenes should vary in agent count";
+    EXPECT_GT(max_agents_seen, 3u);
+  }
+}
+
+}  // namespace
+}  // namespace trajrt

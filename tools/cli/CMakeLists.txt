@@ -1,0 +1,8 @@
+# The `trajrt` command-line tool: one <name>_command.cpp per subcommand.
+add_executable(trajrt
+  main.cpp
+  inspect_command.cpp
+  check_golden_command.cpp
+  predict_command.cpp)
+target_link_libraries(trajrt PRIVATE trajrt_graph trajrt_golden trajrt_data nlohmann_json::nlohmann_json)
+trajrt_enable_warnings(trajrt)

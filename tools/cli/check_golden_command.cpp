@@ -1,0 +1,74 @@
+// trajrt check-golden --model M.trajrt --golden FILE.json [--json]
+// Rebuilds every case of a golden file from its scene, runs trajrt and prints
+// the max error of every field. Exit 0: all within tolerance; 1: some field is
+// not; 2: unusable input. Others script against this: keep it stable.
+#include <iostream>
+#include <string>
+
+#include "commands.h"
+#include "golden_check.h"
+
+namespace trajrt::cli {
+namespace {
+
+void print_help(std::ostream& os) {
+  os << "usage: trajrt check-golden --model M.trajrt --golden FILE.json [--json]\n"
+        "\n"
+        "Rebuilds every case of a Trajectron++ golden file (tpp-golden-1) from its scene,\n"
+        "runs the model and prints the largest error of every compared field against its\n"
+        "tolerance (x_st, states_st, edge_scaling 1e-6; x_enc, pz 1e-5; ml, modes,\n"
+        "ml_gmm mus 1e-4 m; ml_gmm cov 1e-4 relative).\n"
+        "\n"
+        "  --model M    the converted model\n"
+        "  --golden F   the golden file\n"
+        "  --json       print the result as one JSON object on the last line\n"
+        "\n"
+        "exit status: 0 all fields within tolerance, 1 some field is not, 2 unusable input\n";
+}
+
+int run(int argc, char** argv) {
+  std::string model_path, golden_path;
+  bool json = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      print_help(std::cout);
+      return kExitOk;
+    } else if (arg == "--json") {
+      json = true;
+    } else if ((arg == "--model" || arg == "--golden") && i + 1 < argc) {
+      (arg == "--model" ? model_path : golden_path) = argv[++i];
+    } else {
+      std::cerr << "trajrt check-golden: unexpected argument '" << arg << "'\n";
+      print_help(std::cerr);
+      return kExitUsage;
+    }
+  }
+  if (model_path.empty() || golden_path.empty()) {
+    std::cerr << "trajrt check-golden: --model and --golden are required\n";
+    return kExitUsage;
+  }
+  auto model = Model::load(model_path);
+  if (!model.ok()) {
+    std::cerr << "trajrt check-golden: " << model.status() << "\n";
+    return kExitUsage;
+  }
+  auto golden = golden::GoldenFile::load(golden_path);
+  if (!golden.ok()) {
+    std::cerr << "trajrt check-golden: " << golden.status() << "\n";
+    return kExitUsage;
+  }
+  auto result = golden::check_golden(*model, *golden);
+  if (!result.ok()) {
+    std::cerr << "trajrt check-golden: " << result.status() << "\n";
+    return kExitUsage;
+  }
+  std::cout << (json ? result->to_json() + "\n" : result->to_text());
+  return result->ok() ? kExitOk : kExitFailure;
+}
+
+}  // namespace
+
+const Command kCheckGoldenCommand{"check-golden", "compare trajrt with a Trajectron++ golden file", run, print_help};
+
+}  // namespace trajrt::cli

@@ -1,0 +1,161 @@
+// trajrt predict --model M.trajrt --data FILE --t T [--derivative central|causal] [--json]
+// Predicts every agent present at step T of a raw ETH/UCY scene. Others script
+// against the --json output: keep it stable.
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "eth_ucy_reader.h"
+#include "trajrt/predictor.h"
+
+namespace trajrt::cli {
+namespace {
+
+void print_help(std::ostream& os) {
+  os << "usage: trajrt predict --model M.trajrt --data FILE --t T [--derivative central|causal] [--json]\n"
+        "\n"
+        "Reads a raw ETH/UCY tracker file (frame id, track id, x, y; every 10th frame is one\n"
+        "step; positions centred on the scene mean) and predicts every agent present at\n"
+        "step T with at least the model's minimum history: the most likely path (argmax z,\n"
+        "GMM mode) and one path per latent mode with its probability p(z|x), in the scene's\n"
+        "centred world frame (metres).\n"
+        "\n"
+        "  --model M          the converted model\n"
+        "  --data FILE        raw ETH/UCY tracker file\n"
+        "  --t T              scene timestep to predict from\n"
+        "  --derivative D     central (np.gradient, what the released weights expect; default)\n"
+        "                     or causal (backward differences, the only one possible online)\n"
+        "  --top N            modes listed per agent in the text output (default 3)\n"
+        "  --json             last line: {\"t\": T, \"agents\": [{\"id\", \"type\", \"ml\": [[x, y], ...],\n"
+        "                     \"modes\": [{\"p\", \"traj\"}, ...]}, ...]} (modes in latent order)\n";
+}
+
+void print_path(const float* p, int horizon) {
+  for (int k = 0; k < horizon; ++k) std::printf(" (%.2f, %.2f)", p[2 * k], p[2 * k + 1]);
+  std::printf("\n");
+}
+
+void print_agent_text(const AgentTrack& track, const Prediction& out, size_t a, int top) {
+  const int K = out.latent_k(), PH = out.horizon();
+  const int z = out.agent(a).most_likely_z;
+  std::printf("agent %s (%.*s)\n  most likely  z=%-2d p=%.3f:", std::string(track.id).c_str(),
+              static_cast<int>(track.type.size()), track.type.data(), z, out.pz(a)[z]);
+  print_path(out.most_likely(a), PH);
+  std::vector<int> order(static_cast<size_t>(K));
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return out.pz(a)[x] > out.pz(a)[y]; });
+  for (int i = 0; i < std::min(top, K); ++i) {
+    std::printf("  mode %-2d      p=%.3f:", order[static_cast<size_t>(i)], out.pz(a)[order[static_cast<size_t>(i)]]);
+    print_path(out.mode(a, order[static_cast<size_t>(i)]), PH);
+  }
+}
+
+int run(int argc, char** argv) {
+  std::string model_path, data_path, derivative_arg = "central";
+  long t = -1;
+  int top = 3;
+  bool json = false, have_t = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
+    if (arg == "--help" || arg == "-h") {
+      print_help(std::cout);
+      return kExitOk;
+    } else if (arg == "--json") {
+      json = true;
+    } else if (arg == "--model" || arg == "--data" || arg == "--derivative" || arg == "--t" || arg == "--top") {
+      const char* v = next();
+      if (!v) {
+        std::cerr << "trajrt predict: " << arg << " needs a value\n";
+        return kExitUsage;
+      }
+      if (arg == "--model") model_path = v;
+      else if (arg == "--data") data_path = v;
+      else if (arg == "--derivative") derivative_arg = v;
+      else {
+        char* end = nullptr;
+        const long value = std::strtol(v, &end, 10);
+        if (!end || *end || end == v || value < 0 || value > 100000000) {
+          std::cerr << "trajrt predict: " << arg << " needs a non-negative integer, got '" << v << "'\n";
+          return kExitUsage;
+        }
+        if (arg == "--t") t = value, have_t = true;
+        else top = static_cast<int>(value);
+      }
+    } else {
+      std::cerr << "trajrt predict: unexpected argument '" << arg << "'\n";
+      print_help(std::cerr);
+      return kExitUsage;
+    }
+  }
+  data::Derivative derivative;
+  if (model_path.empty() || data_path.empty() || !have_t) {
+    std::cerr << "trajrt predict: --model, --data and --t are required\n";
+    return kExitUsage;
+  }
+  if (!data::parse_derivative(derivative_arg, derivative)) {
+    std::cerr << "trajrt predict: --derivative must be central or causal, got '" << derivative_arg << "'\n";
+    return kExitUsage;
+  }
+  auto model = Model::load(model_path);
+  if (!model.ok()) {
+    std::cerr << "trajrt predict: " << model.status() << "\n";
+    return kExitUsage;
+  }
+  auto scene = data::read_eth_ucy(data_path, derivative, (*model)->environment.dt);
+  if (!scene.ok()) {
+    std::cerr << "trajrt predict: " << scene.status() << "\n";
+    return kExitUsage;
+  }
+  if (t >= scene->timesteps) {
+    std::cerr << "trajrt predict: --t " << t << " is past the scene's last timestep " << scene->timesteps - 1 << "\n";
+    return kExitUsage;
+  }
+  PredictorOptions options;
+  options.max_agents = std::max<size_t>(scene->agents.size(), 1);
+  options.max_neighbors = options.max_agents;
+  options.max_samples = 0;
+  auto predictor = Predictor::create(*model, options);
+  if (!predictor.ok()) {
+    std::cerr << "trajrt predict: " << predictor.status() << "\n";
+    return kExitUsage;
+  }
+  Prediction out = (*predictor)->make_prediction();
+  PredictRequest request;
+  request.all_modes = true;
+  const Scene view = scene->scene();
+  Status s = (*predictor)->predict(view, static_cast<int>(t), request, out);
+  if (!s.ok()) {
+    std::cerr << "trajrt predict: " << s << "\n";
+    return kExitUsage;
+  }
+
+  const int K = out.latent_k(), PH = out.horizon();
+  auto path = [&](const float* p) {
+    nlohmann::json j = nlohmann::json::array();
+    for (int k = 0; k < PH; ++k) j.push_back({p[2 * k], p[2 * k + 1]});
+    return j;
+  };
+  nlohmann::json result = {{"t", t}, {"agents", nlohmann::json::array()}};
+  for (size_t a = 0; a < out.num_agents(); ++a) {
+    const AgentTrack& track = view.agents[out.agent(a).scene_index];
+    nlohmann::json agent = {{"id", std::string(track.id)}, {"type", std::string(track.type)},
+                            {"ml", path(out.most_likely(a))}, {"modes", nlohmann::json::array()}};
+    for (int k = 0; k < K; ++k) agent["modes"].push_back({{"p", out.pz(a)[k]}, {"traj", path(out.mode(a, k))}});
+    result["agents"].push_back(agent);
+    if (!json) print_agent_text(track, out, a, top);
+  }
+  if (json) std::cout << result.dump() << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+const Command kPredictCommand{"predict", "predict every agent of a raw ETH/UCY scene at one step", run, print_help};
+
+}  // namespace trajrt::cli

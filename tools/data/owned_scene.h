@@ -1,0 +1,44 @@
+// OwnedScene: a Scene together with the memory it views (ids, types, states),
+// for scenes read from files. Move-only, so the views never dangle.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "trajrt/scene.h"
+
+namespace trajrt::data {
+
+struct OwnedAgent {
+  std::string id, type;
+  int first_timestep = 0;
+  int state_dim = 0;
+  bool is_robot = false;
+  std::vector<double> states;  // [steps][state_dim]
+  int last_timestep() const {
+    return first_timestep + (state_dim ? static_cast<int>(states.size()) / state_dim : 0) - 1;
+  }
+};
+
+class OwnedScene {
+ public:
+  OwnedScene() = default;
+  OwnedScene(OwnedScene&&) = default;
+  OwnedScene& operator=(OwnedScene&&) = default;
+  OwnedScene(const OwnedScene&) = delete;
+  OwnedScene& operator=(const OwnedScene&) = delete;
+
+  std::string name;
+  double dt = 0;
+  int timesteps = 0;  // 1 + the last timestep of any agent
+  std::vector<OwnedAgent> agents;
+
+  // Refreshes the views; call after changing `agents`.
+  void rebuild_tracks();
+  Scene scene() const { return Scene{dt, tracks_.data(), tracks_.size()}; }
+
+ private:
+  std::vector<AgentTrack> tracks_;
+};
+
+}  // namespace trajrt::data

@@ -1,0 +1,179 @@
+#include "golden_file.h"
+
+#include <cmath>
+#include <fstream>
+#include <cstring>
+#include <functional>
+#include <iterator>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+namespace trajrt::golden {
+namespace {
+
+using nlohmann::json;
+
+// Flattens a nested JSON array of numbers (null = NaN) and records its shape.
+Status flatten(const json& j, Array& out, const std::string& what) {
+  out = Array{};
+  if (j.is_null()) return Status::Ok();
+  const json* level = &j;
+  while (level->is_array()) {
+    out.shape.push_back(static_cast<int>(level->size()));
+    if (level->empty()) break;
+    level = &(*level)[0];
+  }
+  std::function<Status(const json&, size_t)> walk = [&](const json& node, size_t depth) -> Status {
+    if (depth == out.shape.size()) {
+      if (node.is_null()) out.data.push_back(std::numeric_limits<double>::quiet_NaN());
+      else if (node.is_number()) out.data.push_back(node.get<double>());
+      else return Status::InvalidArgument(what + ": expected a number or null");
+      return Status::Ok();
+    }
+    if (!node.is_array() || static_cast<int>(node.size()) != out.shape[depth])
+      return Status::InvalidArgument(what + ": ragged array");
+    for (const json& child : node) TRAJRT_RETURN_IF_ERROR(walk(child, depth + 1));
+    return Status::Ok();
+  };
+  if (!out.shape.empty() && out.shape.back() == 0) return Status::Ok();
+  return walk(j, 0);
+}
+
+}  // namespace
+
+std::vector<AgentTrack> GoldenFile::tracks() const {
+  std::vector<AgentTrack> out;
+  out.reserve(nodes.size());
+  for (const GoldenNode& n : nodes) {
+    AgentTrack a;
+    a.id = n.id;
+    a.type = n.type;
+    a.first_timestep = n.first_timestep;
+    a.state_dim = n.state_dim;
+    a.num_steps = n.state_dim ? static_cast<int>(n.states.size() / static_cast<size_t>(n.state_dim)) : 0;
+    a.states = n.states.data();
+    a.is_robot = n.is_robot;
+    out.push_back(a);
+  }
+  return out;
+}
+
+Result<GoldenFile> GoldenFile::load(const std::string& path) {
+  try {
+    return load_unchecked(path);
+  } catch (const std::exception& e) {  // a JSON value of an unexpected type
+    return Status::InvalidArgument(path + ": " + e.what());
+  }
+}
+
+Result<GoldenFile> GoldenFile::load_unchecked(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Status::IoError("cannot open golden file " + path);
+  json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) return Status::InvalidArgument(path + ": not a JSON object");
+  GoldenFile g;
+  g.path = path;
+  g.format = j.value("format", "");
+  if (g.format != "tpp-golden-1") return Status::InvalidArgument(path + ": format '" + g.format + "' is not tpp-golden-1");
+  g.model = j.value("model", "");
+  g.derivative = j.value("derivative", "");
+  if (!j.contains("scene") || !j["scene"].is_object() || !j["scene"].contains("nodes"))
+    return Status::InvalidArgument(path + ": no scene.nodes");
+  const json& scene = j["scene"];
+  g.dt = scene.value("dt", 0.0);
+  for (const json& n : scene["nodes"]) {
+    GoldenNode node;
+    node.id = n.value("id", "");
+    node.type = n.value("type", "");
+    node.first_timestep = n.value("first_timestep", 0);
+    node.is_robot = n.value("is_robot", false);
+    Array states;
+    TRAJRT_RETURN_IF_ERROR(flatten(n.value("states", json::array()), states, "node " + node.id + " states"));
+    if (states.shape.size() != 2) return Status::InvalidArgument(path + ": node " + node.id + " states are not [steps][dim]");
+    node.state_dim = states.shape[1];
+    node.states = std::move(states.data);
+    g.nodes.push_back(std::move(node));
+  }
+  const std::string dir = path.find('/') == std::string::npos ? "." : path.substr(0, path.find_last_of('/'));
+  auto read_raw = [&](const std::string& file, std::vector<uint8_t>& bytes) -> Status {
+    std::ifstream raw(dir + "/" + file, std::ios::binary);
+    if (!raw) return Status::IoError(path + ": cannot open " + dir + "/" + file);
+    bytes.assign(std::istreambuf_iterator<char>(raw), std::istreambuf_iterator<char>());
+    return Status::Ok();
+  };
+  // Non-map models' files describe the map but ship no raster (data_file null).
+  if (scene.contains("map") && scene["map"].is_object() && scene["map"].value("data_file", json()).is_string()) {
+    const json& m = scene["map"];
+    Array shape, homography;
+    TRAJRT_RETURN_IF_ERROR(flatten(m.value("shape", json()), shape, "scene.map.shape"));
+    TRAJRT_RETURN_IF_ERROR(flatten(m.value("homography", json()), homography, "scene.map.homography"));
+    if (shape.data.size() != 3 || homography.data.size() != 9)
+      return Status::InvalidArgument(path + ": scene.map needs a [C, X, Y] shape and a 3x3 homography");
+    TRAJRT_RETURN_IF_ERROR(read_raw(m.value("data_file", ""), g.map_data));
+    const size_t expect = static_cast<size_t>(shape.data[0] * shape.data[1] * shape.data[2]);
+    if (g.map_data.size() != expect)
+      return Status::InvalidArgument(path + ": map raster has " + std::to_string(g.map_data.size()) +
+                                     " bytes, its shape says " + std::to_string(expect));
+    g.has_map = true;
+    g.map.channels = static_cast<int>(shape.data[0]);
+    g.map.size_x = static_cast<int>(shape.data[1]);
+    g.map.size_y = static_cast<int>(shape.data[2]);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) g.map.homography[r][c] = homography.data[static_cast<size_t>(r * 3 + c)];
+  }
+  if (j.contains("map_patches") && j["map_patches"].is_object() &&
+      j["map_patches"].value("data_file", json()).is_string()) {
+    std::vector<uint8_t> bytes;
+    TRAJRT_RETURN_IF_ERROR(read_raw(j["map_patches"].value("data_file", ""), bytes));
+    Array shape;
+    TRAJRT_RETURN_IF_ERROR(flatten(j["map_patches"].value("shape", json()), shape, "map_patches.shape"));
+    size_t n = 1;
+    for (double d : shape.data) n *= static_cast<size_t>(d), g.map_patches.shape.push_back(static_cast<int>(d));
+    if (bytes.size() != n * sizeof(float)) return Status::InvalidArgument(path + ": map patches file size does not match its shape");
+    std::vector<float> f(n);
+    std::memcpy(f.data(), bytes.data(), bytes.size());
+    g.map_patches.data.assign(f.begin(), f.end());
+  }
+  for (const json& c : j.value("cases", json::array())) {
+    GoldenCase gc;
+    gc.t = c.value("t", 0);
+    gc.node_id = c.value("node_id", "");
+    gc.first_history_index = c.value("first_history_index", 0);
+    const std::string what = "case t=" + std::to_string(gc.t) + " node " + gc.node_id;
+    TRAJRT_RETURN_IF_ERROR(flatten(c.value("x_st", json()), gc.x_st, what + " x_st"));
+    TRAJRT_RETURN_IF_ERROR(flatten(c.value("x_enc", json()), gc.x_enc, what + " x_enc"));
+    TRAJRT_RETURN_IF_ERROR(flatten(c.value("pz", json()), gc.pz, what + " pz"));
+    TRAJRT_RETURN_IF_ERROR(flatten(c.value("ml", json()), gc.ml, what + " ml"));
+    TRAJRT_RETURN_IF_ERROR(flatten(c.value("modes", json()), gc.modes, what + " modes"));
+    TRAJRT_RETURN_IF_ERROR(flatten(c.value("robot_future_st", json()), gc.robot_future_st, what + " robot_future_st"));
+    TRAJRT_RETURN_IF_ERROR(flatten(c.value("map_encoding", json()), gc.map_encoding, what + " map_encoding"));
+    if (c.contains("map_patch_index") && c["map_patch_index"].is_number_integer())
+      gc.map_patch_index = c["map_patch_index"].get<int>();
+    if (c.contains("ml_gmm") && c["ml_gmm"].is_object()) {
+      TRAJRT_RETURN_IF_ERROR(flatten(c["ml_gmm"].value("mus", json()), gc.ml_gmm_mus, what + " ml_gmm.mus"));
+      TRAJRT_RETURN_IF_ERROR(flatten(c["ml_gmm"].value("cov", json()), gc.ml_gmm_cov, what + " ml_gmm.cov"));
+    }
+    if (c.contains("ml_control_gmm") && c["ml_control_gmm"].is_object()) {
+      const json& g = c["ml_control_gmm"];
+      TRAJRT_RETURN_IF_ERROR(flatten(g.value("mus", json()), gc.ml_control_mus, what + " ml_control_gmm.mus"));
+      TRAJRT_RETURN_IF_ERROR(flatten(g.value("log_sigmas", json()), gc.ml_control_log_sigmas, what + " log_sigmas"));
+      TRAJRT_RETURN_IF_ERROR(flatten(g.value("corrs", json()), gc.ml_control_corrs, what + " corrs"));
+    }
+    if (c.contains("edge_scaling_ids"))
+      for (const json& id : c["edge_scaling_ids"]) gc.edge_scaling_ids.push_back(id.get<std::string>());
+    if (c.contains("neighbors") && c["neighbors"].is_object()) {
+      for (auto it = c["neighbors"].begin(); it != c["neighbors"].end(); ++it) {
+        GoldenNeighbors nb;
+        for (const json& id : it.value().value("ids", json::array())) nb.ids.push_back(id.get<std::string>());
+        TRAJRT_RETURN_IF_ERROR(flatten(it.value().value("states_st", json()), nb.states_st, what + " states_st"));
+        TRAJRT_RETURN_IF_ERROR(flatten(it.value().value("edge_scaling", json()), nb.edge_scaling, what + " edge_scaling"));
+        gc.neighbors[it.key()] = std::move(nb);
+      }
+    }
+    g.cases.push_back(std::move(gc));
+  }
+  g.map.data = g.map_data.data();  // after the moves above: the vector keeps its buffer
+  return g;
+}
+
+}  // namespace trajrt::golden

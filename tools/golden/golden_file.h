@@ -1,0 +1,82 @@
+// GoldenFile: a `tpp-golden-1` reference file (outputs of the original
+// Trajectron++ on a scene), parsed into a Scene plus per-case expectations.
+// The format is documented in ../shared/trajectron/GOLDEN_FORMAT*.md.
+//
+// JSON null is NaN (history padding). Fields a file lacks stay empty and are
+// not compared. Parsing allocates freely: this is a test and CLI tool, not the
+// predict path.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "trajrt/scene.h"
+#include "trajrt/status.h"
+
+namespace trajrt::golden {
+
+// A nested float array flattened row-major, with its shape.
+struct Array {
+  std::vector<int> shape;
+  std::vector<double> data;
+  bool empty() const { return data.empty(); }
+};
+
+struct GoldenNeighbors {
+  std::vector<std::string> ids;
+  Array states_st;     // [n][T][D_nbr]
+  Array edge_scaling;  // [n] (nuScenes files: over all connected agents, see edge_scaling_ids)
+};
+
+struct GoldenCase {
+  int t = 0;
+  std::string node_id;
+  int first_history_index = 0;
+  Array x_st;                                      // [T][D]
+  std::map<std::string, GoldenNeighbors> neighbors;  // by edge type name
+  std::vector<std::string> edge_scaling_ids;       // nuScenes files
+  Array x_enc, pz, ml, modes;                      // [X], [K], [PH][2], [K][PH][2]
+  Array robot_future_st;                           // [PH + 1][D_robot] (robot model)
+  Array map_encoding;                              // [32] (map models, VEHICLE)
+  int map_patch_index = -1;                        // into GoldenFile::map_patches
+  Array ml_gmm_mus, ml_gmm_cov;                    // [PH][2], [PH][2][2]
+  Array ml_control_mus, ml_control_log_sigmas, ml_control_corrs;  // [PH][2], [PH][2], [PH] (nuScenes)
+};
+
+struct GoldenNode {
+  std::string id, type;
+  int first_timestep = 0;
+  bool is_robot = false;
+  int state_dim = 0;
+  std::vector<double> states;  // [steps][state_dim]
+};
+
+struct GoldenFile {
+  std::string path, format, model, derivative;
+  double dt = 0;
+  std::vector<GoldenNode> nodes;
+  std::vector<GoldenCase> cases;
+  // The scene map (nuScenes map models): raster bytes beside the JSON file.
+  bool has_map = false;
+  std::vector<uint8_t> map_data;
+  SceneMap map;  // views map_data
+  // A few CNN inputs (before *2-1) the original cropped: [n][C][H][W].
+  Array map_patches;
+
+  // The Scene of this file: tracks as tracks() returns them, and the map if any.
+  Scene scene(const std::vector<AgentTrack>& tracks) const {
+    return Scene{dt, tracks.data(), tracks.size(), has_map ? &map : nullptr};
+  }
+
+  // Tracks viewing this file's nodes (valid while the GoldenFile lives, unmodified).
+  std::vector<AgentTrack> tracks() const;
+
+  static Result<GoldenFile> load(const std::string& path);
+
+ private:
+  static Result<GoldenFile> load_unchecked(const std::string& path);
+};
+
+}  // namespace trajrt::golden
