@@ -104,3 +104,18 @@ trajrt_cli_exit2_test(predict_bad_derivative predict --model ${TRAJRT_TEST_MODEL
                       --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --derivative future)
 trajrt_cli_exit2_test(predict_missing_data predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                       --data /nonexistent.txt --t 3)
+
+# Evaluation: grid mode, KDE, and the published ML numbers on eth and hotel.
+trajrt_runtime_gtest(gmm_mode_test eval/gmm_mode_test.cpp)
+trajrt_runtime_gtest(kde_test eval/kde_test.cpp)
+trajrt_runtime_gtest(eth_ucy_ml_test eval/eth_ucy_ml_test.cpp)
+target_link_libraries(gmm_mode_test PRIVATE trajrt_eval)
+target_link_libraries(kde_test PRIVATE trajrt_eval)
+target_link_libraries(eth_ucy_ml_test PRIVATE trajrt_eval)
+add_test(NAME cli.eval_json_hotel_ml
+         COMMAND trajrt eval --model ${TRAJRT_TEST_MODELS_DIR}/hotel_vel.trajrt
+                 --data ${TRAJRT_SHARED_DIR}/trajectron/raw/hotel/test --derivative central --metrics ml --json)
+set_tests_properties(cli.eval_json_hotel_ml PROPERTIES FIXTURES_REQUIRED convert_models
+                     PASS_REGULAR_EXPRESSION "\\{\"ml_ade\":0\\.21[0-9]*,\"ml_ade_se\":[^}]*\"n\":1197\\}")
+trajrt_cli_exit2_test(eval_bad_metric eval --model ${TRAJRT_TEST_MODELS_DIR}/hotel_vel.trajrt
+                      --data ${TRAJRT_SHARED_DIR}/trajectron/raw/hotel/test --derivative central --metrics xyz)

@@ -28,6 +28,7 @@ Prediction::Prediction(size_t max_agents, int latent_k, int horizon, int max_sam
   condition_.resize(max_agents * static_cast<size_t>(max_condition));
   ml_dist_.resize(max_agents * PH);
   ml_controls_.resize(max_agents * PH);
+  mode_controls_.resize(max_agents * K * PH);
   full_dist_.resize(max_agents * PH * K);
   dist_in_position_.resize(max_agents);
 }
@@ -546,7 +547,12 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
             for (int s = 0; s < PH; ++s) act[2 * s] = g[s].mu[0], act[2 * s + 1] = g[s].mu[1];
             const int zk = im.row_z[r];
             const bool is_ml = zk == out.agents_[slot].most_likely_z;
-            if (need_modes) integrate(act, &out.modes_[((slot * K) + static_cast<size_t>(zk)) * PH * 2]);
+            if (need_modes) {
+              integrate(act, &out.modes_[((slot * K) + static_cast<size_t>(zk)) * PH * 2]);
+              ControlGaussian* mc = &out.mode_controls_[((slot * K) + static_cast<size_t>(zk)) * PH];
+              for (int k = 0; k < PH; ++k)
+                mc[k] = {{g[k].mu[0], g[k].mu[1]}, {g[k].log_sigma[0], g[k].log_sigma[1]}, g[k].corr};
+            }
             if (is_ml && request.most_likely) integrate(act, &out.ml_[slot * PH * 2]);
             if (is_ml && request.most_likely_distribution) {
               integrate_distribution(&out.ml_dist_[slot * PH]);

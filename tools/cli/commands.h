@@ -26,5 +26,6 @@ struct Command {
 extern const Command kInspectCommand;
 extern const Command kCheckGoldenCommand;
 extern const Command kPredictCommand;
+extern const Command kEvalCommand;
 
 }  // namespace trajrt::cli

@@ -13,6 +13,7 @@ const Command* const kCommands[] = {
     &kInspectCommand,
     &kCheckGoldenCommand,
     &kPredictCommand,
+    &kEvalCommand,
 };
 
 void print_usage(std::ostream& os) {
@@ -21,7 +22,7 @@ void print_usage(std::ostream& os) {
         "commands:\n";
   for (const Command* c : kCommands) {
     os << "  " << c->name;
-    for (size_t pad = std::strlen(c->name); pad < 12; ++pad) os << ' ';
+    for (size_t pad = std::strlen(c->name); pad < 14; ++pad) os << ' ';
     os << c->summary << "\n";
   }
   os << "\n'trajrt <command> --help' describes a command.\n";

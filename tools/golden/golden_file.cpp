@@ -154,10 +154,10 @@ Result<GoldenFile> GoldenFile::load_unchecked(const std::string& path) {
       TRAJRT_RETURN_IF_ERROR(flatten(c["ml_gmm"].value("cov", json()), gc.ml_gmm_cov, what + " ml_gmm.cov"));
     }
     if (c.contains("ml_control_gmm") && c["ml_control_gmm"].is_object()) {
-      const json& g = c["ml_control_gmm"];
-      TRAJRT_RETURN_IF_ERROR(flatten(g.value("mus", json()), gc.ml_control_mus, what + " ml_control_gmm.mus"));
-      TRAJRT_RETURN_IF_ERROR(flatten(g.value("log_sigmas", json()), gc.ml_control_log_sigmas, what + " log_sigmas"));
-      TRAJRT_RETURN_IF_ERROR(flatten(g.value("corrs", json()), gc.ml_control_corrs, what + " corrs"));
+      const json& cg = c["ml_control_gmm"];
+      TRAJRT_RETURN_IF_ERROR(flatten(cg.value("mus", json()), gc.ml_control_mus, what + " ml_control_gmm.mus"));
+      TRAJRT_RETURN_IF_ERROR(flatten(cg.value("log_sigmas", json()), gc.ml_control_log_sigmas, what + " log_sigmas"));
+      TRAJRT_RETURN_IF_ERROR(flatten(cg.value("corrs", json()), gc.ml_control_corrs, what + " corrs"));
     }
     if (c.contains("edge_scaling_ids"))
       for (const json& id : c["edge_scaling_ids"]) gc.edge_scaling_ids.push_back(id.get<std::string>());

@@ -88,6 +88,11 @@ class Prediction {
   // The decoder's per-step Gaussian of the most-likely path before the dynamics
   // (filled with most_likely_distribution).
   const ControlGaussian* most_likely_controls(size_t a) const { return &ml_controls_[a * horizon_]; }  // [PH]
+  // Mode k's per-step decoder Gaussians before the dynamics (filled with all_modes): with the
+  // weights p(z|x) they form the per-step action-space mixture Trajectron's full_dist builds.
+  const ControlGaussian* mode_controls(size_t a, int k) const {
+    return &mode_controls_[(a * latent_k_ + static_cast<size_t>(k)) * horizon_];
+  }  // [PH]
   const MixtureComponent* full_distribution(size_t a, int step) const {                 // [K]
     return &full_dist_[(a * horizon_ + step) * latent_k_];
   }
@@ -100,7 +105,7 @@ class Prediction {
   std::vector<AgentPrediction> agents_;
   std::vector<float> pz_, ml_, modes_, samples_, condition_;
   std::vector<Gaussian2> ml_dist_;
-  std::vector<ControlGaussian> ml_controls_;
+  std::vector<ControlGaussian> ml_controls_, mode_controls_;
   std::vector<MixtureComponent> full_dist_;
   std::vector<unsigned char> dist_in_position_;
 };

@@ -1,0 +1,8 @@
+# trajrt_eval: the ETH/UCY evaluation (metrics as Trajectron++'s evaluate.py).
+add_library(trajrt_eval STATIC
+  gmm_mode.cpp
+  kde.cpp
+  evaluation.cpp)
+target_include_directories(trajrt_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(trajrt_eval PUBLIC trajrt_runtime trajrt_data)
+trajrt_enable_warnings(trajrt_eval)

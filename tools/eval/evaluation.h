@@ -1,0 +1,66 @@
+// ETH/UCY evaluation as Trajectron++'s experiments/pedestrians/evaluate.py and
+// trajectron/evaluation/evaluation.py compute it (../shared/docs/published.md):
+//   * every node at every timestep with >= 7 history and >= 12 future steps;
+//   * ML: all latent modes decoded with the GMM mean fed back, per future step the
+//     grid-search mode (gmm_mode.h) of the action-space mixture weighted by p(z|x),
+//     integrated to positions; also the argmax-z path (mlz);
+//   * best-of-20: 20 samples, per prediction the minimum ADE and minimum FDE;
+//   * KDE NLL: 2000 samples, per step a Scott's-rule KDE at the ground truth, log-pdf
+//     clipped below at -20, averaged over steps, negated.
+// Every metric is averaged over node-timesteps and reported with its standard error.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "owned_scene.h"
+#include "trajrt/predictor.h"
+
+namespace trajrt::eval {
+
+struct EvalOptions {
+  bool ml = true, bo20 = true, kde = true;
+  uint64_t seed = 0;
+  int best_of = 20;
+  int kde_samples = 2000;
+  int min_history = 7;
+  int min_future = 12;
+};
+
+// Mean and standard error of one metric over node-timesteps.
+struct MetricStats {
+  double sum = 0, sum_sq = 0;
+  size_t n = 0;
+  void add(double v) {
+    sum += v;
+    sum_sq += v * v;
+    ++n;
+  }
+  void merge(const MetricStats& o) {
+    sum += o.sum;
+    sum_sq += o.sum_sq;
+    n += o.n;
+  }
+  double mean() const;
+  double standard_error() const;  // sample std / sqrt(n)
+};
+
+struct EvalResult {
+  std::string name;
+  MetricStats ml_ade, ml_fde, mlz_ade, mlz_fde, bo20_ade, bo20_fde, kde_nll;
+  size_t n = 0;  // node-timesteps evaluated
+  void merge(const EvalResult& o);
+};
+
+// Progress: (timesteps done, timesteps in all scenes of this call).
+using Progress = std::function<void(size_t, size_t)>;
+
+// Evaluates one scene (predictor built for it: max_agents >= its agents, max_samples >=
+// kde_samples). Stops early, returning Ok with what it has, when *stop becomes true.
+Status evaluate_scene(Predictor& predictor, Prediction& out, const data::OwnedScene& scene, size_t scene_index,
+                      const EvalOptions& options, EvalResult& result, const Progress& progress,
+                      const std::atomic<bool>* stop, size_t progress_offset, size_t progress_total);
+
+}  // namespace trajrt::eval
