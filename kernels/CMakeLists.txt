@@ -1,5 +1,15 @@
-# trajrt_kernels: numeric kernels behind one KernelTable per instruction-set path.
+# trajrt_kernels: numeric kernels behind one KernelTable per instruction-set path,
+# chosen at run time. Each SIMD path is its own translation unit with its own ISA
+# flags; nothing else in the project is built with them.
 add_library(trajrt_kernels STATIC
-  scalar/scalar_kernels.cpp)
+  scalar/scalar_kernels.cpp
+  simd/avx2_kernels.cpp
+  simd/avx512_kernels.cpp
+  dispatch.cpp)
 target_include_directories(trajrt_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(trajrt_kernels PRIVATE xsimd)
+# GCC 12 flags xsimd's masked intrinsics as maybe-uninitialized (false positives).
+set_source_files_properties(simd/avx2_kernels.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-Wno-maybe-uninitialized")
+set_source_files_properties(simd/avx512_kernels.cpp PROPERTIES
+  COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl;-mavx512bw;-mfma;-Wno-maybe-uninitialized")
 trajrt_enable_warnings(trajrt_kernels)

@@ -119,3 +119,7 @@ set_tests_properties(cli.eval_json_hotel_ml PROPERTIES FIXTURES_REQUIRED convert
                      PASS_REGULAR_EXPRESSION "\\{\"ml_ade\":0\\.21[0-9]*,\"ml_ade_se\":[^}]*\"n\":1197\\}")
 trajrt_cli_exit2_test(eval_bad_metric eval --model ${TRAJRT_TEST_MODELS_DIR}/hotel_vel.trajrt
                       --data ${TRAJRT_SHARED_DIR}/trajectron/raw/hotel/test --derivative central --metrics xyz)
+
+# Kernel paths against the scalar reference.
+trajrt_gtest(kernel_paths_test SOURCES kernels/kernel_paths_test.cpp)
+target_link_libraries(kernel_paths_test PRIVATE trajrt_kernels)

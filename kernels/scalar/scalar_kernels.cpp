@@ -1,4 +1,5 @@
 // Scalar reference kernels: the plain versions every optimized path is compared to.
+#include <algorithm>
 #include <cmath>
 
 #include "trajrt/kernels/kernel_table.h"
@@ -85,10 +86,21 @@ void conv2d(const float* x, size_t cin, size_t h, size_t w, const float* W, cons
   }
 }
 
+// The scalar path keeps PyTorch's [out, in] layout as its "packed" form.
+size_t packed_floats(size_t out, size_t in) { return out * in; }
+void pack_linear(const float* W, size_t out, size_t in, float* dst) {
+  std::copy(W, W + out * in, dst);
+}
+void linear_packed(const float* x, size_t ldx, size_t rows, size_t in, const float* packed, const float* bias,
+                   size_t out, float* y, size_t ldy, bool accumulate) {
+  linear(x, ldx, rows, in, packed, bias, out, y, ldy, accumulate);
+}
+
 }  // namespace
 
 const KernelTable& scalar_kernels() {
-  static const KernelTable table{"scalar", linear, lstm_cell, gru_cell, relu, leaky_relu, tanh_inplace, conv2d};
+  static const KernelTable table{"scalar",  linear,    packed_floats, pack_linear, linear_packed, lstm_cell,
+                                 gru_cell,  relu,      leaky_relu,    tanh_inplace, conv2d};
   return table;
 }
 

@@ -20,7 +20,8 @@ const char* kind_name(OpKind k) { return fb::EnumNameOpKind(k); }
 
 }  // namespace
 
-Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kernels::KernelTable& kernels) {
+Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kernels::KernelTable& kernels,
+                              const std::vector<int>& loop_invariant) {
   graph_ = &graph;
   k_ = &kernels;
   max_rows_ = max_rows;
@@ -86,11 +87,86 @@ Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kern
     if (floats) scratch_buffer_[i] = planner_.add_buffer(floats * sizeof(float), static_cast<int>(i) + 1,
                                                          static_cast<int>(i) + 1);
   }
+  // Pack every weight matrix the ops multiply by.
+  packed_storage_.clear();
+  packed_offset_.assign(nops, {});
+  for (size_t i = 0; i < nops; ++i) {
+    const OpNode& op = graph.ops[i];
+    packed_offset_[i].assign(op.params.size(), 0);
+    auto matrix = [&](size_t param) {
+      const TensorView* t = op.params[param];
+      pack_matrix(i, param, static_cast<size_t>(t->shape[0]), t->size / static_cast<size_t>(t->shape[0]));
+    };
+    switch (op.kind) {
+      case OpKind::Linear: matrix(0); break;
+      case OpKind::GRUCell: matrix(0); matrix(1); break;
+      case OpKind::AdditiveAttention: matrix(0); matrix(1); break;
+      case OpKind::LSTM:
+        for (size_t d = 0; d < op.params.size(); d += 4) matrix(d), matrix(d + 1);
+        break;
+      default: break;
+    }
+  }
+  // Hoist the loop-invariant part of GRUCell inputs (see the header).
+  hoists_.clear();
+  hoist_of_op_.assign(nops, -1);
+  skip_op_.assign(nops, 0);
+  if (!loop_invariant.empty()) {
+    std::vector<int> producer(nv, -1), readers(nv, 0);
+    for (size_t i = 0; i < nops; ++i) {
+      for (int v : graph.ops[i].outputs) producer[static_cast<size_t>(v)] = static_cast<int>(i);
+      for (int v : graph.ops[i].inputs) ++readers[static_cast<size_t>(v)];
+    }
+    for (int v : graph.outputs) ++readers[static_cast<size_t>(v)];
+    auto invariant = [&](int v) { return std::find(loop_invariant.begin(), loop_invariant.end(), v) != loop_invariant.end(); };
+    for (size_t i = 0; i < nops; ++i) {
+      const OpNode& op = graph.ops[i];
+      if (op.kind != OpKind::GRUCell) continue;
+      const int in = op.inputs[0];
+      const int c = producer[static_cast<size_t>(in)];
+      if (c < 0 || graph.ops[static_cast<size_t>(c)].kind != OpKind::Concat || readers[static_cast<size_t>(in)] != 1) continue;
+      const OpNode& cat = graph.ops[static_cast<size_t>(c)];
+      bool vectors = true, any_invariant = false;
+      for (int v : cat.inputs) {
+        vectors = vectors && graph.values[static_cast<size_t>(v)].shape.size() == 1;
+        any_invariant = any_invariant || invariant(v);
+      }
+      if (!vectors || !any_invariant) continue;
+      const auto& a = std::get<GruCellAttrs>(op.attrs);
+      const size_t H3 = 3 * static_cast<size_t>(a.hidden_size), in_size = static_cast<size_t>(a.input_size);
+      Hoist h;
+      h.op = i;
+      size_t offset = 0;
+      std::vector<float> columns;
+      for (int v : cat.inputs) {
+        Segment seg{v, sizes_[static_cast<size_t>(v)], invariant(v), packed_storage_.size()};
+        columns.resize(H3 * seg.width);
+        const float* W = op.params[0]->data;
+        for (size_t r = 0; r < H3; ++r)
+          for (size_t col = 0; col < seg.width; ++col) columns[r * seg.width + col] = W[r * in_size + offset + col];
+        packed_storage_.resize(seg.packed + k_->packed_floats(H3, seg.width));
+        k_->pack_linear(columns.data(), H3, seg.width, packed_storage_.data() + seg.packed);
+        offset += seg.width;
+        h.segments.push_back(seg);
+      }
+      h.buffer = planner_.add_buffer(max_rows * H3 * sizeof(float), 0, static_cast<int>(nops) + 1);
+      hoist_of_op_[i] = static_cast<int>(hoists_.size());
+      skip_op_[static_cast<size_t>(c)] = 1;
+      hoists_.push_back(std::move(h));
+    }
+  }
   planner_.plan();
   arena_bytes_ = planner_.arena_bytes();
   values_.assign(nv, nullptr);
   scratch_.assign(nops, nullptr);
   return Status::Ok();
+}
+
+void GraphExecutor::pack_matrix(size_t op_index, size_t param, size_t out, size_t in) {
+  const size_t at = packed_storage_.size();
+  packed_storage_.resize(at + k_->packed_floats(out, in));
+  k_->pack_linear(graph_->ops[op_index].params[param]->data, out, in, packed_storage_.data() + at);
+  packed_offset_[op_index][param] = at;
 }
 
 void GraphExecutor::bind(unsigned char* arena) {
@@ -100,13 +176,30 @@ void GraphExecutor::bind(unsigned char* arena) {
   for (size_t i = 0; i < scratch_.size(); ++i)
     scratch_[i] = scratch_buffer_[i] < 0 ? nullptr
                                          : reinterpret_cast<float*>(arena + planner_.offset(scratch_buffer_[i]));
+  for (Hoist& h : hoists_) h.data = reinterpret_cast<float*>(arena + planner_.offset(h.buffer));
+}
+
+void GraphExecutor::begin_loop(size_t rows) {
+  for (Hoist& h : hoists_) {
+    const OpNode& op = graph_->ops[h.op];
+    const size_t H3 = 3 * static_cast<size_t>(std::get<GruCellAttrs>(op.attrs).hidden_size);
+    bool first = true;
+    for (const Segment& seg : h.segments) {
+      if (!seg.invariant) continue;
+      k_->linear_packed(value(seg.value), seg.width, rows, seg.width, packed_storage_.data() + seg.packed,
+                        first ? op.params[2]->data : nullptr, H3, h.data, H3, !first);
+      first = false;
+    }
+  }
 }
 
 void GraphExecutor::run(size_t rows, const int* first_history_index) {
-  for (size_t i = 0; i < graph_->ops.size(); ++i) run_op(graph_->ops[i], i, rows, first_history_index);
+  for (size_t i = 0; i < graph_->ops.size(); ++i)
+    if (!skip_op_[i]) run_op(graph_->ops[i], i, rows, first_history_index);
 }
 
-void GraphExecutor::run_lstm(const OpNode& op, const LstmAttrs& a, float* scratch, size_t rows, const int* fhi) {
+void GraphExecutor::run_lstm(const OpNode& op, size_t op_index, const LstmAttrs& a, float* scratch, size_t rows,
+                             const int* fhi) {
   const size_t H = static_cast<size_t>(a.hidden_size), in = static_cast<size_t>(a.input_size);
   const int x_id = op.inputs[0];
   const size_t T = size(x_id) / in;
@@ -120,15 +213,15 @@ void GraphExecutor::run_lstm(const OpNode& op, const LstmAttrs& a, float* scratc
 
   auto start_of = [&](size_t r) { return a.start == LstmStart::FirstHistoryIndex && fhi ? fhi[r] : 0; };
   auto direction = [&](size_t param0, float* h, float* c, bool backward) {
-    const TensorView* W_ih = op.params[param0];
-    const TensorView* W_hh = op.params[param0 + 1];
+    const float* W_ih = packed(op_index, param0);
+    const float* W_hh = packed(op_index, param0 + 1);
     const TensorView* b_ih = op.params[param0 + 2];
     const TensorView* b_hh = op.params[param0 + 3];
     for (size_t step = 0; step < T; ++step) {
       const size_t t = backward ? T - 1 - step : step;
       for (size_t r = 0; r < rows; ++r) active[r] = static_cast<int>(t) >= start_of(r);
-      k_->linear(x + t * in, T * in, rows, in, W_ih->data, b_ih->data, 4 * H, gates, 4 * H, false);
-      k_->linear(h, H, rows, H, W_hh->data, b_hh->data, 4 * H, gates, 4 * H, true);
+      k_->linear_packed(x + t * in, T * in, rows, in, W_ih, b_ih->data, 4 * H, gates, 4 * H, false);
+      k_->linear_packed(h, H, rows, H, W_hh, b_hh->data, 4 * H, gates, 4 * H, true);
       k_->lstm_cell(gates, rows, H, active, h, c);
     }
   };
@@ -174,8 +267,8 @@ void GraphExecutor::run_op(const OpNode& op, size_t op_index, size_t rows, const
       const auto& a = std::get<LinearAttrs>(op.attrs);
       const size_t in = static_cast<size_t>(a.in_features), o = static_cast<size_t>(a.out_features);
       const size_t vecs = size(op.inputs[0]) / in;  // a sequence value applies per time step
-      k_->linear(value(op.inputs[0]), in, rows * vecs, in, op.params[0]->data,
-                 a.bias ? op.params[1]->data : nullptr, o, out, o, false);
+      k_->linear_packed(value(op.inputs[0]), in, rows * vecs, in, packed(op_index, 0),
+                        a.bias ? op.params[1]->data : nullptr, o, out, o, false);
       break;
     }
     case OpKind::Concat: {
@@ -231,15 +324,27 @@ void GraphExecutor::run_op(const OpNode& op, size_t op_index, size_t rows, const
       break;
     }
     case OpKind::LSTM:
-      run_lstm(op, std::get<LstmAttrs>(op.attrs), scratch, rows, fhi);
+      run_lstm(op, op_index, std::get<LstmAttrs>(op.attrs), scratch, rows, fhi);
       break;
     case OpKind::GRUCell: {
       const auto& a = std::get<GruCellAttrs>(op.attrs);
       const size_t H = static_cast<size_t>(a.hidden_size), in = static_cast<size_t>(a.input_size);
       float* gi = scratch;
       float* gh = scratch + rows * 3 * H;
-      k_->linear(value(op.inputs[0]), in, rows, in, op.params[0]->data, op.params[2]->data, 3 * H, gi, 3 * H, false);
-      k_->linear(value(op.inputs[1]), H, rows, H, op.params[1]->data, op.params[3]->data, 3 * H, gh, 3 * H, false);
+      if (hoist_of_op_[op_index] >= 0) {
+        // The invariant columns' product was computed by begin_loop(); add the rest.
+        const Hoist& h = hoists_[static_cast<size_t>(hoist_of_op_[op_index])];
+        std::memcpy(gi, h.data, rows * 3 * H * sizeof(float));
+        for (const Segment& seg : h.segments)
+          if (!seg.invariant)
+            k_->linear_packed(value(seg.value), seg.width, rows, seg.width, packed_storage_.data() + seg.packed,
+                              nullptr, 3 * H, gi, 3 * H, true);
+      } else {
+        k_->linear_packed(value(op.inputs[0]), in, rows, in, packed(op_index, 0), op.params[2]->data, 3 * H, gi,
+                          3 * H, false);
+      }
+      k_->linear_packed(value(op.inputs[1]), H, rows, H, packed(op_index, 1), op.params[3]->data, 3 * H, gh, 3 * H,
+                        false);
       std::memcpy(out, value(op.inputs[1]), rows * H * sizeof(float));
       k_->gru_cell(gi, gh, rows, H, out);
       break;
@@ -252,11 +357,11 @@ void GraphExecutor::run_op(const OpNode& op, size_t op_index, size_t rows, const
       float* qproj = scratch;
       float* tmp = qproj + rows * hid;
       float* scores = tmp + rows * hid;
-      k_->linear(value(op.inputs[0]), qs, rows, qs, op.params[1]->data, nullptr, hid, qproj, hid, false);
+      k_->linear_packed(value(op.inputs[0]), qs, rows, qs, packed(op_index, 1), nullptr, hid, qproj, hid, false);
       const float* v = op.params[2]->data;
       for (size_t i = 0; i < nkeys; ++i) {
         std::memcpy(tmp, qproj, rows * hid * sizeof(float));
-        k_->linear(value(op.inputs[1 + i]), ks, rows, ks, op.params[0]->data, nullptr, hid, tmp, hid, true);
+        k_->linear_packed(value(op.inputs[1 + i]), ks, rows, ks, packed(op_index, 0), nullptr, hid, tmp, hid, true);
         k_->tanh(tmp, rows * hid);
         for (size_t r = 0; r < rows; ++r) {
           float acc = 0.f;

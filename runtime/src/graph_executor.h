@@ -9,7 +9,10 @@
 // values (value()). Which ops run and on which values comes from the file;
 // this class only implements each OpKind with the kernels of a KernelTable.
 //
-// Allocation: prepare() allocates its plan tables; bind() takes arena memory
+// Weights: prepare() packs every matrix an op multiplies by into the kernel
+// path's layout (KernelTable::pack_linear), once; the file's weights stay as they are.
+//
+// Allocation: prepare() allocates its plan tables and packed weights; bind() takes arena memory
 // the owner allocated (arena_bytes()); run() allocates nothing.
 // Thread-safety: one run() at a time per executor (the arena is its state).
 #pragma once
@@ -27,7 +30,14 @@ namespace trajrt {
 class GraphExecutor {
  public:
   // Plans storage for up to `max_rows` rows. Refuses op kinds or shapes it cannot run.
-  Status prepare(const GraphDef& graph, size_t max_rows, const kernels::KernelTable& kernels);
+  //
+  // `loop_invariant` lists graph inputs that stay fixed across repeated run()s (the
+  // decoder step body's z and x): a GRUCell whose input is a Concat of such values and
+  // others then keeps W_ih * [invariant part] + b_ih in a buffer computed by begin_loop(),
+  // and each run() only multiplies the varying columns (the fed-back action): the
+  // rewrite "hoist the constant part of the GRU input out of the step loop".
+  Status prepare(const GraphDef& graph, size_t max_rows, const kernels::KernelTable& kernels,
+                 const std::vector<int>& loop_invariant = {});
   size_t arena_bytes() const { return arena_bytes_; }
   // `arena` must hold arena_bytes() bytes, 64-byte aligned, and outlive the executor's use.
   void bind(unsigned char* arena);
@@ -43,9 +53,20 @@ class GraphExecutor {
   // sequence row (for LSTMs that start there); may be null when no op needs it.
   void run(size_t rows, const int* first_history_index);
 
+  // Recomputes the hoisted loop-invariant products for rows [0, rows); call after
+  // filling the loop-invariant inputs and before the run()s that use them.
+  void begin_loop(size_t rows);
+  // Number of GRUCell inputs hoisted (for inspect and tests).
+  size_t hoisted_ops() const { return hoists_.size(); }
+
  private:
   void run_op(const OpNode& op, size_t op_index, size_t rows, const int* fhi);
-  void run_lstm(const OpNode& op, const LstmAttrs& a, float* scratch, size_t rows, const int* fhi);
+  void run_lstm(const OpNode& op, size_t op_index, const LstmAttrs& a, float* scratch, size_t rows, const int* fhi);
+  // Weight matrix `param` of op `op_index` in the kernel path's packed layout.
+  const float* packed(size_t op_index, size_t param) const {
+    return packed_storage_.data() + packed_offset_[op_index][param];
+  }
+  void pack_matrix(size_t op_index, size_t param, size_t out, size_t in);
 
   const GraphDef* graph_ = nullptr;
   const kernels::KernelTable* k_ = nullptr;
@@ -57,6 +78,26 @@ class GraphExecutor {
   std::vector<float*> values_;
   std::vector<float*> scratch_;
   size_t arena_bytes_ = 0;
+  // Weights re-laid out for the kernels at prepare(), per op and param index.
+  std::vector<float> packed_storage_;
+  std::vector<std::vector<size_t>> packed_offset_;
+
+  // One hoisted GRUCell input: the Concat segments it reads, invariant or not.
+  struct Segment {
+    int value;
+    size_t width;
+    bool invariant;
+    size_t packed;  // offset into packed_storage_ of W_ih's columns for this segment
+  };
+  struct Hoist {
+    size_t op;
+    std::vector<Segment> segments;
+    int buffer;  // planner id of [max_rows, 3H] W_ih * invariant + b_ih
+    float* data = nullptr;
+  };
+  std::vector<Hoist> hoists_;
+  std::vector<int> hoist_of_op_;          // index into hoists_ or -1
+  std::vector<unsigned char> skip_op_;    // Concats whose only reader is hoisted
 };
 
 }  // namespace trajrt

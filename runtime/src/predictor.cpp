@@ -82,7 +82,7 @@ enum class RowKind { mode, sample };
 }  // namespace
 
 struct Predictor::Impl {
-  const kernels::KernelTable* k = &kernels::scalar_kernels();
+  const kernels::KernelTable* k = nullptr;
   SceneInputs inputs;
   std::vector<AgentRuntime> agents;
   AlignedArena arena;
@@ -107,6 +107,8 @@ Predictor::Predictor(std::shared_ptr<const Model> model, const PredictorOptions&
 Predictor::~Predictor() = default;
 
 size_t Predictor::arena_bytes() const { return impl_->arena.bytes; }
+
+const char* Predictor::kernel_path() const { return impl_->k->name; }
 
 Prediction Predictor::make_prediction() const {
   int max_x = 0;
@@ -134,6 +136,9 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
   std::unique_ptr<Predictor> p(new (std::nothrow) Predictor(model, options));
   if (!p) return Status::Internal("out of memory");
   Impl& im = *p->impl_;
+  im.k = kernels::select_kernels(options.kernel_path);
+  if (!im.k)
+    return Status::Unsupported(std::string("kernel path '") + options.kernel_path + "' is not available on this CPU");
   const size_t max_agents = options.max_agents;
   const int PH = h.prediction_horizon;
   im.tile = options.decoder_tile_rows;
@@ -154,7 +159,11 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
       return Status::CorruptModel(def.node_type + ": Unicycle dynamics without an initializer graph");
     TRAJRT_RETURN_IF_ERROR(ar.encoder.prepare(def.encoder, max_agents, *im.k));
     TRAJRT_RETURN_IF_ERROR(ar.decoder_initial.prepare(def.decoder_initial, im.tile, *im.k));
-    TRAJRT_RETURN_IF_ERROR(ar.decoder_step.prepare(def.decoder_step, im.tile, *im.k));
+    // z and x stay fixed over a rollout: hoist their part of the GRU input.
+    std::vector<int> invariant;
+    for (ValueRole role : {ValueRole::LatentSample, ValueRole::Condition})
+      if (int v = def.decoder_step.find_input(role); v >= 0) invariant.push_back(v);
+    TRAJRT_RETURN_IF_ERROR(ar.decoder_step.prepare(def.decoder_step, im.tile, *im.k, invariant));
     if (ar.unicycle) TRAJRT_RETURN_IF_ERROR(ar.initializer.prepare(*def.dynamics.initializer, max_agents, *im.k));
     for (GraphExecutor* e : {&ar.encoder, &ar.decoder_initial, &ar.decoder_step, &ar.initializer}) {
       offsets.push_back(total);
@@ -495,6 +504,7 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
         if (ar.ds_z >= 0) std::memcpy(ar.decoder_step.value(ar.ds_z), z, rows * K * sizeof(float));
         if (ar.ds_x >= 0)
           std::memcpy(ar.decoder_step.value(ar.ds_x), ar.decoder_initial.value(ar.di_x), rows * ar.X * sizeof(float));
+        ar.decoder_step.begin_loop(rows);
         const size_t H = ar.decoder_step.size(ar.ds_h);
         std::memcpy(ar.decoder_step.value(ar.ds_h), ar.decoder_initial.value(ar.do_h), rows * H * sizeof(float));
         std::memcpy(ar.decoder_step.value(ar.ds_a), ar.decoder_initial.value(ar.do_a), rows * 2 * sizeof(float));

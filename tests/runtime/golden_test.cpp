@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <tuple>
+#include <vector>
 
 #include "../graph/test_files.h"
 #include "golden_check.h"
+#include "trajrt/kernels/kernel_table.h"
 
 namespace trajrt {
 namespace {
@@ -16,18 +19,29 @@ struct GoldenCaseFile {
   const char* file;
 };
 
-class PedestrianGoldens : public ::testing::TestWithParam<GoldenCaseFile> {};
+// Every golden on every kernel path this CPU has.
+class PedestrianGoldens : public ::testing::TestWithParam<std::tuple<GoldenCaseFile, const char*>> {};
+
+std::vector<const char*> kernel_paths() {
+  size_t n = 0;
+  const kernels::KernelTable* const* t = kernels::available_kernels(&n);
+  std::vector<const char*> names;
+  for (size_t i = 0; i < n; ++i) names.push_back(t[i]->name);
+  return names;
+}
 
 TEST_P(PedestrianGoldens, EveryFieldWithinTolerance) {
-  const GoldenCaseFile& g = GetParam();
+  const GoldenCaseFile& g = std::get<0>(GetParam());
+  const char* path_name = std::get<1>(GetParam());
   auto model = Model::load(testing::model_path(g.model));
   ASSERT_TRUE(model.ok()) << model.status();
   const std::string path = std::string(TRAJRT_SHARED_DIR) + "/trajectron/goldens/" + g.model + "/" + g.file;
   auto golden = golden::GoldenFile::load(path);
   ASSERT_TRUE(golden.ok()) << golden.status();
   ASSERT_EQ(golden->cases.size(), 150u);
-  auto result = golden::check_golden(*model, *golden);
+  auto result = golden::check_golden(*model, *golden, path_name);
   ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->kernel_path, path_name);
   std::cout << result->to_text();
   for (const char* field : {"x_st", "states_st", "edge_scaling", "neighbor_ids", "x_enc", "pz", "ml", "modes"}) {
     bool found = false;
@@ -40,13 +54,16 @@ TEST_P(PedestrianGoldens, EveryFieldWithinTolerance) {
 
 INSTANTIATE_TEST_SUITE_P(
     Models, PedestrianGoldens,
-    ::testing::Values(GoldenCaseFile{"eth_vel", "eth_test_biwi_eth.json"},
+    ::testing::Combine(::testing::Values(GoldenCaseFile{"eth_vel", "eth_test_biwi_eth.json"},
                       GoldenCaseFile{"eth_attention_radius_3", "eth_test_biwi_eth.json"},
                       GoldenCaseFile{"hotel_vel", "hotel_test_biwi_hotel.json"},
                       GoldenCaseFile{"hotel_attention_radius_3", "hotel_test_biwi_hotel.json"},
                       GoldenCaseFile{"zara1_vel", "zara1_test_crowds_zara01.json"},
                       GoldenCaseFile{"zara1_attention_radius_3", "zara1_test_crowds_zara01.json"}),
-    [](const ::testing::TestParamInfo<GoldenCaseFile>& param) { return std::string(param.param.model); });
+                       ::testing::ValuesIn(kernel_paths())),
+    [](const ::testing::TestParamInfo<std::tuple<GoldenCaseFile, const char*>>& param) {
+      return std::string(std::get<0>(param.param).model) + "_" + std::get<1>(param.param);
+    });
 
 // The position-distribution models must also have compared their ml_gmm.
 TEST(PedestrianGoldens, DistributionModelsCompareTheirGmm) {

@@ -12,7 +12,7 @@ namespace trajrt::cli {
 namespace {
 
 void print_help(std::ostream& os) {
-  os << "usage: trajrt check-golden --model M.trajrt --golden FILE.json [--json]\n"
+  os << "usage: trajrt check-golden --model M.trajrt --golden FILE.json [--kernels PATH] [--json]\n"
         "\n"
         "Rebuilds every case of a Trajectron++ golden file (tpp-golden-1) from its scene,\n"
         "runs the model and prints the largest error of every compared field against its\n"
@@ -21,13 +21,14 @@ void print_help(std::ostream& os) {
         "\n"
         "  --model M    the converted model\n"
         "  --golden F   the golden file\n"
+        "  --kernels P  force a kernel path: avx512, avx2 or scalar (default: the fastest)\n"
         "  --json       print the result as one JSON object on the last line\n"
         "\n"
         "exit status: 0 all fields within tolerance, 1 some field is not, 2 unusable input\n";
 }
 
 int run(int argc, char** argv) {
-  std::string model_path, golden_path;
+  std::string model_path, golden_path, kernels;
   bool json = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -36,8 +37,8 @@ int run(int argc, char** argv) {
       return kExitOk;
     } else if (arg == "--json") {
       json = true;
-    } else if ((arg == "--model" || arg == "--golden") && i + 1 < argc) {
-      (arg == "--model" ? model_path : golden_path) = argv[++i];
+    } else if ((arg == "--model" || arg == "--golden" || arg == "--kernels") && i + 1 < argc) {
+      (arg == "--model" ? model_path : arg == "--golden" ? golden_path : kernels) = argv[++i];
     } else {
       std::cerr << "trajrt check-golden: unexpected argument '" << arg << "'\n";
       print_help(std::cerr);
@@ -58,7 +59,7 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt check-golden: " << golden.status() << "\n";
     return kExitUsage;
   }
-  auto result = golden::check_golden(*model, *golden);
+  auto result = golden::check_golden(*model, *golden, kernels.empty() ? nullptr : kernels.c_str());
   if (!result.ok()) {
     std::cerr << "trajrt check-golden: " << result.status() << "\n";
     return kExitUsage;

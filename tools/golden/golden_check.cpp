@@ -77,7 +77,7 @@ bool CheckResult::ok() const {
 
 std::string CheckResult::to_text() const {
   std::ostringstream os;
-  os << "golden " << golden << " (model " << model << ", " << cases << " cases)\n";
+  os << "golden " << golden << " (model " << model << ", " << cases << " cases, kernels " << kernel_path << ")\n";
   char line[256];
   for (const FieldResult& f : fields) {
     std::snprintf(line, sizeof line, "  %-14s max error %-12.3e tolerance %-9.1e %-4s (%zu values; worst %s)\n",
@@ -94,6 +94,7 @@ std::string CheckResult::to_json() const {
   j["model"] = model;
   j["golden"] = golden;
   j["cases"] = cases;
+  j["kernel_path"] = kernel_path;
   j["ok"] = ok();
   for (const FieldResult& f : fields)
     j["fields"][f.name] = {{"max_error", std::isfinite(f.max_error) ? f.max_error : 1e300},
@@ -102,13 +103,15 @@ std::string CheckResult::to_json() const {
   return j.dump();
 }
 
-Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, const GoldenFile& golden) {
+Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, const GoldenFile& golden,
+                                 const char* kernel_path) {
   std::vector<AgentTrack> tracks = golden.tracks();
   const Scene scene = golden.scene(tracks);
   PredictorOptions options;
   options.max_agents = std::max<size_t>(tracks.size(), 1);
   options.max_neighbors = std::max<size_t>(tracks.size(), 1);
   options.max_samples = 0;
+  options.kernel_path = kernel_path;
   auto predictor = Predictor::create(model, options);
   if (!predictor.ok()) return predictor.status();
   Prediction pred = (*predictor)->make_prediction();
@@ -253,6 +256,7 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
   CheckResult result;
   result.model = golden.model;
   result.golden = golden.path;
+  result.kernel_path = (*predictor)->kernel_path();
   result.cases = golden.cases.size();
   result.fields = fields.take();
   return result;

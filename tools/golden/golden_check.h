@@ -35,7 +35,7 @@ struct FieldResult {
 };
 
 struct CheckResult {
-  std::string model, golden;
+  std::string model, golden, kernel_path;
   size_t cases = 0;
   std::vector<FieldResult> fields;
   bool ok() const;
@@ -44,6 +44,8 @@ struct CheckResult {
 };
 
 // Non-ok Status only for unusable input (the golden's scene does not fit the model).
-Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, const GoldenFile& golden);
+// `kernel_path` forces a kernel path ("avx512", "avx2", "scalar"); nullptr: the fastest.
+Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, const GoldenFile& golden,
+                                 const char* kernel_path = nullptr);
 
 }  // namespace trajrt::golden

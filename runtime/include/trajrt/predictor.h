@@ -44,6 +44,9 @@ struct PredictorOptions {
   int max_samples = 2000;      // PredictRequest::num_samples limit
   int threads = 1;             // decoder worker threads (1 for now; see docs/performance.md)
   size_t decoder_tile_rows = 256;  // rows (agent x mode/sample) one decoder pass holds
+  // Kernel path: nullptr picks the fastest this CPU runs ("avx512", "avx2", "scalar");
+  // naming one forces it (refused when the CPU lacks it). Every path matches the goldens.
+  const char* kernel_path = nullptr;
 };
 
 class Predictor {
@@ -64,6 +67,8 @@ class Predictor {
   const PredictorOptions& options() const { return options_; }
   // Bytes of the working arena planned at creation.
   size_t arena_bytes() const;
+  // The kernel path in use ("avx512", "avx2" or "scalar").
+  const char* kernel_path() const;
 
   struct Impl;
 

@@ -22,6 +22,13 @@ struct KernelTable {
   void (*linear)(const float* x, size_t ldx, size_t rows, size_t in, const float* W, const float* bias,
                  size_t out, float* y, size_t ldy, bool accumulate);
 
+  // The same product with W pre-packed once (at load) into this path's layout:
+  // packed_floats(out, in) floats, filled by pack_linear(W, out, in, dst).
+  size_t (*packed_floats)(size_t out, size_t in);
+  void (*pack_linear)(const float* W, size_t out, size_t in, float* dst);
+  void (*linear_packed)(const float* x, size_t ldx, size_t rows, size_t in, const float* packed, const float* bias,
+                        size_t out, float* y, size_t ldy, bool accumulate);
+
   // LSTM cell update from pre-activations g[r, 4H] (gate order i, f, g, o as PyTorch):
   // c = sigmoid(f) * c + sigmoid(i) * tanh(g);  h = sigmoid(o) * tanh(c). Rows with
   // active[r] == 0 are left unchanged (variable-length sequences); active may be null.
@@ -45,5 +52,14 @@ struct KernelTable {
 
 // The portable scalar path (always available).
 const KernelTable& scalar_kernels();
+
+// Every path this CPU can run, fastest first (scalar last). The SIMD paths are
+// compiled into their own translation units with their own ISA flags and only
+// listed when the CPU reports the features (checked once, at first call).
+const KernelTable* const* available_kernels(size_t* count);
+
+// The fastest available path, or the one named ("avx512", "avx2", "scalar");
+// nullptr when that one is not available here.
+const KernelTable* select_kernels(const char* name = nullptr);
 
 }  // namespace trajrt::kernels
