@@ -123,3 +123,8 @@ trajrt_cli_exit2_test(eval_bad_metric eval --model ${TRAJRT_TEST_MODELS_DIR}/hot
 # Kernel paths against the scalar reference.
 trajrt_gtest(kernel_paths_test SOURCES kernels/kernel_paths_test.cpp)
 target_link_libraries(kernel_paths_test PRIVATE trajrt_kernels)
+add_test(NAME cli.plot_svg
+         COMMAND sh -c "\"$0\" plot --model \"$1\" --data \"$2\" --t 137 -o \"$3\" && grep -q '<polyline' \"$3\""
+                 $<TARGET_FILE:trajrt> ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                 ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt ${CMAKE_CURRENT_BINARY_DIR}/eth_137.svg)
+set_tests_properties(cli.plot_svg PROPERTIES FIXTURES_REQUIRED convert_models)

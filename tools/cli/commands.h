@@ -27,5 +27,6 @@ extern const Command kInspectCommand;
 extern const Command kCheckGoldenCommand;
 extern const Command kPredictCommand;
 extern const Command kEvalCommand;
+extern const Command kPlotCommand;
 
 }  // namespace trajrt::cli

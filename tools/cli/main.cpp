@@ -14,6 +14,7 @@ const Command* const kCommands[] = {
     &kCheckGoldenCommand,
     &kPredictCommand,
     &kEvalCommand,
+    &kPlotCommand,
 };
 
 void print_usage(std::ostream& os) {
