@@ -5,8 +5,11 @@ add_library(trajrt_runtime STATIC
   src/graph_executor.cpp
   src/dynamics.cpp
   src/map_patch.cpp
+  src/decoder_rollout.cpp
+  src/worker_pool.cpp
   src/predictor.cpp)
 target_include_directories(trajrt_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(trajrt_runtime PUBLIC trajrt_graph trajrt_kernels)
+find_package(Threads REQUIRED)
+target_link_libraries(trajrt_runtime PUBLIC trajrt_graph trajrt_kernels Threads::Threads)
 trajrt_enable_warnings(trajrt_runtime)

@@ -8,12 +8,22 @@
 #include <new>
 #include <string>
 
-#include "dynamics.h"
-#include "graph_executor.h"
-#include "random.h"
+#include "agent_runtime.h"
+#include "decoder_rollout.h"
+#include "prediction_access.h"
 #include "trajrt/scene_inputs.h"
+#include "worker_pool.h"
 
 namespace trajrt {
+
+using detail::AgentRuntime;
+using detail::DecodeJob;
+using detail::DecoderRollout;
+using detail::kMaxEdgeTypes;
+using detail::kMaxHorizon;
+using detail::RowKind;
+using detail::value_floats;
+using detail::WorkerPool;
 
 // ------------------------------------------------------------------ Prediction
 
@@ -48,55 +58,18 @@ struct AlignedArena {
   ~AlignedArena() { std::free(data); }
 };
 
-// Per agent type: the executors of its graphs and the batch it predicts.
-struct AgentRuntime {
-  const AgentModel* def = nullptr;
-  GraphExecutor encoder, decoder_initial, decoder_step, initializer;
-  bool unicycle = false;
-  int D = 0, X = 0, K = 0, P = 0, T = 0, Dr = 0;
-  // encoder bindings
-  int in_history = -1, in_mask = -1, out_condition = -1, out_logits = -1;
-  int in_robot_present = -1, in_robot_future = -1, in_map = -1;
-  // dynamics initializer bindings (Unicycle)
-  int ii_x = -1, ii_phi = -1, io_correction = -1;
-  int ds_robot = -1;
-  std::vector<int> in_edges;  // per edge type (or -1)
-  // decoder bindings
-  int di_z = -1, di_x = -1, di_state = -1, do_h = -1, do_a = -1;
-  int ds_z = -1, ds_x = -1, ds_a = -1, ds_h = -1, so_h = -1, so_mus = -1, so_log_sigmas = -1, so_corrs = -1;
-  // batch of this type at the current predict()
-  std::vector<size_t> scene_index;  // [max_agents]
-  std::vector<int> fhi;             // [max_agents]
-  std::vector<int> out_slot;        // Prediction slot per batch entry
-  std::vector<UnicycleState> start; // Unicycle initial state per batch entry
-  size_t count = 0;
-  bool needs_robot() const { return in_robot_future >= 0 || ds_robot >= 0; }
-};
-
-constexpr size_t kMaxEdgeTypes = 16;
-constexpr int kMaxHorizon = 128;
-
-// What a decoder row computes.
-enum class RowKind { mode, sample };
-
 }  // namespace
 
 struct Predictor::Impl {
   const kernels::KernelTable* k = nullptr;
   SceneInputs inputs;
   std::vector<AgentRuntime> agents;
+  std::vector<DecoderRollout> rollouts;  // one per worker thread
+  std::unique_ptr<WorkerPool> pool;
   AlignedArena arena;
   std::vector<int> type_of;
   std::vector<unsigned char> selected;  // per scene agent: requested by only_agents
-  // decoder tile scratch
-  size_t tile = 0;
-  std::vector<StepGaussian> step_gmm;  // [tile][PH]
-  std::vector<float> actions;          // [tile][PH][2]
-  std::vector<size_t> row_agent;       // batch entry per row
-  std::vector<int> row_z, row_sample;
-  std::vector<RowRandom> row_rng;
   std::vector<float> neighbor_scratch;
-  std::vector<int> tile_fhi;
 
   explicit Impl(const Model& model) : inputs(model) {}
 };
@@ -123,9 +96,8 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
   if (options.max_agents == 0) return Status::InvalidArgument("max_agents must be at least 1");
   if (options.max_samples < 0) return Status::InvalidArgument("max_samples must not be negative");
   if (options.decoder_tile_rows == 0) return Status::InvalidArgument("decoder_tile_rows must be at least 1");
-  if (options.threads != 1)
-    return Status::Unsupported("threads = " + std::to_string(options.threads) +
-                               ": this build runs the decoder on the calling thread only (threads = 1)");
+  if (options.threads < 1 || options.threads > 64)
+    return Status::InvalidArgument("threads = " + std::to_string(options.threads) + " (1..64)");
   const Hyperparameters& h = model->hyperparameters;
   if (h.prediction_horizon < 1 || h.prediction_horizon > kMaxHorizon)
     return Status::Unsupported("prediction_horizon = " + std::to_string(h.prediction_horizon) + " (1.." +
@@ -141,7 +113,6 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
     return Status::Unsupported(std::string("kernel path '") + options.kernel_path + "' is not available on this CPU");
   const size_t max_agents = options.max_agents;
   const int PH = h.prediction_horizon;
-  im.tile = options.decoder_tile_rows;
 
   size_t total = 0;
   std::vector<size_t> offsets;
@@ -158,14 +129,8 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
     if (ar.unicycle && !def.dynamics.initializer)
       return Status::CorruptModel(def.node_type + ": Unicycle dynamics without an initializer graph");
     TRAJRT_RETURN_IF_ERROR(ar.encoder.prepare(def.encoder, max_agents, *im.k));
-    TRAJRT_RETURN_IF_ERROR(ar.decoder_initial.prepare(def.decoder_initial, im.tile, *im.k));
-    // z and x stay fixed over a rollout: hoist their part of the GRU input.
-    std::vector<int> invariant;
-    for (ValueRole role : {ValueRole::LatentSample, ValueRole::Condition})
-      if (int v = def.decoder_step.find_input(role); v >= 0) invariant.push_back(v);
-    TRAJRT_RETURN_IF_ERROR(ar.decoder_step.prepare(def.decoder_step, im.tile, *im.k, invariant));
     if (ar.unicycle) TRAJRT_RETURN_IF_ERROR(ar.initializer.prepare(*def.dynamics.initializer, max_agents, *im.k));
-    for (GraphExecutor* e : {&ar.encoder, &ar.decoder_initial, &ar.decoder_step, &ar.initializer}) {
+    for (GraphExecutor* e : {&ar.encoder, &ar.initializer}) {
       offsets.push_back(total);
       total += (e->arena_bytes() + 63) / 64 * 64;
     }
@@ -226,19 +191,21 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
     if (ar.K != h.latent_n * h.latent_k)
       return Status::CorruptModel("graph '" + enc.name + "': LatentLogits size does not equal N * K");
 
-    ar.di_z = ar.decoder_initial.input(ValueRole::LatentSample);
-    ar.di_x = ar.decoder_initial.input(ValueRole::Condition);
-    ar.di_state = ar.decoder_initial.input(ValueRole::NodeCurrentState);
-    ar.do_h = ar.decoder_initial.output(ValueRole::DecoderHidden);
-    ar.do_a = ar.decoder_initial.output(ValueRole::DecoderAction);
-    ar.ds_z = ar.decoder_step.input(ValueRole::LatentSample);
-    ar.ds_x = ar.decoder_step.input(ValueRole::Condition);
-    ar.ds_a = ar.decoder_step.input(ValueRole::DecoderAction);
-    ar.ds_h = ar.decoder_step.input(ValueRole::DecoderHidden);
-    ar.so_h = ar.decoder_step.output(ValueRole::DecoderHidden);
-    ar.so_mus = ar.decoder_step.output(ValueRole::GmmMus);
-    ar.so_log_sigmas = ar.decoder_step.output(ValueRole::GmmLogSigmas);
-    ar.so_corrs = ar.decoder_step.output(ValueRole::GmmCorrs);
+    const GraphDef& di = def.decoder_initial;
+    const GraphDef& ds = def.decoder_step;
+    ar.di_z = di.find_input(ValueRole::LatentSample);
+    ar.di_x = di.find_input(ValueRole::Condition);
+    ar.di_state = di.find_input(ValueRole::NodeCurrentState);
+    ar.do_h = di.find_output(ValueRole::DecoderHidden);
+    ar.do_a = di.find_output(ValueRole::DecoderAction);
+    ar.ds_z = ds.find_input(ValueRole::LatentSample);
+    ar.ds_x = ds.find_input(ValueRole::Condition);
+    ar.ds_a = ds.find_input(ValueRole::DecoderAction);
+    ar.ds_h = ds.find_input(ValueRole::DecoderHidden);
+    ar.so_h = ds.find_output(ValueRole::DecoderHidden);
+    ar.so_mus = ds.find_output(ValueRole::GmmMus);
+    ar.so_log_sigmas = ds.find_output(ValueRole::GmmLogSigmas);
+    ar.so_corrs = ds.find_output(ValueRole::GmmCorrs);
     for (auto [v, what, g] : {std::tuple{ar.di_x, "Condition input", &def.decoder_initial},
                               std::tuple{ar.di_state, "NodeCurrentState input", &def.decoder_initial},
                               std::tuple{ar.do_h, "DecoderHidden output", &def.decoder_initial},
@@ -250,18 +217,22 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
                               std::tuple{ar.so_log_sigmas, "GmmLogSigmas output", &def.decoder_step},
                               std::tuple{ar.so_corrs, "GmmCorrs output", &def.decoder_step}})
       TRAJRT_RETURN_IF_ERROR(need(v, what, *g));
-    ar.P = static_cast<int>(ar.decoder_initial.size(ar.do_a));
-    if (ar.P != 2 || ar.decoder_step.size(ar.so_mus) != 2 || ar.decoder_step.size(ar.so_log_sigmas) != 2)
+    ar.P = static_cast<int>(value_floats(di, ar.do_a));
+    ar.H = static_cast<int>(value_floats(ds, ar.ds_h));
+    if (ar.P != 2 || value_floats(ds, ar.so_mus) != 2 || value_floats(ds, ar.so_log_sigmas) != 2)
       return Status::Unsupported(def.node_type + ": the decoder predicts " + std::to_string(ar.P) +
                                  " dims; the dynamics need 2");
-    if (static_cast<int>(ar.decoder_initial.size(ar.di_state)) != ar.D ||
-        (ar.di_x >= 0 && static_cast<int>(ar.decoder_initial.size(ar.di_x)) != ar.X) ||
-        (ar.ds_x >= 0 && static_cast<int>(ar.decoder_step.size(ar.ds_x)) != ar.X) ||
-        ar.decoder_step.size(ar.ds_h) != ar.decoder_initial.size(ar.do_h) ||
-        ar.decoder_step.size(ar.so_h) != ar.decoder_step.size(ar.ds_h))
+    if (static_cast<int>(value_floats(di, ar.di_state)) != ar.D ||
+        (ar.di_x >= 0 && static_cast<int>(value_floats(di, ar.di_x)) != ar.X) ||
+        (ar.ds_x >= 0 && static_cast<int>(value_floats(ds, ar.ds_x)) != ar.X) ||
+        (ar.di_z >= 0 && static_cast<int>(value_floats(di, ar.di_z)) != ar.K) ||
+        (ar.ds_z >= 0 && static_cast<int>(value_floats(ds, ar.ds_z)) != ar.K) ||
+        value_floats(ds, ar.ds_h) != value_floats(di, ar.do_h) ||
+        value_floats(ds, ar.so_h) != value_floats(ds, ar.ds_h) || value_floats(ds, ar.ds_a) != 2 ||
+        value_floats(ds, ar.so_corrs) != 1)
       return Status::CorruptModel(def.node_type + ": decoder graphs disagree with the encoder on value sizes");
-    ar.ds_robot = ar.decoder_step.input(ValueRole::RobotStep);
-    if (ar.ds_robot >= 0 && (ar.in_robot_future < 0 || ar.decoder_step.size(ar.ds_robot) != static_cast<size_t>(ar.Dr)))
+    ar.ds_robot = ds.find_input(ValueRole::RobotStep);
+    if (ar.ds_robot >= 0 && (ar.in_robot_future < 0 || value_floats(ds, ar.ds_robot) != static_cast<size_t>(ar.Dr)))
       return Status::CorruptModel(def.node_type + ": the decoder reads robot rows the encoder does not have");
     if (ar.unicycle) {
       ar.ii_x = ar.initializer.input(ValueRole::Condition);
@@ -278,23 +249,25 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
     ar.out_slot.assign(max_agents, 0);
   }
 
+  // One decoder per worker thread, each with its own region of the arena.
+  im.rollouts.resize(static_cast<size_t>(options.threads));
+  for (DecoderRollout& r : im.rollouts) {
+    TRAJRT_RETURN_IF_ERROR(r.prepare(im.agents, options.decoder_tile_rows, PH, *im.k));
+    offsets.push_back(total);
+    total += (r.arena_bytes() + 63) / 64 * 64;
+  }
+
   im.arena.allocate(total);
   if (!im.arena.data && total) return Status::Internal("cannot allocate the " + std::to_string(total) + "-byte arena");
   size_t next = 0;
   for (AgentRuntime& ar : im.agents)
-    for (GraphExecutor* e : {&ar.encoder, &ar.decoder_initial, &ar.decoder_step, &ar.initializer})
-      e->bind(im.arena.data + offsets[next++]);
+    for (GraphExecutor* e : {&ar.encoder, &ar.initializer}) e->bind(im.arena.data + offsets[next++]);
+  for (DecoderRollout& r : im.rollouts) r.bind(im.arena.data + offsets[next++]);
 
   im.type_of.assign(max_agents, -1);
   im.selected.assign(max_agents, 0);
-  im.step_gmm.resize(im.tile * static_cast<size_t>(PH));
-  im.actions.resize(im.tile * static_cast<size_t>(PH) * 2);
-  im.row_agent.resize(im.tile);
-  im.row_z.resize(im.tile);
-  im.row_sample.resize(im.tile);
-  im.row_rng.resize(im.tile);
-  im.tile_fhi.resize(im.tile);
   im.neighbor_scratch.resize(std::max<size_t>(max_nbr_dim, 1));
+  im.pool = std::make_unique<WorkerPool>(static_cast<size_t>(options.threads));
   return p;
 }
 
@@ -321,14 +294,6 @@ int argmax(const float* p, int n) {
   return best;
 }
 
-void sample_gaussian(const StepGaussian& g, RowRandom& rng, float out[2]) {
-  // mu + L eps with L the Cholesky factor of [[sx^2, r sx sy], [r sx sy, sy^2]] (GMM2D.rsample).
-  double e0, e1;
-  rng.normal2(e0, e1);
-  const float sx = std::exp(g.log_sigma[0]), sy = std::exp(g.log_sigma[1]);
-  out[0] = g.mu[0] + sx * static_cast<float>(e0);
-  out[1] = g.mu[1] + sy * (g.corr * static_cast<float>(e0) + std::sqrt(1.f - g.corr * g.corr) * static_cast<float>(e1));
-}
 
 }  // namespace
 
@@ -462,138 +427,40 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
     }
   }
 
-  // Decoders: rows = agents x modes (GMM mode fed back) or agents x samples.
-  const bool need_modes = request.all_modes || request.full_distribution;
+  // Decoders: rows = agents x modes (GMM mode fed back) or agents x samples, the agents
+  // of each type split evenly between the worker threads.
+  const bool all_modes = request.all_modes || request.full_distribution;
   const bool need_ml = request.most_likely || request.most_likely_distribution;
-  const float dt = model_->environment.dt;
-  for (AgentRuntime& ar : im.agents) {
+  struct Dispatch {
+    Impl* im;
+    DecodeJob job;
+    size_t count;
+    float dt;
+    Prediction* out;
+    static void run(void* ctx, size_t part) {
+      auto* d = static_cast<Dispatch*>(ctx);
+      const size_t parts = d->im->rollouts.size();
+      DecodeJob job = d->job;
+      job.agent_begin = d->count * part / parts;
+      job.agent_end = d->count * (part + 1) / parts;
+      if (job.agent_begin < job.agent_end) d->im->rollouts[part].decode(d->im->agents, job, d->dt, *d->out);
+    }
+  };
+  for (size_t ai = 0; ai < im.agents.size(); ++ai) {
+    const AgentRuntime& ar = im.agents[ai];
     if (ar.count == 0) continue;
     for (RowKind kind : {RowKind::mode, RowKind::sample}) {
-      const size_t per_agent = kind == RowKind::mode ? (need_modes ? static_cast<size_t>(K) : need_ml ? 1 : 0)
-                                                     : static_cast<size_t>(request.num_samples);
-      if (per_agent == 0) continue;
-      const size_t total_rows = ar.count * per_agent;
-      for (size_t first = 0; first < total_rows; first += im.tile) {
-        const size_t rows = std::min(im.tile, total_rows - first);
-        // Row set-up: z, condition, current state.
-        float* z = ar.decoder_initial.value(ar.di_z);
-        for (size_t r = 0; r < rows; ++r) {
-          const size_t idx = first + r, b = idx / per_agent, j = idx % per_agent;
-          const size_t slot = static_cast<size_t>(ar.out_slot[b]);
-          im.row_agent[r] = b;
-          im.row_sample[r] = static_cast<int>(j);
-          if (kind == RowKind::mode) {
-            im.row_z[r] = need_modes ? static_cast<int>(j) : out.agents_[slot].most_likely_z;
-          } else {
-            im.row_rng[r] = RowRandom(request.seed, ar.scene_index[b], j);
-            im.row_z[r] = im.row_rng[r].categorical(&out.pz_[slot * static_cast<size_t>(K)], K);
-          }
-          if (ar.di_z >= 0) {
-            std::fill(z + r * K, z + (r + 1) * K, 0.f);
-            z[r * K + static_cast<size_t>(im.row_z[r])] = 1.f;
-          }
-          if (ar.di_x >= 0)
-            std::memcpy(ar.decoder_initial.value(ar.di_x) + r * ar.X,
-                        ar.encoder.value(ar.out_condition) + b * ar.X, static_cast<size_t>(ar.X) * sizeof(float));
-          const float* hist = ar.encoder.value(ar.in_history) + b * ar.encoder.size(ar.in_history);
-          std::memcpy(ar.decoder_initial.value(ar.di_state) + r * ar.D, hist + static_cast<size_t>(ar.T - 1) * ar.D,
-                      static_cast<size_t>(ar.D) * sizeof(float));
-        }
-        ar.decoder_initial.run(rows, nullptr);
-        // Step inputs that stay fixed over the rollout.
-        if (ar.ds_z >= 0) std::memcpy(ar.decoder_step.value(ar.ds_z), z, rows * K * sizeof(float));
-        if (ar.ds_x >= 0)
-          std::memcpy(ar.decoder_step.value(ar.ds_x), ar.decoder_initial.value(ar.di_x), rows * ar.X * sizeof(float));
-        ar.decoder_step.begin_loop(rows);
-        const size_t H = ar.decoder_step.size(ar.ds_h);
-        std::memcpy(ar.decoder_step.value(ar.ds_h), ar.decoder_initial.value(ar.do_h), rows * H * sizeof(float));
-        std::memcpy(ar.decoder_step.value(ar.ds_a), ar.decoder_initial.value(ar.do_a), rows * 2 * sizeof(float));
-        for (int step = 0; step < PH; ++step) {
-          if (ar.ds_robot >= 0) {
-            // Step k reads robot row k: the present at k = 0, then the future t+1, t+2, ...
-            for (size_t r = 0; r < rows; ++r) {
-              const size_t b = im.row_agent[r];
-              const float* src = step == 0 ? ar.encoder.value(ar.in_robot_present) + b * ar.Dr
-                                           : ar.encoder.value(ar.in_robot_future) + b * ar.Dr * PH +
-                                                 static_cast<size_t>(step - 1) * ar.Dr;
-              std::memcpy(ar.decoder_step.value(ar.ds_robot) + r * ar.Dr, src, static_cast<size_t>(ar.Dr) * sizeof(float));
-            }
-          }
-          ar.decoder_step.run(rows, nullptr);
-          const float* mus = ar.decoder_step.value(ar.so_mus);
-          const float* ls = ar.decoder_step.value(ar.so_log_sigmas);
-          const float* cs = ar.decoder_step.value(ar.so_corrs);
-          float* a_next = ar.decoder_step.value(ar.ds_a);
-          for (size_t r = 0; r < rows; ++r) {
-            StepGaussian& g = im.step_gmm[r * PH + step];
-            g = {{mus[2 * r], mus[2 * r + 1]}, {ls[2 * r], ls[2 * r + 1]}, cs[r]};
-            if (kind == RowKind::mode) {
-              a_next[2 * r] = g.mu[0];
-              a_next[2 * r + 1] = g.mu[1];
-            } else {
-              sample_gaussian(g, im.row_rng[r], &a_next[2 * r]);
-            }
-          }
-          std::memcpy(ar.decoder_step.value(ar.ds_h), ar.decoder_step.value(ar.so_h), rows * H * sizeof(float));
-        }
-        // Dynamics and outputs.
-        for (size_t r = 0; r < rows; ++r) {
-          const size_t b = im.row_agent[r];
-          const size_t slot = static_cast<size_t>(ar.out_slot[b]);
-          const AgentTrack& a = scene.agents[ar.scene_index[b]];
-          const double* cur = SceneInputs::state_at(a, t);
-          const float p0[2] = {static_cast<float>(cur[0]), static_cast<float>(cur[1])};
-          const StepGaussian* g = &im.step_gmm[r * PH];
-          auto integrate = [&](const float* controls, float* positions) {
-            if (ar.unicycle) integrate_unicycle(ar.start[b], controls, PH, dt, positions);
-            else integrate_single_integrator(p0, controls, PH, dt, positions);
-          };
-          auto integrate_distribution = [&](Gaussian2* dist) {
-            if (ar.unicycle) integrate_unicycle_distribution(ar.start[b], g, PH, dt, dist);
-            else integrate_single_integrator_distribution(p0, g, PH, dt, dist);
-          };
-          float* act = &im.actions[r * PH * 2];
-          if (kind == RowKind::mode) {
-            for (int s = 0; s < PH; ++s) act[2 * s] = g[s].mu[0], act[2 * s + 1] = g[s].mu[1];
-            const int zk = im.row_z[r];
-            const bool is_ml = zk == out.agents_[slot].most_likely_z;
-            if (need_modes) {
-              integrate(act, &out.modes_[((slot * K) + static_cast<size_t>(zk)) * PH * 2]);
-              ControlGaussian* mc = &out.mode_controls_[((slot * K) + static_cast<size_t>(zk)) * PH];
-              for (int k = 0; k < PH; ++k)
-                mc[k] = {{g[k].mu[0], g[k].mu[1]}, {g[k].log_sigma[0], g[k].log_sigma[1]}, g[k].corr};
-            }
-            if (is_ml && request.most_likely) integrate(act, &out.ml_[slot * PH * 2]);
-            if (is_ml && request.most_likely_distribution) {
-              integrate_distribution(&out.ml_dist_[slot * PH]);
-              for (int k = 0; k < PH; ++k)
-                out.ml_controls_[slot * PH + static_cast<size_t>(k)] = {
-                    {g[k].mu[0], g[k].mu[1]}, {g[k].log_sigma[0], g[k].log_sigma[1]}, g[k].corr};
-            }
-            if (request.full_distribution) {
-              const float log_w = std::log(out.pz_[slot * K + static_cast<size_t>(zk)]);
-              Gaussian2 pos[kMaxHorizon];
-              const bool position = ar.def->dynamics.distribution;
-              if (position) integrate_distribution(pos);
-              for (int s = 0; s < PH; ++s) {
-                MixtureComponent& c = out.full_dist_[(slot * PH + static_cast<size_t>(s)) * K + static_cast<size_t>(zk)];
-                c.log_weight = log_w;
-                if (position) {
-                  c.gaussian = pos[s];
-                } else {
-                  c.gaussian.mu[0] = g[s].mu[0];
-                  c.gaussian.mu[1] = g[s].mu[1];
-                  step_covariance(g[s], c.gaussian.cov);
-                }
-              }
-            }
-          } else {
-            // The returned sample is a second, independent draw from the per-step GMMs.
-            for (int s = 0; s < PH; ++s) sample_gaussian(g[s], im.row_rng[r], &act[2 * s]);
-            integrate(act, &out.samples_[((slot * out.max_samples_) + static_cast<size_t>(im.row_sample[r])) * PH * 2]);
-          }
-        }
-      }
+      Dispatch d{&im, {}, ar.count, model_->environment.dt, &out};
+      d.job.agent_type = ai;
+      d.job.kind = kind;
+      d.job.per_agent = kind == RowKind::mode ? (all_modes ? static_cast<size_t>(K) : need_ml ? 1 : 0)
+                                              : static_cast<size_t>(request.num_samples);
+      d.job.all_modes = all_modes;
+      d.job.request = &request;
+      d.job.scene = &scene;
+      d.job.t = t;
+      if (d.job.per_agent == 0) continue;
+      im.pool->run(&Dispatch::run, &d);
     }
   }
   out.num_agents_ = slots;

@@ -55,7 +55,7 @@ TEST(NoAllocation, CounterSeesAllocations) {
 }
 
 TEST(NoAllocation, PredictAllocatesNothingAcrossVaryingScenes) {
-  for (const char* name : {"eth_vel", "eth_attention_radius_3"}) {
+  for (auto [name, threads] : {std::pair{"eth_vel", 1}, {"eth_attention_radius_3", 2}}) {
     auto model = Model::load(testing::model_path(name));
     ASSERT_TRUE(model.ok()) << model.status();
     auto scene = testing::eth_scene();
@@ -65,6 +65,7 @@ TEST(NoAllocation, PredictAllocatesNothingAcrossVaryingScenes) {
     options.max_neighbors = 64;
     options.max_samples = 64;
     options.decoder_tile_rows = 100;  // several tiles per call
+    options.threads = threads;        // the workers exist already; a call starts none
     auto predictor = Predictor::create(*model, options);
     ASSERT_TRUE(predictor.ok()) << predictor.status();
     Prediction out = (*predictor)->make_prediction();

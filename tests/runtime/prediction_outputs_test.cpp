@@ -21,13 +21,14 @@ struct Harness {
   Prediction out;
 };
 
-Harness make(const char* model_name, size_t tile_rows) {
+Harness make(const char* model_name, size_t tile_rows, int threads = 1) {
   auto model = Model::load(testing::model_path(model_name));
   EXPECT_TRUE(model.ok()) << model.status();
   PredictorOptions o;
   o.max_agents = 512;
   o.max_samples = 200;
   o.decoder_tile_rows = tile_rows;
+  o.threads = threads;
   auto p = Predictor::create(*model, o);
   EXPECT_TRUE(p.ok()) << p.status();
   Harness r{std::move(p).value(), {}};
@@ -65,6 +66,32 @@ TEST(Samples, SeededReproducibleAndIndependentOfTiling) {
   req.seed = 43;
   ASSERT_TRUE(big.predictor->predict(scene.scene(), kT, req, big.out).ok());
   EXPECT_NE(samples_of(big.out), a) << "another seed gave the same samples";
+}
+
+TEST(Threads, TwoWorkersGiveBitIdenticalOutputs) {
+  auto scene = testing::eth_scene();
+  PredictRequest req;
+  req.all_modes = true;
+  req.full_distribution = true;
+  req.most_likely_distribution = true;
+  req.num_samples = 50;
+  req.seed = 9;
+  Harness one = make("eth_attention_radius_3", 64, 1), two = make("eth_attention_radius_3", 64, 2);
+  for (int t : {137, 300, 500}) {
+    ASSERT_TRUE(one.predictor->predict(scene.scene(), t, req, one.out).ok());
+    ASSERT_TRUE(two.predictor->predict(scene.scene(), t, req, two.out).ok());
+    ASSERT_EQ(one.out.num_agents(), two.out.num_agents());
+    EXPECT_EQ(samples_of(one.out), samples_of(two.out)) << "t " << t;
+    for (size_t a = 0; a < one.out.num_agents(); ++a) {
+      EXPECT_EQ(std::memcmp(one.out.most_likely(a), two.out.most_likely(a), 24 * sizeof(float)), 0);
+      for (int k = 0; k < 25; ++k) EXPECT_EQ(std::memcmp(one.out.mode(a, k), two.out.mode(a, k), 24 * sizeof(float)), 0);
+      for (int s = 0; s < 12; ++s)
+        EXPECT_EQ(std::memcmp(one.out.full_distribution(a, s), two.out.full_distribution(a, s),
+                              25 * sizeof(MixtureComponent)), 0);
+      EXPECT_EQ(std::memcmp(one.out.most_likely_distribution(a), two.out.most_likely_distribution(a),
+                            12 * sizeof(Gaussian2)), 0);
+    }
+  }
 }
 
 TEST(Samples, SpreadAroundTheModes) {

@@ -14,6 +14,10 @@
 
 namespace trajrt {
 
+namespace detail {
+struct PredictionAccess;  // the runtime's writer (runtime/src/prediction_access.h)
+}
+
 struct PredictRequest {
   // Argmax z with the GMM mode fed back at every step (Trajectron's
   // predict(z_mode=True, gmm_mode=True, full_dist=False)).
@@ -100,6 +104,7 @@ class Prediction {
 
  private:
   friend class Predictor;
+  friend struct detail::PredictionAccess;
   size_t num_agents_ = 0;
   int latent_k_ = 0, horizon_ = 0, max_samples_ = 0, num_samples_ = 0, max_condition_ = 0;
   std::vector<AgentPrediction> agents_;

@@ -1,0 +1,52 @@
+// AgentRuntime: what a predictor keeps per agent type — the encoder's executor,
+// the value bindings of every graph (found once by role), and the batch of
+// agents of that type at the current predict() call.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "dynamics.h"
+#include "graph_executor.h"
+#include "trajrt/model.h"
+
+namespace trajrt::detail {
+
+constexpr size_t kMaxEdgeTypes = 16;
+constexpr int kMaxHorizon = 128;
+
+// What a decoder row computes: a latent mode with the GMM mean fed back, or a sample.
+enum class RowKind { mode, sample };
+
+// Floats per row of value v of graph g.
+inline size_t value_floats(const GraphDef& g, int v) {
+  size_t n = 1;
+  for (int d : g.values[static_cast<size_t>(v)].shape) n *= static_cast<size_t>(d > 0 ? d : 0);
+  return n;
+}
+
+struct AgentRuntime {
+  const AgentModel* def = nullptr;
+  GraphExecutor encoder, initializer;  // initializer: Unicycle heading correction
+  bool unicycle = false;
+  int D = 0, X = 0, K = 0, P = 0, T = 0, Dr = 0, H = 0;
+  // encoder bindings
+  int in_history = -1, in_mask = -1, out_condition = -1, out_logits = -1;
+  int in_robot_present = -1, in_robot_future = -1, in_map = -1;
+  std::vector<int> in_edges;  // per edge type (or -1)
+  // dynamics initializer bindings (Unicycle)
+  int ii_x = -1, ii_phi = -1, io_correction = -1;
+  // decoder bindings
+  int di_z = -1, di_x = -1, di_state = -1, do_h = -1, do_a = -1;
+  int ds_z = -1, ds_x = -1, ds_a = -1, ds_h = -1, ds_robot = -1;
+  int so_h = -1, so_mus = -1, so_log_sigmas = -1, so_corrs = -1;
+  // batch of this type at the current predict()
+  std::vector<size_t> scene_index;   // [max_agents]
+  std::vector<int> fhi;              // [max_agents]
+  std::vector<int> out_slot;         // Prediction slot per batch entry
+  std::vector<UnicycleState> start;  // Unicycle initial state per batch entry
+  size_t count = 0;
+  bool needs_robot() const { return in_robot_future >= 0 || ds_robot >= 0; }
+};
+
+}  // namespace trajrt::detail

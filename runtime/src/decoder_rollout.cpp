@@ -1,0 +1,202 @@
+#include "decoder_rollout.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "prediction_access.h"
+#include "trajrt/scene_inputs.h"
+
+namespace trajrt::detail {
+namespace {
+
+void sample_gaussian(const StepGaussian& g, RowRandom& rng, float out[2]) {
+  // mu + L eps with L the Cholesky factor of [[sx^2, r sx sy], [r sx sy, sy^2]] (GMM2D.rsample).
+  double e0, e1;
+  rng.normal2(e0, e1);
+  const float sx = std::exp(g.log_sigma[0]), sy = std::exp(g.log_sigma[1]);
+  out[0] = g.mu[0] + sx * static_cast<float>(e0);
+  out[1] = g.mu[1] + sy * (g.corr * static_cast<float>(e0) + std::sqrt(1.f - g.corr * g.corr) * static_cast<float>(e1));
+}
+
+ControlGaussian control_of(const StepGaussian& g) {
+  return {{g.mu[0], g.mu[1]}, {g.log_sigma[0], g.log_sigma[1]}, g.corr};
+}
+
+}  // namespace
+
+Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, size_t tile_rows, int horizon,
+                               const kernels::KernelTable& kernels) {
+  tile_ = tile_rows;
+  horizon_ = horizon;
+  exec_.clear();
+  exec_.resize(agents.size());
+  offsets_.clear();
+  arena_bytes_ = 0;
+  for (size_t ai = 0; ai < agents.size(); ++ai) {
+    const AgentModel& def = *agents[ai].def;
+    TRAJRT_RETURN_IF_ERROR(exec_[ai].initial.prepare(def.decoder_initial, tile_rows, kernels));
+    // z and x stay fixed over a rollout: hoist their part of the GRU input.
+    std::vector<int> invariant;
+    for (ValueRole role : {ValueRole::LatentSample, ValueRole::Condition})
+      if (int v = def.decoder_step.find_input(role); v >= 0) invariant.push_back(v);
+    TRAJRT_RETURN_IF_ERROR(exec_[ai].step.prepare(def.decoder_step, tile_rows, kernels, invariant));
+    for (GraphExecutor* e : {&exec_[ai].initial, &exec_[ai].step}) {
+      offsets_.push_back(arena_bytes_);
+      arena_bytes_ += (e->arena_bytes() + 63) / 64 * 64;
+    }
+  }
+  const size_t PH = static_cast<size_t>(horizon);
+  step_gmm_.resize(tile_rows * PH);
+  actions_.resize(tile_rows * PH * 2);
+  row_agent_.resize(tile_rows);
+  row_z_.resize(tile_rows);
+  row_sample_.resize(tile_rows);
+  row_rng_.resize(tile_rows);
+  return Status::Ok();
+}
+
+void DecoderRollout::bind(unsigned char* arena) {
+  size_t next = 0;
+  for (Executors& e : exec_) {
+    e.initial.bind(arena + offsets_[next++]);
+    e.step.bind(arena + offsets_[next++]);
+  }
+}
+
+void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const DecodeJob& job, float dt,
+                            Prediction& out) {
+  using PA = PredictionAccess;
+  const AgentRuntime& ar = agents[job.agent_type];
+  GraphExecutor& init = exec_[job.agent_type].initial;
+  GraphExecutor& step_body = exec_[job.agent_type].step;
+  const PredictRequest& request = *job.request;
+  const int K = ar.K, PH = horizon_;
+  const size_t Ks = static_cast<size_t>(K), PHs = static_cast<size_t>(PH);
+  const size_t first_row = job.agent_begin * job.per_agent, end_row = job.agent_end * job.per_agent;
+  const size_t H = static_cast<size_t>(ar.H);
+
+  for (size_t first = first_row; first < end_row; first += tile_) {
+    const size_t rows = std::min(tile_, end_row - first);
+    // Row set-up: z, condition, current state.
+    float* z = ar.di_z >= 0 ? init.value(ar.di_z) : nullptr;
+    for (size_t r = 0; r < rows; ++r) {
+      const size_t idx = first + r, b = idx / job.per_agent, j = idx % job.per_agent;
+      const size_t slot = static_cast<size_t>(ar.out_slot[b]);
+      row_agent_[r] = b;
+      row_sample_[r] = static_cast<int>(j);
+      if (job.kind == RowKind::mode) {
+        row_z_[r] = job.all_modes ? static_cast<int>(j) : PA::agent(out, slot).most_likely_z;
+      } else {
+        row_rng_[r] = RowRandom(request.seed, ar.scene_index[b], j);
+        row_z_[r] = row_rng_[r].categorical(PA::pz(out, slot), K);
+      }
+      if (z) {
+        std::fill(z + r * Ks, z + (r + 1) * Ks, 0.f);
+        z[r * Ks + static_cast<size_t>(row_z_[r])] = 1.f;
+      }
+      if (ar.di_x >= 0)
+        std::memcpy(init.value(ar.di_x) + r * static_cast<size_t>(ar.X),
+                    ar.encoder.value(ar.out_condition) + b * static_cast<size_t>(ar.X),
+                    static_cast<size_t>(ar.X) * sizeof(float));
+      const float* hist = ar.encoder.value(ar.in_history) + b * ar.encoder.size(ar.in_history);
+      std::memcpy(init.value(ar.di_state) + r * static_cast<size_t>(ar.D),
+                  hist + static_cast<size_t>(ar.T - 1) * static_cast<size_t>(ar.D),
+                  static_cast<size_t>(ar.D) * sizeof(float));
+    }
+    init.run(rows, nullptr);
+    // Step inputs that stay fixed over the rollout.
+    if (ar.ds_z >= 0) std::memcpy(step_body.value(ar.ds_z), z, rows * Ks * sizeof(float));
+    if (ar.ds_x >= 0)
+      std::memcpy(step_body.value(ar.ds_x), init.value(ar.di_x), rows * static_cast<size_t>(ar.X) * sizeof(float));
+    step_body.begin_loop(rows);
+    std::memcpy(step_body.value(ar.ds_h), init.value(ar.do_h), rows * H * sizeof(float));
+    std::memcpy(step_body.value(ar.ds_a), init.value(ar.do_a), rows * 2 * sizeof(float));
+    for (int step = 0; step < PH; ++step) {
+      if (ar.ds_robot >= 0) {
+        // Step k reads robot row k: the present at k = 0, then the future t+1, t+2, ...
+        const size_t Dr = static_cast<size_t>(ar.Dr);
+        for (size_t r = 0; r < rows; ++r) {
+          const size_t b = row_agent_[r];
+          const float* src = step == 0 ? ar.encoder.value(ar.in_robot_present) + b * Dr
+                                       : ar.encoder.value(ar.in_robot_future) + b * Dr * PHs +
+                                             static_cast<size_t>(step - 1) * Dr;
+          std::memcpy(step_body.value(ar.ds_robot) + r * Dr, src, Dr * sizeof(float));
+        }
+      }
+      step_body.run(rows, nullptr);
+      const float* mus = step_body.value(ar.so_mus);
+      const float* ls = step_body.value(ar.so_log_sigmas);
+      const float* cs = step_body.value(ar.so_corrs);
+      float* a_next = step_body.value(ar.ds_a);
+      for (size_t r = 0; r < rows; ++r) {
+        StepGaussian& g = step_gmm_[r * PHs + static_cast<size_t>(step)];
+        g = {{mus[2 * r], mus[2 * r + 1]}, {ls[2 * r], ls[2 * r + 1]}, cs[r]};
+        if (job.kind == RowKind::mode) {
+          a_next[2 * r] = g.mu[0];
+          a_next[2 * r + 1] = g.mu[1];
+        } else {
+          sample_gaussian(g, row_rng_[r], &a_next[2 * r]);
+        }
+      }
+      std::memcpy(step_body.value(ar.ds_h), step_body.value(ar.so_h), rows * H * sizeof(float));
+    }
+
+    // Dynamics and outputs.
+    for (size_t r = 0; r < rows; ++r) {
+      const size_t b = row_agent_[r];
+      const size_t slot = static_cast<size_t>(ar.out_slot[b]);
+      const double* cur = SceneInputs::state_at(job.scene->agents[ar.scene_index[b]], job.t);
+      const float p0[2] = {static_cast<float>(cur[0]), static_cast<float>(cur[1])};
+      const StepGaussian* g = &step_gmm_[r * PHs];
+      auto integrate = [&](const float* controls, float* positions) {
+        if (ar.unicycle) integrate_unicycle(ar.start[b], controls, PH, dt, positions);
+        else integrate_single_integrator(p0, controls, PH, dt, positions);
+      };
+      auto integrate_distribution = [&](Gaussian2* dist) {
+        if (ar.unicycle) integrate_unicycle_distribution(ar.start[b], g, PH, dt, dist);
+        else integrate_single_integrator_distribution(p0, g, PH, dt, dist);
+      };
+      float* act = &actions_[r * PHs * 2];
+      if (job.kind == RowKind::sample) {
+        // The returned sample is a second, independent draw from the per-step GMMs.
+        for (size_t s = 0; s < PHs; ++s) sample_gaussian(g[s], row_rng_[r], &act[2 * s]);
+        integrate(act, PA::sample(out, slot, row_sample_[r]));
+        continue;
+      }
+      for (size_t s = 0; s < PHs; ++s) act[2 * s] = g[s].mu[0], act[2 * s + 1] = g[s].mu[1];
+      const int zk = row_z_[r];
+      const bool is_ml = zk == PA::agent(out, slot).most_likely_z;
+      if (job.all_modes) {
+        integrate(act, PA::mode(out, slot, zk));
+        ControlGaussian* mc = PA::mode_controls(out, slot, zk);
+        for (size_t k = 0; k < PHs; ++k) mc[k] = control_of(g[k]);
+      }
+      if (is_ml && request.most_likely) integrate(act, PA::most_likely(out, slot));
+      if (is_ml && request.most_likely_distribution) {
+        integrate_distribution(PA::most_likely_distribution(out, slot));
+        ControlGaussian* mlc = PA::most_likely_controls(out, slot);
+        for (size_t k = 0; k < PHs; ++k) mlc[k] = control_of(g[k]);
+      }
+      if (request.full_distribution) {
+        const float log_w = std::log(PA::pz(out, slot)[zk]);
+        Gaussian2 pos[kMaxHorizon];
+        const bool position = ar.def->dynamics.distribution;
+        if (position) integrate_distribution(pos);
+        for (int s = 0; s < PH; ++s) {
+          MixtureComponent& c = PA::full_distribution(out, slot, s)[zk];
+          c.log_weight = log_w;
+          if (position) {
+            c.gaussian = pos[s];
+          } else {
+            c.gaussian.mu[0] = g[s].mu[0];
+            c.gaussian.mu[1] = g[s].mu[1];
+            step_covariance(g[s], c.gaussian.cov);
+          }
+        }
+      }
+    }
+  }
+}
+
+}  // namespace trajrt::detail

@@ -1,0 +1,61 @@
+// DecoderRollout: one worker's decoder — for a range of agents of one type it
+// runs the decoder initial graph and the step body over rows = agents x modes
+// (GMM mean fed back) or agents x samples, tile by tile, then the dynamics, and
+// writes the outputs into the Prediction.
+//
+// Each worker thread owns one DecoderRollout (its own executors, arena region and
+// row scratch); several rollouts read the same encoder outputs and write disjoint
+// agents' outputs, so they run concurrently without locks. A row's result does not
+// depend on which tile or worker computes it (the kernels treat rows
+// independently; random streams are keyed by (seed, agent, sample)), so outputs are
+// identical for any thread count and tile size.
+//
+// Allocation: prepare() only; decode() allocates nothing.
+#pragma once
+
+#include <vector>
+
+#include "agent_runtime.h"
+#include "random.h"
+#include "trajrt/prediction.h"
+#include "trajrt/scene.h"
+
+namespace trajrt::detail {
+
+struct DecodeJob {
+  size_t agent_type = 0;
+  RowKind kind = RowKind::mode;
+  size_t per_agent = 0;             // rows per agent
+  size_t agent_begin = 0, agent_end = 0;  // batch entries of this type
+  bool all_modes = false;           // rows are z = 0..K-1 (else the argmax z, for kind == mode)
+  const PredictRequest* request = nullptr;
+  const Scene* scene = nullptr;
+  int t = 0;
+};
+
+class DecoderRollout {
+ public:
+  Status prepare(const std::vector<AgentRuntime>& agents, size_t tile_rows, int horizon,
+                 const kernels::KernelTable& kernels);
+  size_t arena_bytes() const { return arena_bytes_; }
+  void bind(unsigned char* arena);
+
+  void decode(const std::vector<AgentRuntime>& agents, const DecodeJob& job, float dt, Prediction& out);
+
+ private:
+  struct Executors {
+    GraphExecutor initial, step;
+  };
+  std::vector<Executors> exec_;  // per agent type
+  std::vector<size_t> offsets_;
+  size_t arena_bytes_ = 0;
+  size_t tile_ = 0;
+  int horizon_ = 0;
+  std::vector<StepGaussian> step_gmm_;  // [tile][PH]
+  std::vector<float> actions_;          // [tile][PH][2]
+  std::vector<size_t> row_agent_;       // batch entry per row
+  std::vector<int> row_z_, row_sample_;
+  std::vector<RowRandom> row_rng_;
+};
+
+}  // namespace trajrt::detail

@@ -1,0 +1,36 @@
+// PredictionAccess: how the runtime writes a Prediction's buffers (which callers
+// only read). One place lists every buffer the rollout fills.
+#pragma once
+
+#include "trajrt/prediction.h"
+
+namespace trajrt::detail {
+
+struct PredictionAccess {
+  static AgentPrediction& agent(Prediction& p, size_t slot) { return p.agents_[slot]; }
+  static float* pz(Prediction& p, size_t slot) { return &p.pz_[slot * static_cast<size_t>(p.latent_k_)]; }
+  static float* most_likely(Prediction& p, size_t slot) { return &p.ml_[slot * static_cast<size_t>(p.horizon_) * 2]; }
+  static float* mode(Prediction& p, size_t slot, int k) {
+    return &p.modes_[(slot * static_cast<size_t>(p.latent_k_) + static_cast<size_t>(k)) * static_cast<size_t>(p.horizon_) * 2];
+  }
+  static ControlGaussian* mode_controls(Prediction& p, size_t slot, int k) {
+    return &p.mode_controls_[(slot * static_cast<size_t>(p.latent_k_) + static_cast<size_t>(k)) *
+                             static_cast<size_t>(p.horizon_)];
+  }
+  static float* sample(Prediction& p, size_t slot, int s) {
+    return &p.samples_[(slot * static_cast<size_t>(p.max_samples_) + static_cast<size_t>(s)) *
+                       static_cast<size_t>(p.horizon_) * 2];
+  }
+  static Gaussian2* most_likely_distribution(Prediction& p, size_t slot) {
+    return &p.ml_dist_[slot * static_cast<size_t>(p.horizon_)];
+  }
+  static ControlGaussian* most_likely_controls(Prediction& p, size_t slot) {
+    return &p.ml_controls_[slot * static_cast<size_t>(p.horizon_)];
+  }
+  static MixtureComponent* full_distribution(Prediction& p, size_t slot, int step) {
+    return &p.full_dist_[(slot * static_cast<size_t>(p.horizon_) + static_cast<size_t>(step)) *
+                         static_cast<size_t>(p.latent_k_)];
+  }
+};
+
+}  // namespace trajrt::detail

@@ -1,0 +1,42 @@
+// WorkerPool: persistent worker threads that each run one part of a job.
+//
+// The threads are started once (constructor) and parked on a condition variable;
+// run() hands every worker its index, runs part 0 on the calling thread, and
+// returns when all parts are done. No thread is started, and nothing is allocated,
+// per run(). Not reentrant: one run() at a time.
+#pragma once
+
+#include <condition_variable>
+#include <cstddef>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace trajrt::detail {
+
+class WorkerPool {
+ public:
+  // `threads` parts in all: threads - 1 helper threads plus the caller.
+  explicit WorkerPool(size_t threads);
+  ~WorkerPool();
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  size_t threads() const { return helpers_.size() + 1; }
+
+  // Calls fn(ctx, part) for part = 0..threads()-1, part 0 on this thread.
+  void run(void (*fn)(void* ctx, size_t part), void* ctx);
+
+ private:
+  void helper_loop(size_t part);
+  std::vector<std::thread> helpers_;
+  std::mutex mutex_;
+  std::condition_variable start_, done_;
+  void (*fn_)(void*, size_t) = nullptr;
+  void* ctx_ = nullptr;
+  size_t generation_ = 0;
+  size_t pending_ = 0;
+  bool stop_ = false;
+};
+
+}  // namespace trajrt::detail
