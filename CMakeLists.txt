@@ -35,4 +35,5 @@ add_subdirectory(tools/golden)
 add_subdirectory(tools/data)
 add_subdirectory(tools/eval)
 add_subdirectory(tools/cli)
+include(TrajrtPackage)     # libtrajrt.{so,a}, install rules, CMake + pkg-config package
 add_subdirectory(tests)
