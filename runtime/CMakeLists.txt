@@ -13,3 +13,6 @@ target_include_directories(trajrt_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 find_package(Threads REQUIRED)
 target_link_libraries(trajrt_runtime PUBLIC trajrt_graph trajrt_kernels Threads::Threads)
 trajrt_enable_warnings(trajrt_runtime)
+
+# The C API (trajrt/trajrt.h) over the C++ one.
+target_sources(trajrt_runtime PRIVATE src/c_api.cpp)
