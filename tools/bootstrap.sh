@@ -5,7 +5,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake
+  build-essential cmake pkg-config
   libeigen3-dev libxsimd-dev
   libflatbuffers-dev flatbuffers-compiler
   libbenchmark-dev libgtest-dev

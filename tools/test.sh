@@ -2,7 +2,9 @@
 # The project's test command (what CI runs, via .ci/run):
 #   1. install missing packages (tools/bootstrap.sh; quick when all are present)
 #   2. Release build in build/ and its full ctest
-#   3. AddressSanitizer + UBSan build in build-asan/ and its ctest
+#   3. install into a temporary prefix; build and run examples/cpp_consumer and
+#      examples/c_consumer against it; check pkg-config trajrt
+#   4. AddressSanitizer + UBSan build in build-asan/ and its ctest
 # Run from anywhere; paths are relative to the repository root.
 set -euo pipefail
 
@@ -19,6 +21,30 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$jobs"
 step "Release tests"
 ctest --test-dir build --output-on-failure -j"$jobs"
+
+step "install + example consumers"
+prefix=$(mktemp -d /tmp/trajrt-install.XXXXXX)
+trap 'rm -rf "$prefix"' EXIT
+cmake --install build --prefix "$prefix" >/dev/null
+for example in cpp_consumer c_consumer; do
+  cmake -S "examples/$example" -B "$prefix/build-$example" -DCMAKE_PREFIX_PATH="$prefix" \
+        -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build "$prefix/build-$example" -j"$jobs" >/dev/null
+  "$prefix/build-$example/$example" build/models/eth_vel.trajrt
+done
+# The C consumer once more against the static library.
+cmake -S examples/c_consumer -B "$prefix/build-c_static" -DCMAKE_PREFIX_PATH="$prefix" \
+      -DCMAKE_BUILD_TYPE=Release -DTRAJRT_USE_STATIC_LIBS=ON >/dev/null
+cmake --build "$prefix/build-c_static" -j"$jobs" >/dev/null
+"$prefix/build-c_static/c_consumer" build/models/eth_vel.trajrt >/dev/null
+flags=$(PKG_CONFIG_PATH="$prefix/lib/pkgconfig" pkg-config --cflags --libs trajrt)
+echo "pkg-config --cflags --libs trajrt: $flags"
+[[ "$flags" == *-ltrajrt* && "$flags" == *-I* ]]
+# shellcheck disable=SC2086  # $flags is a list of words
+cc -std=c99 -o "$prefix/c_consumer_pc" examples/c_consumer/main.c $flags -lm
+LD_LIBRARY_PATH="$prefix/lib" "$prefix/c_consumer_pc" build/models/eth_vel.trajrt >/dev/null
+"$prefix/bin/trajrt" --help >/dev/null
+"$prefix/bin/trajrt-convert" --help >/dev/null
 
 step "sanitizer build (build-asan/)"
 cmake -S . -B build-asan -DTRAJRT_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
