@@ -35,5 +35,6 @@ add_subdirectory(tools/golden)
 add_subdirectory(tools/data)
 add_subdirectory(tools/eval)
 add_subdirectory(tools/cli)
+add_subdirectory(bench)
 include(TrajrtPackage)     # libtrajrt.{so,a}, install rules, CMake + pkg-config package
 add_subdirectory(tests)

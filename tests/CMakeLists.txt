@@ -128,3 +128,8 @@ add_test(NAME cli.plot_svg
                  $<TARGET_FILE:trajrt> ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                  ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt ${CMAKE_CURRENT_BINARY_DIR}/eth_137.svg)
 set_tests_properties(cli.plot_svg PROPERTIES FIXTURES_REQUIRED convert_models)
+add_test(NAME cli.bench_json
+         COMMAND trajrt bench --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt --agents 4 --output modes
+                 --iterations 5 --threads 2 --json)
+set_tests_properties(cli.bench_json PROPERTIES FIXTURES_REQUIRED convert_models
+                     PASS_REGULAR_EXPRESSION "\"median_us\":[0-9.e+]+,\"p99_us\":[^}]*\"agents\":4,\"threads\":2,\"kernel_path\"")

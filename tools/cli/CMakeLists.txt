@@ -5,6 +5,7 @@ add_executable(trajrt
   check_golden_command.cpp
   predict_command.cpp
   eval_command.cpp
-  plot_command.cpp)
+  plot_command.cpp
+  bench_command.cpp)
 target_link_libraries(trajrt PRIVATE trajrt_graph trajrt_golden trajrt_data trajrt_eval nlohmann_json::nlohmann_json)
 trajrt_enable_warnings(trajrt)

@@ -28,5 +28,6 @@ extern const Command kCheckGoldenCommand;
 extern const Command kPredictCommand;
 extern const Command kEvalCommand;
 extern const Command kPlotCommand;
+extern const Command kBenchCommand;
 
 }  // namespace trajrt::cli

@@ -15,6 +15,7 @@ const Command* const kCommands[] = {
     &kPredictCommand,
     &kEvalCommand,
     &kPlotCommand,
+    &kBenchCommand,
 };
 
 void print_usage(std::ostream& os) {

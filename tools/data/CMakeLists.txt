@@ -1,7 +1,8 @@
 # trajrt_data: scenes read from files (raw ETH/UCY tracker files).
 add_library(trajrt_data STATIC
   owned_scene.cpp
-  eth_ucy_reader.cpp)
+  eth_ucy_reader.cpp
+  synthetic_scene.cpp)
 target_include_directories(trajrt_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trajrt_data PUBLIC trajrt_runtime)
 trajrt_enable_warnings(trajrt_data)

@@ -1,0 +1,62 @@
+// Kernel throughput per dispatch path, at the shapes the decoder uses:
+// the recurrent product C[M, 384] = h[M, 128] * W_hh^T, and the GRU cell.
+// Reports GFLOP/s (kIsRate) so paths compare against the machine's FMA peak.
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "trajrt/kernels/kernel_table.h"
+
+namespace {
+
+using trajrt::kernels::KernelTable;
+
+std::vector<float> random_vec(size_t n) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  std::vector<float> v(n);
+  for (auto& x : v) x = u(rng);
+  return v;
+}
+
+void BM_LinearPacked(benchmark::State& state, const KernelTable* k) {
+  const size_t M = static_cast<size_t>(state.range(0)), K = 128, N = 384;
+  auto x = random_vec(M * K), W = random_vec(N * K), b = random_vec(N);
+  std::vector<float> packed(k->packed_floats(N, K)), y(M * N);
+  k->pack_linear(W.data(), N, K, packed.data());
+  for (auto _ : state) {
+    k->linear_packed(x.data(), K, M, K, packed.data(), b.data(), N, y.data(), N, false);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["GFLOP/s"] = benchmark::Counter(2.0 * M * K * N * 1e-9 * state.iterations(),
+                                                 benchmark::Counter::kIsRate);
+}
+
+void BM_GruCell(benchmark::State& state, const KernelTable* k) {
+  const size_t M = static_cast<size_t>(state.range(0)), H = 128;
+  auto gi = random_vec(M * 3 * H), gh = random_vec(M * 3 * H), h = random_vec(M * H);
+  for (auto _ : state) {
+    k->gru_cell(gi.data(), gh.data(), M, H, h.data());
+    benchmark::DoNotOptimize(h.data());
+  }
+  state.counters["rows/s"] = benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+// One registration per available path (unavailable paths are not listed).
+int register_all() {
+  size_t n = 0;
+  const KernelTable* const* t = trajrt::kernels::available_kernels(&n);
+  for (size_t i = 0; i < n; ++i) {
+    benchmark::RegisterBenchmark((std::string("linear_packed_384x128/") + t[i]->name).c_str(), BM_LinearPacked, t[i])
+        ->Arg(25)->Arg(250)->Arg(1000);
+    benchmark::RegisterBenchmark((std::string("gru_cell_h128/") + t[i]->name).c_str(), BM_GruCell, t[i])->Arg(250);
+  }
+  return 0;
+}
+const int registered = register_all();
+
+}  // namespace
+
+BENCHMARK_MAIN();
