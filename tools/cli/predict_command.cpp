@@ -1,5 +1,6 @@
-// trajrt predict --model M.trajrt --data FILE --t T [--derivative central|causal] [--json]
-// Predicts every agent present at step T of a raw ETH/UCY scene. Others script
+// trajrt predict --model M.trajrt --data FILE --t T [--derivative central|causal] [--top N] [--json]
+// Predicts every agent present at step T of a raw ETH/UCY scene or of a JSON
+// scene (docs/scene_format.md, chosen by the .json extension). Others script
 // against the --json output: keep it stable.
 #include <algorithm>
 #include <cstdio>
@@ -11,28 +12,33 @@
 
 #include "commands.h"
 #include "eth_ucy_reader.h"
+#include "json_scene_reader.h"
 #include "trajrt/predictor.h"
 
 namespace trajrt::cli {
 namespace {
 
 void print_help(std::ostream& os) {
-  os << "usage: trajrt predict --model M.trajrt --data FILE --t T [--derivative central|causal] [--json]\n"
+  os << "usage: trajrt predict --model M.trajrt --data FILE --t T [--derivative central|causal] [--top N]\n"
+        "                      [--json]\n"
         "\n"
-        "Reads a raw ETH/UCY tracker file (frame id, track id, x, y; every 10th frame is one\n"
-        "step; positions centred on the scene mean) and predicts every agent present at\n"
-        "step T with at least the model's minimum history: the most likely path (argmax z,\n"
-        "GMM mode) and one path per latent mode with its probability p(z|x), in the scene's\n"
-        "centred world frame (metres).\n"
+        "Reads a scene and predicts every agent present at step T with at least the model's\n"
+        "minimum history: the most likely path (argmax z, GMM mode) and one path per latent\n"
+        "mode with its probability p(z|x), in the scene's world frame (metres). FILE is\n"
+        "either a JSON scene (name ending in .json; dt, agents with their states, optional\n"
+        "map; see docs/scene_format.md) or a raw ETH/UCY tracker file (frame id, track id,\n"
+        "x, y; every 10th frame is one step; positions centred on the scene mean).\n"
         "\n"
         "  --model M          the converted model\n"
-        "  --data FILE        raw ETH/UCY tracker file\n"
+        "  --data FILE        FILE.json scene, or raw ETH/UCY tracker file\n"
         "  --t T              scene timestep to predict from\n"
-        "  --derivative D     central (np.gradient, what the released weights expect; default)\n"
-        "                     or causal (backward differences, the only one possible online)\n"
+        "  --derivative D     raw ETH/UCY files only: central (np.gradient, what the released\n"
+        "                     weights expect; default) or causal (backward differences, the\n"
+        "                     only one possible online)\n"
         "  --top N            modes listed per agent in the text output (default 3)\n"
         "  --json             last line: {\"t\": T, \"agents\": [{\"id\", \"type\", \"ml\": [[x, y], ...],\n"
-        "                     \"modes\": [{\"p\", \"traj\"}, ...]}, ...]} (modes in latent order)\n";
+        "                     \"modes\": [{\"p\", \"traj\"}, ...]}, ...]} (modes in latent order)\n"
+        "  --help             show this help\n";
 }
 
 void print_path(const float* p, int horizon) {
@@ -59,7 +65,7 @@ int run(int argc, char** argv) {
   std::string model_path, data_path, derivative_arg = "central";
   long t = -1;
   int top = 3;
-  bool json = false, have_t = false;
+  bool json = false, have_t = false, have_derivative = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
@@ -76,7 +82,7 @@ int run(int argc, char** argv) {
       }
       if (arg == "--model") model_path = v;
       else if (arg == "--data") data_path = v;
-      else if (arg == "--derivative") derivative_arg = v;
+      else if (arg == "--derivative") derivative_arg = v, have_derivative = true;
       else {
         char* end = nullptr;
         const long value = std::strtol(v, &end, 10);
@@ -107,7 +113,13 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt predict: " << model.status() << "\n";
     return kExitUsage;
   }
-  auto scene = data::read_eth_ucy(data_path, derivative, (*model)->environment.dt);
+  const bool is_json = data_path.size() >= 5 && data_path.compare(data_path.size() - 5, 5, ".json") == 0;
+  if (is_json && have_derivative) {
+    std::cerr << "trajrt predict: --derivative applies to raw ETH/UCY files; a JSON scene carries its states\n";
+    return kExitUsage;
+  }
+  auto scene = is_json ? data::read_json_scene(data_path)
+                       : data::read_eth_ucy(data_path, derivative, (*model)->environment.dt);
   if (!scene.ok()) {
     std::cerr << "trajrt predict: " << scene.status() << "\n";
     return kExitUsage;
@@ -156,6 +168,7 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-const Command kPredictCommand{"predict", "predict every agent of a raw ETH/UCY scene at one step", run, print_help};
+const Command kPredictCommand{"predict", "predict every agent of a scene (JSON or raw ETH/UCY) at one step", run,
+                              print_help};
 
 }  // namespace trajrt::cli

@@ -6,3 +6,7 @@ add_library(trajrt_data STATIC
 target_include_directories(trajrt_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trajrt_data PUBLIC trajrt_runtime)
 trajrt_enable_warnings(trajrt_data)
+
+# The JSON scene format (docs/scene_format.md).
+target_sources(trajrt_data PRIVATE json_scene_reader.cpp)
+target_link_libraries(trajrt_data PRIVATE nlohmann_json::nlohmann_json)

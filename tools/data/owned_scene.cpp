@@ -19,6 +19,7 @@ void OwnedScene::rebuild_tracks() {
     tracks_.push_back(t);
     timesteps = std::max(timesteps, a.last_timestep() + 1);
   }
+  map.data = has_map ? map_data.data() : nullptr;
 }
 
 }  // namespace trajrt::data

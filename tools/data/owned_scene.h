@@ -1,7 +1,8 @@
-// OwnedScene: a Scene together with the memory it views (ids, types, states),
-// for scenes read from files. Move-only, so the views never dangle.
+// OwnedScene: a Scene together with the memory it views (ids, types, states,
+// the map's bytes), for scenes read from files. Move-only, so the views never dangle.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -33,9 +34,15 @@ class OwnedScene {
   int timesteps = 0;  // 1 + the last timestep of any agent
   std::vector<OwnedAgent> agents;
 
-  // Refreshes the views; call after changing `agents`.
+  // Optional raster map: when has_map, `map` describes `map_data`
+  // ([channels][size_x][size_y] bytes); rebuild_tracks() points map.data at it.
+  bool has_map = false;
+  std::vector<uint8_t> map_data;
+  SceneMap map;
+
+  // Refreshes the views; call after changing `agents` or the map.
   void rebuild_tracks();
-  Scene scene() const { return Scene{dt, tracks_.data(), tracks_.size()}; }
+  Scene scene() const { return Scene{dt, tracks_.data(), tracks_.size(), has_map ? &map : nullptr}; }
 
  private:
   std::vector<AgentTrack> tracks_;
