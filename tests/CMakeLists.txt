@@ -133,3 +133,37 @@ add_test(NAME cli.bench_json
                  --iterations 5 --threads 2 --json)
 set_tests_properties(cli.bench_json PROPERTIES FIXTURES_REQUIRED convert_models
                      PASS_REGULAR_EXPRESSION "\"median_us\":[0-9.e+]+,\"p99_us\":[^}]*\"agents\":4,\"threads\":2,\"kernel_path\"")
+
+# ---------------------------------------------------------------- embedding
+# The C API against the C++ API; the JSON scene reader.
+trajrt_runtime_gtest(c_api_test runtime/c_api_test.cpp)
+trajrt_runtime_gtest(json_scene_reader_test data/json_scene_reader_test.cpp)
+target_compile_definitions(json_scene_reader_test PRIVATE TRAJRT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+# trajrt predict on a JSON scene (the ETH test scene around t = 137, rebased to t = 7).
+add_test(NAME cli.predict_json_scene
+         COMMAND trajrt predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                 --data ${CMAKE_CURRENT_SOURCE_DIR}/data/eth_t137_scene.json --t 7 --json)
+set_tests_properties(cli.predict_json_scene PROPERTIES FIXTURES_REQUIRED convert_models
+                     PASS_REGULAR_EXPRESSION "^\\{\"agents\":\\[\\{\"id\":\"41\"")
+trajrt_cli_exit2_test(predict_json_malformed predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                      --data ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.json --t 7)
+trajrt_cli_exit2_test(predict_json_derivative predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                      --data ${CMAKE_CURRENT_SOURCE_DIR}/data/eth_t137_scene.json --t 7 --derivative causal)
+
+# Every command's --help exits 0 and mentions each of its flags; an unknown flag
+# is an error on stderr (tests/cli/check_help.sh). check-golden, eval and plot do
+# not list --help yet, and plot not its --output alias of -o: add them here when
+# their help does.
+function(trajrt_cli_help_test command)
+  add_test(NAME cli.help_flags_${command}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_help.sh $<TARGET_FILE:trajrt> ${command} ${ARGN})
+endfunction()
+add_test(NAME cli.help_flags_main
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_help.sh $<TARGET_FILE:trajrt> -
+                 inspect check-golden predict eval plot)
+trajrt_cli_help_test(inspect --json --help)
+trajrt_cli_help_test(predict --model --data --t --derivative --top --json --help)
+trajrt_cli_help_test(check-golden --model --golden --kernels --json)
+trajrt_cli_help_test(eval --model --data --derivative --metrics --seed --csv --json)
+trajrt_cli_help_test(plot --model --data --t -o --derivative)
