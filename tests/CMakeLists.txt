@@ -167,3 +167,4 @@ trajrt_cli_help_test(predict --model --data --t --derivative --top --json --help
 trajrt_cli_help_test(check-golden --model --golden --kernels --json)
 trajrt_cli_help_test(eval --model --data --derivative --metrics --seed --csv --json)
 trajrt_cli_help_test(plot --model --data --t -o --derivative)
+trajrt_runtime_gtest(nuscenes_golden_test runtime/nuscenes_golden_test.cpp)

@@ -412,6 +412,7 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
         const float p0[2] = {static_cast<float>(cur[0]), static_cast<float>(cur[1])};
         const float v0[2] = {static_cast<float>(cur[2]), static_cast<float>(cur[3])};
         ar.start[b] = unicycle_initial_state(p0, v0, ar.initializer.value(ar.io_correction)[b]);
+        out.agents_[static_cast<size_t>(ar.out_slot[b])].initial_heading = ar.start[b].phi;
       }
     }
     for (size_t b = 0; b < ar.count; ++b) {

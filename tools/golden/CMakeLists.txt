@@ -2,7 +2,8 @@
 # (used by `trajrt check-golden` and the golden tests).
 add_library(trajrt_golden STATIC
   golden_file.cpp
-  golden_check.cpp)
+  golden_check.cpp
+  reference_noise.cpp)
 target_include_directories(trajrt_golden PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trajrt_golden PUBLIC trajrt_runtime PRIVATE nlohmann_json::nlohmann_json)
 trajrt_enable_warnings(trajrt_golden)

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "trajrt/predictor.h"
+#include "reference_noise.h"
 #include "trajrt/scene_inputs.h"
 
 namespace trajrt::golden {
@@ -19,9 +20,13 @@ class Fields {
     for (auto [name, tol] : {std::pair{"x_st", 1e-6}, {"states_st", 1e-6}, {"edge_scaling", 1e-6},
                              {"neighbor_ids", 0.0}, {"x_enc", 1e-5}, {"pz", 1e-5}, {"ml", 1e-4},
                              {"modes", 1e-4}, {"ml_gmm_mus", 1e-4}, {"ml_gmm_cov", 1e-4},
+                             {"ml_unicycle", 1e-4}, {"modes_unicycle", 1e-4}, {"ml_gmm_mus_unicycle", 1e-4},
+                             {"ml_gmm_cov_unicycle", 1e-4},
                              {"map_encoding", 1e-5}, {"robot_future_st", 1e-6}, {"map_patch", 1e-4},
                              {"ml_control_mus", 1e-4}, {"ml_control_log_sigmas", 1e-4},
-                             {"ml_control_corrs", 1e-4}}) {
+                             {"ml_control_corrs", 1e-4},
+                             // Informational: the reference's float32 noise (never fails).
+                             {"reference_noise_pos", INFINITY}, {"reference_noise_cov", INFINITY}}) {
       FieldResult f;
       f.name = name;
       f.tolerance = tol;
@@ -36,7 +41,8 @@ class Fields {
     fields_.push_back(f);
     return fields_.back();
   }
-  // Records |a - b| (NaN must pair with NaN: a NaN on one side only counts as infinite error).
+  // Records |a - b| / scale (NaN must pair with NaN: a NaN on one side only counts as
+  // infinite error).
   void compare(const std::string& field, double ours, double ref, const std::string& where, double scale = 1.0) {
     FieldResult& f = (*this)[field];
     double err;
@@ -224,17 +230,36 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
     for (size_t k = 0; k < c.x_enc.data.size(); ++k) fields.compare("x_enc", pred.condition(slot)[k], c.x_enc.data[k], at);
     for (size_t k = 0; k < c.pz.data.size() && k < static_cast<size_t>(K); ++k)
       fields.compare("pz", pred.pz(slot)[k], c.pz.data[k], at);
+    // Unicycle agents: how much float32 rounding noise the reference's own formula has at
+    // this point (reference_noise.h). Reported beside the errors it explains; not subtracted.
+    if (am.dynamics.kind == DynamicsKind::Unicycle) {
+      std::vector<double> ml_pos_noise(static_cast<size_t>(PH)), ml_cov_noise(static_cast<size_t>(PH));
+      std::vector<double> mode_pos_noise(static_cast<size_t>(K * PH)), scratch_cov(static_cast<size_t>(PH));
+      const double* cur = SceneInputs::state_at(a, c.t);
+      const UnicycleStart s0{static_cast<float>(cur[0]), static_cast<float>(cur[1]), pred.agent(slot).initial_heading,
+                             std::hypot(static_cast<float>(cur[2]), static_cast<float>(cur[3]))};
+      const float dt = model->environment.dt;
+      unicycle_noise_envelope(s0, pred.most_likely_controls(slot), PH, dt, ml_pos_noise.data(), ml_cov_noise.data());
+      for (int z = 0; z < K; ++z)
+        unicycle_noise_envelope(s0, pred.mode_controls(slot, z), PH, dt, &mode_pos_noise[static_cast<size_t>(z * PH)],
+                                scratch_cov.data());
+      for (int k = 0; k < PH; ++k) fields.compare("reference_noise_cov", ml_cov_noise[static_cast<size_t>(k)], 0.0, at);
+      for (double n : mode_pos_noise) fields.compare("reference_noise_pos", n, 0.0, at);
+    }
+    // Unicycle agents' trajectories get their own fields (same tolerances): see the header.
+    const std::string dyn = am.dynamics.kind == DynamicsKind::Unicycle ? "_unicycle" : "";
     for (size_t k = 0; k < c.ml.data.size() && k < static_cast<size_t>(PH * 2); ++k)
-      fields.compare("ml", pred.most_likely(slot)[k], c.ml.data[k], at);
+      fields.compare("ml" + dyn, pred.most_likely(slot)[k], c.ml.data[k], at);
     for (size_t k = 0; k < c.modes.data.size() && k < static_cast<size_t>(K * PH * 2); ++k)
-      fields.compare("modes", pred.mode(slot, static_cast<int>(k / (PH * 2)))[k % (PH * 2)], c.modes.data[k], at);
+      fields.compare("modes" + dyn, pred.mode(slot, static_cast<int>(k / (PH * 2)))[k % (PH * 2)], c.modes.data[k],
+                     at);
     const Gaussian2* g = pred.most_likely_distribution(slot);
     for (size_t k = 0; k < c.ml_gmm_mus.data.size() && k < static_cast<size_t>(PH * 2); ++k)
-      fields.compare("ml_gmm_mus", g[k / 2].mu[k % 2], c.ml_gmm_mus.data[k], at);
+      fields.compare("ml_gmm_mus" + dyn, g[k / 2].mu[k % 2], c.ml_gmm_mus.data[k], at);
     for (int k = 0; k < PH && static_cast<size_t>(k * 4 + 3) < c.ml_gmm_cov.data.size(); ++k) {
       const double* ref = &c.ml_gmm_cov.data[static_cast<size_t>(k) * 4];
       const double scale = std::max({std::fabs(ref[0]), std::fabs(ref[3]), 1e-12});
-      for (int m = 0; m < 4; ++m) fields.compare("ml_gmm_cov", g[k].cov[m], ref[m], at, scale);
+      for (int m = 0; m < 4; ++m) fields.compare("ml_gmm_cov" + dyn, g[k].cov[m], ref[m], at, scale);
     }
     // The decoder's control-space Gaussians of the most-likely path (before the dynamics).
     const ControlGaussian* u = pred.most_likely_controls(slot);

@@ -13,6 +13,11 @@
 //   robot_future_st                 1e-6   (robot model)
 //   map_patch                       1e-4   (the cropped map before the CNN; float32 rounding
 //                                          of the original's inverse warp, see GOLDEN_FORMAT_NUS.md)
+// Unicycle agents' trajectory fields are reported separately (ml_unicycle, modes_unicycle,
+// ml_gmm_mus_unicycle, ml_gmm_cov_unicycle; same tolerances), beside reference_noise_pos /
+// _cov: the rounding noise of the original's float32 unicycle formula at the same points
+// (reference_noise.h), which exceeds 1e-4 m for small turn rates; where it does, so may
+// those errors (the reference fields are informational and never fail).
 #pragma once
 
 #include <memory>

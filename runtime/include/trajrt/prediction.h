@@ -66,6 +66,9 @@ struct AgentPrediction {
   size_t scene_index = 0;   // index into Scene::agents
   int agent_type = 0;       // index into the model's agents (Model::agents)
   int most_likely_z = 0;    // argmax p(z|x)
+  // Unicycle agents: the initial heading the dynamics start from (velocity direction
+  // plus the learned correction), radians; 0 for other dynamics.
+  float initial_heading = 0.f;
 };
 
 class Prediction {
