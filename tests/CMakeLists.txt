@@ -152,8 +152,8 @@ trajrt_cli_exit2_test(predict_json_derivative predict --model ${TRAJRT_TEST_MODE
                       --data ${CMAKE_CURRENT_SOURCE_DIR}/data/eth_t137_scene.json --t 7 --derivative causal)
 
 # Every command's --help exits 0 and mentions each of its flags; an unknown flag
-# is an error on stderr (tests/cli/check_help.sh). check-golden, eval and plot do
-# not list --help yet, and plot not its --output alias of -o: add them here when
+# is an error on stderr (tests/cli/check_help.sh). check-golden, eval, plot and
+# bench do not list --help yet, and plot not its --output alias of -o: add them here when
 # their help does.
 function(trajrt_cli_help_test command)
   add_test(NAME cli.help_flags_${command}
@@ -161,10 +161,13 @@ function(trajrt_cli_help_test command)
 endfunction()
 add_test(NAME cli.help_flags_main
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_help.sh $<TARGET_FILE:trajrt> -
-                 inspect check-golden predict eval plot)
+                 inspect check-golden predict eval plot bench --help --version)
 trajrt_cli_help_test(inspect --json --help)
 trajrt_cli_help_test(predict --model --data --t --derivative --top --json --help)
 trajrt_cli_help_test(check-golden --model --golden --kernels --json)
 trajrt_cli_help_test(eval --model --data --derivative --metrics --seed --csv --json)
 trajrt_cli_help_test(plot --model --data --t -o --derivative)
+trajrt_cli_help_test(bench --model --agents --output --samples --threads --iterations --data --t --kernels --json)
+add_test(NAME cli.version COMMAND trajrt --version)
+set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^trajrt ${PROJECT_VERSION}\n$")
 trajrt_runtime_gtest(nuscenes_golden_test runtime/nuscenes_golden_test.cpp)

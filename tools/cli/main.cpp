@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "trajrt/version.h"
 
 namespace trajrt::cli {
 namespace {
@@ -27,7 +28,9 @@ void print_usage(std::ostream& os) {
     for (size_t pad = std::strlen(c->name); pad < 14; ++pad) os << ' ';
     os << c->summary << "\n";
   }
-  os << "\n'trajrt <command> --help' describes a command.\n";
+  os << "\n"
+        "  --help        show this help ('trajrt <command> --help' describes a command)\n"
+        "  --version     print the trajrt version\n";
 }
 
 int dispatch(int argc, char** argv) {
@@ -38,6 +41,10 @@ int dispatch(int argc, char** argv) {
   const char* name = argv[1];
   if (std::strcmp(name, "--help") == 0 || std::strcmp(name, "-h") == 0 || std::strcmp(name, "help") == 0) {
     print_usage(std::cout);
+    return kExitOk;
+  }
+  if (std::strcmp(name, "--version") == 0) {
+    std::cout << "trajrt " << TRAJRT_VERSION_STRING << "\n";
     return kExitOk;
   }
   for (const Command* c : kCommands) {
