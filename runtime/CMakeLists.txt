@@ -14,5 +14,9 @@ find_package(Threads REQUIRED)
 target_link_libraries(trajrt_runtime PUBLIC trajrt_graph trajrt_kernels Threads::Threads)
 trajrt_enable_warnings(trajrt_runtime)
 
+# Online (streaming) prediction: window and incremental encoder modes.
+target_sources(trajrt_runtime PRIVATE src/online_predictor.cpp)
+target_sources(trajrt_runtime PRIVATE src/online_encoder.cpp)
+
 # The C API (trajrt/trajrt.h) over the C++ one.
 target_sources(trajrt_runtime PRIVATE src/c_api.cpp)

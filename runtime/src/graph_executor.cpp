@@ -179,6 +179,16 @@ void GraphExecutor::bind(unsigned char* arena) {
   for (Hoist& h : hoists_) h.data = reinterpret_cast<float*>(arena + planner_.offset(h.buffer));
 }
 
+void GraphExecutor::carry_lstm_state(size_t op_index, float* h, float* c) {
+  if (carried_.size() < graph_->ops.size()) carried_.resize(graph_->ops.size(), {nullptr, nullptr});
+  carried_[op_index] = {h, c};
+}
+
+void GraphExecutor::mask_attention_keys(size_t op_index, const unsigned char* present) {
+  if (key_mask_.size() < graph_->ops.size()) key_mask_.resize(graph_->ops.size(), nullptr);
+  key_mask_[op_index] = present;
+}
+
 void GraphExecutor::begin_loop(size_t rows) {
   for (Hoist& h : hoists_) {
     const OpNode& op = graph_->ops[h.op];
@@ -226,7 +236,12 @@ void GraphExecutor::run_lstm(const OpNode& op, size_t op_index, const LstmAttrs&
     }
   };
 
-  if (a.initial_state) {
+  float* carry_h = op_index < carried_.size() ? carried_[op_index].first : nullptr;
+  float* carry_c = op_index < carried_.size() ? carried_[op_index].second : nullptr;
+  if (carry_h && carry_c) {
+    std::memcpy(hf, carry_h, rows * H * sizeof(float));
+    std::memcpy(cf, carry_c, rows * H * sizeof(float));
+  } else if (a.initial_state) {
     std::memcpy(hf, value(op.inputs[1]), rows * H * sizeof(float));
     std::memcpy(cf, value(op.inputs[2]), rows * H * sizeof(float));
   } else {
@@ -234,6 +249,10 @@ void GraphExecutor::run_lstm(const OpNode& op, size_t op_index, const LstmAttrs&
     std::fill(cf, cf + rows * H, 0.f);
   }
   direction(0, hf, cf, false);
+  if (carry_h && carry_c) {
+    std::memcpy(carry_h, hf, rows * H * sizeof(float));
+    std::memcpy(carry_c, cf, rows * H * sizeof(float));
+  }
   float* out = value(op.outputs[0]);
   const size_t out_dim = size(op.outputs[0]);
   if (a.bidirectional) {
@@ -369,13 +388,30 @@ void GraphExecutor::run_op(const OpNode& op, size_t op_index, size_t rows, const
           scores[r * nkeys + i] = acc;
         }
       }
+      const unsigned char* present = op_index < key_mask_.size() ? key_mask_[op_index] : nullptr;
       for (size_t r = 0; r < rows; ++r) {
         float* s = scores + r * nkeys;
+        float* o = out + r * ks;
+        std::fill(o, o + ks, 0.f);
+        if (present) {  // online: only the keys present in this row
+          const unsigned char* pr = present + r * nkeys;
+          float m = -INFINITY;
+          for (size_t i = 0; i < nkeys; ++i)
+            if (pr[i]) m = std::max(m, s[i]);
+          if (m == -INFINITY) continue;  // no key: zero vector
+          float total = 0.f;
+          for (size_t i = 0; i < nkeys; ++i) total += (s[i] = pr[i] ? std::exp(s[i] - m) : 0.f);
+          for (size_t i = 0; i < nkeys; ++i) {
+            if (!pr[i]) continue;
+            const float w = s[i] / total;
+            const float* key = value(op.inputs[1 + i]) + r * ks;
+            for (size_t j = 0; j < ks; ++j) o[j] += w * key[j];
+          }
+          continue;
+        }
         const float m = *std::max_element(s, s + nkeys);
         float total = 0.f;
         for (size_t i = 0; i < nkeys; ++i) total += (s[i] = std::exp(s[i] - m));
-        float* o = out + r * ks;
-        std::fill(o, o + ks, 0.f);
         for (size_t i = 0; i < nkeys; ++i) {
           const float w = s[i] / total;
           const float* key = value(op.inputs[1 + i]) + r * ks;

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 #include "trajrt/arena_planner.h"
@@ -59,6 +60,16 @@ class GraphExecutor {
   // Number of GRUCell inputs hoisted (for inspect and tests).
   size_t hoisted_ops() const { return hoists_.size(); }
 
+  // Carried LSTM state (the online encoder): while set for LSTM op `op_index`, run()
+  // starts that op's forward direction from h, c ([rows][hidden] each, instead of zeros
+  // or the graph's initial-state inputs) and writes its final h, c back there. Pass
+  // nullptrs to clear. Without it (the default) run() behaves as before.
+  void carry_lstm_state(size_t op_index, float* h, float* c);
+  // Attention key mask (the online encoder): while set for AdditiveAttention op
+  // `op_index`, row r attends only over keys i with present[r * nkeys + i] != 0; a row
+  // with no key present gets a zero output. nullptr clears (all keys, as before).
+  void mask_attention_keys(size_t op_index, const unsigned char* present);
+
  private:
   void run_op(const OpNode& op, size_t op_index, size_t rows, const int* fhi);
   void run_lstm(const OpNode& op, size_t op_index, const LstmAttrs& a, float* scratch, size_t rows, const int* fhi);
@@ -98,6 +109,9 @@ class GraphExecutor {
   std::vector<Hoist> hoists_;
   std::vector<int> hoist_of_op_;          // index into hoists_ or -1
   std::vector<unsigned char> skip_op_;    // Concats whose only reader is hoisted
+  // Online extensions (empty unless set).
+  std::vector<std::pair<float*, float*>> carried_;  // per op: LSTM state carried across run()s
+  std::vector<const unsigned char*> key_mask_;      // per op: attention keys present per row
 };
 
 }  // namespace trajrt

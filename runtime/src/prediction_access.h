@@ -27,6 +27,12 @@ struct PredictionAccess {
   static ControlGaussian* most_likely_controls(Prediction& p, size_t slot) {
     return &p.ml_controls_[slot * static_cast<size_t>(p.horizon_)];
   }
+  // For predictors outside the Predictor class (the online one).
+  static void set_counts(Prediction& p, size_t agents, int samples) { p.num_agents_ = agents, p.num_samples_ = samples; }
+  static int max_samples(const Prediction& p) { return p.max_samples_; }
+  static int max_condition(const Prediction& p) { return p.max_condition_; }
+  static float* condition(Prediction& p, size_t slot) { return &p.condition_[slot * static_cast<size_t>(p.max_condition_)]; }
+  static void set_distribution_in_position(Prediction& p, size_t slot, bool v) { p.dist_in_position_[slot] = v ? 1 : 0; }
   static MixtureComponent* full_distribution(Prediction& p, size_t slot, int step) {
     return &p.full_dist_[(slot * static_cast<size_t>(p.horizon_) + static_cast<size_t>(step)) *
                          static_cast<size_t>(p.latent_k_)];

@@ -1,0 +1,455 @@
+#include "online_encoder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <new>
+#include <string>
+
+#include "prediction_access.h"
+#include "trajrt/scene_inputs.h"
+
+namespace trajrt::detail {
+namespace {
+
+void softmax_centered(const float* logits, int n, float* p) {
+  // As Predictor: Trajectron subtracts the mean of the logits before the softmax.
+  float mean = 0.f;
+  for (int i = 0; i < n; ++i) mean += logits[i];
+  mean /= static_cast<float>(n);
+  float m = -std::numeric_limits<float>::infinity();
+  for (int i = 0; i < n; ++i) m = std::max(m, logits[i] - mean);
+  float total = 0.f;
+  for (int i = 0; i < n; ++i) total += (p[i] = std::exp(logits[i] - mean - m));
+  for (int i = 0; i < n; ++i) p[i] /= total;
+}
+
+int argmax(const float* p, int n) {
+  int best = 0;
+  for (int i = 1; i < n; ++i)
+    if (p[i] > p[best]) best = i;
+  return best;
+}
+
+// What value v of g is computed from: the edge type of an EdgeNeighbors input it reads
+// (-1 if none), whether it reads the node history, whether it reads any other input.
+struct Lineage {
+  int edge = -1;
+  bool history = false, other = false;
+};
+
+Lineage lineage(const GraphDef& g, int v) {
+  std::vector<int> producer(g.values.size(), -1);
+  for (size_t i = 0; i < g.ops.size(); ++i)
+    for (int o : g.ops[i].outputs) producer[static_cast<size_t>(o)] = static_cast<int>(i);
+  Lineage l;
+  std::vector<unsigned char> visited(g.values.size(), 0);
+  std::vector<int> stack{v};
+  while (!stack.empty()) {
+    const int x = stack.back();
+    stack.pop_back();
+    if (visited[static_cast<size_t>(x)]) continue;
+    visited[static_cast<size_t>(x)] = 1;
+    const ValueDef& vd = g.values[static_cast<size_t>(x)];
+    if (producer[static_cast<size_t>(x)] < 0) {
+      if (vd.role == ValueRole::NodeHistory) l.history = true;
+      else if (vd.role == ValueRole::EdgeNeighbors) l.edge = vd.edge_type;
+      else l.other = true;
+      continue;
+    }
+    for (int in : g.ops[static_cast<size_t>(producer[static_cast<size_t>(x)])].inputs) stack.push_back(in);
+  }
+  return l;
+}
+
+}  // namespace
+
+OnlineEncoder::~OnlineEncoder() { std::free(arena_); }
+
+Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model, const OnlineOptions& options) {
+  std::unique_ptr<OnlineEncoder> enc(new (std::nothrow) OnlineEncoder());
+  if (!enc) return Status::Internal("out of memory");
+  OnlineEncoder& e = *enc;
+  e.model_ = &model;
+  e.options_ = options;
+  e.k_ = kernels::select_kernels(options.kernel_path);
+  if (!e.k_)
+    return Status::Unsupported(std::string("kernel path '") + options.kernel_path + "' is not available on this CPU");
+  const Hyperparameters& h = model.hyperparameters;
+  if (h.gmm_components != 1) return Status::Unsupported("GMM_components != 1");
+  if (h.prediction_horizon < 1 || h.prediction_horizon > kMaxHorizon) return Status::Unsupported("prediction_horizon");
+  const size_t max_rows = options.max_agents;
+  const int T = h.maximum_history_length + 1;
+  e.inputs_ = std::make_unique<SceneInputs>(model);
+  e.agents_.resize(model.agents.size());
+  e.plans_.resize(model.agents.size());
+  std::vector<size_t> offsets;
+  size_t total = 0;
+  for (size_t ai = 0; ai < model.agents.size(); ++ai) {
+    const AgentModel& def = model.agents[ai];
+    AgentRuntime& ar = e.agents_[ai];
+    TypePlan& plan = e.plans_[ai];
+    ar.def = &def;
+    const std::string who = def.node_type + ": ";
+    if (def.edge_types.size() > kMaxEdgeTypes) return Status::Unsupported(who + "too many edge types");
+    if (def.encoder.find_input(ValueRole::RobotFuture) >= 0 || def.decoder_step.find_input(ValueRole::RobotStep) >= 0)
+      return Status::Unsupported(who + "the incremental online mode does not run robot-conditioned models "
+                                       "(the original's online scene has no robot); use the window mode");
+    // The one-step graph: sequence values get one row.
+    plan.graph = std::make_unique<GraphDef>(def.encoder);
+    GraphDef& g = *plan.graph;
+    g.name += "/online";
+    std::vector<unsigned char> seq(g.values.size(), 0);
+    auto shorten = [&](int v) -> Status {
+      auto& shape = g.values[static_cast<size_t>(v)].shape;
+      if (shape.size() != 2 || shape[0] != T)
+        return Status::Unsupported(who + "sequence value '" + g.values[static_cast<size_t>(v)].name +
+                                   "' is not [maximum_history_length + 1, D]");
+      shape[0] = 1;
+      seq[static_cast<size_t>(v)] = 1;
+      return Status::Ok();
+    };
+    for (int v : g.inputs) {
+      const ValueRole r = g.values[static_cast<size_t>(v)].role;
+      if (r == ValueRole::NodeHistory || r == ValueRole::EdgeNeighbors) TRAJRT_RETURN_IF_ERROR(shorten(v));
+    }
+    for (size_t i = 0; i < g.ops.size(); ++i) {
+      OpNode& op = g.ops[i];
+      const bool reads_seq = std::any_of(op.inputs.begin(), op.inputs.end(), [&](int v) { return seq[static_cast<size_t>(v)] != 0; });
+      if (op.kind == OpKind::LSTM) {
+        auto& a = std::get<LstmAttrs>(op.attrs);
+        if (!reads_seq) return Status::Unsupported(who + "LSTM '" + op.name + "' does not read the history");
+        if (a.bidirectional || a.output != LstmOutput::LastHidden)
+          return Status::Unsupported(who + "LSTM '" + op.name + "' is bidirectional or returns its states");
+        const Lineage l = lineage(def.encoder, op.inputs[0]);
+        if (l.other) return Status::Unsupported(who + "LSTM '" + op.name + "' reads more than the histories");
+        LstmCarry c;
+        c.op = i;
+        c.edge = l.edge;
+        c.hidden = static_cast<size_t>(a.hidden_size);
+        c.h.assign(max_rows * c.hidden, 0.f);
+        c.c.assign(max_rows * c.hidden, 0.f);
+        plan.lstms.push_back(std::move(c));
+        continue;
+      }
+      if (reads_seq)
+        for (int o : op.outputs) TRAJRT_RETURN_IF_ERROR(shorten(o));
+      if (op.kind == OpKind::AdditiveAttention) {
+        AttentionMask m;
+        m.op = i;
+        for (size_t k = 1; k < op.inputs.size(); ++k) {
+          const Lineage l = lineage(def.encoder, op.inputs[k]);
+          if (l.edge < 0) return Status::Unsupported(who + "attention key of '" + op.name + "' is not an edge encoding");
+          m.key_edge.push_back(l.edge);
+        }
+        m.present.assign(max_rows * m.key_edge.size(), 0);
+        plan.attention.push_back(std::move(m));
+      }
+    }
+    TRAJRT_RETURN_IF_ERROR(ar.encoder.prepare(g, max_rows, *e.k_));
+    ar.unicycle = def.dynamics.kind == DynamicsKind::Unicycle;
+    if (ar.unicycle) {
+      if (!def.dynamics.initializer) return Status::CorruptModel(who + "Unicycle dynamics without an initializer");
+      TRAJRT_RETURN_IF_ERROR(ar.initializer.prepare(*def.dynamics.initializer, max_rows, *e.k_));
+    }
+    for (GraphExecutor* x : {&ar.encoder, &ar.initializer}) {
+      offsets.push_back(total);
+      total += (x->arena_bytes() + 63) / 64 * 64;
+    }
+    ar.in_history = ar.encoder.input(ValueRole::NodeHistory);
+    ar.in_mask = ar.encoder.input(ValueRole::EdgeMask);
+    ar.out_condition = ar.encoder.output(ValueRole::Condition);
+    ar.out_logits = ar.encoder.output(ValueRole::LatentLogits);
+    ar.in_map = ar.encoder.input(ValueRole::MapPatch);
+    if (ar.in_history < 0 || ar.out_condition < 0 || ar.out_logits < 0)
+      return Status::CorruptModel(who + "the encoder lacks its history input or condition / logits outputs");
+    ar.in_edges.assign(def.edge_types.size(), -1);
+    for (int v : g.inputs) {
+      const ValueDef& vd = g.values[static_cast<size_t>(v)];
+      if (vd.role == ValueRole::EdgeNeighbors && vd.edge_type >= 0 &&
+          static_cast<size_t>(vd.edge_type) < def.edge_types.size())
+        ar.in_edges[static_cast<size_t>(vd.edge_type)] = v;
+    }
+    ar.T = 1;
+    ar.D = g.values[static_cast<size_t>(ar.in_history)].shape[1];
+    ar.X = static_cast<int>(ar.encoder.size(ar.out_condition));
+    ar.K = static_cast<int>(ar.encoder.size(ar.out_logits));
+    const GraphDef& di = def.decoder_initial;
+    const GraphDef& ds = def.decoder_step;
+    ar.di_z = di.find_input(ValueRole::LatentSample);
+    ar.di_x = di.find_input(ValueRole::Condition);
+    ar.di_state = di.find_input(ValueRole::NodeCurrentState);
+    ar.do_h = di.find_output(ValueRole::DecoderHidden);
+    ar.do_a = di.find_output(ValueRole::DecoderAction);
+    ar.ds_z = ds.find_input(ValueRole::LatentSample);
+    ar.ds_x = ds.find_input(ValueRole::Condition);
+    ar.ds_a = ds.find_input(ValueRole::DecoderAction);
+    ar.ds_h = ds.find_input(ValueRole::DecoderHidden);
+    ar.so_h = ds.find_output(ValueRole::DecoderHidden);
+    ar.so_mus = ds.find_output(ValueRole::GmmMus);
+    ar.so_log_sigmas = ds.find_output(ValueRole::GmmLogSigmas);
+    ar.so_corrs = ds.find_output(ValueRole::GmmCorrs);
+    for (int v : {ar.di_state, ar.do_h, ar.do_a, ar.ds_a, ar.ds_h, ar.so_h, ar.so_mus, ar.so_log_sigmas, ar.so_corrs})
+      if (v < 0) return Status::CorruptModel(who + "a decoder graph lacks one of its inputs or outputs");
+    ar.P = static_cast<int>(value_floats(di, ar.do_a));
+    ar.H = static_cast<int>(value_floats(ds, ar.ds_h));
+    if (ar.P != 2) return Status::Unsupported(who + "the decoder does not predict 2 dims");
+    if (static_cast<int>(value_floats(di, ar.di_state)) != ar.D)
+      return Status::CorruptModel(who + "decoder state size differs from the history's");
+    if (ar.unicycle) {
+      ar.ii_x = ar.initializer.input(ValueRole::Condition);
+      ar.ii_phi = ar.initializer.input(ValueRole::VelocityHeading);
+      ar.io_correction = ar.initializer.output(ValueRole::HeadingCorrection);
+      if (ar.ii_x < 0 || ar.ii_phi < 0 || ar.io_correction < 0)
+        return Status::CorruptModel(who + "the Unicycle initializer graph does not read [x, heading]");
+    }
+    ar.start.assign(max_rows, UnicycleState{});
+    ar.scene_index.assign(max_rows, 0);
+    ar.fhi.assign(max_rows, 0);
+    ar.out_slot.assign(max_rows, 0);
+
+    // Standardization of the one-step inputs.
+    const NodeTypeDef* nt = model.find_node_type(def.node_type);
+    if (!nt) return Status::CorruptModel(who + "no environment node type");
+    plan.input_std = nt->std_dev;
+    for (const EdgeTypeDef& et : def.edge_types) {
+      const NodeTypeDef* dst = model.find_node_type(et.dst);
+      if (!dst) return Status::CorruptModel(who + "edge type " + et.name + " names no node type");
+      std::vector<float> s = dst->std_dev;
+      s[0] = s[1] = et.attention_radius;
+      plan.edge_std.push_back(std::move(s));
+    }
+    plan.rows_view.assign(max_rows, 0);
+    plan.edge_present.assign(max_rows * kMaxEdgeTypes, 0);
+  }
+  // Carried state per tracked agent: the largest type's block.
+  for (TypePlan& plan : e.plans_) {
+    size_t at = 0;
+    for (LstmCarry& c : plan.lstms) c.offset = at, at += 2 * c.hidden;
+    e.state_floats_ = std::max(e.state_floats_, at);
+  }
+  e.state_.assign(max_rows * std::max<size_t>(e.state_floats_, 1), 0.f);
+  e.hist_steps_.assign(max_rows, 0);
+  e.edge_steps_.assign(max_rows * kMaxEdgeTypes, 0);
+  e.nbr_index_.assign(max_rows, 0);
+  e.nbr_scaling_.assign(max_rows, 0.f);
+
+  TRAJRT_RETURN_IF_ERROR(e.rollout_.prepare(e.agents_, options.decoder_tile_rows, h.prediction_horizon, *e.k_));
+  offsets.push_back(total);
+  total += (e.rollout_.arena_bytes() + 63) / 64 * 64;
+  e.arena_ = static_cast<unsigned char*>(std::aligned_alloc(64, std::max<size_t>(total, 64)));
+  if (!e.arena_) return Status::Internal("cannot allocate the online encoder's arena");
+  std::memset(e.arena_, 0, total);
+  size_t next = 0;
+  for (AgentRuntime& ar : e.agents_)
+    for (GraphExecutor* x : {&ar.encoder, &ar.initializer}) x->bind(e.arena_ + offsets[next++]);
+  e.rollout_.bind(e.arena_ + offsets[next++]);
+  return enc;
+}
+
+Status OnlineEncoder::check_frame(const Frame& frame, const SceneMap* map) const {
+  for (size_t i = 0; i < frame.num_agents; ++i)
+    for (const AgentRuntime& ar : agents_)
+      if (ar.in_map >= 0 && ar.def->node_type == frame.agents[i].type && !frame.agents[i].is_robot) {
+        const MapEncoderDef& m = *ar.def->map_encoder;
+        if (!map || !map->data || map->channels != m.map_channels || map->size_x <= 0 || map->size_y <= 0)
+          return Status::InvalidArgument("map missing: the model encodes a map for " + ar.def->node_type +
+                                         " (OnlinePredictor::set_map with " + std::to_string(m.map_channels) +
+                                         " layers)");
+        return Status::Ok();
+      }
+  return Status::Ok();
+}
+
+int OnlineEncoder::edge_steps(size_t slot, size_t edge) const {
+  return edge < kMaxEdgeTypes ? edge_steps_[slot * kMaxEdgeTypes + edge] : -1;
+}
+
+void OnlineEncoder::encode(const Scene& scene, const int* type_of, const OnlineNode* nodes, int t) {
+  const auto combine = model_->hyperparameters.edge_state_combine;
+  for (size_t ai = 0; ai < agents_.size(); ++ai) {
+    AgentRuntime& ar = agents_[ai];
+    TypePlan& plan = plans_[ai];
+    // Rows: the nodes predicted now first (the decoder reads rows 0..count), then the
+    // nodes kept after leaving (their LSTMs step on a zero input).
+    size_t rows = 0;
+    for (int pass = 0; pass < 2; ++pass)
+      for (size_t v = 0; v < scene.num_agents; ++v) {
+        const OnlineNode& n = nodes[v];
+        if (n.agent != static_cast<int>(ai) || n.robot || n.present != (pass == 0)) continue;
+        plan.rows_view[rows++] = v;
+      }
+    size_t predicted = 0;
+    for (size_t b = 0; b < rows; ++b) predicted += nodes[plan.rows_view[b]].present ? 1 : 0;
+    ar.count = predicted;
+    if (rows == 0) continue;
+    const size_t D = static_cast<size_t>(ar.D);
+    const size_t n_edges = ar.in_edges.size();
+    for (size_t b = 0; b < rows; ++b) {
+      const size_t v = plan.rows_view[b];
+      const OnlineNode& node = nodes[v];
+      float* block = &state_[node.slot * std::max<size_t>(state_floats_, 1)];
+      if (node.fresh) {
+        std::fill(block, block + state_floats_, 0.f);
+        hist_steps_[node.slot] = 0;
+        std::fill(&edge_steps_[node.slot * kMaxEdgeTypes], &edge_steps_[node.slot * kMaxEdgeTypes] + kMaxEdgeTypes, 0);
+      }
+      const AgentTrack& track = scene.agents[v];
+      const double* s = SceneInputs::state_at(track, t);
+      // The node's input: (s_t - [x_t, y_t, 0, ...]) / std, positions 0, NaN -> 0.
+      float* in = ar.encoder.value(ar.in_history) + b * D;
+      for (size_t d = 0; d < D; ++d) {
+        const float x = d < 2 ? 0.f : static_cast<float>(s[d]) / plan.input_std[d];
+        in[d] = std::isnan(x) ? 0.f : x;
+      }
+      unsigned char* present = &plan.edge_present[b * kMaxEdgeTypes];
+      for (size_t e = 0; e < n_edges; ++e) {
+        present[e] = 0;
+        if (ar.in_edges[e] < 0) continue;
+        const size_t Dn = plan.edge_std[e].size();
+        float* out = ar.encoder.value(ar.in_edges[e]) + b * Dn;
+        std::fill(out, out + Dn, 0.f);
+        if (!node.present) continue;
+        const size_t n = inputs_->neighbors(scene, type_of, v, static_cast<int>(ai), static_cast<int>(e), t,
+                                            nbr_index_.data(), nbr_scaling_.data(), nbr_index_.size());
+        const size_t shared = std::min(Dn, static_cast<size_t>(track.state_dim));
+        for (size_t k = 0; k < n; ++k) {
+          const double* nb = SceneInputs::state_at(scene.agents[nbr_index_[k]], t);
+          for (size_t d = 0; d < Dn; ++d) {
+            const float rel = d < shared ? static_cast<float>(s[d]) : 0.f;
+            const float x = (static_cast<float>(nb[d]) - rel) / plan.edge_std[e][d];
+            if (combine == EdgeStateCombine::Max) out[d] = k == 0 ? x : std::max(out[d], x);
+            else out[d] += x;
+          }
+        }
+        if (combine == EdgeStateCombine::Mean && n > 0)
+          for (size_t d = 0; d < Dn; ++d) out[d] /= static_cast<float>(n);
+        present[e] = n > 0 ? 1 : 0;
+      }
+      if (ar.in_mask >= 0)
+        ar.encoder.value(ar.in_mask)[b] = node.present ? inputs_->edge_mask(scene, type_of, v, t) : 0.f;
+      if (ar.in_map >= 0) {
+        float* m = ar.encoder.value(ar.in_map) + b * ar.encoder.size(ar.in_map);
+        if (node.present && scene.map) inputs_->map_input(*scene.map, track, static_cast<int>(ai), t, m);
+        else std::fill(m, m + ar.encoder.size(ar.in_map), 0.f);
+      }
+      for (AttentionMask& am : plan.attention)
+        for (size_t k = 0; k < am.key_edge.size(); ++k)
+          am.present[b * am.key_edge.size() + k] = present[static_cast<size_t>(am.key_edge[k])];
+      for (LstmCarry& c : plan.lstms) {
+        std::memcpy(&c.h[b * c.hidden], block + c.offset, c.hidden * sizeof(float));
+        std::memcpy(&c.c[b * c.hidden], block + c.offset + c.hidden, c.hidden * sizeof(float));
+      }
+    }
+    for (LstmCarry& c : plan.lstms) ar.encoder.carry_lstm_state(c.op, c.h.data(), c.c.data());
+    for (AttentionMask& am : plan.attention) ar.encoder.mask_attention_keys(am.op, am.present.data());
+    ar.encoder.run(rows, nullptr);
+    // Keep the new states: the history LSTM always, an edge-type LSTM only when it ran
+    // (its type had neighbours); otherwise its stale state stays.
+    for (size_t b = 0; b < rows; ++b) {
+      const OnlineNode& node = nodes[plan.rows_view[b]];
+      float* block = &state_[node.slot * std::max<size_t>(state_floats_, 1)];
+      const unsigned char* present = &plan.edge_present[b * kMaxEdgeTypes];
+      for (LstmCarry& c : plan.lstms) {
+        if (c.edge >= 0 && !present[c.edge]) continue;
+        std::memcpy(block + c.offset, &c.h[b * c.hidden], c.hidden * sizeof(float));
+        std::memcpy(block + c.offset + c.hidden, &c.c[b * c.hidden], c.hidden * sizeof(float));
+      }
+      ++hist_steps_[node.slot];
+      for (size_t e = 0; e < n_edges; ++e) edge_steps_[node.slot * kMaxEdgeTypes + e] += present[e];
+    }
+    for (size_t b = 0; b < ar.count; ++b) ar.scene_index[b] = plan.rows_view[b];
+    if (ar.unicycle && ar.count > 0) {
+      for (size_t b = 0; b < ar.count; ++b) {
+        const double* cur = SceneInputs::state_at(scene.agents[ar.scene_index[b]], t);
+        std::memcpy(ar.initializer.value(ar.ii_x) + b * static_cast<size_t>(ar.X),
+                    ar.encoder.value(ar.out_condition) + b * static_cast<size_t>(ar.X),
+                    static_cast<size_t>(ar.X) * sizeof(float));
+        ar.initializer.value(ar.ii_phi)[b] = std::atan2(static_cast<float>(cur[3]), static_cast<float>(cur[2]));
+      }
+      ar.initializer.run(ar.count, nullptr);
+      for (size_t b = 0; b < ar.count; ++b) {
+        const double* cur = SceneInputs::state_at(scene.agents[ar.scene_index[b]], t);
+        const float p0[2] = {static_cast<float>(cur[0]), static_cast<float>(cur[1])};
+        const float v0[2] = {static_cast<float>(cur[2]), static_cast<float>(cur[3])};
+        ar.start[b] = unicycle_initial_state(p0, v0, ar.initializer.value(ar.io_correction)[b]);
+      }
+    }
+  }
+  // Prediction slots: by agent type, then scene order (as the offline Predictor).
+  int slot = 0;
+  for (AgentRuntime& ar : agents_)
+    for (size_t b = 0; b < ar.count; ++b) ar.out_slot[b] = slot++;
+  last_scene_ = scene;
+  last_t_ = t;
+  encoded_ = true;
+}
+
+Prediction OnlineEncoder::make_prediction() const {
+  int max_x = 0;
+  for (const AgentRuntime& a : agents_) max_x = std::max(max_x, a.X);
+  const Hyperparameters& h = model_->hyperparameters;
+  return Prediction(options_.max_agents, h.latent_n * h.latent_k, h.prediction_horizon, options_.max_samples, max_x);
+}
+
+Status OnlineEncoder::predict(const PredictRequest& request, Prediction& out) {
+  using PA = PredictionAccess;
+  PA::set_counts(out, 0, 0);
+  const Hyperparameters& h = model_->hyperparameters;
+  const int K = h.latent_n * h.latent_k, PH = h.prediction_horizon;
+  if (out.capacity() < options_.max_agents || out.latent_k() != K || out.horizon() != PH ||
+      PA::max_samples(out) < options_.max_samples)
+    return Status::InvalidArgument("the Prediction was not made by this predictor's make_prediction()");
+  if (request.num_samples < 0 || request.num_samples > options_.max_samples)
+    return Status::CapacityExceeded("num_samples = " + std::to_string(request.num_samples) +
+                                    " exceeds max_samples = " + std::to_string(options_.max_samples));
+  if (request.only_agents)
+    return Status::InvalidArgument("the incremental online mode predicts every present agent (no only_agents)");
+  if (!encoded_) return Status::InvalidArgument("predict() before the first step()");
+  size_t slots = 0;
+  for (size_t ai = 0; ai < agents_.size(); ++ai) {
+    const AgentRuntime& ar = agents_[ai];
+    for (size_t b = 0; b < ar.count; ++b) {
+      const size_t slot = static_cast<size_t>(ar.out_slot[b]);
+      float* pz = PA::pz(out, slot);
+      softmax_centered(ar.encoder.value(ar.out_logits) + b * static_cast<size_t>(K), K, pz);
+      AgentPrediction& ap = PA::agent(out, slot);
+      ap = AgentPrediction{};
+      ap.scene_index = ar.scene_index[b];
+      ap.agent_type = static_cast<int>(ai);
+      ap.most_likely_z = argmax(pz, K);
+      PA::set_distribution_in_position(out, slot, ar.def->dynamics.distribution);
+      if (request.keep_condition && ar.X <= PA::max_condition(out))
+        std::memcpy(PA::condition(out, slot), ar.encoder.value(ar.out_condition) + b * static_cast<size_t>(ar.X),
+                    static_cast<size_t>(ar.X) * sizeof(float));
+      ++slots;
+    }
+  }
+  const bool all_modes = request.all_modes || request.full_distribution;
+  const bool need_ml = request.most_likely || request.most_likely_distribution;
+  for (size_t ai = 0; ai < agents_.size(); ++ai) {
+    const AgentRuntime& ar = agents_[ai];
+    if (ar.count == 0) continue;
+    for (RowKind kind : {RowKind::mode, RowKind::sample}) {
+      DecodeJob job;
+      job.agent_type = ai;
+      job.kind = kind;
+      job.per_agent = kind == RowKind::mode ? (all_modes ? static_cast<size_t>(K) : need_ml ? 1 : 0)
+                                            : static_cast<size_t>(request.num_samples);
+      if (job.per_agent == 0) continue;
+      job.agent_begin = 0;
+      job.agent_end = ar.count;
+      job.all_modes = all_modes;
+      job.request = &request;
+      job.scene = &last_scene_;
+      job.t = last_t_;
+      rollout_.decode(agents_, job, model_->environment.dt, out);
+    }
+  }
+  PA::set_counts(out, slots, request.num_samples);
+  return Status::Ok();
+}
+
+}  // namespace trajrt::detail

@@ -1,0 +1,95 @@
+// OnlineEncoder: the incremental mode of OnlinePredictor — Trajectron++'s online
+// encoder (OnlineMultimodalGenerativeCVAE.encoder_forward) step by step, and the
+// decoder on its condition vectors.
+//
+// Each agent type's encoder graph from the model file is rewritten once into a
+// one-step graph: its sequence values (node history, neighbour histories and what is
+// concatenated from them) get one row, and every LSTM over them runs one step from a
+// carried state (GraphExecutor::carry_lstm_state): the node's history LSTM state and
+// one state per (node, edge type), kept per tracked agent. The attention over edge
+// types only sees the types with neighbours at this step (mask_attention_keys). The
+// decoder is the offline one (DecoderRollout) reading this graph's condition output.
+//
+// Allocation: create() only.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "agent_runtime.h"
+#include "decoder_rollout.h"
+#include "trajrt/online_predictor.h"
+#include "trajrt/scene_inputs.h"
+
+namespace trajrt::detail {
+
+// One tracked agent as the encoder sees it at this step (indexed like the scene view).
+struct OnlineNode {
+  size_t slot = 0;     // state storage index (stable while the agent is tracked)
+  int agent = -1;      // model agent type, -1: not a predicted type
+  bool present = false;  // in this step's frame (else kept after leaving: its row is NaN)
+  bool robot = false;
+  bool fresh = false;  // first step of this agent: zero LSTM states
+};
+
+class OnlineEncoder {
+ public:
+  static Result<std::unique_ptr<OnlineEncoder>> create(const Model& model, const OnlineOptions& options);
+  ~OnlineEncoder();
+
+  // Checks what the frame needs beyond its agents (the map of map models).
+  Status check_frame(const Frame& frame, const SceneMap* map) const;
+  // One online step for every tracked node of a predicted type. `scene` is the view over
+  // the buffers (rows at t; NaN rows for agents kept after leaving).
+  void encode(const Scene& scene, const int* type_of, const OnlineNode* nodes, int t);
+  // Decodes the nodes encoded at the last encode().
+  Status predict(const PredictRequest& request, Prediction& out);
+  Prediction make_prediction() const;
+
+  int history_steps(size_t slot) const { return hist_steps_[slot]; }
+  int edge_steps(size_t slot, size_t edge) const;
+
+ private:
+  OnlineEncoder() = default;
+  struct LstmCarry {
+    size_t op = 0;
+    int edge = -1;        // -1: the history LSTM
+    size_t hidden = 0;
+    size_t offset = 0;    // into a slot's state block
+    std::vector<float> h, c;  // [max_rows][hidden] gathered
+  };
+  struct AttentionMask {
+    size_t op = 0;
+    std::vector<int> key_edge;            // edge type per key
+    std::vector<unsigned char> present;   // [max_rows][keys]
+  };
+  struct TypePlan {
+    std::unique_ptr<GraphDef> graph;      // the one-step encoder graph
+    std::vector<LstmCarry> lstms;
+    std::vector<AttentionMask> attention;
+    std::vector<float> input_std;         // D: standardization std (positions unused: 0 input)
+    std::vector<std::vector<float>> edge_std;  // per edge type, D_nbr (positions: the radius)
+    std::vector<size_t> rows_view;        // batch row -> view index
+    std::vector<unsigned char> edge_present;  // [max_rows][edge types]
+  };
+
+  const Model* model_ = nullptr;
+  OnlineOptions options_;
+  const kernels::KernelTable* k_ = nullptr;
+  std::vector<AgentRuntime> agents_;
+  std::vector<TypePlan> plans_;
+  DecoderRollout rollout_;
+  unsigned char* arena_ = nullptr;
+  size_t state_floats_ = 0;                 // per slot
+  std::vector<float> state_;                // [max_agents][state_floats_]
+  std::vector<int> hist_steps_;             // [max_agents]
+  std::vector<int> edge_steps_;             // [max_agents][kMaxEdgeTypes]
+  std::vector<size_t> nbr_index_;
+  std::vector<float> nbr_scaling_;
+  std::unique_ptr<SceneInputs> inputs_;
+  Scene last_scene_{};
+  int last_t_ = -1;
+  bool encoded_ = false;
+};
+
+}  // namespace trajrt::detail
