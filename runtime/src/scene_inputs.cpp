@@ -106,11 +106,14 @@ float SceneInputs::adjacency(const AgentTrack& a, const AgentTrack& b, int b_typ
   if (radius <= 0.f || !present(a, t) || !present(b, t)) return 0.f;
   const double* pa = state_at(a, t);
   const double* pb = state_at(b, t);
-  const double dx = pa[0] - pb[0], dy = pa[1] - pb[1];
+  // In float32, as the original (its position arrays are float32): a distance of
+  // 3.00000000304 m in float64 is 3.0 in float32, inside a 3 m radius (ETH test t = 36).
+  const float dx = static_cast<float>(pa[0]) - static_cast<float>(pb[0]);
+  const float dy = static_cast<float>(pa[1]) - static_cast<float>(pb[1]);
   // Trajectron multiplies the adjacency by its node-type matrix, whose entries are the
   // neighbour type's enum value (environment index + 1), not 1: an edge to the second
   // node type ramps in twice as fast. The goldens show it; copy it.
-  return std::sqrt(dx * dx + dy * dy) <= static_cast<double>(radius) ? static_cast<float>(b_type + 1) : 0.f;
+  return std::sqrt(dx * dx + dy * dy) <= radius ? static_cast<float>(b_type + 1) : 0.f;
 }
 
 float SceneInputs::edge_scaling(const Scene& scene, const int* type_of, size_t node, size_t other, int t) const {
