@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "golden_check.h"
+#include "online_golden_check.h"
 
 namespace trajrt::cli {
 namespace {
@@ -18,6 +19,10 @@ void print_help(std::ostream& os) {
         "runs the model and prints the largest error of every compared field against its\n"
         "tolerance (x_st, states_st, edge_scaling 1e-6; x_enc, pz 1e-5; ml, modes,\n"
         "ml_gmm mus 1e-4 m; ml_gmm cov 1e-4 relative).\n"
+        "An online golden file (tpp-online-golden-1) is streamed step by step through the\n"
+        "online predictor in incremental mode and every recorded step compared (pz 1e-5;\n"
+        "ml, modes 1e-4 m; Unicycle nodes' positions reported apart: 5e-3 m,\n"
+        "the original's float32 unicycle rounding).\n"
         "\n"
         "  --model M    the converted model\n"
         "  --golden F   the golden file\n"
@@ -53,6 +58,20 @@ int run(int argc, char** argv) {
   if (!model.ok()) {
     std::cerr << "trajrt check-golden: " << model.status() << "\n";
     return kExitUsage;
+  }
+  if (golden::golden_format(golden_path) == "tpp-online-golden-1") {
+    auto online = golden::OnlineGoldenFile::load(golden_path);
+    if (!online.ok()) {
+      std::cerr << "trajrt check-golden: " << online.status() << "\n";
+      return kExitUsage;
+    }
+    auto result = golden::check_online_golden(*model, *online, kernels.empty() ? nullptr : kernels.c_str());
+    if (!result.ok()) {
+      std::cerr << "trajrt check-golden: " << result.status() << "\n";
+      return kExitUsage;
+    }
+    std::cout << (json ? result->to_json() + "\n" : result->to_text());
+    return result->ok() ? kExitOk : kExitFailure;
   }
   auto golden = golden::GoldenFile::load(golden_path);
   if (!golden.ok()) {

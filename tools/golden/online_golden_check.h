@@ -1,0 +1,78 @@
+// Online golden files (`tpp-online-golden-1`, ../shared/trajectron/GOLDEN_FORMAT_ONLINE.md):
+// a scene streamed through the original OnlineTrajectron, one record per predicted node
+// and step. check_online_golden streams the file's scene through OnlinePredictor in
+// incremental mode and compares every record; `trajrt check-golden` dispatches here on
+// the file's format.
+//
+// Fields (absolute tolerances, those of the offline goldens):
+//   pz 1e-5; ml, modes 1e-4 m                 pedestrians (and every non-Unicycle type)
+//   pz_unicycle 1e-5                          Unicycle (vehicle) nodes: p(z|x) is before the dynamics
+//   ml_unicycle, modes_unicycle 5e-3 m        Unicycle nodes' positions: the original integrates the
+//                                             unicycle in float32 with a formula that cancels for small
+//                                             turn rates (terms in a/w^2); trajrt in float64. Its rounding
+//                                             noise reaches ~1e-3 m offline and 2.6e-3 m in the online
+//                                             files (the online rows feed larger velocities); reported on
+//                                             their own with this explicit bound, so that the pedestrian
+//                                             fields keep 1e-4 m and p(z|x) of every type 1e-5.
+//   predicted_nodes 0     steps whose set of predicted node ids differs from the file's
+//   lstm_steps 0          records whose history-LSTM input count differs (online_edge_lstm_steps too:
+//   edge_lstm_steps 0     records whose per-edge-type LSTM input counts differ)
+//   neighbor_ids 0, edge_scaling 1e-6         the online scene graph (online_edges)
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "golden_check.h"
+#include "golden_file.h"
+#include "trajrt/model.h"
+#include "trajrt/online_predictor.h"
+#include "trajrt/status.h"
+
+namespace trajrt::golden {
+
+struct OnlineRecord {
+  std::string id, type;
+  int history_len = 0, lstm_steps = 0;
+  Array ml, modes, pz;                       // [PH][2], [K][PH][2], [K]
+  Array offline_ml, offline_modes, offline_pz;  // empty when null
+  std::map<std::string, GoldenNeighbors> online_edges;  // ids + edge_scaling
+  std::map<std::string, int> online_edge_lstm_steps;
+};
+
+struct OnlineStep {
+  int t = 0;
+  std::vector<OnlineRecord> nodes;
+};
+
+struct OnlineGoldenFile {
+  std::string path, format, model, derivative;
+  double dt = 0;
+  int prediction_horizon = 0, first_t = 0, last_t = -1;
+  std::vector<GoldenNode> nodes;
+  std::vector<OnlineStep> steps;
+  bool has_map = false;
+  std::vector<uint8_t> map_data;
+  SceneMap map;  // views map_data
+
+  std::vector<AgentTrack> tracks() const;
+  Scene scene(const std::vector<AgentTrack>& tracks) const {
+    return Scene{dt, tracks.data(), tracks.size(), has_map ? &map : nullptr};
+  }
+  // The frame of step t: every node with a state at t, full state rows.
+  std::vector<FrameAgent> frame(int t) const;
+
+  static Result<OnlineGoldenFile> load(const std::string& path);
+};
+
+// The "format" field of a JSON golden file ("" when unreadable).
+std::string golden_format(const std::string& path);
+
+// Streams the file through OnlinePredictor (`encoder`, incremental for the goldens) and
+// compares every record. Non-ok Status only for unusable input.
+Result<CheckResult> check_online_golden(const std::shared_ptr<const Model>& model, const OnlineGoldenFile& golden,
+                                        const char* kernel_path = nullptr);
+
+}  // namespace trajrt::golden
