@@ -171,3 +171,21 @@ trajrt_cli_help_test(bench --model --agents --output --samples --threads --itera
 add_test(NAME cli.version COMMAND trajrt --version)
 set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^trajrt ${PROJECT_VERSION}\n$")
 trajrt_runtime_gtest(nuscenes_golden_test runtime/nuscenes_golden_test.cpp)
+
+# ---------------------------------------------------------------- online
+# Streaming prediction: incremental mode against the original's online goldens, window
+# mode equal to offline at every step, bad frames, zero allocations per step.
+trajrt_runtime_gtest(online_predictor_test runtime/online_predictor_test.cpp)
+trajrt_runtime_gtest(online_no_allocation_test runtime/online_no_allocation_test.cpp)
+# check-golden on the four online golden files (format tpp-online-golden-1).
+foreach(case eth_vel:eth_test_biwi_eth zara1_attention_radius_3:zara1_test_crowds_zara01
+             int_ee:synA_intersection int_ee_me:synA_intersection)
+  string(REPLACE ":" ";" parts ${case})
+  list(GET parts 0 online_model)
+  list(GET parts 1 online_file)
+  add_test(NAME cli.check_golden_online_${online_model}
+           COMMAND trajrt check-golden --model ${TRAJRT_TEST_MODELS_DIR}/${online_model}.trajrt
+                   --golden ${TRAJRT_SHARED_DIR}/trajectron/goldens_online/${online_model}/${online_file}.json --json)
+  set_tests_properties(cli.check_golden_online_${online_model} PROPERTIES FIXTURES_REQUIRED convert_models
+                       PASS_REGULAR_EXPRESSION "\"ok\":true")
+endforeach()

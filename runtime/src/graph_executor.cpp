@@ -157,6 +157,8 @@ Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kern
   }
   planner_.plan();
   arena_bytes_ = planner_.arena_bytes();
+  carried_.assign(nops, {nullptr, nullptr});
+  key_mask_.assign(nops, nullptr);
   values_.assign(nv, nullptr);
   scratch_.assign(nops, nullptr);
   return Status::Ok();
@@ -180,12 +182,10 @@ void GraphExecutor::bind(unsigned char* arena) {
 }
 
 void GraphExecutor::carry_lstm_state(size_t op_index, float* h, float* c) {
-  if (carried_.size() < graph_->ops.size()) carried_.resize(graph_->ops.size(), {nullptr, nullptr});
-  carried_[op_index] = {h, c};
+  carried_[op_index] = {h, c};  // sized by prepare(): no allocation here
 }
 
 void GraphExecutor::mask_attention_keys(size_t op_index, const unsigned char* present) {
-  if (key_mask_.size() < graph_->ops.size()) key_mask_.resize(graph_->ops.size(), nullptr);
   key_mask_[op_index] = present;
 }
 

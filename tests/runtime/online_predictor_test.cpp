@@ -1,0 +1,285 @@
+// OnlinePredictor: incremental mode against the original's online goldens; window mode
+// equal to the offline Predictor at every step of the same streams (and to the goldens'
+// offline_* fields); positions-only inputs; bad frames leave the state intact.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "../graph/test_files.h"
+#include "online_golden_check.h"
+#include "online_stream.h"
+#include "test_scenes.h"
+#include "trajrt/online_predictor.h"
+#include "trajrt/predictor.h"
+
+namespace trajrt {
+namespace {
+
+struct GoldenCase {
+  const char* model;
+  const char* file;
+};
+const GoldenCase kGoldens[] = {{"eth_vel", "eth_vel/eth_test_biwi_eth.json"},
+                               {"zara1_attention_radius_3", "zara1_attention_radius_3/zara1_test_crowds_zara01.json"},
+                               {"int_ee", "int_ee/synA_intersection.json"},
+                               {"int_ee_me", "int_ee_me/synA_intersection.json"}};
+
+std::string golden_path(const char* file) {
+  return std::string(TRAJRT_SHARED_DIR) + "/trajectron/goldens_online/" + file;
+}
+
+class OnlineGoldens : public ::testing::TestWithParam<GoldenCase> {};
+
+TEST_P(OnlineGoldens, IncrementalMatchesTheOriginalOnlineMode) {
+  auto model = Model::load(testing::model_path(GetParam().model));
+  ASSERT_TRUE(model.ok()) << model.status();
+  auto golden = golden::OnlineGoldenFile::load(golden_path(GetParam().file));
+  ASSERT_TRUE(golden.ok()) << golden.status();
+  auto result = golden::check_online_golden(*model, *golden);
+  ASSERT_TRUE(result.ok()) << result.status();
+  std::printf("%s", result->to_text().c_str());
+  EXPECT_TRUE(result->ok()) << result->to_text();
+  EXPECT_GT(result->cases, 100u);
+}
+
+// Largest |a - b| per field, split by dynamics.
+struct MaxErr {
+  std::map<std::string, double> err;
+  std::map<std::string, size_t> n;
+  void add(const std::string& f, double a, double b) {
+    const double e = std::fabs(a - b);
+    err[f] = std::max(err[f], std::isnan(e) ? INFINITY : e);
+    ++n[f];
+  }
+  double operator[](const std::string& f) const { auto it = err.find(f); return it == err.end() ? 0 : it->second; }
+  void print(const char* what) const {
+    for (auto& [f, e] : err) std::printf("  %s %-22s max %.3e (%zu values)\n", what, f.c_str(), e, n.at(f));
+  }
+};
+
+TEST_P(OnlineGoldens, WindowEqualsOfflineAtEveryStep) {
+  auto model = Model::load(testing::model_path(GetParam().model));
+  ASSERT_TRUE(model.ok()) << model.status();
+  auto golden = golden::OnlineGoldenFile::load(golden_path(GetParam().file));
+  ASSERT_TRUE(golden.ok()) << golden.status();
+  const std::vector<AgentTrack> tracks = golden->tracks();
+  const Scene scene = golden->scene(tracks);
+
+  OnlineOptions oo;
+  oo.max_agents = tracks.size();
+  oo.max_samples = 0;
+  auto online = OnlinePredictor::create(*model, oo);
+  ASSERT_TRUE(online.ok()) << online.status();
+  if (golden->has_map) (*online)->set_map(&golden->map);
+  PredictorOptions po;
+  po.max_agents = tracks.size();
+  po.max_samples = 0;
+  auto offline = Predictor::create(*model, po);
+  ASSERT_TRUE(offline.ok()) << offline.status();
+  Prediction on = (*online)->make_prediction(), off = (*offline)->make_prediction();
+  PredictRequest request;
+  request.all_modes = true;
+
+  MaxErr vs_offline, vs_golden;
+  size_t compared = 0, golden_records = 0;
+  std::vector<FrameAgent> frame;
+  for (const golden::OnlineStep& step : golden->steps) {
+    const int t = step.t;
+    testing::frame_at(scene, t, false, frame);
+    ASSERT_TRUE((*online)->step(t, Frame{frame.data(), frame.size()}).ok());
+    ASSERT_TRUE((*online)->predict(request, on).ok());
+    ASSERT_TRUE((*offline)->predict(scene, t, request, off).ok());
+    ASSERT_EQ(on.num_agents(), off.num_agents()) << "t=" << t;
+    const int K = on.latent_k(), PH = on.horizon();
+    for (size_t a = 0; a < on.num_agents(); ++a) {
+      const std::string id(tracks[off.agent(a).scene_index].id);
+      size_t b = on.num_agents();
+      for (size_t k = 0; k < on.num_agents(); ++k)
+        if ((*online)->agent_id(on.agent(k).scene_index) == id) b = k;
+      ASSERT_LT(b, on.num_agents()) << "t=" << t << " agent " << id << " predicted offline only";
+      const bool uni = model->get()->agents[static_cast<size_t>(off.agent(a).agent_type)].dynamics.kind ==
+                       DynamicsKind::Unicycle;
+      const std::string sfx = uni ? "_unicycle" : "";
+      for (int k = 0; k < K; ++k) vs_offline.add("pz" + sfx, on.pz(b)[k], off.pz(a)[k]);
+      for (int k = 0; k < PH * 2; ++k) vs_offline.add("ml" + sfx, on.most_likely(b)[k], off.most_likely(a)[k]);
+      for (int z = 0; z < K; ++z)
+        for (int k = 0; k < PH * 2; ++k) vs_offline.add("modes" + sfx, on.mode(b, z)[k], off.mode(a, z)[k]);
+      ++compared;
+      // The goldens' offline_* fields (the original's Trajectron.predict on the full scene).
+      for (const golden::OnlineRecord& r : step.nodes) {
+        if (r.id != id || r.offline_pz.empty()) continue;
+        ++golden_records;
+        for (int k = 0; k < K; ++k) vs_golden.add("pz" + sfx, on.pz(b)[k], r.offline_pz.data[static_cast<size_t>(k)]);
+        for (int k = 0; k < PH * 2; ++k)
+          vs_golden.add("ml" + sfx, on.most_likely(b)[k], r.offline_ml.data[static_cast<size_t>(k)]);
+        for (int z = 0; z < K; ++z)
+          for (int k = 0; k < PH * 2; ++k)
+            vs_golden.add("modes" + sfx, on.mode(b, z)[k], r.offline_modes.data[static_cast<size_t>(z * PH * 2 + k)]);
+      }
+    }
+  }
+  std::printf("%s: %zu agent-steps against trajrt offline, %zu against the goldens' offline_*\n", GetParam().model,
+              compared, golden_records);
+  vs_offline.print("window vs trajrt offline");
+  vs_golden.print("window vs golden offline_*");
+  EXPECT_GT(compared, 100u);
+  EXPECT_GT(golden_records, 100u);
+  // Same scene, step and derivative: the same computation (up to neighbour summation order).
+  for (const char* f : {"pz", "pz_unicycle"}) EXPECT_LE(vs_offline[f], 1e-5) << f;
+  for (const char* f : {"ml", "modes", "ml_unicycle", "modes_unicycle"}) EXPECT_LE(vs_offline[f], 1e-4) << f;
+  // Against the original's offline predictions: the offline goldens' tolerances (vehicle
+  // positions carry the original's float32 unicycle rounding, reported above).
+  EXPECT_LE(vs_golden["pz"], 1e-5);
+  EXPECT_LE(vs_golden["pz_unicycle"], 1e-5);
+  EXPECT_LE(vs_golden["ml"], 1e-4);
+  EXPECT_LE(vs_golden["modes"], 1e-4);
+  EXPECT_LE(vs_golden["ml_unicycle"], 5e-3);
+  EXPECT_LE(vs_golden["modes_unicycle"], 5e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, OnlineGoldens, ::testing::ValuesIn(kGoldens),
+                         [](const ::testing::TestParamInfo<GoldenCase>& p) { return std::string(p.param.model); });
+
+// Window mode on the whole ETH test scene (agents come and go, long histories), with
+// full central states and with positions only (causal derivatives).
+TEST(OnlineWindow, WholeEthSceneEqualsOffline) {
+  auto model = Model::load(testing::model_path("eth_vel"));
+  ASSERT_TRUE(model.ok()) << model.status();
+  const double dt = static_cast<double>((*model)->environment.dt);
+  for (bool positions_only : {false, true}) {
+    auto owned = data::read_eth_ucy(testing::raw_eth_path(),
+                                    positions_only ? data::Derivative::causal : data::Derivative::central, dt);
+    ASSERT_TRUE(owned.ok());
+    const Scene scene = owned->scene();
+    OnlineOptions oo;
+    oo.max_agents = 64;
+    oo.max_samples = 0;
+    OnlinePredictor online(*model, oo);
+    ASSERT_TRUE(online.status().ok()) << online.status();
+    PredictorOptions po;
+    po.max_agents = scene.num_agents;
+    po.max_samples = 0;
+    auto offline = Predictor::create(*model, po);
+    ASSERT_TRUE(offline.ok());
+    Prediction on = online.make_prediction(), off = (*offline)->make_prediction();
+    PredictRequest request;
+    request.all_modes = true;
+    std::vector<FrameAgent> frame;
+    double err = 0, state_err = 0;
+    size_t compared = 0, skipped_steps = 0;
+    const int end = testing::scene_end(scene);
+    for (int t = 0; t < end; ++t) {
+      testing::frame_at(scene, t, positions_only, frame);
+      ASSERT_TRUE(online.step(t, Frame{frame.data(), frame.size()}).ok()) << t;
+      // With positions only an agent's first-step velocity is unknown online (0) while the
+      // offline causal states use x1 - x0: compare only steps where no agent starts.
+      bool someone_starts = false;
+      for (size_t i = 0; i < scene.num_agents; ++i) someone_starts |= scene.agents[i].first_timestep == t;
+      // The buffers hold the offline states (from an agent's second row on).
+      const Scene view = online.scene_view();
+      for (size_t v = 0; v < view.num_agents; ++v) {
+        const AgentTrack& a = view.agents[v];
+        for (size_t i = 0; i < scene.num_agents; ++i) {
+          const AgentTrack& b = scene.agents[i];
+          if (b.id != a.id) continue;
+          for (int s = std::max(a.first_timestep, b.first_timestep + (positions_only ? 1 : 0));
+               s < a.first_timestep + a.num_steps; ++s)
+            for (int d = 0; d < 6; ++d)
+              state_err = std::max(state_err, std::fabs(a.states[(s - a.first_timestep) * 6 + d] -
+                                                        b.states[(s - b.first_timestep) * 6 + d]));
+        }
+      }
+      if (positions_only && someone_starts) {
+        ++skipped_steps;
+        continue;
+      }
+      ASSERT_TRUE(online.predict(request, on).ok());
+      ASSERT_TRUE((*offline)->predict(scene, t, request, off).ok());
+      ASSERT_EQ(on.num_agents(), off.num_agents()) << "t=" << t;
+      for (size_t a = 0; a < off.num_agents(); ++a) {
+        const std::string_view id = scene.agents[off.agent(a).scene_index].id;
+        for (size_t b = 0; b < on.num_agents(); ++b) {
+          if (online.agent_id(on.agent(b).scene_index) != id) continue;
+          ++compared;
+          for (int k = 0; k < on.latent_k(); ++k) err = std::max(err, double(std::fabs(on.pz(b)[k] - off.pz(a)[k])) * 10);
+          for (int z = 0; z < on.latent_k(); ++z)
+            for (int k = 0; k < on.horizon() * 2; ++k) err = std::max(err, double(std::fabs(on.mode(b, z)[k] - off.mode(a, z)[k])));
+        }
+      }
+    }
+    std::printf("ETH %s: %zu agent-steps, max |modes| or 10|pz| error %.3e, max state error %.3e, %zu steps skipped\n",
+                positions_only ? "positions only (causal)" : "full central states", compared, err, state_err,
+                skipped_steps);
+    EXPECT_GT(compared, 1000u);
+    EXPECT_LE(err, 1e-4);
+    EXPECT_LE(state_err, 1e-9);
+  }
+}
+
+// A bad frame returns an error and changes nothing.
+TEST(OnlinePredictor, BadFramesLeaveEveryAgentIntact) {
+  auto model = Model::load(testing::model_path("eth_vel"));
+  ASSERT_TRUE(model.ok());
+  const double dt = static_cast<double>((*model)->environment.dt);
+  auto owned = data::read_eth_ucy(testing::raw_eth_path(), data::Derivative::central, dt);
+  ASSERT_TRUE(owned.ok());
+  const Scene scene = owned->scene();
+  for (OnlineEncoder mode : {OnlineEncoder::window, OnlineEncoder::incremental}) {
+    OnlineOptions oo;
+    oo.encoder = mode;
+    oo.max_agents = 24;
+    oo.max_samples = 0;
+    OnlinePredictor clean(*model, oo), dirty(*model, oo);
+    ASSERT_TRUE(clean.status().ok() && dirty.status().ok());
+    Prediction a = clean.make_prediction(), b = dirty.make_prediction();
+    PredictRequest request;
+    request.all_modes = true;
+    std::vector<FrameAgent> frame, bad;
+    const double nan_state[6] = {NAN, 0, 0, 0, 0, 0};
+    size_t errors = 0;
+    for (int t = 100; t < 160; ++t) {
+      testing::frame_at(scene, t, false, frame);
+      ASSERT_TRUE(clean.step(t, Frame{frame.data(), frame.size()}).ok());
+      if (frame.size() >= 2) {
+        for (int kind = 0; kind < 5; ++kind) {
+          bad = frame;
+          if (kind == 0) bad[1].state = nan_state;
+          if (kind == 1) bad[1].id = bad[0].id;
+          if (kind == 2) bad[0].type = "CYCLIST";
+          if (kind == 3) bad.resize(25, bad[0]);  // more than max_agents
+          if (kind == 4) bad[0].state_dim = 4;
+          Status s = dirty.step(t, Frame{bad.data(), bad.size()});
+          EXPECT_FALSE(s.ok()) << "kind " << kind;
+          errors += !s.ok();
+        }
+        EXPECT_FALSE(dirty.step(t + 1, Frame{frame.data(), frame.size()}).ok());  // skips t
+      }
+      ASSERT_TRUE(dirty.step(t, Frame{frame.data(), frame.size()}).ok()) << t;
+      ASSERT_TRUE(clean.predict(request, a).ok());
+      ASSERT_TRUE(dirty.predict(request, b).ok());
+      ASSERT_EQ(a.num_agents(), b.num_agents());
+      for (size_t k = 0; k < a.num_agents(); ++k) {
+        ASSERT_EQ(clean.agent_id(a.agent(k).scene_index), dirty.agent_id(b.agent(k).scene_index));
+        for (int m = 0; m < a.latent_k(); ++m) ASSERT_EQ(a.pz(k)[m], b.pz(k)[m]);
+        for (int m = 0; m < a.horizon() * 2; ++m) ASSERT_EQ(a.mode(k, 3)[m], b.mode(k, 3)[m]);
+      }
+    }
+    EXPECT_GT(errors, 100u);
+  }
+}
+
+TEST(OnlinePredictor, IncrementalRefusesRobotModelsAndOnlyAgents) {
+  auto robot = Model::load(testing::model_path("robot"));
+  ASSERT_TRUE(robot.ok());
+  OnlineOptions oo;
+  oo.encoder = OnlineEncoder::incremental;
+  EXPECT_EQ(OnlinePredictor::create(*robot, oo).status().code(), StatusCode::unsupported);
+  oo.encoder = OnlineEncoder::window;
+  EXPECT_TRUE(OnlinePredictor::create(*robot, oo).ok());
+}
+
+}  // namespace
+}  // namespace trajrt
