@@ -163,7 +163,7 @@ add_test(NAME cli.help_flags_main
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_help.sh $<TARGET_FILE:trajrt> -
                  inspect check-golden predict eval plot bench --help --version)
 trajrt_cli_help_test(inspect --json --help)
-trajrt_cli_help_test(predict --model --data --t --derivative --top --json --help)
+trajrt_cli_help_test(predict --model --data --t --derivative --online --top --json --help)
 trajrt_cli_help_test(check-golden --model --golden --kernels --json)
 trajrt_cli_help_test(eval --model --data --derivative --metrics --seed --csv --json)
 trajrt_cli_help_test(plot --model --data --t -o --derivative)
@@ -189,3 +189,16 @@ foreach(case eth_vel:eth_test_biwi_eth zara1_attention_radius_3:zara1_test_crowd
   set_tests_properties(cli.check_golden_online_${online_model} PROPERTIES FIXTURES_REQUIRED convert_models
                        PASS_REGULAR_EXPRESSION "\"ok\":true")
 endforeach()
+# trajrt predict --online: window mode prints what offline predict prints.
+add_test(NAME cli.predict_online_window
+         COMMAND sh -c "a=$(\"$0\" predict --model \"$1\" --data \"$2\" --t 137 --json) && b=$(\"$0\" predict --model \"$1\" --data \"$2\" --t 137 --json --online window) && test \"$a\" = \"$b\""
+                 $<TARGET_FILE:trajrt> ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                 ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt)
+set_tests_properties(cli.predict_online_window PROPERTIES FIXTURES_REQUIRED convert_models)
+add_test(NAME cli.predict_online_incremental
+         COMMAND trajrt predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                 --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --json --online incremental)
+set_tests_properties(cli.predict_online_incremental PROPERTIES FIXTURES_REQUIRED convert_models
+                     PASS_REGULAR_EXPRESSION "^\\{\"agents\":\\[\\{\"id\":\"")
+trajrt_cli_exit2_test(predict_online_bad_mode predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                      --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --online sometimes)

@@ -4,6 +4,7 @@ add_executable(trajrt
   inspect_command.cpp
   check_golden_command.cpp
   predict_command.cpp
+  online_predict.cpp
   eval_command.cpp
   plot_command.cpp
   bench_command.cpp)

@@ -13,6 +13,7 @@
 #include "commands.h"
 #include "eth_ucy_reader.h"
 #include "json_scene_reader.h"
+#include "online_predict.h"
 #include "trajrt/predictor.h"
 
 namespace trajrt::cli {
@@ -35,6 +36,9 @@ void print_help(std::ostream& os) {
         "  --derivative D     raw ETH/UCY files only: central (np.gradient, what the released\n"
         "                     weights expect; default) or causal (backward differences, the\n"
         "                     only one possible online)\n"
+        "  --online MODE      stream the steps up to T through the online predictor: window\n"
+        "                     (equals offline) or incremental (Trajectron++'s online mode); with\n"
+        "                     --derivative causal the stream carries positions only\n"
         "  --top N            modes listed per agent in the text output (default 3)\n"
         "  --json             last line: {\"t\": T, \"agents\": [{\"id\", \"type\", \"ml\": [[x, y], ...],\n"
         "                     \"modes\": [{\"p\", \"traj\"}, ...]}, ...]} (modes in latent order)\n"
@@ -62,7 +66,7 @@ void print_agent_text(const AgentTrack& track, const Prediction& out, size_t a, 
 }
 
 int run(int argc, char** argv) {
-  std::string model_path, data_path, derivative_arg = "central";
+  std::string model_path, data_path, derivative_arg = "central", online_arg;
   long t = -1;
   int top = 3;
   bool json = false, have_t = false, have_derivative = false;
@@ -74,7 +78,8 @@ int run(int argc, char** argv) {
       return kExitOk;
     } else if (arg == "--json") {
       json = true;
-    } else if (arg == "--model" || arg == "--data" || arg == "--derivative" || arg == "--t" || arg == "--top") {
+    } else if (arg == "--model" || arg == "--data" || arg == "--derivative" || arg == "--t" || arg == "--top" ||
+               arg == "--online") {
       const char* v = next();
       if (!v) {
         std::cerr << "trajrt predict: " << arg << " needs a value\n";
@@ -83,6 +88,7 @@ int run(int argc, char** argv) {
       if (arg == "--model") model_path = v;
       else if (arg == "--data") data_path = v;
       else if (arg == "--derivative") derivative_arg = v, have_derivative = true;
+      else if (arg == "--online") online_arg = v;
       else {
         char* end = nullptr;
         const long value = std::strtol(v, &end, 10);
@@ -106,6 +112,11 @@ int run(int argc, char** argv) {
   }
   if (!data::parse_derivative(derivative_arg, derivative)) {
     std::cerr << "trajrt predict: --derivative must be central or causal, got '" << derivative_arg << "'\n";
+    return kExitUsage;
+  }
+  OnlineEncoder online_mode = OnlineEncoder::window;
+  if (!online_arg.empty() && !parse_online_encoder(online_arg, online_mode)) {
+    std::cerr << "trajrt predict: --online must be window or incremental, got '" << online_arg << "'\n";
     return kExitUsage;
   }
   auto model = Model::load(model_path);
@@ -140,8 +151,13 @@ int run(int argc, char** argv) {
   Prediction out = (*predictor)->make_prediction();
   PredictRequest request;
   request.all_modes = true;
-  const Scene view = scene->scene();
-  Status s = (*predictor)->predict(view, static_cast<int>(t), request, out);
+  Scene view = scene->scene();
+  std::unique_ptr<OnlinePredictor> online;  // --online: its scene view names the predicted agents
+  Status s = online_arg.empty() ? (*predictor)->predict(view, static_cast<int>(t), request, out)
+                                : cli::stream_and_predict(*model, view, static_cast<int>(t), online_mode,
+                                                          !is_json && derivative == data::Derivative::causal,
+                                                          request, online, out);
+  if (s.ok() && online) view = online->scene_view();
   if (!s.ok()) {
     std::cerr << "trajrt predict: " << s << "\n";
     return kExitUsage;
