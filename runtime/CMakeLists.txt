@@ -7,6 +7,7 @@ add_library(trajrt_runtime STATIC
   src/map_patch.cpp
   src/decoder_rollout.cpp
   src/worker_pool.cpp
+  src/mode_pruning.cpp
   src/predictor.cpp)
 target_include_directories(trajrt_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

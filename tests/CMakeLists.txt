@@ -171,6 +171,7 @@ trajrt_cli_help_test(bench --model --agents --output --samples --threads --itera
 add_test(NAME cli.version COMMAND trajrt --version)
 set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^trajrt ${PROJECT_VERSION}\n$")
 trajrt_runtime_gtest(nuscenes_golden_test runtime/nuscenes_golden_test.cpp)
+trajrt_runtime_gtest(mode_pruning_test runtime/mode_pruning_test.cpp)
 
 # ---------------------------------------------------------------- online
 # Streaming prediction: incremental mode against the original's online goldens, window

@@ -45,6 +45,11 @@ struct AgentRuntime {
   std::vector<int> fhi;              // [max_agents]
   std::vector<int> out_slot;         // Prediction slot per batch entry
   std::vector<UnicycleState> start;  // Unicycle initial state per batch entry
+  // Mode rows when pruning: batch entry b's kept modes are rows pruned_offset[b] ..
+  // pruned_offset[b + 1] of (pruned_agent, pruned_z).
+  std::vector<size_t> pruned_offset;  // [max_agents + 1]
+  std::vector<size_t> pruned_agent;   // [max_agents * K]
+  std::vector<int> pruned_z;          // [max_agents * K]
   size_t count = 0;
   bool needs_robot() const { return in_robot_future >= 0 || ds_robot >= 0; }
 };

@@ -73,7 +73,9 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
   const PredictRequest& request = *job.request;
   const int K = ar.K, PH = horizon_;
   const size_t Ks = static_cast<size_t>(K), PHs = static_cast<size_t>(PH);
-  const size_t first_row = job.agent_begin * job.per_agent, end_row = job.agent_end * job.per_agent;
+  const bool table = job.kind == RowKind::mode && job.pruned;  // rows from the kept-mode table
+  const size_t first_row = table ? ar.pruned_offset[job.agent_begin] : job.agent_begin * job.per_agent;
+  const size_t end_row = table ? ar.pruned_offset[job.agent_end] : job.agent_end * job.per_agent;
   const size_t H = static_cast<size_t>(ar.H);
 
   for (size_t first = first_row; first < end_row; first += tile_) {
@@ -81,15 +83,19 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
     // Row set-up: z, condition, current state.
     float* z = ar.di_z >= 0 ? init.value(ar.di_z) : nullptr;
     for (size_t r = 0; r < rows; ++r) {
-      const size_t idx = first + r, b = idx / job.per_agent, j = idx % job.per_agent;
+      const size_t idx = first + r;
+      const size_t b = table ? ar.pruned_agent[idx] : idx / job.per_agent;
+      const size_t j = table ? 0 : idx % job.per_agent;
       const size_t slot = static_cast<size_t>(ar.out_slot[b]);
       row_agent_[r] = b;
       row_sample_[r] = static_cast<int>(j);
-      if (job.kind == RowKind::mode) {
+      if (table) {
+        row_z_[r] = ar.pruned_z[idx];
+      } else if (job.kind == RowKind::mode) {
         row_z_[r] = job.all_modes ? static_cast<int>(j) : PA::agent(out, slot).most_likely_z;
       } else {
         row_rng_[r] = RowRandom(request.seed, ar.scene_index[b], j);
-        row_z_[r] = row_rng_[r].categorical(PA::pz(out, slot), K);
+        row_z_[r] = row_rng_[r].categorical(request.prune_sampling ? PA::pz(out, slot) : PA::pz_unpruned(out, slot), K);
       }
       if (z) {
         std::fill(z + r * Ks, z + (r + 1) * Ks, 0.f);

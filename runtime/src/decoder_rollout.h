@@ -28,6 +28,7 @@ struct DecodeJob {
   size_t per_agent = 0;             // rows per agent
   size_t agent_begin = 0, agent_end = 0;  // batch entries of this type
   bool all_modes = false;           // rows are z = 0..K-1 (else the argmax z, for kind == mode)
+  bool pruned = false;              // mode rows are the kept modes (AgentRuntime::pruned_*)
   const PredictRequest* request = nullptr;
   const Scene* scene = nullptr;
   int t = 0;

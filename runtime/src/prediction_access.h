@@ -9,6 +9,10 @@ namespace trajrt::detail {
 struct PredictionAccess {
   static AgentPrediction& agent(Prediction& p, size_t slot) { return p.agents_[slot]; }
   static float* pz(Prediction& p, size_t slot) { return &p.pz_[slot * static_cast<size_t>(p.latent_k_)]; }
+  static float* pz_unpruned(Prediction& p, size_t slot) { return &p.pz_full_[slot * static_cast<size_t>(p.latent_k_)]; }
+  static unsigned char* kept(Prediction& p, size_t slot) { return &p.kept_[slot * static_cast<size_t>(p.latent_k_)]; }
+  static int& num_kept(Prediction& p, size_t slot) { return p.num_kept_[slot]; }
+  static float& dropped_mass(Prediction& p, size_t slot) { return p.dropped_mass_[slot]; }
   static float* most_likely(Prediction& p, size_t slot) { return &p.ml_[slot * static_cast<size_t>(p.horizon_) * 2]; }
   static float* mode(Prediction& p, size_t slot, int k) {
     return &p.modes_[(slot * static_cast<size_t>(p.latent_k_) + static_cast<size_t>(k)) * static_cast<size_t>(p.horizon_) * 2];

@@ -10,6 +10,7 @@
 
 #include "agent_runtime.h"
 #include "decoder_rollout.h"
+#include "mode_pruning.h"
 #include "prediction_access.h"
 #include "trajrt/scene_inputs.h"
 #include "worker_pool.h"
@@ -32,6 +33,10 @@ Prediction::Prediction(size_t max_agents, int latent_k, int horizon, int max_sam
   const size_t K = static_cast<size_t>(latent_k), PH = static_cast<size_t>(horizon);
   agents_.resize(max_agents);
   pz_.resize(max_agents * K);
+  pz_full_.resize(max_agents * K);
+  kept_.resize(max_agents * K);
+  num_kept_.resize(max_agents);
+  dropped_mass_.resize(max_agents);
   ml_.resize(max_agents * PH * 2);
   modes_.resize(max_agents * K * PH * 2);
   samples_.resize(max_agents * static_cast<size_t>(max_samples) * PH * 2);
@@ -70,6 +75,7 @@ struct Predictor::Impl {
   std::vector<int> type_of;
   std::vector<unsigned char> selected;  // per scene agent: requested by only_agents
   std::vector<float> neighbor_scratch;
+  std::vector<int> order;  // [K] scratch for mode selection
 
   explicit Impl(const Model& model) : inputs(model) {}
 };
@@ -244,6 +250,9 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
         return Status::CorruptModel(def.node_type + ": the Unicycle initializer graph does not read [x, heading]");
     }
     ar.start.assign(max_agents, UnicycleState{});
+    ar.pruned_offset.assign(max_agents + 1, 0);
+    ar.pruned_agent.assign(max_agents * static_cast<size_t>(ar.K), 0);
+    ar.pruned_z.assign(max_agents * static_cast<size_t>(ar.K), 0);
     ar.scene_index.assign(max_agents, 0);
     ar.fhi.assign(max_agents, 0);
     ar.out_slot.assign(max_agents, 0);
@@ -267,6 +276,7 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
   im.type_of.assign(max_agents, -1);
   im.selected.assign(max_agents, 0);
   im.neighbor_scratch.resize(std::max<size_t>(max_nbr_dim, 1));
+  im.order.resize(static_cast<size_t>(h.latent_n * h.latent_k));
   im.pool = std::make_unique<WorkerPool>(static_cast<size_t>(options.threads));
   return p;
 }
@@ -306,11 +316,13 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
   if (out.capacity() < options_.max_agents || out.latent_k_ != K || out.horizon_ != PH ||
       out.max_samples_ < options_.max_samples)
     return Status::InvalidArgument("the Prediction was not made by this predictor's make_prediction()");
+  if (!(request.prune_mass >= 0.0 && request.prune_mass < 1.0) || request.prune_topk < 0)
+    return Status::InvalidArgument("prune_mass must be in [0, 1) and prune_topk >= 0");
   if (request.num_samples < 0 || request.num_samples > options_.max_samples)
     return Status::CapacityExceeded("num_samples = " + std::to_string(request.num_samples) +
                                     " exceeds max_samples = " + std::to_string(options_.max_samples));
   int robot = -1;
-  TRAJRT_RETURN_IF_ERROR(im.inputs.resolve(scene, options_, im.type_of.data(), robot));
+  TRAJRT_RETURN_IF_ERROR(im.inputs.resolve(scene, options_, t, im.type_of.data(), robot));
 
   // Which agents are predicted: of a predicted type, present at t with enough history.
   if (request.only_agents) {
@@ -420,6 +432,7 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
       float* pz = &out.pz_[slot * static_cast<size_t>(K)];
       softmax_centered(ar.encoder.value(ar.out_logits) + b * static_cast<size_t>(K), K, pz);
       out.agents_[slot].most_likely_z = argmax(pz, K);
+      std::memcpy(&out.pz_full_[slot * static_cast<size_t>(K)], pz, static_cast<size_t>(K) * sizeof(float));
       out.dist_in_position_[slot] = ar.def->dynamics.distribution ? 1 : 0;
       if (request.keep_condition)
         std::memcpy(&out.condition_[slot * static_cast<size_t>(out.max_condition_)],
@@ -428,9 +441,50 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
     }
   }
 
+  // Latent-mode pruning: which modes each agent decodes (mode_pruning.h).
+  const bool all_modes = request.all_modes || request.full_distribution;
+  const bool pruned = all_modes && (request.prune_mass > 0.0 || request.prune_topk > 0);
+  for (AgentRuntime& ar : im.agents) {
+    size_t rows = 0;
+    for (size_t b = 0; b < ar.count; ++b) {
+      const size_t slot = static_cast<size_t>(ar.out_slot[b]);
+      unsigned char* kept = &out.kept_[slot * static_cast<size_t>(K)];
+      float* pz = &out.pz_[slot * static_cast<size_t>(K)];
+      if (!pruned) {
+        std::fill(kept, kept + K, static_cast<unsigned char>(1));
+        out.num_kept_[slot] = K;
+        out.dropped_mass_[slot] = 0.f;
+        continue;
+      }
+      out.num_kept_[slot] = detail::select_modes(pz, K, request.prune_mass, request.prune_topk, kept, im.order.data());
+      double mass = 0.0;
+      for (int k = 0; k < K; ++k) mass += kept[k] ? static_cast<double>(pz[k]) : 0.0;
+      out.dropped_mass_[slot] = static_cast<float>(std::max(0.0, 1.0 - mass));
+      ar.pruned_offset[b] = rows;
+      for (int k = 0; k < K; ++k) {
+        if (kept[k]) {
+          pz[k] = static_cast<float>(static_cast<double>(pz[k]) / mass);
+          ar.pruned_agent[rows] = b;
+          ar.pruned_z[rows++] = k;
+          continue;
+        }
+        // Pruned modes: NaN paths and zero-weight mixture components.
+        pz[k] = 0.f;
+        float* path = &out.modes_[(slot * static_cast<size_t>(K) + static_cast<size_t>(k)) * static_cast<size_t>(PH) * 2];
+        std::fill(path, path + PH * 2, std::numeric_limits<float>::quiet_NaN());
+        for (int s = 0; s < PH; ++s) {
+          MixtureComponent& c = out.full_dist_[(slot * static_cast<size_t>(PH) + static_cast<size_t>(s)) *
+                                                   static_cast<size_t>(K) + static_cast<size_t>(k)];
+          c.log_weight = -std::numeric_limits<float>::infinity();
+          c.gaussian = Gaussian2{{0.f, 0.f}, {0.f, 0.f, 0.f, 0.f}};
+        }
+      }
+    }
+    if (pruned) ar.pruned_offset[ar.count] = rows;
+  }
+
   // Decoders: rows = agents x modes (GMM mode fed back) or agents x samples, the agents
   // of each type split evenly between the worker threads.
-  const bool all_modes = request.all_modes || request.full_distribution;
   const bool need_ml = request.most_likely || request.most_likely_distribution;
   struct Dispatch {
     Impl* im;
@@ -457,6 +511,7 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
       d.job.per_agent = kind == RowKind::mode ? (all_modes ? static_cast<size_t>(K) : need_ml ? 1 : 0)
                                               : static_cast<size_t>(request.num_samples);
       d.job.all_modes = all_modes;
+      d.job.pruned = pruned;
       d.job.request = &request;
       d.job.scene = &scene;
       d.job.t = t;

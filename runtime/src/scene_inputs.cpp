@@ -58,7 +58,8 @@ SceneInputs::SceneInputs(const Model& model) : model_(model) {
   }
 }
 
-Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options, int* type_of, int& robot) const {
+Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options, int t, int* type_of,
+                            int& robot) const {
   if (scene.num_agents > 0 && scene.agents == nullptr) return Status::InvalidArgument("scene has agents but no agent array");
   if (scene.num_agents > options.max_agents)
     return Status::CapacityExceeded("scene has " + std::to_string(scene.num_agents) +
@@ -67,6 +68,14 @@ Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options,
   if (!(std::fabs(scene.dt - model_.environment.dt) <= 1e-6 * std::max(1.0, std::fabs(scene.dt))))
     return Status::InvalidArgument("scene dt " + std::to_string(scene.dt) + " s does not match the model's dt " +
                                    std::to_string(model_.environment.dt) + " s");
+  // The rows a prediction at t can read: the history window, the edge filters' look-back
+  // and the robot future.
+  const bool whole = t == kWholeScene;
+  const int lo = t - max_ht_ - static_cast<int>(addition_filter_.size() + removal_filter_.size());
+  const int hi = t + model_.hyperparameters.prediction_horizon;
+  auto in_window = [&](const AgentTrack& a) {
+    return whole || (a.first_timestep <= hi && a.first_timestep + a.num_steps - 1 >= lo);
+  };
   robot = -1;
   const auto& types = model_.environment.node_types;
   for (size_t i = 0; i < scene.num_agents; ++i) {
@@ -82,18 +91,26 @@ Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options,
                                      std::to_string(dim));
     if (a.num_steps < 1 || a.states == nullptr)
       return Status::InvalidArgument("agent '" + std::string(a.id) + "' has no states");
-    for (size_t k = 0; k < static_cast<size_t>(a.num_steps) * dim; ++k)
-      if (!std::isfinite(a.states[k]))
-        return Status::InvalidArgument("agent '" + std::string(a.id) + "' has a non-finite state at timestep " +
-                                       std::to_string(a.first_timestep + static_cast<int>(k / dim)));
-    for (size_t j = 0; j < i; ++j)
-      if (scene.agents[j].id == a.id)
-        return Status::InvalidArgument("agent id '" + std::string(a.id) + "' appears twice in the scene");
+    if (a.num_steps > (1 << 24) || a.first_timestep < -(1 << 28) || a.first_timestep > (1 << 28))
+      return Status::InvalidArgument("agent '" + std::string(a.id) + "' has an implausible track extent");
+    type_of[i] = type;
     if (a.is_robot) {
       if (robot >= 0) return Status::InvalidArgument("scene has more than one robot agent");
       robot = static_cast<int>(i);
     }
-    type_of[i] = type;
+    if (!in_window(a)) continue;  // rows this prediction cannot read are not inspected
+    const int first = whole ? a.first_timestep : std::max(a.first_timestep, lo);
+    const int last = whole ? a.first_timestep + a.num_steps - 1 : std::min(a.first_timestep + a.num_steps - 1, hi);
+    for (int s = first; s <= last; ++s) {
+      const double* row = state_at(a, s);
+      for (size_t d = 0; d < dim; ++d)
+        if (!std::isfinite(row[d]))
+          return Status::InvalidArgument("agent '" + std::string(a.id) + "' has a non-finite state at timestep " +
+                                         std::to_string(s));
+    }
+    for (size_t j = 0; j < i; ++j)
+      if (in_window(scene.agents[j]) && scene.agents[j].id == a.id)
+        return Status::InvalidArgument("agent id '" + std::string(a.id) + "' appears twice in the scene");
   }
   return Status::Ok();
 }

@@ -56,6 +56,15 @@ class PredictorInputErrors : public ::testing::Test {
     return std::vector<AgentTrack>(s.agents, s.agents + s.num_agents);
   }
 
+  // Indices of agents present at kT (their states are read by a prediction at kT).
+  std::vector<size_t> PresentAtT() const {
+    std::vector<size_t> out;
+    auto tracks = Tracks();
+    for (size_t i = 0; i < tracks.size(); ++i)
+      if (SceneInputs::present(tracks[i], kT)) out.push_back(i);
+    return out;
+  }
+
   std::shared_ptr<const Model> model_;
   data::OwnedScene scene_;
   PredictorOptions options_;
@@ -66,11 +75,13 @@ class PredictorInputErrors : public ::testing::Test {
 };
 
 TEST_F(PredictorInputErrors, NanOrInfiniteState) {
+  const size_t victim = PresentAtT().at(1);
   for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
     auto tracks = Tracks();
-    std::vector<double> states(tracks[3].states, tracks[3].states + tracks[3].num_steps * 6);
-    states[6 + 2] = bad;
-    tracks[3].states = states.data();
+    AgentTrack& a = tracks[victim];
+    std::vector<double> states(a.states, a.states + a.num_steps * 6);
+    states[static_cast<size_t>(kT - a.first_timestep) * 6 + 2] = bad;  // its velocity at t
+    a.states = states.data();
     Status s = PredictWith(tracks);
     EXPECT_EQ(s.code(), StatusCode::invalid_argument);
     EXPECT_NE(s.message().find("non-finite"), std::string::npos) << s;
@@ -97,9 +108,23 @@ TEST_F(PredictorInputErrors, WrongStateSize) {
   ExpectStillCorrect();
 }
 
+TEST_F(PredictorInputErrors, NanOutsideTheReadWindowIsNotInspected) {
+  // Documented behaviour: rows a prediction at t cannot read are not checked (the scene
+  // can be a long log); the prediction is the same as with clean data.
+  auto tracks = Tracks();
+  std::vector<double> states(tracks[0].states, tracks[0].states + tracks[0].num_steps * 6);
+  ASSERT_LT(tracks[0].first_timestep + tracks[0].num_steps, kT - 20);
+  states[0] = std::numeric_limits<double>::quiet_NaN();
+  tracks[0].states = states.data();
+  Status s = PredictWith(tracks);
+  EXPECT_TRUE(s.ok()) << s;
+  EXPECT_EQ(std::memcmp(out_.most_likely(0), baseline_.data(), baseline_.size() * sizeof(float)), 0);
+}
+
 TEST_F(PredictorInputErrors, DuplicateIds) {
   auto tracks = Tracks();
-  tracks[5].id = tracks[2].id;
+  const auto present = PresentAtT();
+  tracks[present.at(2)].id = tracks[present.at(0)].id;
   Status s = PredictWith(tracks);
   EXPECT_EQ(s.code(), StatusCode::invalid_argument);
   EXPECT_NE(s.message().find("twice"), std::string::npos) << s;

@@ -20,7 +20,8 @@ namespace {
 
 void print_help(std::ostream& os) {
   os << "usage: trajrt bench --model M.trajrt --agents N --output ml|modes|samples [--samples S]\n"
-        "                    [--threads T] [--iterations K] [--data FILE --t T] [--kernels P] [--json]\n"
+        "                    [--threads T] [--iterations K] [--data FILE --t T] [--kernels P]\n"
+        "                    [--prune-mass EPS] [--prune-topk K] [--json]\n"
         "\n"
         "Times predict() end to end (scene graph, encoders, decoder rollout, dynamics) on a\n"
         "deterministic synthetic scene of N pedestrians with neighbours, or on --data FILE at\n"
@@ -31,13 +32,16 @@ void print_help(std::ostream& os) {
         "  --threads T     decoder worker threads (default 1)\n"
         "  --iterations K  timed calls (default 200; warm-up is a tenth of that, at least 5)\n"
         "  --kernels P     force a kernel path (avx512, avx2, scalar)\n"
+        "  --prune-mass E  (modes) decode only the latent modes holding 1 - E of p(z|x)\n"
+        "  --prune-topk K  (modes) decode at most the K most probable latent modes\n"
         "  --json          last line: {\"median_us\", \"p99_us\", \"median_us_per_agent\", \"agents\",\n"
         "                  \"threads\", \"kernel_path\", \"output\", \"iterations\"}\n";
 }
 
 int run(int argc, char** argv) {
   std::string model_path, output = "modes", data_path, kernels;
-  long agents = 10, samples = 20, threads = 1, iterations = 200, t = -1;
+  long agents = 10, samples = 20, threads = 1, iterations = 200, t = -1, prune_topk = 0;
+  double prune_mass = 0;
   bool json = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -72,6 +76,15 @@ int run(int argc, char** argv) {
     else if (arg == "--threads") { if (!number(threads, 1, 64)) return kExitUsage; }
     else if (arg == "--iterations") { if (!number(iterations, 1, 10000000)) return kExitUsage; }
     else if (arg == "--t") { if (!number(t, 0, 100000000)) return kExitUsage; }
+    else if (arg == "--prune-topk") { if (!number(prune_topk, 0, 1000)) return kExitUsage; }
+    else if (arg == "--prune-mass") {
+      char* end = nullptr;
+      prune_mass = std::strtod(v.c_str(), &end);
+      if (!end || *end || prune_mass < 0 || prune_mass >= 1) {
+        std::cerr << "trajrt bench: --prune-mass needs a number in [0, 1)\n";
+        return kExitUsage;
+      }
+    }
     else {
       std::cerr << "trajrt bench: unknown option '" << arg << "'\n";
       return kExitUsage;
@@ -116,6 +129,8 @@ int run(int argc, char** argv) {
   request.most_likely = true;
   request.all_modes = output == "modes";
   request.num_samples = output == "samples" ? static_cast<int>(samples) : 0;
+  request.prune_mass = prune_mass;
+  request.prune_topk = static_cast<int>(prune_topk);
   const Scene view = scene.scene();
   const long warmup = std::max(5L, iterations / 10);
   std::vector<double> us;
@@ -147,7 +162,9 @@ int run(int argc, char** argv) {
                              {"threads", threads},
                              {"kernel_path", (*predictor)->kernel_path()},
                              {"output", output},
-                             {"iterations", us.size()}};
+                             {"iterations", us.size()},
+                             {"prune_mass", prune_mass},
+                             {"prune_topk", prune_topk}};
     std::cout << j.dump() << "\n";
   }
   return kExitOk;

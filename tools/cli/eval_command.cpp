@@ -31,7 +31,8 @@ void on_interrupt(int) { g_stop = true; }
 
 void print_help(std::ostream& os) {
   os << "usage: trajrt eval --model M.trajrt --data DIR_OR_FILE --derivative central|causal\n"
-        "                   [--metrics ml,bo20,kde] [--seed S] [--csv FILE] [--json]\n"
+        "                   [--metrics ml,bo20,kde] [--seed S] [--csv FILE] [--prune-mass EPS]\n"
+        "                   [--prune-topk K] [--json]\n"
         "\n"
         "Evaluates a model on raw ETH/UCY test data as Trajectron++'s evaluate.py does: every\n"
         "node-timestep with >= 7 history and >= 12 future steps; ML ADE/FDE from the grid-search\n"
@@ -46,6 +47,9 @@ void print_help(std::ostream& os) {
         "  --metrics LIST   any of ml,bo20,kde (default all three)\n"
         "  --seed S         sampling seed (default 0); results are reproducible per seed\n"
         "  --csv FILE       also write the table as CSV\n"
+        "  --prune-mass E   decode only the latent modes holding 1 - E of p(z|x) (ML mixture and\n"
+        "                   the samples' z draws); adds \"kept_modes_mean\" to the JSON\n"
+        "  --prune-topk K   decode at most the K most probable latent modes\n"
         "  --json           last line: {\"ml_ade\", \"ml_fde\", \"mlz_ade\", \"mlz_fde\", \"bo20_ade\",\n"
         "                   \"bo20_fde\", \"kde_nll\" (those asked for), \"<key>_se\", \"n\"}; with several\n"
         "                   data sets the keys hold their average and \"datasets\" each one\n"
@@ -91,8 +95,15 @@ std::vector<Dataset> find_datasets(const std::string& path, std::string& error) 
 }
 
 struct Columns {
-  bool ml, bo20, kde;
+  bool ml, bo20, kde, pruned;
 };
+
+double kept_mean(const eval::EvalResult& r) {
+  double sum = 0, n = 0;
+  for (size_t k = 0; k < r.kept_modes_histogram.size(); ++k)
+    sum += static_cast<double>(k * r.kept_modes_histogram[k]), n += static_cast<double>(r.kept_modes_histogram[k]);
+  return n > 0 ? sum / n : 0.0;
+}
 
 nlohmann::ordered_json to_json(const eval::EvalResult& r, const Columns& c) {
   nlohmann::ordered_json j;
@@ -103,6 +114,7 @@ nlohmann::ordered_json to_json(const eval::EvalResult& r, const Columns& c) {
   if (c.ml) put("ml_ade", r.ml_ade), put("ml_fde", r.ml_fde), put("mlz_ade", r.mlz_ade), put("mlz_fde", r.mlz_fde);
   if (c.bo20) put("bo20_ade", r.bo20_ade), put("bo20_fde", r.bo20_fde);
   if (c.kde) put("kde_nll", r.kde_nll);
+  if (c.pruned && c.ml) j["kept_modes_mean"] = kept_mean(r);
   j["n"] = r.n;
   return j;
 }
@@ -125,6 +137,8 @@ void progress_bar(size_t done, size_t total) {
 int run(int argc, char** argv) {
   std::string model_arg, data_arg, derivative_arg, metrics_arg = "ml,bo20,kde", csv_path;
   uint64_t seed = 0;
+  double prune_mass = 0;
+  long prune_topk = 0;
   bool json = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -135,7 +149,7 @@ int run(int argc, char** argv) {
     } else if (arg == "--json") {
       json = true;
     } else if (arg == "--model" || arg == "--data" || arg == "--derivative" || arg == "--metrics" ||
-               arg == "--seed" || arg == "--csv") {
+               arg == "--seed" || arg == "--csv" || arg == "--prune-mass" || arg == "--prune-topk") {
       const char* v = value();
       if (!v) {
         std::cerr << "trajrt eval: " << arg << " needs a value\n";
@@ -146,7 +160,17 @@ int run(int argc, char** argv) {
       else if (arg == "--derivative") derivative_arg = v;
       else if (arg == "--metrics") metrics_arg = v;
       else if (arg == "--csv") csv_path = v;
-      else {
+      else if (arg == "--prune-mass" || arg == "--prune-topk") {
+        char* end = nullptr;
+        const double x = std::strtod(v, &end);
+        const bool mass = arg == "--prune-mass";
+        if (!end || *end || end == v || x < 0 || (mass ? x >= 1 : x != std::floor(x))) {
+          std::cerr << "trajrt eval: " << arg << (mass ? " needs a number in [0, 1)\n" : " needs a count\n");
+          return kExitUsage;
+        }
+        if (mass) prune_mass = x;
+        else prune_topk = static_cast<long>(x);
+      } else {
         char* end = nullptr;
         seed = std::strtoull(v, &end, 10);
         if (!end || *end || end == v) {
@@ -171,6 +195,8 @@ int run(int argc, char** argv) {
   }
   eval::EvalOptions options;
   options.seed = seed;
+  options.prune_mass = prune_mass;
+  options.prune_topk = static_cast<int>(prune_topk);
   options.ml = options.bo20 = options.kde = false;
   {
     std::stringstream ss(metrics_arg);
@@ -185,7 +211,7 @@ int run(int argc, char** argv) {
       }
     }
   }
-  const Columns columns{options.ml, options.bo20, options.kde};
+  const Columns columns{options.ml, options.bo20, options.kde, prune_mass > 0 || prune_topk > 0};
   std::string error;
   const std::vector<Dataset> datasets = find_datasets(data_arg, error);
   if (datasets.empty()) {

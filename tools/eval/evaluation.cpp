@@ -25,6 +25,8 @@ void EvalResult::merge(const EvalResult& o) {
                       {&kde_nll, &o.kde_nll}})
     a->merge(*b);
   n += o.n;
+  for (size_t i = 0; i < kept_modes_histogram.size() && i < o.kept_modes_histogram.size(); ++i)
+    kept_modes_histogram[i] += o.kept_modes_histogram[i];
 }
 
 namespace {
@@ -74,6 +76,9 @@ Status evaluate_scene(Predictor& predictor, Prediction& out, const data::OwnedSc
     }
     if (eligible.empty()) continue;
     PredictRequest request;
+    request.prune_mass = options.prune_mass;
+    request.prune_topk = options.prune_topk;
+    request.prune_sampling = options.prune_mass > 0 || options.prune_topk > 0;
     request.only_agents = eligible.data();
     request.num_only_agents = eligible.size();
 
@@ -92,15 +97,18 @@ Status evaluate_scene(Predictor& predictor, Prediction& out, const data::OwnedSc
       request.num_samples = 0;
       TRAJRT_RETURN_IF_ERROR(predictor.predict(view, t, request, out));
       const int K = out.latent_k();
-      mixture.resize(static_cast<size_t>(K));
       for (size_t a = 0; a < out.num_agents(); ++a) {
         ground_truth(out.agent(a).scene_index);
-        // Per step, the mode of the p(z|x)-weighted action mixture, then integrated.
+        const size_t kept = static_cast<size_t>(out.num_kept_modes(a));
+        if (kept < result.kept_modes_histogram.size()) ++result.kept_modes_histogram[kept];
+        // Per step, the mode of the p(z|x)-weighted action mixture (kept modes), then integrated.
         for (int k = 0; k < ph; ++k) {
+          mixture.clear();
           for (int z = 0; z < K; ++z) {
+            if (!out.mode_kept(a, z)) continue;
             const ControlGaussian& g = out.mode_controls(a, z)[k];
-            mixture[static_cast<size_t>(z)] = {std::log(static_cast<double>(out.pz(a)[z])), {g.mu[0], g.mu[1]},
-                                               {g.log_sigma[0], g.log_sigma[1]}, g.corr};
+            mixture.push_back({std::log(static_cast<double>(out.pz(a)[z])), {g.mu[0], g.mu[1]},
+                               {g.log_sigma[0], g.log_sigma[1]}, g.corr});
           }
           double mode[2];
           if (!gmm_grid_mode(mixture.data(), mixture.size(), mode, &scratch)) {

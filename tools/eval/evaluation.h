@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "owned_scene.h"
 #include "trajrt/predictor.h"
@@ -27,6 +28,10 @@ struct EvalOptions {
   int kde_samples = 2000;
   int min_history = 7;
   int min_future = 12;
+  // Latent-mode pruning (PredictRequest::prune_*): applied to the ML mixture and, as
+  // the caller asks for it here, to the sampled metrics' z draws too.
+  double prune_mass = 0.0;
+  int prune_topk = 0;
 };
 
 // Mean and standard error of one metric over node-timesteps.
@@ -51,6 +56,8 @@ struct EvalResult {
   std::string name;
   MetricStats ml_ade, ml_fde, mlz_ade, mlz_fde, bo20_ade, bo20_fde, kde_nll;
   size_t n = 0;  // node-timesteps evaluated
+  // How many latent modes were kept per node-timestep (index = count), ML pass.
+  std::vector<size_t> kept_modes_histogram = std::vector<size_t>(65, 0);
   void merge(const EvalResult& o);
 };
 

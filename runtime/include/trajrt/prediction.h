@@ -37,6 +37,15 @@ struct PredictRequest {
   uint64_t seed = 0;
   // Copy the condition vector x of every agent into the Prediction (for checks).
   bool keep_condition = false;
+  // Latent-mode pruning for all_modes and full_distribution (0 = off): keep the smallest
+  // set of latent values whose p(z|x) mass reaches 1 - prune_mass, and/or at most
+  // prune_topk of them (the most probable first; argmax z is always kept). Only kept
+  // modes are decoded; pz() then reports the kept probabilities renormalised, pruned
+  // modes' paths are NaN and their mixture weights -inf. Samples still draw z from the
+  // full p(z|x) unless prune_sampling is set.
+  double prune_mass = 0.0;
+  int prune_topk = 0;
+  bool prune_sampling = false;
   // Predict only these agents (indices into Scene::agents); null: every eligible agent.
   // Agents listed but not eligible (absent at t, too little history) are skipped.
   const size_t* only_agents = nullptr;
@@ -86,6 +95,12 @@ class Prediction {
 
   const AgentPrediction& agent(size_t a) const { return agents_[a]; }
   const float* pz(size_t a) const { return &pz_[a * latent_k_]; }                       // [K]
+  // p(z|x) before pruning (equal to pz() when the request prunes nothing).
+  const float* pz_unpruned(size_t a) const { return &pz_full_[a * latent_k_]; }          // [K]
+  // Latent-mode pruning: whether mode k was decoded, how many were, the mass dropped.
+  bool mode_kept(size_t a, int k) const { return kept_[a * latent_k_ + static_cast<size_t>(k)] != 0; }
+  int num_kept_modes(size_t a) const { return num_kept_[a]; }
+  float dropped_mass(size_t a) const { return dropped_mass_[a]; }
   const float* most_likely(size_t a) const { return &ml_[a * horizon_ * 2]; }          // [PH][2]
   const float* mode(size_t a, int k) const { return &modes_[((a * latent_k_) + k) * horizon_ * 2]; }  // [PH][2]
   const float* sample(size_t a, int s) const {
@@ -111,7 +126,9 @@ class Prediction {
   size_t num_agents_ = 0;
   int latent_k_ = 0, horizon_ = 0, max_samples_ = 0, num_samples_ = 0, max_condition_ = 0;
   std::vector<AgentPrediction> agents_;
-  std::vector<float> pz_, ml_, modes_, samples_, condition_;
+  std::vector<float> pz_, pz_full_, ml_, modes_, samples_, condition_, dropped_mass_;
+  std::vector<unsigned char> kept_;
+  std::vector<int> num_kept_;
   std::vector<Gaussian2> ml_dist_;
   std::vector<ControlGaussian> ml_controls_, mode_controls_;
   std::vector<MixtureComponent> full_dist_;

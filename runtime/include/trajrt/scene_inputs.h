@@ -35,7 +35,10 @@ class SceneInputs {
   // Checks the scene against the model and the options, and resolves each
   // agent's node type (index into environment.node_types) into `type_of`
   // (capacity >= options.max_agents). Returns the robot's index or -1 in `robot`.
-  Status resolve(const Scene& scene, const PredictorOptions& options, int* type_of, int& robot) const;
+  // States (finite) and ids (unique) are checked for the agents and rows a
+  // prediction at t can read; t = kWholeScene checks every row of every agent.
+  static constexpr int kWholeScene = -2147483647;
+  Status resolve(const Scene& scene, const PredictorOptions& options, int t, int* type_of, int& robot) const;
 
   // True when agent a has a state at timestep t.
   static bool present(const AgentTrack& a, int t) {
