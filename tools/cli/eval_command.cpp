@@ -114,7 +114,14 @@ nlohmann::ordered_json to_json(const eval::EvalResult& r, const Columns& c) {
   if (c.ml) put("ml_ade", r.ml_ade), put("ml_fde", r.ml_fde), put("mlz_ade", r.mlz_ade), put("mlz_fde", r.mlz_fde);
   if (c.bo20) put("bo20_ade", r.bo20_ade), put("bo20_fde", r.bo20_fde);
   if (c.kde) put("kde_nll", r.kde_nll);
-  if (c.pruned && c.ml) j["kept_modes_mean"] = kept_mean(r);
+  if (c.pruned && c.ml) {
+    j["kept_modes_mean"] = kept_mean(r);
+    size_t last = 0;
+    for (size_t k = 0; k < r.kept_modes_histogram.size(); ++k)
+      if (r.kept_modes_histogram[k]) last = k;
+    j["kept_modes_histogram"] = std::vector<size_t>(r.kept_modes_histogram.begin(),
+                                                    r.kept_modes_histogram.begin() + static_cast<long>(last) + 1);
+  }
   j["n"] = r.n;
   return j;
 }
@@ -330,6 +337,7 @@ int run(int argc, char** argv) {
       // Averages of the per-data-set means (as the paper's table); their standard errors combine.
       for (auto it = per[results[0].name].begin(); it != per[results[0].name].end(); ++it) {
         const std::string key = it.key();
+        if (!it.value().is_number()) continue;  // e.g. the kept-modes histogram: per data set only
         double sum = 0, sum_sq = 0;
         for (const auto& r : results) {
           const double v = per[r.name][key].get<double>();
