@@ -164,10 +164,11 @@ add_test(NAME cli.help_flags_main
                  inspect check-golden predict eval plot bench --help --version)
 trajrt_cli_help_test(inspect --json --help)
 trajrt_cli_help_test(predict --model --data --t --derivative --online --top --json --help)
-trajrt_cli_help_test(check-golden --model --golden --kernels --json)
-trajrt_cli_help_test(eval --model --data --derivative --metrics --seed --csv --json)
-trajrt_cli_help_test(plot --model --data --t -o --derivative)
-trajrt_cli_help_test(bench --model --agents --output --samples --threads --iterations --data --t --kernels --json)
+trajrt_cli_help_test(check-golden --model --golden --kernels --json --help)
+trajrt_cli_help_test(eval --model --data --derivative --metrics --seed --csv --prune-mass --prune-topk --json --help)
+trajrt_cli_help_test(plot --model --data --t -o --output --derivative --help)
+trajrt_cli_help_test(bench --model --agents --output --samples --threads --iterations --data --t --kernels
+                     --prune-mass --prune-topk --json --help)
 add_test(NAME cli.version COMMAND trajrt --version)
 set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^trajrt ${PROJECT_VERSION}\n$")
 trajrt_runtime_gtest(nuscenes_golden_test runtime/nuscenes_golden_test.cpp)
@@ -203,3 +204,11 @@ set_tests_properties(cli.predict_online_incremental PROPERTIES FIXTURES_REQUIRED
                      PASS_REGULAR_EXPRESSION "^\\{\"agents\":\\[\\{\"id\":\"")
 trajrt_cli_exit2_test(predict_online_bad_mode predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                       --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --online sometimes)
+
+# ---------------------------------------------------------------- hardening
+# Hostile scenes (each refused or defined, the predictor recovers to the goldens),
+# determinism across predictors / processes / thread counts, and the threaded stress
+# test that tools/test.sh also builds with ThreadSanitizer (build-tsan/).
+trajrt_runtime_gtest(hostile_scenes_test hardening/hostile_scenes_test.cpp)
+trajrt_runtime_gtest(determinism_test hardening/determinism_test.cpp)
+trajrt_runtime_gtest(threads_stress_test hardening/threads_stress_test.cpp)
