@@ -27,6 +27,10 @@ void print_help(std::ostream& os) {
         "deterministic synthetic scene of N pedestrians with neighbours, or on --data FILE at\n"
         "--t T. Warms up, then prints the median and p99 latency per call and per agent.\n"
         "\n"
+        "  --model M       the converted model\n"
+        "  --agents N      pedestrians in the synthetic scene (default 10)\n"
+        "  --data FILE     time a raw ETH/UCY scene instead, at --t T\n"
+        "  --t T           the timestep of --data to predict\n"
         "  --output O      ml (most likely only), modes (all 25 latent modes), samples\n"
         "  --samples S     samples per agent with --output samples (default 20)\n"
         "  --threads T     decoder worker threads (default 1)\n"
@@ -35,7 +39,8 @@ void print_help(std::ostream& os) {
         "  --prune-mass E  (modes) decode only the latent modes holding 1 - E of p(z|x)\n"
         "  --prune-topk K  (modes) decode at most the K most probable latent modes\n"
         "  --json          last line: {\"median_us\", \"p99_us\", \"median_us_per_agent\", \"agents\",\n"
-        "                  \"threads\", \"kernel_path\", \"output\", \"iterations\"}\n";
+        "                  \"threads\", \"kernel_path\", \"output\", \"iterations\", \"prune_mass\", \"prune_topk\"}\n"
+        "  --help          show this help\n";
 }
 
 int run(int argc, char** argv) {

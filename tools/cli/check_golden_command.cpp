@@ -28,6 +28,7 @@ void print_help(std::ostream& os) {
         "  --golden F   the golden file\n"
         "  --kernels P  force a kernel path: avx512, avx2 or scalar (default: the fastest)\n"
         "  --json       print the result as one JSON object on the last line\n"
+        "  --help       show this help\n"
         "\n"
         "exit status: 0 all fields within tolerance, 1 some field is not, 2 unusable input\n";
 }

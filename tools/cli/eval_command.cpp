@@ -53,6 +53,7 @@ void print_help(std::ostream& os) {
         "  --json           last line: {\"ml_ade\", \"ml_fde\", \"mlz_ade\", \"mlz_fde\", \"bo20_ade\",\n"
         "                   \"bo20_fde\", \"kde_nll\" (those asked for), \"<key>_se\", \"n\"}; with several\n"
         "                   data sets the keys hold their average and \"datasets\" each one\n"
+        "  --help           show this help\n"
         "\n"
         "A progress bar goes to stderr when it is a terminal. Ctrl-C stops after the current\n"
         "timestep and reports what was evaluated (exit status 130).\n";

@@ -24,7 +24,14 @@ void print_help(std::ostream& os) {
         "Draws scene timestep T of a raw ETH/UCY file: for every agent predicted at T its\n"
         "history (grey), ground-truth future (green, dashed, where the file has it), the\n"
         "latent modes (blue, opacity by p(z|x)) and the most likely path (red); plus a\n"
-        "scale bar. The SVG needs nothing but a browser.\n";
+        "scale bar. The SVG needs nothing but a browser.\n"
+        "\n"
+        "  --model M          the converted model\n"
+        "  --data FILE        raw ETH/UCY tracker file\n"
+        "  --t T              scene timestep to draw\n"
+        "  -o, --output F     the SVG to write\n"
+        "  --derivative D     central (default) or causal\n"
+        "  --help             show this help\n";
 }
 
 struct Bounds {
