@@ -13,8 +13,17 @@ void crop_map_patch(const SceneMap& map, double x, double y, double heading_rad,
   const int pad_y = static_cast<int>(std::ceil(std::sqrt(2.0) * lng));
   const int hs = 2 * pad_x, ws = 2 * pad_y;  // the window: rows follow map x, columns map y
   const auto& H = map.homography;
-  const long x0 = static_cast<long>(H[0][0] * x + H[0][1] * y + H[0][2]);  // truncation, as torch .long()
-  const long y0 = static_cast<long>(H[1][0] * x + H[1][1] * y + H[1][2]);
+  // Guard (docs/robustness.md): pixel coordinates beyond +-1e15 (or NaN from an
+  // overflowing homography product) would overflow the conversion to long (UB); they
+  // are clamped there, far off any raster, so the patch is all zeros as it would be.
+  auto to_pixel = [](double v) {
+    return static_cast<long>(std::isnan(v) ? -1e15 : std::clamp(v, -1e15, 1e15));  // truncation, as torch .long()
+  };
+  const long x0 = to_pixel(H[0][0] * x + H[0][1] * y + H[0][2]);
+  const long y0 = to_pixel(H[1][0] * x + H[1][1] * y + H[1][2]);
+  // Guard: a heading beyond +-1e6 rad is reduced modulo 2 pi first (else cos/sin of the
+  // float32-overflowed angle are NaN and the sample index conversion below is UB).
+  if (!(std::fabs(heading_rad) <= 1e6)) heading_rad = std::isfinite(heading_rad) ? std::remainder(heading_rad, 2 * M_PI) : 0.0;
   // The original passes the angle through a float32 tensor.
   const double deg = static_cast<double>(static_cast<float>(-heading_rad * 180.0 / M_PI));
   const double a = deg * M_PI / 180.0, ca = std::cos(a), sa = std::sin(a);
