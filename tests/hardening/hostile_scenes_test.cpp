@@ -413,6 +413,16 @@ TEST(HostileMaps, WrongSizeOrMissingMapIsRefusedAndThePredictorRecovers) {
   EXPECT_TRUE((*victim)->predict(g->scene(far), t, req, out).ok());
   for (size_t a = 0; a < out.num_agents(); ++a)
     for (int i = 0; i < out.horizon() * 2; ++i) EXPECT_TRUE(std::isfinite(out.most_likely(a)[i]));
+  // Far beyond any raster and float range (1e300 m, heading 1e300 rad): accepted,
+  // no undefined behaviour in the map crop (guards in map_patch.cpp).
+  for (size_t i = 0; i < far.size(); ++i) {
+    const size_t dim = static_cast<size_t>(far[i].state_dim);
+    for (size_t r = 0; r < far_states[i].size(); r += dim) {
+      far_states[i][r] = 1e300;
+      if (dim > 6) far_states[i][r + 6] = 1e300;  // the heading
+    }
+  }
+  (void)(*victim)->predict(g->scene(far), t, req, out);
   // Recovery: bit for bit equal to a clean predictor on the golden scene.
   for (const auto& c : g->cases) {
     ASSERT_TRUE((*victim)->predict(good, c.t, req, out).ok());
