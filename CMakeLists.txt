@@ -21,6 +21,7 @@ set(TRAJRT_PYTHON /usr/bin/python3 CACHE FILEPATH
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
 include(TrajrtSanitize)      # option TRAJRT_SANITIZE, before any target
+include(TrajrtFuzz)          # option TRAJRT_FUZZ (clang, libFuzzer), before any target
 include(TrajrtDependencies)
 include(TrajrtWarnings)
 include(TrajrtSchema)        # target trajrt_schema, generated C++ and Python
@@ -38,3 +39,6 @@ add_subdirectory(tools/cli)
 add_subdirectory(bench)
 include(TrajrtPackage)     # libtrajrt.{so,a}, install rules, CMake + pkg-config package
 add_subdirectory(tests)
+if(TRAJRT_FUZZ)
+  add_subdirectory(fuzz)   # libFuzzer targets (cmake/TrajrtFuzz.cmake)
+endif()

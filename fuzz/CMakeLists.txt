@@ -1,0 +1,26 @@
+# libFuzzer targets (cmake/TrajrtFuzz.cmake; TRAJRT_FUZZ=ON with clang only).
+# `trajrt_fuzzers` builds them all; tools/fuzz.sh SECONDS builds the seed corpora and
+# runs each target for SECONDS. The converted models are read at run time from
+# $TRAJRT_FUZZ_MODELS (tools/fuzz.sh: build/models), else this build's models/.
+add_library(trajrt_fuzz_common STATIC fuzz_common.cpp)
+target_link_libraries(trajrt_fuzz_common PUBLIC trajrt_runtime trajrt_data)
+target_compile_definitions(trajrt_fuzz_common PUBLIC TRAJRT_FUZZ_DEFAULT_MODELS_DIR="${CMAKE_BINARY_DIR}/models")
+trajrt_enable_warnings(trajrt_fuzz_common)
+
+add_custom_target(trajrt_fuzzers)
+foreach(name fuzz_model_load fuzz_eth_ucy fuzz_json_scene fuzz_online_step)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE trajrt_fuzz_common)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  trajrt_enable_warnings(${name})
+  add_dependencies(trajrt_fuzzers ${name})
+endforeach()
+
+# `fuzz`: every target for TRAJRT_FUZZ_SECONDS (default 60) each, via tools/fuzz.sh.
+set(TRAJRT_FUZZ_SECONDS 60 CACHE STRING "Seconds per fuzz target for the `fuzz` target")
+add_custom_target(fuzz
+  COMMAND ${CMAKE_COMMAND} -E env TRAJRT_FUZZ_SKIP_BUILD=1 TRAJRT_FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}
+          ${CMAKE_SOURCE_DIR}/tools/fuzz.sh ${TRAJRT_FUZZ_SECONDS}
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+  DEPENDS trajrt_fuzzers
+  USES_TERMINAL)

@@ -1,0 +1,31 @@
+// Helpers shared by the fuzz targets: where the converted models are, and a small
+// valid scene for any model (so a fuzzed model that loads is also run).
+#pragma once
+
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "owned_scene.h"
+#include "trajrt/model.h"
+
+namespace trajrt::fuzz {
+
+// TRAJRT_FUZZ_MODELS (set by tools/fuzz.sh), else the build's models/ folder.
+inline std::string models_dir() {
+  const char* env = std::getenv("TRAJRT_FUZZ_MODELS");
+  return env && *env ? env : TRAJRT_FUZZ_DEFAULT_MODELS_DIR;
+}
+
+// Loads models_dir()/name.trajrt or aborts (a fuzz run without its model is misconfigured).
+std::shared_ptr<const Model> load_model_or_die(const std::string& name);
+
+// A few agents of every node type the model predicts, walking in a line for `steps`
+// steps (state rows of each type's layout), plus the robot when the model has one
+// (extended `horizon` steps past the end) and a small map when an agent type encodes
+// one. Valid for a model that loaded: predict at t = steps - 1.
+data::OwnedScene small_scene(const Model& model, int steps);
+
+}  // namespace trajrt::fuzz
