@@ -14,9 +14,14 @@ void sample_gaussian(const StepGaussian& g, RowRandom& rng, float out[2]) {
   // mu + L eps with L the Cholesky factor of [[sx^2, r sx sy], [r sx sy, sy^2]] (GMM2D.rsample).
   double e0, e1;
   rng.normal2(e0, e1);
-  const float sx = std::exp(g.log_sigma[0]), sy = std::exp(g.log_sigma[1]);
+  // Guards (docs/robustness.md), outside any trained model's range so no result changes:
+  // log-sigma capped at kMaxLogSigma (exp would overflow to inf at 88.7 and inf * 0 is
+  // NaN), and 1 - corr^2 floored at 0 (a corr rounded to |corr| > 1 gave sqrt(< 0) = NaN).
+  constexpr float kMaxLogSigma = 40.f;
+  const float sx = std::exp(std::min(g.log_sigma[0], kMaxLogSigma)), sy = std::exp(std::min(g.log_sigma[1], kMaxLogSigma));
   out[0] = g.mu[0] + sx * static_cast<float>(e0);
-  out[1] = g.mu[1] + sy * (g.corr * static_cast<float>(e0) + std::sqrt(1.f - g.corr * g.corr) * static_cast<float>(e1));
+  out[1] = g.mu[1] + sy * (g.corr * static_cast<float>(e0) +
+                           std::sqrt(std::max(0.f, 1.f - g.corr * g.corr)) * static_cast<float>(e1));
 }
 
 ControlGaussian control_of(const StepGaussian& g) {
