@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The main job on a built-in default: convert the released ETH pedestrian model
-# from ../shared, show what the file holds, and predict the ETH test scene at one
-# timestep (most likely path and the top latent modes of every agent present).
+# from ../shared, show what the file holds, predict the ETH test scene at one
+# timestep (most likely path and the top latent modes of every agent present),
+# evaluate it on the whole ETH test scene (ML and best-of-20 ADE/FDE against the
+# published values) and time predict() (25 modes, 10 agents, two threads).
 #   tools/demo.sh [T]          (T: scene timestep, default 137)
 # Installs what is missing (tools/bootstrap.sh) and builds in build/ first.
 set -euo pipefail
@@ -31,3 +33,11 @@ echo "..."
 echo
 echo "== trajrt predict: ETH test scene, t = $t"
 build/bin/trajrt predict --model "$model" --data "$shared/trajectron/raw/eth/test/biwi_eth.txt" --t "$t"
+
+echo
+echo "== trajrt eval: the whole ETH test scene (published: ML 0.7082 / 1.6596, best-of-20 0.3924 / 0.8282)"
+build/bin/trajrt eval --model "$model" --data "$shared/trajectron/raw/eth/test" --derivative central --metrics ml,bo20
+echo
+echo "== trajrt bench: latency of predict() (25 modes)"
+build/bin/trajrt bench --model "$model" --data "$shared/trajectron/raw/eth/test/biwi_eth.txt" --t "$t" --output modes --iterations 200
+build/bin/trajrt bench --model "$model" --agents 10 --output modes --threads 2 --iterations 200
