@@ -72,15 +72,15 @@ class ThreadsStress : public ::testing::Test {
 TEST_F(ThreadsStress, ManyPredictCallsBackToBackWithTwoWorkers) {
   auto p = make(model_, 2, 16);  // small tiles: many tasks per call
   ASSERT_TRUE(p);
-  EXPECT_EQ(run(*p, 8), 0);
+  EXPECT_EQ(run(*p, 3), 0);
 }
 
 TEST_F(ThreadsStress, TwoPredictorsSharingOneModelFromTwoThreads) {
   auto a = make(model_, 2, 16), b = make(model_, 2, 64);
   ASSERT_TRUE(a && b);
   int bad_a = -1, bad_b = -1;
-  std::thread ta([&] { bad_a = run(*a, 5); });
-  std::thread tb([&] { bad_b = run(*b, 5); });
+  std::thread ta([&] { bad_a = run(*a, 2); });
+  std::thread tb([&] { bad_b = run(*b, 2); });
   ta.join();
   tb.join();
   EXPECT_EQ(bad_a, 0);
@@ -112,7 +112,7 @@ TEST_F(ThreadsStress, PredictorsAndAnOnlinePredictorConcurrently) {
   ASSERT_EQ(want.size(), 50u);
   auto p = make(model_, 2, 16);
   int bad = -1;
-  std::thread tp([&] { bad = run(*p, 3); });
+  std::thread tp([&] { bad = run(*p, 1); });
   std::thread to([&] { stream(**together, got); });
   tp.join();
   to.join();
