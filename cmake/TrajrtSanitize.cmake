@@ -10,3 +10,17 @@ if(TRAJRT_SANITIZE)
   add_link_options(${_trajrt_sanitize_flags})
   message(STATUS "trajrt: sanitizer build (address, undefined)")
 endif()
+
+# TRAJRT_SANITIZE_THREAD=ON builds everything with ThreadSanitizer (its own build
+# dir; it cannot be combined with ASan). tools/test.sh builds only the threaded
+# tests there (build-tsan/, see tests/hardening/).
+option(TRAJRT_SANITIZE_THREAD "Build with -fsanitize=thread" OFF)
+
+if(TRAJRT_SANITIZE_THREAD)
+  if(TRAJRT_SANITIZE)
+    message(FATAL_ERROR "TRAJRT_SANITIZE_THREAD cannot be combined with TRAJRT_SANITIZE")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+  message(STATUS "trajrt: sanitizer build (thread)")
+endif()

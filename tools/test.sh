@@ -5,6 +5,9 @@
 #   3. install into a temporary prefix; build and run examples/cpp_consumer and
 #      examples/c_consumer against it; check pkg-config trajrt
 #   4. AddressSanitizer + UBSan build in build-asan/ and its ctest
+#   5. ThreadSanitizer build of the threaded tests in build-tsan/ (only those targets)
+#   6. libFuzzer targets (clang, build-fuzz/), each run TRAJRT_FUZZ_SECONDS (default 30 s);
+#      any crash, leak or sanitizer report fails (tools/fuzz.sh, docs/robustness.md)
 # Run from anywhere; paths are relative to the repository root.
 set -euo pipefail
 
@@ -54,5 +57,21 @@ step "sanitizer tests"
 ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1} \
 UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
   ctest --test-dir build-asan --output-on-failure -j"$jobs"
+
+step "ThreadSanitizer build of the threaded tests (build-tsan/)"
+cmake -S . -B build-tsan -DTRAJRT_SANITIZE_THREAD=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+tsan_tests=(prediction_outputs_test no_allocation_test threads_stress_test determinism_test)
+cmake --build build-tsan -j"$jobs" --target "${tsan_tests[@]}"
+# The models the Release tests converted (no second conversion).
+[[ -e build-tsan/models && ! -L build-tsan/models ]] || ln -sfn "$PWD/build/models" build-tsan/models
+step "ThreadSanitizer tests"
+export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:abort_on_error=1:second_deadlock_stack=1}
+build-tsan/bin/prediction_outputs_test --gtest_filter='Threads*' --gtest_brief=1
+build-tsan/bin/no_allocation_test --gtest_brief=1
+build-tsan/bin/threads_stress_test --gtest_brief=1
+build-tsan/bin/determinism_test --gtest_filter='Determinism.TwoPredictors*' --gtest_brief=1
+
+step "fuzz targets (build-fuzz/, ${TRAJRT_FUZZ_SECONDS:-30} s each)"
+TRAJRT_FUZZ_MODELS="$PWD/build/models" tools/fuzz.sh "${TRAJRT_FUZZ_SECONDS:-30}"
 
 step "all tests passed"
