@@ -15,10 +15,9 @@ void sample_gaussian(const StepGaussian& g, RowRandom& rng, float out[2]) {
   double e0, e1;
   rng.normal2(e0, e1);
   // Guards (docs/robustness.md), outside any trained model's range so no result changes:
-  // log-sigma capped at kMaxLogSigma (exp would overflow to inf at 88.7 and inf * 0 is
-  // NaN), and 1 - corr^2 floored at 0 (a corr rounded to |corr| > 1 gave sqrt(< 0) = NaN).
-  constexpr float kMaxLogSigma = 40.f;
-  const float sx = std::exp(std::min(g.log_sigma[0], kMaxLogSigma)), sy = std::exp(std::min(g.log_sigma[1], kMaxLogSigma));
+  // sigma capped (step_sigma), and 1 - corr^2 floored at 0 (a corr rounded to |corr| > 1
+  // gave sqrt(< 0) = NaN).
+  const float sx = step_sigma(g.log_sigma[0]), sy = step_sigma(g.log_sigma[1]);
   out[0] = g.mu[0] + sx * static_cast<float>(e0);
   out[1] = g.mu[1] + sy * (g.corr * static_cast<float>(e0) +
                            std::sqrt(std::max(0.f, 1.f - g.corr * g.corr)) * static_cast<float>(e1));

@@ -6,10 +6,7 @@
 namespace trajrt {
 
 void step_covariance(const StepGaussian& g, float cov[4]) {
-  // Guard (docs/robustness.md): log-sigma capped at 40 so sx * sx (at most e^80 ~ 5.5e34)
-  // stays finite in float; trained models stay far below it, so no result changes.
-  constexpr float kMaxLogSigma = 40.f;
-  const float sx = std::exp(std::min(g.log_sigma[0], kMaxLogSigma)), sy = std::exp(std::min(g.log_sigma[1], kMaxLogSigma));
+  const float sx = step_sigma(g.log_sigma[0]), sy = step_sigma(g.log_sigma[1]);
   cov[0] = sx * sx;
   cov[1] = cov[2] = g.corr * sx * sy;
   cov[3] = sy * sy;

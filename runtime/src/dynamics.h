@@ -18,6 +18,8 @@
 // Pure functions on caller buffers; no allocation.
 #pragma once
 
+#include <cmath>
+
 #include "trajrt/prediction.h"
 
 namespace trajrt {
@@ -28,6 +30,14 @@ struct StepGaussian {
   float log_sigma[2];
   float corr;  // after tanh
 };
+
+// sigma = exp(log_sigma), with log_sigma capped at 40 (docs/robustness.md): exp would
+// overflow to inf at 88.7 (and inf * 0 is NaN); trained models stay far below the cap,
+// so no in-range result changes.
+inline float step_sigma(float log_sigma) {
+  constexpr float kMaxLogSigma = 40.f;
+  return std::exp(log_sigma > kMaxLogSigma ? kMaxLogSigma : log_sigma);
+}
 
 // Covariance [[sx^2, r sx sy], [r sx sy, sy^2]] of a step Gaussian.
 void step_covariance(const StepGaussian& g, float cov[4]);
