@@ -8,35 +8,11 @@
 #include <new>
 
 #include "../graph/test_files.h"
+#include "allocation_counter.h"
 #include "online_stream.h"
 #include "test_scenes.h"
 #include "trajrt/online_predictor.h"
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-
-void* counted_alloc(std::size_t n, std::size_t align = 0) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  void* p = align ? std::aligned_alloc(align, (n + align - 1) / align * align) : std::malloc(n ? n : 1);
-  if (!p) throw std::bad_alloc();
-  return p;
-}
-}  // namespace
-
-void* operator new(std::size_t n) { return counted_alloc(n); }
-void* operator new[](std::size_t n) { return counted_alloc(n); }
-void* operator new(std::size_t n, std::align_val_t a) { return counted_alloc(n, static_cast<std::size_t>(a)); }
-void* operator new[](std::size_t n, std::align_val_t a) { return counted_alloc(n, static_cast<std::size_t>(a)); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try { return counted_alloc(n); } catch (...) { return nullptr; }
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 
 namespace trajrt {
 namespace {
@@ -70,14 +46,14 @@ TEST(OnlineNoAllocation, StepAndPredictAllocateNothing) {
         const int end = testing::scene_end(view);
         for (int t = 0; t < end; ++t) {
           testing::frame_at(view, t, positions_only, frame);  // the caller's frame: not counted
-          g_allocations = 0;
-          g_counting = true;
+          testing::g_allocations = 0;
+          testing::g_counting = true;
           const Status s = online.step(t, Frame{frame.data(), frame.size()});
           const Status p = s.ok() ? online.predict(request, out) : s;
-          g_counting = false;
+          testing::g_counting = false;
           ASSERT_TRUE(s.ok()) << s;
           ASSERT_TRUE(p.ok()) << p;
-          allocations += g_allocations.load();
+          allocations += testing::g_allocations.load();
           predicted += out.num_agents();
         }
         EXPECT_EQ(allocations, 0) << name << " " << online_encoder_name(mode) << (positions_only ? " positions" : " states");

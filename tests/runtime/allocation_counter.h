@@ -1,0 +1,55 @@
+// Counts heap allocations: replaces the global operator new/delete of the test binary
+// that includes this header (include it from exactly one source file of that binary),
+// as Eigen's test/nomalloc.cpp does. Wrap the code under test in a CountAllocations.
+#pragma once
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace trajrt::testing {
+
+inline std::atomic<bool> g_counting{false};
+inline std::atomic<long> g_allocations{0};
+
+inline void* counted_alloc(std::size_t n, std::size_t align = 0) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  void* p = align ? std::aligned_alloc(align, (n + align - 1) / align * align) : std::malloc(n ? n : 1);
+  if (!p) throw std::bad_alloc();
+  return p;
+}
+
+// Counts operator new calls from construction to destruction.
+class CountAllocations {
+ public:
+  CountAllocations() {
+    g_allocations = 0;
+    g_counting = true;
+  }
+  ~CountAllocations() { g_counting = false; }
+  long count() const { return g_allocations.load(); }
+};
+
+}  // namespace trajrt::testing
+
+void* operator new(std::size_t n) { return trajrt::testing::counted_alloc(n); }
+void* operator new[](std::size_t n) { return trajrt::testing::counted_alloc(n); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  return trajrt::testing::counted_alloc(n, static_cast<std::size_t>(a));
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  return trajrt::testing::counted_alloc(n, static_cast<std::size_t>(a));
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return trajrt::testing::counted_alloc(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
