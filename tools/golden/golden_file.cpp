@@ -1,5 +1,7 @@
 #include "golden_file.h"
 
+#include "json_array.h"
+
 #include <cmath>
 #include <fstream>
 #include <cstring>
@@ -13,31 +15,6 @@ namespace {
 
 using nlohmann::json;
 
-// Flattens a nested JSON array of numbers (null = NaN) and records its shape.
-Status flatten(const json& j, Array& out, const std::string& what) {
-  out = Array{};
-  if (j.is_null()) return Status::Ok();
-  const json* level = &j;
-  while (level->is_array()) {
-    out.shape.push_back(static_cast<int>(level->size()));
-    if (level->empty()) break;
-    level = &(*level)[0];
-  }
-  std::function<Status(const json&, size_t)> walk = [&](const json& node, size_t depth) -> Status {
-    if (depth == out.shape.size()) {
-      if (node.is_null()) out.data.push_back(std::numeric_limits<double>::quiet_NaN());
-      else if (node.is_number()) out.data.push_back(node.get<double>());
-      else return Status::InvalidArgument(what + ": expected a number or null");
-      return Status::Ok();
-    }
-    if (!node.is_array() || static_cast<int>(node.size()) != out.shape[depth])
-      return Status::InvalidArgument(what + ": ragged array");
-    for (const json& child : node) TRAJRT_RETURN_IF_ERROR(walk(child, depth + 1));
-    return Status::Ok();
-  };
-  if (!out.shape.empty() && out.shape.back() == 0) return Status::Ok();
-  return walk(j, 0);
-}
 
 }  // namespace
 
@@ -88,7 +65,7 @@ Result<GoldenFile> GoldenFile::load_unchecked(const std::string& path) {
     node.first_timestep = n.value("first_timestep", 0);
     node.is_robot = n.value("is_robot", false);
     Array states;
-    TRAJRT_RETURN_IF_ERROR(flatten(n.value("states", json::array()), states, "node " + node.id + " states"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("states", json::array()), states, "node " + node.id + " states"));
     if (states.shape.size() != 2) return Status::InvalidArgument(path + ": node " + node.id + " states are not [steps][dim]");
     node.state_dim = states.shape[1];
     node.states = std::move(states.data);
@@ -105,8 +82,8 @@ Result<GoldenFile> GoldenFile::load_unchecked(const std::string& path) {
   if (scene.contains("map") && scene["map"].is_object() && scene["map"].value("data_file", json()).is_string()) {
     const json& m = scene["map"];
     Array shape, homography;
-    TRAJRT_RETURN_IF_ERROR(flatten(m.value("shape", json()), shape, "scene.map.shape"));
-    TRAJRT_RETURN_IF_ERROR(flatten(m.value("homography", json()), homography, "scene.map.homography"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(m.value("shape", json()), shape, "scene.map.shape"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(m.value("homography", json()), homography, "scene.map.homography"));
     if (shape.data.size() != 3 || homography.data.size() != 9)
       return Status::InvalidArgument(path + ": scene.map needs a [C, X, Y] shape and a 3x3 homography");
     TRAJRT_RETURN_IF_ERROR(read_raw(m.value("data_file", ""), g.map_data));
@@ -126,7 +103,7 @@ Result<GoldenFile> GoldenFile::load_unchecked(const std::string& path) {
     std::vector<uint8_t> bytes;
     TRAJRT_RETURN_IF_ERROR(read_raw(j["map_patches"].value("data_file", ""), bytes));
     Array shape;
-    TRAJRT_RETURN_IF_ERROR(flatten(j["map_patches"].value("shape", json()), shape, "map_patches.shape"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(j["map_patches"].value("shape", json()), shape, "map_patches.shape"));
     size_t n = 1;
     for (double d : shape.data) n *= static_cast<size_t>(d), g.map_patches.shape.push_back(static_cast<int>(d));
     if (bytes.size() != n * sizeof(float)) return Status::InvalidArgument(path + ": map patches file size does not match its shape");
@@ -140,24 +117,24 @@ Result<GoldenFile> GoldenFile::load_unchecked(const std::string& path) {
     gc.node_id = c.value("node_id", "");
     gc.first_history_index = c.value("first_history_index", 0);
     const std::string what = "case t=" + std::to_string(gc.t) + " node " + gc.node_id;
-    TRAJRT_RETURN_IF_ERROR(flatten(c.value("x_st", json()), gc.x_st, what + " x_st"));
-    TRAJRT_RETURN_IF_ERROR(flatten(c.value("x_enc", json()), gc.x_enc, what + " x_enc"));
-    TRAJRT_RETURN_IF_ERROR(flatten(c.value("pz", json()), gc.pz, what + " pz"));
-    TRAJRT_RETURN_IF_ERROR(flatten(c.value("ml", json()), gc.ml, what + " ml"));
-    TRAJRT_RETURN_IF_ERROR(flatten(c.value("modes", json()), gc.modes, what + " modes"));
-    TRAJRT_RETURN_IF_ERROR(flatten(c.value("robot_future_st", json()), gc.robot_future_st, what + " robot_future_st"));
-    TRAJRT_RETURN_IF_ERROR(flatten(c.value("map_encoding", json()), gc.map_encoding, what + " map_encoding"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("x_st", json()), gc.x_st, what + " x_st"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("x_enc", json()), gc.x_enc, what + " x_enc"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("pz", json()), gc.pz, what + " pz"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("ml", json()), gc.ml, what + " ml"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("modes", json()), gc.modes, what + " modes"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("robot_future_st", json()), gc.robot_future_st, what + " robot_future_st"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("map_encoding", json()), gc.map_encoding, what + " map_encoding"));
     if (c.contains("map_patch_index") && c["map_patch_index"].is_number_integer())
       gc.map_patch_index = c["map_patch_index"].get<int>();
     if (c.contains("ml_gmm") && c["ml_gmm"].is_object()) {
-      TRAJRT_RETURN_IF_ERROR(flatten(c["ml_gmm"].value("mus", json()), gc.ml_gmm_mus, what + " ml_gmm.mus"));
-      TRAJRT_RETURN_IF_ERROR(flatten(c["ml_gmm"].value("cov", json()), gc.ml_gmm_cov, what + " ml_gmm.cov"));
+      TRAJRT_RETURN_IF_ERROR(flatten_json_array(c["ml_gmm"].value("mus", json()), gc.ml_gmm_mus, what + " ml_gmm.mus"));
+      TRAJRT_RETURN_IF_ERROR(flatten_json_array(c["ml_gmm"].value("cov", json()), gc.ml_gmm_cov, what + " ml_gmm.cov"));
     }
     if (c.contains("ml_control_gmm") && c["ml_control_gmm"].is_object()) {
       const json& cg = c["ml_control_gmm"];
-      TRAJRT_RETURN_IF_ERROR(flatten(cg.value("mus", json()), gc.ml_control_mus, what + " ml_control_gmm.mus"));
-      TRAJRT_RETURN_IF_ERROR(flatten(cg.value("log_sigmas", json()), gc.ml_control_log_sigmas, what + " log_sigmas"));
-      TRAJRT_RETURN_IF_ERROR(flatten(cg.value("corrs", json()), gc.ml_control_corrs, what + " corrs"));
+      TRAJRT_RETURN_IF_ERROR(flatten_json_array(cg.value("mus", json()), gc.ml_control_mus, what + " ml_control_gmm.mus"));
+      TRAJRT_RETURN_IF_ERROR(flatten_json_array(cg.value("log_sigmas", json()), gc.ml_control_log_sigmas, what + " log_sigmas"));
+      TRAJRT_RETURN_IF_ERROR(flatten_json_array(cg.value("corrs", json()), gc.ml_control_corrs, what + " corrs"));
     }
     if (c.contains("edge_scaling_ids"))
       for (const json& id : c["edge_scaling_ids"]) gc.edge_scaling_ids.push_back(id.get<std::string>());
@@ -165,8 +142,8 @@ Result<GoldenFile> GoldenFile::load_unchecked(const std::string& path) {
       for (auto it = c["neighbors"].begin(); it != c["neighbors"].end(); ++it) {
         GoldenNeighbors nb;
         for (const json& id : it.value().value("ids", json::array())) nb.ids.push_back(id.get<std::string>());
-        TRAJRT_RETURN_IF_ERROR(flatten(it.value().value("states_st", json()), nb.states_st, what + " states_st"));
-        TRAJRT_RETURN_IF_ERROR(flatten(it.value().value("edge_scaling", json()), nb.edge_scaling, what + " edge_scaling"));
+        TRAJRT_RETURN_IF_ERROR(flatten_json_array(it.value().value("states_st", json()), nb.states_st, what + " states_st"));
+        TRAJRT_RETURN_IF_ERROR(flatten_json_array(it.value().value("edge_scaling", json()), nb.edge_scaling, what + " edge_scaling"));
         gc.neighbors[it.key()] = std::move(nb);
       }
     }

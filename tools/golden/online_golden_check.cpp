@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "json_array.h"
 #include "trajrt/scene_inputs.h"
 
 namespace trajrt::golden {
@@ -17,30 +18,6 @@ namespace {
 
 using nlohmann::json;
 
-Status flatten(const json& j, Array& out, const std::string& what) {
-  out = Array{};
-  if (j.is_null()) return Status::Ok();
-  const json* level = &j;
-  while (level->is_array()) {
-    out.shape.push_back(static_cast<int>(level->size()));
-    if (level->empty()) break;
-    level = &(*level)[0];
-  }
-  std::function<Status(const json&, size_t)> walk = [&](const json& node, size_t depth) -> Status {
-    if (depth == out.shape.size()) {
-      if (node.is_null()) out.data.push_back(std::numeric_limits<double>::quiet_NaN());
-      else if (node.is_number()) out.data.push_back(node.get<double>());
-      else return Status::InvalidArgument(what + ": expected a number or null");
-      return Status::Ok();
-    }
-    if (!node.is_array() || static_cast<int>(node.size()) != out.shape[depth])
-      return Status::InvalidArgument(what + ": ragged array");
-    for (const json& child : node) TRAJRT_RETURN_IF_ERROR(walk(child, depth + 1));
-    return Status::Ok();
-  };
-  if (!out.shape.empty() && out.shape.back() == 0) return Status::Ok();
-  return walk(j, 0);
-}
 
 Result<OnlineGoldenFile> load_unchecked(const std::string& path) {
   std::ifstream in(path);
@@ -70,7 +47,7 @@ Result<OnlineGoldenFile> load_unchecked(const std::string& path) {
     node.first_timestep = n.value("first_timestep", 0);
     node.is_robot = n.value("is_robot", false);
     Array states;
-    TRAJRT_RETURN_IF_ERROR(flatten(n.value("states", json::array()), states, "node " + node.id + " states"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("states", json::array()), states, "node " + node.id + " states"));
     if (states.shape.size() != 2) return Status::InvalidArgument(path + ": node " + node.id + " states are not [steps][dim]");
     node.state_dim = states.shape[1];
     node.states = std::move(states.data);
@@ -80,8 +57,8 @@ Result<OnlineGoldenFile> load_unchecked(const std::string& path) {
   if (scene.contains("map") && scene["map"].is_object() && scene["map"].value("data_file", json()).is_string()) {
     const json& m = scene["map"];
     Array shape, homography;
-    TRAJRT_RETURN_IF_ERROR(flatten(m.value("shape", json()), shape, "scene.map.shape"));
-    TRAJRT_RETURN_IF_ERROR(flatten(m.value("homography", json()), homography, "scene.map.homography"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(m.value("shape", json()), shape, "scene.map.shape"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(m.value("homography", json()), homography, "scene.map.homography"));
     if (shape.data.size() != 3 || homography.data.size() != 9)
       return Status::InvalidArgument(path + ": scene.map needs a [C, X, Y] shape and a 3x3 homography");
     const std::string file = dir + "/" + m.value("data_file", "");
@@ -102,7 +79,7 @@ Result<OnlineGoldenFile> load_unchecked(const std::string& path) {
     for (auto it = e.begin(); it != e.end(); ++it) {
       GoldenNeighbors nb;
       for (const json& id : it.value().value("ids", json::array())) nb.ids.push_back(id.get<std::string>());
-      TRAJRT_RETURN_IF_ERROR(flatten(it.value().value("edge_scaling", json()), nb.edge_scaling, what));
+      TRAJRT_RETURN_IF_ERROR(flatten_json_array(it.value().value("edge_scaling", json()), nb.edge_scaling, what));
       out[it.key()] = std::move(nb);
     }
     return Status::Ok();
@@ -117,12 +94,12 @@ Result<OnlineGoldenFile> load_unchecked(const std::string& path) {
       r.history_len = n.value("history_len", 0);
       r.lstm_steps = n.value("lstm_steps", 0);
       const std::string what = "step t=" + std::to_string(step.t) + " node " + r.id;
-      TRAJRT_RETURN_IF_ERROR(flatten(n.value("ml", json()), r.ml, what + " ml"));
-      TRAJRT_RETURN_IF_ERROR(flatten(n.value("modes", json()), r.modes, what + " modes"));
-      TRAJRT_RETURN_IF_ERROR(flatten(n.value("pz", json()), r.pz, what + " pz"));
-      TRAJRT_RETURN_IF_ERROR(flatten(n.value("offline_ml", json()), r.offline_ml, what + " offline_ml"));
-      TRAJRT_RETURN_IF_ERROR(flatten(n.value("offline_modes", json()), r.offline_modes, what + " offline_modes"));
-      TRAJRT_RETURN_IF_ERROR(flatten(n.value("offline_pz", json()), r.offline_pz, what + " offline_pz"));
+      TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("ml", json()), r.ml, what + " ml"));
+      TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("modes", json()), r.modes, what + " modes"));
+      TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("pz", json()), r.pz, what + " pz"));
+      TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("offline_ml", json()), r.offline_ml, what + " offline_ml"));
+      TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("offline_modes", json()), r.offline_modes, what + " offline_modes"));
+      TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("offline_pz", json()), r.offline_pz, what + " offline_pz"));
       TRAJRT_RETURN_IF_ERROR(edges(n.value("online_edges", json()), r.online_edges, what + " online_edges"));
       if (n.contains("online_edge_lstm_steps") && n["online_edge_lstm_steps"].is_object())
         for (auto it = n["online_edge_lstm_steps"].begin(); it != n["online_edge_lstm_steps"].end(); ++it)
