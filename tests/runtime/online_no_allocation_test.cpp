@@ -3,6 +3,8 @@
 // operator new in this binary is counted, as in no_allocation_test.cpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -43,7 +45,9 @@ TEST(OnlineNoAllocation, StepAndPredictAllocateNothing) {
         frame.reserve(view.num_agents);
         long allocations = 0;
         size_t predicted = 0;
-        const int end = testing::scene_end(view);
+        // The first 250 steps: agents come and go often enough, and the sanitizer build
+        // (tens of times slower) stays quick.
+        const int end = std::min(testing::scene_end(view), 250);
         for (int t = 0; t < end; ++t) {
           testing::frame_at(view, t, positions_only, frame);  // the caller's frame: not counted
           testing::g_allocations = 0;
@@ -57,7 +61,7 @@ TEST(OnlineNoAllocation, StepAndPredictAllocateNothing) {
           predicted += out.num_agents();
         }
         EXPECT_EQ(allocations, 0) << name << " " << online_encoder_name(mode) << (positions_only ? " positions" : " states");
-        EXPECT_GT(predicted, 1000u);
+        EXPECT_GT(predicted, 150u);
       }
     }
   }
