@@ -71,8 +71,11 @@ Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options,
   // The rows a prediction at t can read: the history window, the edge filters' look-back
   // and the robot future.
   const bool whole = t == kWholeScene;
-  const int lo = t - max_ht_ - static_cast<int>(addition_filter_.size() + removal_filter_.size());
-  const int hi = t + model_.hyperparameters.prediction_horizon;
+  if (!whole && (t < -kMaxTimestep || t > kMaxTimestep))
+    return Status::InvalidArgument("timestep " + std::to_string(t) + " is out of range (|t| <= 2^28)");
+  // |t| <= 2^28 and first_timestep, num_steps are bounded below, so none of this overflows.
+  const int lo = whole ? 0 : t - max_ht_ - static_cast<int>(addition_filter_.size() + removal_filter_.size());
+  const int hi = whole ? 0 : t + model_.hyperparameters.prediction_horizon;
   auto in_window = [&](const AgentTrack& a) {
     return whole || (a.first_timestep <= hi && a.first_timestep + a.num_steps - 1 >= lo);
   };
@@ -91,7 +94,7 @@ Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options,
                                      std::to_string(dim));
     if (a.num_steps < 1 || a.states == nullptr)
       return Status::InvalidArgument("agent '" + std::string(a.id) + "' has no states");
-    if (a.num_steps > (1 << 24) || a.first_timestep < -(1 << 28) || a.first_timestep > (1 << 28))
+    if (a.num_steps > (1 << 24) || a.first_timestep < -kMaxTimestep || a.first_timestep > kMaxTimestep)
       return Status::InvalidArgument("agent '" + std::string(a.id) + "' has an implausible track extent");
     type_of[i] = type;
     if (a.is_robot) {

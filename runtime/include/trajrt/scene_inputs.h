@@ -38,6 +38,8 @@ class SceneInputs {
   // States (finite) and ids (unique) are checked for the agents and rows a
   // prediction at t can read; t = kWholeScene checks every row of every agent.
   static constexpr int kWholeScene = -2147483647;
+  // Timesteps and first timesteps beyond +-2^28 are refused (keeps window arithmetic in int).
+  static constexpr int kMaxTimestep = 1 << 28;
   Status resolve(const Scene& scene, const PredictorOptions& options, int t, int* type_of, int& robot) const;
 
   // True when agent a has a state at timestep t.
