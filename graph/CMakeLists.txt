@@ -5,7 +5,8 @@ add_library(trajrt_graph STATIC
   src/validate_model.cpp
   src/model.cpp
   src/inspect.cpp
-  src/arena_planner.cpp)
+  src/arena_planner.cpp
+  src/graph_rewrites.cpp)
 target_include_directories(trajrt_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(trajrt_graph
   PUBLIC trajrt_schema

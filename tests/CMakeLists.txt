@@ -42,6 +42,10 @@ add_test(NAME cli.inspect_robot_future COMMAND trajrt inspect ${TRAJRT_TEST_MODE
 set_tests_properties(cli.inspect_robot_future PROPERTIES
   FIXTURES_REQUIRED convert_models
   PASS_REGULAR_EXPRESSION "LSTM 'robot_future_encoder' \\([^)]*bidirectional[^\n]*\n *in: *[^\n]*\\(RobotFuture\\)")
+add_test(NAME cli.inspect_rewrites COMMAND trajrt inspect ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt)
+set_tests_properties(cli.inspect_rewrites PROPERTIES
+  FIXTURES_REQUIRED convert_models
+  PASS_REGULAR_EXPRESSION "rewrite at load: fuse Linear \\[2\\], \\[3\\], \\[4\\], \\[5\\] on h_next[^\n]*\n *rewrite at load: hoist W_ih\\*\\[z, x\\] of GRUCell")
 add_test(NAME cli.inspect_json COMMAND trajrt inspect --json ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt)
 set_tests_properties(cli.inspect_json PROPERTIES
   FIXTURES_REQUIRED convert_models PASS_REGULAR_EXPRESSION "\"prediction_horizon\": 12")
@@ -173,6 +177,9 @@ add_test(NAME cli.version COMMAND trajrt --version)
 set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^trajrt ${PROJECT_VERSION}\n$")
 trajrt_runtime_gtest(nuscenes_golden_test runtime/nuscenes_golden_test.cpp)
 trajrt_runtime_gtest(mode_pruning_test runtime/mode_pruning_test.cpp)
+trajrt_runtime_gtest(graph_rewrites_test runtime/graph_rewrites_test.cpp)
+# The rewrite test drives GraphExecutor, an internal of the runtime.
+target_include_directories(graph_rewrites_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 
 # ---------------------------------------------------------------- online
 # Streaming prediction: incremental mode against the original's online goldens, window

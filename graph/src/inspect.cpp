@@ -1,5 +1,7 @@
 #include "trajrt/inspect.h"
 
+#include "trajrt/graph_rewrites.h"
+
 #include <nlohmann/json.hpp>
 
 #include <sstream>
@@ -81,7 +83,7 @@ std::string values_str(const GraphDef& g, const std::vector<int>& list) {
   return out.empty() ? "(none)" : out;
 }
 
-void print_graph(const char* title, const GraphDef& g, std::ostream& os) {
+void print_graph(const char* title, const GraphDef& g, std::ostream& os, const std::vector<int>& loop_invariant = {}) {
   os << "  graph " << title << (g.name.empty() ? "" : " '" + g.name + "'") << ": " << g.values.size() << " values, "
      << g.ops.size() << " ops\n";
   os << "    inputs:  " << values_str(g, g.inputs) << "\n";
@@ -95,6 +97,8 @@ void print_graph(const char* title, const GraphDef& g, std::ostream& os) {
     for (const TensorView* t : op.params) os << "        param " << t->name << " " << shape_str(t->shape) << "\n";
   }
   os << "    outputs: " << values_str(g, g.outputs) << "\n";
+  const GraphRewrites rw = plan_rewrites(g, loop_invariant);
+  for (const std::string& line : rw.describe(g)) os << "    rewrite at load: " << line << "\n";
 }
 
 }  // namespace
@@ -172,7 +176,7 @@ void print_model_summary(const Model& m, std::ostream& os) {
     }
     print_graph("encoder", a.encoder, os);
     print_graph("decoder_initial", a.decoder_initial, os);
-    print_graph("decoder_step", a.decoder_step, os);
+    print_graph("decoder_step", a.decoder_step, os, decoder_loop_invariants(a.decoder_step));
     if (a.dynamics.initializer) print_graph("dynamics initializer", *a.dynamics.initializer, os);
   }
 
@@ -221,7 +225,7 @@ json attrs_json(const OpAttrs& attrs) {
       attrs);
 }
 
-json graph_json(const GraphDef& g) {
+json graph_json(const GraphDef& g, const std::vector<int>& loop_invariant = {}) {
   json values = json::array();
   for (const ValueDef& v : g.values) {
     json jv = {{"name", v.name}, {"shape", v.shape}, {"role", fb::EnumNameValueRole(v.role)}};
@@ -235,7 +239,8 @@ json graph_json(const GraphDef& g) {
     ops.push_back({{"kind", fb::EnumNameOpKind(op.kind)}, {"name", op.name}, {"inputs", op.inputs},
                    {"outputs", op.outputs}, {"params", params}, {"attrs", attrs_json(op.attrs)}});
   }
-  return {{"name", g.name}, {"values", values}, {"ops", ops}, {"inputs", g.inputs}, {"outputs", g.outputs}};
+  return {{"name", g.name}, {"values", values}, {"ops", ops}, {"inputs", g.inputs}, {"outputs", g.outputs},
+          {"rewrites", plan_rewrites(g, loop_invariant).describe(g)}};
 }
 
 }  // namespace
@@ -301,7 +306,7 @@ void print_model_summary_json(const Model& m, std::ostream& os) {
     if (a.dynamics.initializer) dyn["initializer"] = graph_json(*a.dynamics.initializer);
     json ja = {{"node_type", a.node_type}, {"state", state_json(a.state)}, {"pred_state", state_json(a.pred_state)},
                {"edge_types", edges}, {"encoder", graph_json(a.encoder)}, {"decoder_initial", graph_json(a.decoder_initial)},
-               {"decoder_step", graph_json(a.decoder_step)}, {"dynamics", dyn}};
+               {"decoder_step", graph_json(a.decoder_step, decoder_loop_invariants(a.decoder_step))}, {"dynamics", dyn}};
     if (a.map_encoder) {
       const MapEncoderDef& me = *a.map_encoder;
       ja["map_encoder"] = {{"map_channels", me.map_channels}, {"hidden_channels", me.hidden_channels},

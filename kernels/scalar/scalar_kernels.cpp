@@ -55,6 +55,20 @@ void gru_cell(const float* gi, const float* gh, size_t rows, size_t hidden, floa
   }
 }
 
+void gru_cell_hoisted(const float* base, const float* a, size_t na, const float* Wa, const float* gh, size_t rows,
+                      size_t hidden, float* h) {
+  const size_t H3 = 3 * hidden;
+  float gi[3 * kMaxHoistedGruHidden];  // callers keep hidden within it (GraphExecutor checks at load)
+  for (size_t r = 0; r < rows; ++r) {
+    for (size_t j = 0; j < H3; ++j) {
+      float sum = 0.f;
+      for (size_t s = 0; s < na; ++s) sum += a[r * na + s] * Wa[s * H3 + j];
+      gi[j] = base[r * H3 + j] + sum;
+    }
+    gru_cell(gi, gh + r * H3, 1, hidden, h + r * hidden);
+  }
+}
+
 void relu(float* x, size_t n) {
   for (size_t i = 0; i < n; ++i) x[i] = x[i] > 0.f ? x[i] : 0.f;
 }
@@ -99,8 +113,9 @@ void linear_packed(const float* x, size_t ldx, size_t rows, size_t in, const flo
 }  // namespace
 
 const KernelTable& scalar_kernels() {
-  static const KernelTable table{"scalar",  linear,    packed_floats, pack_linear, linear_packed, lstm_cell,
-                                 gru_cell,  relu,      leaky_relu,    tanh_inplace, conv2d};
+  static const KernelTable table{"scalar", linear,     packed_floats, pack_linear,  linear_packed,
+                                 lstm_cell, gru_cell,  gru_cell_hoisted, relu,      leaky_relu,
+                                 tanh_inplace, conv2d};
   return table;
 }
 

@@ -1,5 +1,10 @@
 // The AVX-512 path (compiled with -mavx512f -mavx512dq -mavx512vl -mavx512bw -mfma only here).
+// GCC 12 warns inside its own _mm512_min_ps/_mm512_max_ps (the _mm512_undefined_ps()
+// pass-through of an all-ones mask), a known false positive of its headers.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #include "simd_kernels.hpp"
+#pragma GCC diagnostic pop
 
 namespace trajrt::kernels {
 

@@ -29,19 +29,24 @@ struct Simd {
   static size_t min_sz(size_t a, size_t b) { return a < b ? a : b; }
 };
 
-// NV vectors of output columns per panel, MR rows per register block.
-template <class A, size_t NV>
+// Panels of NV vectors of output columns; NV follows the matrix width so a narrow
+// output (the fused GMM heads: 6 columns) is not padded to the widest panel. pack()
+// and the kernel derive NV from `out` the same way, so callers never see it.
+template <class A, size_t NVMAX>
 struct Packing {
-  static constexpr size_t NR = NV * Simd<A>::W;
-  static size_t panels(size_t out) { return (out + NR - 1) / NR; }
-  static size_t packed_floats(size_t out, size_t in) { return panels(out) * in * NR; }
+  static constexpr size_t W = Simd<A>::W;
+  static size_t nv(size_t out) { return Simd<A>::min_sz(NVMAX, (out + W - 1) / W < 1 ? 1 : (out + W - 1) / W); }
+  static size_t nr(size_t out) { return nv(out) * W; }
+  static size_t panels(size_t out) { return (out + nr(out) - 1) / nr(out); }
+  static size_t packed_floats(size_t out, size_t in) { return panels(out) * in * nr(out); }
 
-  static void pack(const float* W, size_t out, size_t in, float* dst) {
+  static void pack(const float* Wt, size_t out, size_t in, float* dst) {
+    const size_t NR = nr(out);
     for (size_t p = 0; p < panels(out); ++p)
       for (size_t i = 0; i < in; ++i)
         for (size_t c = 0; c < NR; ++c) {
           const size_t o = p * NR + c;
-          dst[(p * in + i) * NR + c] = o < out ? W[o * in + i] : 0.f;
+          dst[(p * in + i) * NR + c] = o < out ? Wt[o * in + i] : 0.f;
         }
   }
 };
@@ -82,26 +87,56 @@ inline void micro_kernel(const float* x, size_t ldx, size_t in, const float* pan
   }
 }
 
+// Rows left after the full MR blocks (fewer than MR, at most 7).
+template <class A, size_t NV>
+inline void micro_kernel_tail(size_t n, const float* x, size_t ldx, size_t in, const float* panel, const float* b,
+                              size_t cols, float* y, size_t ldy, bool accumulate) {
+  switch (n) {
+    case 0: break;
+    case 1: micro_kernel<A, NV, 1>(x, ldx, in, panel, b, cols, y, ldy, accumulate); break;
+    case 2: micro_kernel<A, NV, 2>(x, ldx, in, panel, b, cols, y, ldy, accumulate); break;
+    case 3: micro_kernel<A, NV, 3>(x, ldx, in, panel, b, cols, y, ldy, accumulate); break;
+    case 4: micro_kernel<A, NV, 4>(x, ldx, in, panel, b, cols, y, ldy, accumulate); break;
+    case 5: micro_kernel<A, NV, 5>(x, ldx, in, panel, b, cols, y, ldy, accumulate); break;
+    case 6: micro_kernel<A, NV, 6>(x, ldx, in, panel, b, cols, y, ldy, accumulate); break;
+    default: micro_kernel<A, NV, 7>(x, ldx, in, panel, b, cols, y, ldy, accumulate); break;
+  }
+}
+
 template <class A, size_t NV, size_t MR>
-void linear_packed(const float* x, size_t ldx, size_t rows, size_t in, const float* packed, const float* bias,
+void linear_panels(const float* x, size_t ldx, size_t rows, size_t in, const float* packed, const float* bias,
                    size_t out, float* y, size_t ldy, bool accumulate) {
-  using P = Packing<A, NV>;
-  for (size_t p = 0; p < P::panels(out); ++p) {
-    const float* panel = packed + p * in * P::NR;
-    const size_t c0 = p * P::NR;
-    const size_t cols = Simd<A>::min_sz(P::NR, out - c0);
+  static_assert(MR <= 8, "the row tail handles at most 7 rows");
+  constexpr size_t NR = NV * Simd<A>::W;
+  const size_t panels = (out + NR - 1) / NR;
+  for (size_t p = 0; p < panels; ++p) {
+    const float* panel = packed + p * in * NR;
+    const size_t c0 = p * NR;
+    const size_t cols = Simd<A>::min_sz(NR, out - c0);
     const float* b = bias ? bias + c0 : nullptr;
     size_t r = 0;
     for (; r + MR <= rows; r += MR)
       micro_kernel<A, NV, MR>(x + r * ldx, ldx, in, panel, b, cols, y + r * ldy + c0, ldy, accumulate);
-    switch (rows - r) {  // row tail
-      case 0: break;
-      case 1: micro_kernel<A, NV, 1>(x + r * ldx, ldx, in, panel, b, cols, y + r * ldy + c0, ldy, accumulate); break;
-      case 2: micro_kernel<A, NV, 2>(x + r * ldx, ldx, in, panel, b, cols, y + r * ldy + c0, ldy, accumulate); break;
-      case 3: micro_kernel<A, NV, 3>(x + r * ldx, ldx, in, panel, b, cols, y + r * ldy + c0, ldy, accumulate); break;
-      case 4: micro_kernel<A, NV, 4>(x + r * ldx, ldx, in, panel, b, cols, y + r * ldy + c0, ldy, accumulate); break;
-      default: micro_kernel<A, NV, 5>(x + r * ldx, ldx, in, panel, b, cols, y + r * ldy + c0, ldy, accumulate); break;
-    }
+    micro_kernel_tail<A, NV>(rows - r, x + r * ldx, ldx, in, panel, b, cols, y + r * ldy + c0, ldy, accumulate);
+  }
+}
+
+// NVMAX x MR is the widest register block (MR rows); narrower panels hold fewer
+// accumulators per row, so they take 8 rows at a time.
+template <class A, size_t NVMAX, size_t MR>
+void linear_packed(const float* x, size_t ldx, size_t rows, size_t in, const float* packed, const float* bias,
+                   size_t out, float* y, size_t ldy, bool accumulate) {
+  switch (Packing<A, NVMAX>::nv(out)) {
+    case 1: linear_panels<A, 1, (NVMAX == 1 ? MR : 8)>(x, ldx, rows, in, packed, bias, out, y, ldy, accumulate); break;
+    case 2:
+      if constexpr (NVMAX >= 2) linear_panels<A, 2, (NVMAX == 2 ? MR : 8)>(x, ldx, rows, in, packed, bias, out, y, ldy, accumulate);
+      break;
+    case 3:
+      if constexpr (NVMAX >= 3) linear_panels<A, 3, (NVMAX == 3 ? MR : 8)>(x, ldx, rows, in, packed, bias, out, y, ldy, accumulate);
+      break;
+    default:
+      if constexpr (NVMAX >= 4) linear_panels<A, NVMAX, MR>(x, ldx, rows, in, packed, bias, out, y, ldy, accumulate);
+      break;
   }
 }
 
@@ -120,15 +155,39 @@ inline void map_inplace(float* x, size_t n, F f) {
   }
 }
 
+// tanh as the rational minimax approximation Eigen uses for float (its
+// generic_fast_tanh_float: odd degree-13 numerator over even degree-6 denominator,
+// a couple of ulps on [-8, 8], exactly +-1 beyond the clamp, x itself near 0).
+// About a third of the cost of xsimd::tanh. Clamped as min(c, x), max(-c, .) so a
+// NaN input stays NaN (x86 min/max return the second operand on NaN).
+template <class A>
+inline typename Simd<A>::B fast_tanh(const typename Simd<A>::B& v) {
+  using B = typename Simd<A>::B;
+  const B x = xsimd::max(B(-7.99881172180175781f), xsimd::min(B(7.99881172180175781f), v));
+  const B x2 = x * x;
+  B p = xsimd::fma(x2, B(-2.76076847742355e-16f), B(2.00018790482477e-13f));
+  p = xsimd::fma(x2, p, B(-8.60467152213735e-11f));
+  p = xsimd::fma(x2, p, B(5.12229709037114e-08f));
+  p = xsimd::fma(x2, p, B(1.48572235717979e-05f));
+  p = xsimd::fma(x2, p, B(6.37261928875436e-04f));
+  p = xsimd::fma(x2, p, B(4.89352455891786e-03f));
+  p = x * p;
+  B q = xsimd::fma(x2, B(1.19825839466702e-06f), B(1.18534705686654e-04f));
+  q = xsimd::fma(x2, q, B(2.26843463243900e-03f));
+  q = xsimd::fma(x2, q, B(4.89352518554385e-03f));
+  return xsimd::select(xsimd::abs(v) < B(0.0004f), v, p / q);
+}
+
+// sigmoid(v) = (1 + tanh(v / 2)) / 2: one rational evaluation, no exp.
 template <class A>
 inline typename Simd<A>::B sigmoid(const typename Simd<A>::B& v) {
   using B = typename Simd<A>::B;
-  return B(1.f) / (B(1.f) + xsimd::exp(-v));
+  return xsimd::fma(B(0.5f), fast_tanh<A>(B(0.5f) * v), B(0.5f));
 }
 
 template <class A>
 void tanh_inplace(float* x, size_t n) {
-  map_inplace<A>(x, n, [](const typename Simd<A>::B& v) { return xsimd::tanh(v); });
+  map_inplace<A>(x, n, [](const typename Simd<A>::B& v) { return fast_tanh<A>(v); });
 }
 
 template <class A>
@@ -142,6 +201,25 @@ void leaky_relu(float* x, size_t n, float slope) {
   map_inplace<A>(x, n, [slope](const B& v) { return xsimd::select(v >= B(0.f), v, v * B(slope)); });
 }
 
+// Loads and stores of n <= W lanes (the tail of a hidden vector) through a buffer.
+template <class A>
+inline typename Simd<A>::B load_part(const float* p, size_t n) {
+  using B = typename Simd<A>::B;
+  if (n == B::size) return B::load_unaligned(p);
+  alignas(64) float tmp[B::size] = {};
+  std::memcpy(tmp, p, n * sizeof(float));
+  return B::load_aligned(tmp);
+}
+
+template <class A>
+inline void store_part(const typename Simd<A>::B& v, float* p, size_t n) {
+  using B = typename Simd<A>::B;
+  if (n == B::size) return v.store_unaligned(p);
+  alignas(64) float tmp[B::size];
+  v.store_aligned(tmp);
+  std::memcpy(p, tmp, n * sizeof(float));
+}
+
 template <class A>
 void lstm_cell(const float* gates, size_t rows, size_t H, const unsigned char* active, float* h, float* c) {
   using B = typename Simd<A>::B;
@@ -151,47 +229,86 @@ void lstm_cell(const float* gates, size_t rows, size_t H, const unsigned char* a
     const float* g = gates + r * 4 * H;
     float* hr = h + r * H;
     float* cr = c + r * H;
-    size_t j = 0;
-    for (; j + W <= H; j += W) {
-      const B i_g = sigmoid<A>(B::load_unaligned(g + j));
-      const B f_g = sigmoid<A>(B::load_unaligned(g + H + j));
-      const B g_g = xsimd::tanh(B::load_unaligned(g + 2 * H + j));
-      const B o_g = sigmoid<A>(B::load_unaligned(g + 3 * H + j));
-      const B cn = f_g * B::load_unaligned(cr + j) + i_g * g_g;
-      cn.store_unaligned(cr + j);
-      (o_g * xsimd::tanh(cn)).store_unaligned(hr + j);
-    }
-    for (; j < H; ++j) {  // hidden sizes are multiples of 16 in practice
-      auto sg = [](float v) { return 1.f / (1.f + xsimd::exp(B(-v)).get(0)); };
-      const float cn = sg(g[H + j]) * cr[j] + sg(g[j]) * xsimd::tanh(B(g[2 * H + j])).get(0);
-      cr[j] = cn;
-      hr[j] = sg(g[3 * H + j]) * xsimd::tanh(B(cn)).get(0);
+    for (size_t j = 0; j < H; j += W) {
+      const size_t n = Simd<A>::min_sz(W, H - j);
+      const B i_g = sigmoid<A>(load_part<A>(g + j, n));
+      const B f_g = sigmoid<A>(load_part<A>(g + H + j, n));
+      const B g_g = fast_tanh<A>(load_part<A>(g + 2 * H + j, n));
+      const B o_g = sigmoid<A>(load_part<A>(g + 3 * H + j, n));
+      const B cn = f_g * load_part<A>(cr + j, n) + i_g * g_g;
+      store_part<A>(cn, cr + j, n);
+      store_part<A>(o_g * fast_tanh<A>(cn), hr + j, n);
     }
   }
 }
 
+// The gate math of one GRU row chunk: h = (1 - z) n + z h_prev.
+template <class A>
+inline typename Simd<A>::B gru_gates(const typename Simd<A>::B& ir, const typename Simd<A>::B& iz,
+                                     const typename Simd<A>::B& in, const typename Simd<A>::B& hr,
+                                     const typename Simd<A>::B& hz, const typename Simd<A>::B& hn,
+                                     const typename Simd<A>::B& h_prev) {
+  using B = typename Simd<A>::B;
+  const B reset = sigmoid<A>(ir + hr);
+  const B update = sigmoid<A>(iz + hz);
+  const B cand = fast_tanh<A>(in + reset * hn);
+  return (B(1.f) - update) * cand + update * h_prev;
+}
+
 template <class A>
 void gru_cell(const float* gi, const float* gh, size_t rows, size_t H, float* h) {
-  using B = typename Simd<A>::B;
   constexpr size_t W = Simd<A>::W;
   for (size_t r = 0; r < rows; ++r) {
     const float* a = gi + r * 3 * H;
     const float* b = gh + r * 3 * H;
     float* hr = h + r * H;
+    for (size_t j = 0; j < H; j += W) {
+      const size_t n = Simd<A>::min_sz(W, H - j);
+      store_part<A>(gru_gates<A>(load_part<A>(a + j, n), load_part<A>(a + H + j, n), load_part<A>(a + 2 * H + j, n),
+                                 load_part<A>(b + j, n), load_part<A>(b + H + j, n), load_part<A>(b + 2 * H + j, n),
+                                 load_part<A>(hr + j, n)),
+                    hr + j, n);
+    }
+  }
+}
+
+// gi = base + sum_s a[s] * Wa[s] formed in registers (the rounding of linear_packed
+// accumulating onto base: products summed first, then added), then the GRU gates.
+// U hidden vectors at a time: each one's gate math is a long dependent chain (three
+// rational functions with a division each), so independent chains side by side keep
+// the FMA pipes busy.
+template <class A, size_t U>
+inline void gru_hoisted_chunk(const float* g0, const float* ar, size_t na, const float* Wa, size_t H3,
+                              const float* b, float* hr, size_t H, size_t j, size_t n) {
+  using B = typename Simd<A>::B;
+  constexpr size_t W = Simd<A>::W;
+  B in[3][U], hh[3][U], hp[U];
+  for (size_t gate = 0; gate < 3; ++gate)
+    for (size_t u = 0; u < U; ++u) {
+      const size_t col = gate * H + j + u * W;
+      B sum = B(ar[0]) * load_part<A>(Wa + col, n);
+      for (size_t s = 1; s < na; ++s) sum = xsimd::fma(B(ar[s]), load_part<A>(Wa + s * H3 + col, n), sum);
+      in[gate][u] = sum + load_part<A>(g0 + col, n);
+      hh[gate][u] = load_part<A>(b + col, n);
+    }
+  for (size_t u = 0; u < U; ++u) hp[u] = load_part<A>(hr + j + u * W, n);
+  for (size_t u = 0; u < U; ++u)
+    store_part<A>(gru_gates<A>(in[0][u], in[1][u], in[2][u], hh[0][u], hh[1][u], hh[2][u], hp[u]), hr + j + u * W, n);
+}
+
+template <class A>
+void gru_cell_hoisted(const float* base, const float* act, size_t na, const float* Wa, const float* gh, size_t rows,
+                      size_t H, float* h) {
+  constexpr size_t W = Simd<A>::W, U = 4;
+  const size_t H3 = 3 * H;
+  for (size_t r = 0; r < rows; ++r) {
+    const float* g0 = base + r * H3;
+    const float* b = gh + r * H3;
+    const float* ar = act + r * na;
+    float* hr = h + r * H;
     size_t j = 0;
-    for (; j + W <= H; j += W) {
-      const B reset = sigmoid<A>(B::load_unaligned(a + j) + B::load_unaligned(b + j));
-      const B update = sigmoid<A>(B::load_unaligned(a + H + j) + B::load_unaligned(b + H + j));
-      const B cand = xsimd::tanh(B::load_unaligned(a + 2 * H + j) + reset * B::load_unaligned(b + 2 * H + j));
-      const B hv = B::load_unaligned(hr + j);
-      ((B(1.f) - update) * cand + update * hv).store_unaligned(hr + j);
-    }
-    for (; j < H; ++j) {
-      auto sg = [](float v) { return 1.f / (1.f + xsimd::exp(B(-v)).get(0)); };
-      const float reset = sg(a[j] + b[j]), update = sg(a[H + j] + b[H + j]);
-      const float cand = xsimd::tanh(B(a[2 * H + j] + reset * b[2 * H + j])).get(0);
-      hr[j] = (1.f - update) * cand + update * hr[j];
-    }
+    for (; j + U * W <= H; j += U * W) gru_hoisted_chunk<A, U>(g0, ar, na, Wa, H3, b, hr, H, j, W);
+    for (; j < H; j += W) gru_hoisted_chunk<A, 1>(g0, ar, na, Wa, H3, b, hr, H, j, Simd<A>::min_sz(W, H - j));
   }
 }
 
@@ -204,6 +321,7 @@ KernelTable make_table(const char* name, const KernelTable& scalar) {
   t.linear_packed = &linear_packed<A, NV, MR>;
   t.lstm_cell = &lstm_cell<A>;
   t.gru_cell = &gru_cell<A>;
+  t.gru_cell_hoisted = &gru_cell_hoisted<A>;
   t.relu = &relu<A>;
   t.leaky_relu = &leaky_relu<A>;
   t.tanh = &tanh_inplace<A>;

@@ -41,10 +41,8 @@ Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, size_t t
     const AgentModel& def = *agents[ai].def;
     TRAJRT_RETURN_IF_ERROR(exec_[ai].initial.prepare(def.decoder_initial, tile_rows, kernels));
     // z and x stay fixed over a rollout: hoist their part of the GRU input.
-    std::vector<int> invariant;
-    for (ValueRole role : {ValueRole::LatentSample, ValueRole::Condition})
-      if (int v = def.decoder_step.find_input(role); v >= 0) invariant.push_back(v);
-    TRAJRT_RETURN_IF_ERROR(exec_[ai].step.prepare(def.decoder_step, tile_rows, kernels, invariant));
+    TRAJRT_RETURN_IF_ERROR(
+        exec_[ai].step.prepare(def.decoder_step, tile_rows, kernels, decoder_loop_invariants(def.decoder_step)));
     for (GraphExecutor* e : {&exec_[ai].initial, &exec_[ai].step}) {
       offsets_.push_back(arena_bytes_);
       arena_bytes_ += (e->arena_bytes() + 63) / 64 * 64;

@@ -21,10 +21,11 @@ const char* kind_name(OpKind k) { return fb::EnumNameOpKind(k); }
 }  // namespace
 
 Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kernels::KernelTable& kernels,
-                              const std::vector<int>& loop_invariant) {
+                              const std::vector<int>& loop_invariant, bool rewrite) {
   graph_ = &graph;
   k_ = &kernels;
   max_rows_ = max_rows;
+  rewrites_ = rewrite ? plan_rewrites(graph, loop_invariant) : GraphRewrites{};
   planner_ = ArenaPlanner(64);
   const size_t nv = graph.values.size(), nops = graph.ops.size();
   sizes_.resize(nv);
@@ -42,6 +43,10 @@ Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kern
   // step body repeatedly (the decoder), and read inputs back afterwards.
   for (int v : graph.outputs) last[static_cast<size_t>(v)] = static_cast<int>(nops);
   for (int v : graph.inputs) last[static_cast<size_t>(v)] = static_cast<int>(nops);
+  // A fused Linear group writes all its outputs when its first op runs.
+  for (const LinearFusion& f : rewrites_.linear_fusions)
+    for (size_t i : f.ops)
+      for (int v : graph.ops[i].outputs) first[static_cast<size_t>(v)] = static_cast<int>(f.ops[0]);
 
   value_buffer_.assign(nv, -1);
   for (size_t v = 0; v < nv; ++v) {
@@ -107,53 +112,69 @@ Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kern
       default: break;
     }
   }
-  // Hoist the loop-invariant part of GRUCell inputs (see the header).
+  // Rewrites planned by plan_rewrites() (graph_rewrites.h): fused sibling Linears...
+  fusions_.clear();
+  fusion_of_op_.assign(nops, -1);
+  skip_op_.assign(nops, 0);
+  for (size_t fi = 0; fi < rewrites_.linear_fusions.size(); ++fi) {
+    const LinearFusion& f = rewrites_.linear_fusions[fi];
+    Fusion fu{fi, packed_storage_.size(), 0, -1};
+    std::vector<float> stacked, bias(f.out, 0.f);
+    size_t row = 0;
+    for (size_t i : f.ops) {
+      const OpNode& op = graph.ops[i];
+      const TensorView* W = op.params[0];
+      stacked.insert(stacked.end(), W->data, W->data + W->size);
+      const size_t o = static_cast<size_t>(std::get<LinearAttrs>(op.attrs).out_features);
+      if (std::get<LinearAttrs>(op.attrs).bias) std::copy(op.params[1]->data, op.params[1]->data + o, bias.begin() + static_cast<long>(row));
+      row += o;
+      if (i != f.ops[0]) skip_op_[i] = 1;
+    }
+    packed_storage_.resize(fu.packed + k_->packed_floats(f.out, f.in));
+    k_->pack_linear(stacked.data(), f.out, f.in, packed_storage_.data() + fu.packed);
+    fu.bias = packed_storage_.size();
+    packed_storage_.insert(packed_storage_.end(), bias.begin(), bias.end());
+    const int at = static_cast<int>(f.ops[0]) + 1;
+    fu.buffer = planner_.add_buffer(max_rows * f.out * sizeof(float), at, at);
+    fusion_of_op_[f.ops[0]] = static_cast<int>(fusions_.size());
+    fusions_.push_back(fu);
+  }
+  // ... and the loop-invariant part of GRUCell inputs hoisted (see the header).
   hoists_.clear();
   hoist_of_op_.assign(nops, -1);
-  skip_op_.assign(nops, 0);
-  if (!loop_invariant.empty()) {
-    std::vector<int> producer(nv, -1), readers(nv, 0);
-    for (size_t i = 0; i < nops; ++i) {
-      for (int v : graph.ops[i].outputs) producer[static_cast<size_t>(v)] = static_cast<int>(i);
-      for (int v : graph.ops[i].inputs) ++readers[static_cast<size_t>(v)];
-    }
-    for (int v : graph.outputs) ++readers[static_cast<size_t>(v)];
-    auto invariant = [&](int v) { return std::find(loop_invariant.begin(), loop_invariant.end(), v) != loop_invariant.end(); };
-    for (size_t i = 0; i < nops; ++i) {
-      const OpNode& op = graph.ops[i];
-      if (op.kind != OpKind::GRUCell) continue;
-      const int in = op.inputs[0];
-      const int c = producer[static_cast<size_t>(in)];
-      if (c < 0 || graph.ops[static_cast<size_t>(c)].kind != OpKind::Concat || readers[static_cast<size_t>(in)] != 1) continue;
-      const OpNode& cat = graph.ops[static_cast<size_t>(c)];
-      bool vectors = true, any_invariant = false;
-      for (int v : cat.inputs) {
-        vectors = vectors && graph.values[static_cast<size_t>(v)].shape.size() == 1;
-        any_invariant = any_invariant || invariant(v);
-      }
-      if (!vectors || !any_invariant) continue;
-      const auto& a = std::get<GruCellAttrs>(op.attrs);
-      const size_t H3 = 3 * static_cast<size_t>(a.hidden_size), in_size = static_cast<size_t>(a.input_size);
-      Hoist h;
-      h.op = i;
-      size_t offset = 0;
-      std::vector<float> columns;
-      for (int v : cat.inputs) {
-        Segment seg{v, sizes_[static_cast<size_t>(v)], invariant(v), packed_storage_.size()};
+  for (const GruInputHoist& plan : rewrites_.gru_hoists) {
+    const OpNode& op = graph.ops[plan.op];
+    const auto& a = std::get<GruCellAttrs>(op.attrs);
+    const size_t H3 = 3 * static_cast<size_t>(a.hidden_size), in_size = static_cast<size_t>(a.input_size);
+    Hoist h;
+    h.op = plan.op;
+    h.fused_cell = plan.fused_cell && static_cast<size_t>(a.hidden_size) <= kernels::kMaxHoistedGruHidden;
+    size_t offset = 0;
+    std::vector<float> columns;
+    for (size_t si = 0; si < plan.segments.size(); ++si) {
+      const int v = plan.segments[si];
+      Segment seg{v, sizes_[static_cast<size_t>(v)], plan.invariant[si], packed_storage_.size()};
+      const float* W = op.params[0]->data;
+      if (!seg.invariant && h.fused_cell) {
+        // The cell kernel reads these columns transposed: [width][3H], unpacked.
+        packed_storage_.resize(seg.packed + seg.width * H3);
+        float* dst = packed_storage_.data() + seg.packed;
+        for (size_t r = 0; r < H3; ++r)
+          for (size_t col = 0; col < seg.width; ++col) dst[col * H3 + r] = W[r * in_size + offset + col];
+      } else {
         columns.resize(H3 * seg.width);
-        const float* W = op.params[0]->data;
         for (size_t r = 0; r < H3; ++r)
           for (size_t col = 0; col < seg.width; ++col) columns[r * seg.width + col] = W[r * in_size + offset + col];
         packed_storage_.resize(seg.packed + k_->packed_floats(H3, seg.width));
         k_->pack_linear(columns.data(), H3, seg.width, packed_storage_.data() + seg.packed);
-        offset += seg.width;
-        h.segments.push_back(seg);
       }
-      h.buffer = planner_.add_buffer(max_rows * H3 * sizeof(float), 0, static_cast<int>(nops) + 1);
-      hoist_of_op_[i] = static_cast<int>(hoists_.size());
-      skip_op_[static_cast<size_t>(c)] = 1;
-      hoists_.push_back(std::move(h));
+      offset += seg.width;
+      h.segments.push_back(seg);
     }
+    h.buffer = planner_.add_buffer(max_rows * H3 * sizeof(float), 0, static_cast<int>(nops) + 1);
+    hoist_of_op_[plan.op] = static_cast<int>(hoists_.size());
+    skip_op_[plan.concat] = 1;
+    hoists_.push_back(std::move(h));
   }
   planner_.plan();
   arena_bytes_ = planner_.arena_bytes();
@@ -179,6 +200,7 @@ void GraphExecutor::bind(unsigned char* arena) {
     scratch_[i] = scratch_buffer_[i] < 0 ? nullptr
                                          : reinterpret_cast<float*>(arena + planner_.offset(scratch_buffer_[i]));
   for (Hoist& h : hoists_) h.data = reinterpret_cast<float*>(arena + planner_.offset(h.buffer));
+  for (Fusion& f : fusions_) f.data = reinterpret_cast<float*>(arena + planner_.offset(f.buffer));
 }
 
 void GraphExecutor::carry_lstm_state(size_t op_index, float* h, float* c) {
@@ -204,8 +226,25 @@ void GraphExecutor::begin_loop(size_t rows) {
 }
 
 void GraphExecutor::run(size_t rows, const int* first_history_index) {
-  for (size_t i = 0; i < graph_->ops.size(); ++i)
-    if (!skip_op_[i]) run_op(graph_->ops[i], i, rows, first_history_index);
+  for (size_t i = 0; i < graph_->ops.size(); ++i) {
+    if (skip_op_[i]) continue;
+    if (fusion_of_op_[i] >= 0) run_fusion(fusions_[static_cast<size_t>(fusion_of_op_[i])], rows);
+    else run_op(graph_->ops[i], i, rows, first_history_index);
+  }
+}
+
+void GraphExecutor::run_fusion(const Fusion& f, size_t rows) {
+  const LinearFusion& plan = rewrites_.linear_fusions[f.plan];
+  k_->linear_packed(value(plan.input), plan.in, rows, plan.in, packed_storage_.data() + f.packed,
+                    packed_storage_.data() + f.bias, plan.out, f.data, plan.out, false);
+  size_t col = 0;
+  for (size_t i : plan.ops) {  // scatter the stacked columns to each op's output
+    const int v = graph_->ops[i].outputs[0];
+    const size_t o = size(v);
+    float* dst = value(v);
+    for (size_t r = 0; r < rows; ++r) std::memcpy(dst + r * o, f.data + r * plan.out + col, o * sizeof(float));
+    col += o;
+  }
 }
 
 void GraphExecutor::run_lstm(const OpNode& op, size_t op_index, const LstmAttrs& a, float* scratch, size_t rows,
@@ -350,9 +389,21 @@ void GraphExecutor::run_op(const OpNode& op, size_t op_index, size_t rows, const
       const size_t H = static_cast<size_t>(a.hidden_size), in = static_cast<size_t>(a.input_size);
       float* gi = scratch;
       float* gh = scratch + rows * 3 * H;
-      if (hoist_of_op_[op_index] >= 0) {
+      const Hoist* hoist = hoist_of_op_[op_index] >= 0 ? &hoists_[static_cast<size_t>(hoist_of_op_[op_index])] : nullptr;
+      if (hoist && hoist->fused_cell) {
+        // W_ih*[invariant] + b_ih from begin_loop(); the action's columns go into the cell kernel.
+        k_->linear_packed(value(op.inputs[1]), H, rows, H, packed(op_index, 1), op.params[3]->data, 3 * H, gh, 3 * H,
+                          false);
+        std::memcpy(out, value(op.inputs[1]), rows * H * sizeof(float));
+        for (const Segment& seg : hoist->segments)
+          if (!seg.invariant)
+            k_->gru_cell_hoisted(hoist->data, value(seg.value), seg.width, packed_storage_.data() + seg.packed, gh,
+                                 rows, H, out);
+        break;
+      }
+      if (hoist) {
         // The invariant columns' product was computed by begin_loop(); add the rest.
-        const Hoist& h = hoists_[static_cast<size_t>(hoist_of_op_[op_index])];
+        const Hoist& h = *hoist;
         std::memcpy(gi, h.data, rows * 3 * H * sizeof(float));
         for (const Segment& seg : h.segments)
           if (!seg.invariant)

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "trajrt/arena_planner.h"
+#include "trajrt/graph_rewrites.h"
 #include "trajrt/kernels/kernel_table.h"
 #include "trajrt/model.h"
 #include "trajrt/status.h"
@@ -37,8 +38,9 @@ class GraphExecutor {
   // others then keeps W_ih * [invariant part] + b_ih in a buffer computed by begin_loop(),
   // and each run() only multiplies the varying columns (the fed-back action): the
   // rewrite "hoist the constant part of the GRU input out of the step loop".
+  // `rewrite = false` runs the graph exactly as written (the reference the rewrite tests compare to).
   Status prepare(const GraphDef& graph, size_t max_rows, const kernels::KernelTable& kernels,
-                 const std::vector<int>& loop_invariant = {});
+                 const std::vector<int>& loop_invariant = {}, bool rewrite = true);
   size_t arena_bytes() const { return arena_bytes_; }
   // `arena` must hold arena_bytes() bytes, 64-byte aligned, and outlive the executor's use.
   void bind(unsigned char* arena);
@@ -59,6 +61,8 @@ class GraphExecutor {
   void begin_loop(size_t rows);
   // Number of GRUCell inputs hoisted (for inspect and tests).
   size_t hoisted_ops() const { return hoists_.size(); }
+  // The rewrites this executor applies (planned from the graph, see graph_rewrites.h).
+  const GraphRewrites& rewrites() const { return rewrites_; }
 
   // Carried LSTM state (the online encoder): while set for LSTM op `op_index`, run()
   // starts that op's forward direction from h, c ([rows][hidden] each, instead of zeros
@@ -105,10 +109,22 @@ class GraphExecutor {
     std::vector<Segment> segments;
     int buffer;  // planner id of [max_rows, 3H] W_ih * invariant + b_ih
     float* data = nullptr;
+    bool fused_cell = false;  // the varying segment's columns are stored [width][3H] for gru_cell_hoisted
   };
+  // One fused sibling-Linear group: stacked packed weights, stacked bias, its output buffer.
+  struct Fusion {
+    size_t plan;          // index into rewrites_.linear_fusions (an index: executors may be moved)
+    size_t packed, bias;  // offsets into packed_storage_
+    int buffer;           // planner id of [max_rows, plan->out]
+    float* data = nullptr;
+  };
+  void run_fusion(const Fusion& f, size_t rows);
+  GraphRewrites rewrites_;
+  std::vector<Fusion> fusions_;
+  std::vector<int> fusion_of_op_;         // index into fusions_ at a group's first op, or -1
   std::vector<Hoist> hoists_;
   std::vector<int> hoist_of_op_;          // index into hoists_ or -1
-  std::vector<unsigned char> skip_op_;    // Concats whose only reader is hoisted
+  std::vector<unsigned char> skip_op_;    // Concats whose only reader is hoisted, fused Linears after the first
   // Online extensions (empty unless set).
   std::vector<std::pair<float*, float*>> carried_;  // per op: LSTM state carried across run()s
   std::vector<const unsigned char*> key_mask_;      // per op: attention keys present per row

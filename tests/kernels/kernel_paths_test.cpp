@@ -2,6 +2,7 @@
 // at and above the vector widths (the tails are where SIMD bugs live).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -76,6 +77,20 @@ TEST_P(KernelPaths, CellsAndActivationsMatchReference) {
       ref.gru_cell(gi.data(), gh.data(), rows, H, g0.data());
       k.gru_cell(gi.data(), gh.data(), rows, H, g1.data());
       for (size_t i = 0; i < rows * H; ++i) ASSERT_NEAR(g0[i], g1[i], 2e-6f) << k.name << " gru, H " << H;
+      // The hoisted form: gi = base + a * Wa, against forming gi first with the reference.
+      for (size_t na : {1, 2, 3}) {
+        auto base = random_vec(rng, rows * 3 * H, 3.f), act = random_vec(rng, rows * na, 2.f);
+        auto Wa = random_vec(rng, na * 3 * H, 0.5f);
+        std::vector<float> gi_full(base);
+        for (size_t r = 0; r < rows; ++r)
+          for (size_t j = 0; j < 3 * H; ++j)
+            for (size_t s = 0; s < na; ++s) gi_full[r * 3 * H + j] += act[r * na + s] * Wa[s * 3 * H + j];
+        auto q0 = random_vec(rng, rows * H), q1 = q0;
+        ref.gru_cell(gi_full.data(), gh.data(), rows, H, q0.data());
+        k.gru_cell_hoisted(base.data(), act.data(), na, Wa.data(), gh.data(), rows, H, q1.data());
+        for (size_t i = 0; i < rows * H; ++i)
+          ASSERT_NEAR(q0[i], q1[i], 3e-6f) << k.name << " gru hoisted, H " << H << " na " << na;
+      }
     }
   }
   for (size_t n : {1, 7, 15, 16, 17, 33, 100}) {
@@ -87,6 +102,34 @@ TEST_P(KernelPaths, CellsAndActivationsMatchReference) {
       if (which == 2) ref.leaky_relu(a.data(), n, 0.2f), k.leaky_relu(b.data(), n, 0.2f);
       for (size_t i = 0; i < n; ++i) ASSERT_NEAR(a[i], b[i], 1e-6f) << k.name << " activation " << which << " n " << n;
     }
+  }
+}
+
+TEST_P(KernelPaths, FastActivationsAreAccurateAndKeepNaN) {
+  // The SIMD paths approximate tanh and sigmoid: check them densely against libm over
+  // the whole range, including the clamp, the small-x branch and non-finite inputs.
+  const KernelTable& k = *GetParam();
+  std::vector<float> x;
+  for (float v = -12.f; v <= 12.f; v += 0.0007f) x.push_back(v);
+  for (float v : {0.f, -0.f, 1e-30f, -3e-4f, 4e-4f, 7.99f, 8.01f, 1e30f, -1e30f}) x.push_back(v);
+  auto y = x;
+  k.tanh(y.data(), y.size());
+  double worst = 0;
+  for (size_t i = 0; i < x.size(); ++i) worst = std::max(worst, std::fabs(double(y[i]) - std::tanh(double(x[i]))));
+  EXPECT_LT(worst, 6e-7) << k.name;
+  const float inf = INFINITY;
+  std::vector<float> special = {NAN, inf, -inf};
+  k.tanh(special.data(), special.size());
+  EXPECT_TRUE(std::isnan(special[0])) << k.name;
+  EXPECT_EQ(special[1], 1.f);
+  EXPECT_EQ(special[2], -1.f);
+  // A NaN gate pre-activation must reach the hidden state, never be clamped away.
+  for (size_t H : {16, 17}) {
+    std::vector<float> gi(3 * H, 0.1f), gh(3 * H, 0.2f), h(H, 0.3f);
+    gi[1] = NAN;
+    k.gru_cell(gi.data(), gh.data(), 1, H, h.data());
+    EXPECT_TRUE(std::isnan(h[1])) << k.name;
+    EXPECT_FALSE(std::isnan(h[2])) << k.name;
   }
 }
 

@@ -14,6 +14,9 @@
 
 namespace trajrt::kernels {
 
+// Largest hidden size gru_cell_hoisted takes (the scalar path keeps one row of gi on the stack).
+constexpr size_t kMaxHoistedGruHidden = 1024;
+
 struct KernelTable {
   const char* name;
 
@@ -23,7 +26,8 @@ struct KernelTable {
                  size_t out, float* y, size_t ldy, bool accumulate);
 
   // The same product with W pre-packed once (at load) into this path's layout:
-  // packed_floats(out, in) floats, filled by pack_linear(W, out, in, dst).
+  // packed_floats(out, in) floats, filled by pack_linear(W, out, in, dst). The layout
+  // may depend on `out` (narrow matrices get narrow panels), never on the rows.
   size_t (*packed_floats)(size_t out, size_t in);
   void (*pack_linear)(const float* W, size_t out, size_t in, float* dst);
   void (*linear_packed)(const float* x, size_t ldx, size_t rows, size_t in, const float* packed, const float* bias,
@@ -39,6 +43,13 @@ struct KernelTable {
   // r = sigmoid(gi_r + gh_r), z = sigmoid(gi_z + gh_z), n = tanh(gi_n + r * gh_n),
   // h = (1 - z) * n + z * h.
   void (*gru_cell)(const float* gi, const float* gh, size_t rows, size_t hidden, float* h);
+
+  // The same cell with gi given as a hoisted part plus a few varying inputs (the
+  // decoder's fed-back action): gi[r, :] = base[r, :] + sum_s a[r, s] * Wa[s, :], with
+  // base [rows, 3H], a [rows, na], Wa [na, 3H] (the W_ih columns of a, transposed).
+  // Saves writing gi to memory and a thin matrix product per step.
+  void (*gru_cell_hoisted)(const float* base, const float* a, size_t na, const float* Wa, const float* gh,
+                           size_t rows, size_t hidden, float* h);
 
   // In-place elementwise activations on n floats.
   void (*relu)(float* x, size_t n);

@@ -1,0 +1,100 @@
+// The load-time rewrites (graph_rewrites.h) leave every graph's outputs unchanged:
+// each released model's decoder step body, run as written and rewritten on random
+// inputs over a 12-step loop on every kernel path, and the plan inspect prints.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "graph_executor.h"
+#include "trajrt/graph_rewrites.h"
+#include "trajrt/model.h"
+
+namespace trajrt {
+namespace {
+
+std::vector<const kernels::KernelTable*> paths() {
+  size_t n = 0;
+  const kernels::KernelTable* const* t = kernels::available_kernels(&n);
+  return {t, t + n};
+}
+
+class DecoderStepRewrites : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(DecoderStepRewrites, OutputsUnchangedOverTheStepLoop) {
+  auto model = Model::load(std::string(TRAJRT_TEST_MODELS_DIR) + "/" + GetParam() + ".trajrt");
+  ASSERT_TRUE(model.ok()) << model.status().message();
+  for (const AgentModel& agent : (*model)->agents) {
+    const GraphDef& g = agent.decoder_step;
+    const std::vector<int> invariant = decoder_loop_invariants(g);
+    const GraphRewrites plan = plan_rewrites(g, invariant);
+    ASSERT_EQ(plan.linear_fusions.size(), 1u) << "the four GMM heads";
+    EXPECT_EQ(plan.linear_fusions[0].ops.size(), 4u);
+    ASSERT_EQ(plan.gru_hoists.size(), 1u);
+    EXPECT_TRUE(plan.gru_hoists[0].fused_cell);
+    const int h_in = g.find_input(ValueRole::DecoderHidden), a_in = g.find_input(ValueRole::DecoderAction);
+    const int h_out = g.find_output(ValueRole::DecoderHidden), mus = g.find_output(ValueRole::GmmMus);
+    ASSERT_GE(h_in, 0);
+    for (const kernels::KernelTable* k : paths()) {
+      constexpr size_t rows = 13;
+      GraphExecutor plain, rewritten;
+      ASSERT_TRUE(plain.prepare(g, rows, *k, invariant, false).ok());
+      ASSERT_TRUE(rewritten.prepare(g, rows, *k, invariant, true).ok());
+      EXPECT_EQ(plain.hoisted_ops(), 0u);
+      EXPECT_EQ(rewritten.hoisted_ops(), 1u);
+      std::vector<unsigned char> arena_a(plain.arena_bytes() + 64), arena_b(rewritten.arena_bytes() + 64);
+      auto aligned = [](std::vector<unsigned char>& v) {
+        return v.data() + (64 - reinterpret_cast<uintptr_t>(v.data()) % 64) % 64;
+      };
+      plain.bind(aligned(arena_a));
+      rewritten.bind(aligned(arena_b));
+      std::mt19937 rng(3);
+      std::normal_distribution<float> normal;
+      for (int v : g.inputs) {
+        const size_t n = rows * plain.size(v);
+        for (size_t i = 0; i < n; ++i) plain.value(v)[i] = rewritten.value(v)[i] = normal(rng);
+      }
+      rewritten.begin_loop(rows);
+      double worst = 0, first_step = 0;
+      for (int step = 0; step < 12; ++step) {
+        if (step == 1) first_step = worst;
+        plain.run(rows, nullptr);
+        rewritten.run(rows, nullptr);
+        for (int v : g.outputs)
+          for (size_t i = 0; i < rows * plain.size(v); ++i)
+            worst = std::max(worst, std::fabs(double(plain.value(v)[i]) - rewritten.value(v)[i]) /
+                                        std::max(1.0, std::fabs(double(plain.value(v)[i]))));
+        // Feed back as the decoder does: h and the GMM mean.
+        for (GraphExecutor* e : {&plain, &rewritten}) {
+          std::copy(e->value(h_out), e->value(h_out) + rows * e->size(h_out), e->value(h_in));
+          std::copy(e->value(mus), e->value(mus) + rows * e->size(mus), e->value(a_in));
+        }
+      }
+      // Relative to the value (at least 1). The rewrites only re-associate float sums: one
+      // step agrees to a few ulps; 12 steps fed back on random (untrained-range) inputs
+      // amplify that, so the loop gets a looser bound (the goldens check the real inputs).
+      EXPECT_LE(first_step, 4e-6) << GetParam() << " " << agent.node_type << " on " << k->name << ", step 0";
+      EXPECT_LE(worst, 1e-4) << GetParam() << " " << agent.node_type << " on " << k->name;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, DecoderStepRewrites, ::testing::Values("eth_vel", "zara1_attention_radius_3", "int_ee_me"));
+
+TEST(GraphRewrites, DescribedForInspect) {
+  auto model = Model::load(std::string(TRAJRT_TEST_MODELS_DIR) + "/eth_vel.trajrt");
+  ASSERT_TRUE(model.ok());
+  const GraphDef& g = (*model)->agents[0].decoder_step;
+  const auto lines = plan_rewrites(g, decoder_loop_invariants(g)).describe(g);
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_NE(lines[0].find("fuse Linear [2], [3], [4], [5] on h_next into one [6,128] product"), std::string::npos)
+      << lines[0];
+  EXPECT_NE(lines[1].find("hoist W_ih*[z, x] of GRUCell [1]"), std::string::npos) << lines[1];
+  // Without loop invariants nothing is hoisted; the encoder has nothing to fuse.
+  EXPECT_TRUE(plan_rewrites(g, {}).gru_hoists.empty());
+}
+
+}  // namespace
+}  // namespace trajrt
