@@ -104,6 +104,13 @@ add_test(NAME cli.predict_json
                  --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --json)
 set_tests_properties(cli.predict_json PROPERTIES FIXTURES_REQUIRED convert_models
                      PASS_REGULAR_EXPRESSION "^\\{\"agents\":\\[\\{\"id\":\"41\"")
+add_test(NAME cli.predict_prune_topk
+         COMMAND trajrt predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                 --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --prune-topk 2 --json)
+set_tests_properties(cli.predict_prune_topk PROPERTIES FIXTURES_REQUIRED convert_models
+                     PASS_REGULAR_EXPRESSION "\"dropped_mass\":[0-9.e-]+,\"id\":\"41\",\"kept_modes\":2,\"ml\":[^\n]*\"traj\":null")
+trajrt_cli_exit2_test(predict_bad_prune_mass predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                      --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --prune-mass 1.5)
 trajrt_cli_exit2_test(predict_bad_derivative predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                       --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --derivative future)
 trajrt_cli_exit2_test(predict_missing_data predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
@@ -167,7 +174,7 @@ add_test(NAME cli.help_flags_main
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_help.sh $<TARGET_FILE:trajrt> -
                  inspect check-golden predict eval plot bench --help --version)
 trajrt_cli_help_test(inspect --json --help)
-trajrt_cli_help_test(predict --model --data --t --derivative --online --top --json --help)
+trajrt_cli_help_test(predict --model --data --t --derivative --online --top --prune-mass --prune-topk --json --help)
 trajrt_cli_help_test(check-golden --model --golden --kernels --json --help)
 trajrt_cli_help_test(eval --model --data --derivative --metrics --seed --csv --prune-mass --prune-topk --json --help)
 trajrt_cli_help_test(plot --model --data --t -o --output --derivative --help)

@@ -442,8 +442,11 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
   }
 
   // Latent-mode pruning: which modes each agent decodes (mode_pruning.h).
+  // The kept set is needed for the mode outputs, and for samples when they draw from it
+  // (prune_sampling), also in a samples-only request.
   const bool all_modes = request.all_modes || request.full_distribution;
-  const bool pruned = all_modes && (request.prune_mass > 0.0 || request.prune_topk > 0);
+  const bool pruned = (all_modes || (request.prune_sampling && request.num_samples > 0)) &&
+                      (request.prune_mass > 0.0 || request.prune_topk > 0);
   for (AgentRuntime& ar : im.agents) {
     size_t rows = 0;
     for (size_t b = 0; b < ar.count; ++b) {
@@ -511,7 +514,7 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
       d.job.per_agent = kind == RowKind::mode ? (all_modes ? static_cast<size_t>(K) : need_ml ? 1 : 0)
                                               : static_cast<size_t>(request.num_samples);
       d.job.all_modes = all_modes;
-      d.job.pruned = pruned;
+      d.job.pruned = pruned && all_modes;  // mode rows come from the kept table only for the all-modes output
       d.job.request = &request;
       d.job.scene = &scene;
       d.job.t = t;

@@ -107,6 +107,31 @@ TEST(ModePruning, SamplesFollowTheFullDistributionUnlessAsked) {
   ASSERT_TRUE(b.predictor->predict(scene.scene(), 137, req, b.out).ok());
   for (size_t i = 0; i < b.out.num_agents(); ++i)
     for (int s = 0; s < 20; ++s) EXPECT_TRUE(std::isfinite(b.out.sample(i, s)[23]));
+  // A samples-only request draws from the same pruned p(z|x) as one that also decodes
+  // the modes (the kept set is computed for it too): top-1 makes every draw argmax z.
+  PredictRequest with_modes;
+  with_modes.all_modes = true;
+  with_modes.num_samples = 20;
+  with_modes.seed = 9;
+  with_modes.prune_topk = 1;
+  with_modes.prune_sampling = true;
+  PredictRequest samples_only = with_modes;
+  samples_only.all_modes = false;
+  samples_only.most_likely = false;
+  ASSERT_TRUE(a.predictor->predict(scene.scene(), 137, with_modes, a.out).ok());
+  ASSERT_TRUE(b.predictor->predict(scene.scene(), 137, samples_only, b.out).ok());
+  ASSERT_EQ(a.out.num_agents(), b.out.num_agents());
+  for (size_t i = 0; i < a.out.num_agents(); ++i) {
+    EXPECT_EQ(b.out.num_kept_modes(i), 1);
+    EXPECT_EQ(std::memcmp(a.out.sample(i, 0), b.out.sample(i, 0), 20 * 24 * sizeof(float)), 0) << "agent " << i;
+  }
+  samples_only.prune_sampling = false;  // without it: the full p(z|x), as an unpruned request
+  PredictRequest unpruned = samples_only;
+  unpruned.prune_topk = 0;
+  ASSERT_TRUE(a.predictor->predict(scene.scene(), 137, unpruned, a.out).ok());
+  ASSERT_TRUE(b.predictor->predict(scene.scene(), 137, samples_only, b.out).ok());
+  for (size_t i = 0; i < a.out.num_agents(); ++i)
+    EXPECT_EQ(std::memcmp(a.out.sample(i, 0), b.out.sample(i, 0), 20 * 24 * sizeof(float)), 0) << "agent " << i;
   PredictRequest bad;
   bad.prune_mass = 1.0;
   EXPECT_EQ(a.predictor->predict(scene.scene(), 137, bad, a.out).code(), StatusCode::invalid_argument);

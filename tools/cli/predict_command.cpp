@@ -40,6 +40,9 @@ void print_help(std::ostream& os) {
         "                     (equals offline) or incremental (Trajectron++'s online mode); with\n"
         "                     --derivative causal the stream carries positions only\n"
         "  --top N            modes listed per agent in the text output (default 3)\n"
+        "  --prune-mass E     decode only the latent modes holding 1 - E of p(z|x); the others\n"
+        "                     get p 0 and traj null, and each agent \"kept_modes\", \"dropped_mass\"\n"
+        "  --prune-topk K     decode at most the K most probable latent modes (argmax z always)\n"
         "  --json             last line: {\"t\": T, \"agents\": [{\"id\", \"type\", \"ml\": [[x, y], ...],\n"
         "                     \"modes\": [{\"p\", \"traj\"}, ...]}, ...]} (modes in latent order)\n"
         "  --help             show this help\n";
@@ -59,7 +62,7 @@ void print_agent_text(const AgentTrack& track, const Prediction& out, size_t a, 
   std::vector<int> order(static_cast<size_t>(K));
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return out.pz(a)[x] > out.pz(a)[y]; });
-  for (int i = 0; i < std::min(top, K); ++i) {
+  for (int i = 0; i < std::min(top, out.num_kept_modes(a)); ++i) {
     std::printf("  mode %-2d      p=%.3f:", order[static_cast<size_t>(i)], out.pz(a)[order[static_cast<size_t>(i)]]);
     print_path(out.mode(a, order[static_cast<size_t>(i)]), PH);
   }
@@ -69,6 +72,8 @@ int run(int argc, char** argv) {
   std::string model_path, data_path, derivative_arg = "central", online_arg;
   long t = -1;
   int top = 3;
+  double prune_mass = 0;
+  long prune_topk = 0;
   bool json = false, have_t = false, have_derivative = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -79,7 +84,7 @@ int run(int argc, char** argv) {
     } else if (arg == "--json") {
       json = true;
     } else if (arg == "--model" || arg == "--data" || arg == "--derivative" || arg == "--t" || arg == "--top" ||
-               arg == "--online") {
+               arg == "--online" || arg == "--prune-mass" || arg == "--prune-topk") {
       const char* v = next();
       if (!v) {
         std::cerr << "trajrt predict: " << arg << " needs a value\n";
@@ -89,7 +94,14 @@ int run(int argc, char** argv) {
       else if (arg == "--data") data_path = v;
       else if (arg == "--derivative") derivative_arg = v, have_derivative = true;
       else if (arg == "--online") online_arg = v;
-      else {
+      else if (arg == "--prune-mass") {
+        char* end = nullptr;
+        prune_mass = std::strtod(v, &end);
+        if (!end || *end || end == v || !(prune_mass >= 0.0 && prune_mass < 1.0)) {
+          std::cerr << "trajrt predict: --prune-mass needs a number in [0, 1), got '" << v << "'\n";
+          return kExitUsage;
+        }
+      } else {
         char* end = nullptr;
         const long value = std::strtol(v, &end, 10);
         if (!end || *end || end == v || value < 0 || value > 100000000) {
@@ -97,6 +109,7 @@ int run(int argc, char** argv) {
           return kExitUsage;
         }
         if (arg == "--t") t = value, have_t = true;
+        else if (arg == "--prune-topk") prune_topk = value;
         else top = static_cast<int>(value);
       }
     } else {
@@ -151,6 +164,9 @@ int run(int argc, char** argv) {
   Prediction out = (*predictor)->make_prediction();
   PredictRequest request;
   request.all_modes = true;
+  request.prune_mass = prune_mass;
+  request.prune_topk = static_cast<int>(std::min<long>(prune_topk, 1 << 20));
+  const bool pruning = prune_mass > 0 || prune_topk > 0;
   Scene view = scene->scene();
   std::unique_ptr<OnlinePredictor> online;  // --online: its scene view names the predicted agents
   Status s = online_arg.empty() ? (*predictor)->predict(view, static_cast<int>(t), request, out)
@@ -174,7 +190,13 @@ int run(int argc, char** argv) {
     const AgentTrack& track = view.agents[out.agent(a).scene_index];
     nlohmann::json agent = {{"id", std::string(track.id)}, {"type", std::string(track.type)},
                             {"ml", path(out.most_likely(a))}, {"modes", nlohmann::json::array()}};
-    for (int k = 0; k < K; ++k) agent["modes"].push_back({{"p", out.pz(a)[k]}, {"traj", path(out.mode(a, k))}});
+    for (int k = 0; k < K; ++k)
+      agent["modes"].push_back({{"p", out.pz(a)[k]},
+                                {"traj", out.mode_kept(a, k) ? path(out.mode(a, k)) : nlohmann::json(nullptr)}});
+    if (pruning) {
+      agent["kept_modes"] = out.num_kept_modes(a);
+      agent["dropped_mass"] = out.dropped_mass(a);
+    }
     result["agents"].push_back(agent);
     if (!json) print_agent_text(track, out, a, top);
   }
