@@ -73,6 +73,7 @@ GraphRewrites plan_rewrites(const GraphDef& g, const std::vector<int>& loop_inva
       vectors = vectors && vector_value(v);
       h.segments.push_back(v);
       h.invariant.push_back(invariant(v));
+      h.onehot.push_back(invariant(v) && g.values[static_cast<size_t>(v)].role == ValueRole::LatentSample);
       any_invariant = any_invariant || invariant(v);
       if (!invariant(v)) ++varying, varying_width += floats(g.values[static_cast<size_t>(v)]);
     }
@@ -98,11 +99,58 @@ std::vector<std::string> GraphRewrites::describe(const GraphDef& g) const {
       std::string& list = h.invariant[s] ? inv : var;
       list += (list.empty() ? "" : ", ") + name(h.segments[s]);
     }
-    lines.push_back("hoist W_ih*[" + inv + "] of GRUCell [" + std::to_string(h.op) + "] out of the step loop (once per rollout); per step only [" +
-                    var + "]" + (h.fused_cell ? ", formed inside the cell kernel" : "") + "; Concat [" +
-                    std::to_string(h.concat) + "] skipped");
+    std::string how;
+    for (size_t s = 0; s < h.segments.size(); ++s)
+      if (h.invariant[s])
+        how += std::string(how.empty() ? "" : ", ") + name(h.segments[s]) +
+               (h.onehot[s] ? " one-hot: a row gather" : " once per agent");
+    lines.push_back("hoist W_ih*[" + inv + "] of GRUCell [" + std::to_string(h.op) + "] out of the step loop (" + how +
+                    "); per step only [" + var + "]" + (h.fused_cell ? ", formed inside the cell kernel" : "") +
+                    "; Concat [" + std::to_string(h.concat) + "] skipped");
   }
   return lines;
+}
+
+Step0Table plan_step0_table(const GraphDef& initial, const GraphDef& step) {
+  Step0Table t;
+  const int h0 = initial.find_output(ValueRole::DecoderHidden), h = step.find_input(ValueRole::DecoderHidden);
+  const int z = initial.find_input(ValueRole::LatentSample), x = initial.find_input(ValueRole::Condition);
+  if (h0 < 0 || h < 0 || z < 0) return t;
+  auto producer = [&](int value) {
+    for (size_t i = 0; i < initial.ops.size(); ++i)
+      for (int v : initial.ops[i].outputs)
+        if (v == value) return static_cast<int>(i);
+    return -1;
+  };
+  const int linear = producer(h0);
+  if (linear < 0 || initial.ops[static_cast<size_t>(linear)].kind != OpKind::Linear ||
+      !std::get<LinearAttrs>(initial.ops[static_cast<size_t>(linear)].attrs).bias)
+    return t;
+  const int concat = producer(initial.ops[static_cast<size_t>(linear)].inputs[0]);
+  if (concat < 0 || initial.ops[static_cast<size_t>(concat)].kind != OpKind::Concat) return t;
+  for (int v : initial.ops[static_cast<size_t>(concat)].inputs) {
+    if (v != z && v != x) return t;  // only z and x: anything else varies per row
+    t.segments.push_back(v);
+    t.is_z.push_back(v == z);
+  }
+  int gru = -1;
+  for (size_t i = 0; i < step.ops.size(); ++i)
+    if (step.ops[i].kind == OpKind::GRUCell && step.ops[i].inputs.size() > 1 && step.ops[i].inputs[1] == h) {
+      if (gru >= 0) return t;  // one recurrent cell reads h
+      gru = static_cast<int>(i);
+    }
+  if (gru < 0) return t;
+  t.applies = true;
+  t.initial_linear = static_cast<size_t>(linear);
+  t.step_gru = static_cast<size_t>(gru);
+  return t;
+}
+
+std::string Step0Table::describe() const {
+  if (!applies) return {};
+  return "step 0: W_hh*h0 + b_hh of GRUCell [" + std::to_string(step_gru) + "] from tables (W_hh*W_0 rows of z " +
+         "gathered per row, W_hh*W_0x * x once per agent; decoder_initial Linear [" + std::to_string(initial_linear) +
+         "] is h0 = W_0*[z, x] + b_0)";
 }
 
 }  // namespace trajrt

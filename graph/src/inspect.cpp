@@ -177,6 +177,8 @@ void print_model_summary(const Model& m, std::ostream& os) {
     print_graph("encoder", a.encoder, os);
     print_graph("decoder_initial", a.decoder_initial, os);
     print_graph("decoder_step", a.decoder_step, os, decoder_loop_invariants(a.decoder_step));
+    if (const Step0Table t = plan_step0_table(a.decoder_initial, a.decoder_step); t.applies)
+      os << "    rewrite at load: " << t.describe() << "\n";
     if (a.dynamics.initializer) print_graph("dynamics initializer", *a.dynamics.initializer, os);
   }
 

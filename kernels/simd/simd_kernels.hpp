@@ -292,8 +292,18 @@ inline void gru_hoisted_chunk(const float* g0, const float* ar, size_t na, const
       hh[gate][u] = load_part<A>(b + col, n);
     }
   for (size_t u = 0; u < U; ++u) hp[u] = load_part<A>(hr + j + u * W, n);
-  for (size_t u = 0; u < U; ++u)
-    store_part<A>(gru_gates<A>(in[0][u], in[1][u], in[2][u], hh[0][u], hh[1][u], hh[2][u], hp[u]), hr + j + u * W, n);
+  // Gate by gate across the U vectors (not vector by vector), so the compiler lays the
+  // independent rational evaluations side by side.
+  B reset[U], update[U];
+#pragma GCC unroll 4
+  for (size_t u = 0; u < U; ++u) reset[u] = sigmoid<A>(in[0][u] + hh[0][u]);
+#pragma GCC unroll 4
+  for (size_t u = 0; u < U; ++u) update[u] = sigmoid<A>(in[1][u] + hh[1][u]);
+#pragma GCC unroll 4
+  for (size_t u = 0; u < U; ++u) {
+    const B cand = fast_tanh<A>(in[2][u] + reset[u] * hh[2][u]);
+    store_part<A>((B(1.f) - update[u]) * cand + update[u] * hp[u], hr + j + u * W, n);
+  }
 }
 
 template <class A>

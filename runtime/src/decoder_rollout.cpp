@@ -29,12 +29,69 @@ ControlGaussian control_of(const StepGaussian& g) {
 
 }  // namespace
 
+DecoderRollout::Step0 DecoderRollout::build_step0(const AgentModel& def, const kernels::KernelTable& kernels) {
+  Step0 t;
+  const Step0Table plan = plan_step0_table(def.decoder_initial, def.decoder_step);
+  if (!plan.applies) return t;
+  const OpNode& lin = def.decoder_initial.ops[plan.initial_linear];
+  const OpNode& gru = def.decoder_step.ops[plan.step_gru];
+  const size_t H = static_cast<size_t>(std::get<GruCellAttrs>(gru.attrs).hidden_size), H3 = 3 * H;
+  const size_t in0 = static_cast<size_t>(std::get<LinearAttrs>(lin.attrs).in_features);
+  if (static_cast<size_t>(std::get<LinearAttrs>(lin.attrs).out_features) != H) return t;
+  const float* W0 = lin.params[0]->data;
+  const float* b0 = lin.params[1]->data;
+  const float* Whh = gru.params[1]->data;
+  const float* bhh = gru.params[3]->data;
+  size_t K = 0;
+  for (size_t s = 0; s < plan.segments.size(); ++s) {
+    const size_t w = static_cast<size_t>(def.decoder_initial.values[static_cast<size_t>(plan.segments[s])].shape[0]);
+    (plan.is_z[s] ? K : t.X) += w;
+  }
+  if (K + t.X != in0) return t;
+  // Products in double, rounded once: W_hh·W_0 columns and W_hh·b_0 + b_hh.
+  std::vector<float> Ux(H3 * t.X);
+  t.table_z.assign(K * H3, 0.f);
+  t.bias.assign(H3, 0.f);
+  for (size_t j = 0; j < H3; ++j) {
+    const float* wr = Whh + j * H;
+    double bias = bhh[j];
+    for (size_t i = 0; i < H; ++i) bias += double(wr[i]) * b0[i];
+    t.bias[j] = static_cast<float>(bias);
+    size_t zc = 0, xc = 0, col = 0;
+    for (size_t s = 0; s < plan.segments.size(); ++s) {
+      const size_t w = static_cast<size_t>(def.decoder_initial.values[static_cast<size_t>(plan.segments[s])].shape[0]);
+      for (size_t c = 0; c < w; ++c, ++col) {
+        double acc = 0;
+        for (size_t i = 0; i < H; ++i) acc += double(wr[i]) * W0[i * in0 + col];
+        if (plan.is_z[s]) t.table_z[(zc++) * H3 + j] = static_cast<float>(acc);
+        else Ux[j * t.X + xc++] = static_cast<float>(acc);
+      }
+    }
+  }
+  t.packed_x.resize(kernels.packed_floats(H3, t.X));
+  kernels.pack_linear(Ux.data(), H3, t.X, t.packed_x.data());
+  t.gru_op = plan.step_gru;
+  t.on = true;
+  return t;
+}
+
+size_t DecoderRollout::group_rows(size_t rows) {
+  size_t groups = 0;
+  for (size_t r = 0; r < rows; ++r)
+    if (r == 0 || row_agent_[r] != row_agent_[r - 1]) group_begin_[groups++] = r;
+  group_begin_[groups] = rows;
+  return groups;
+}
+
 Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, size_t tile_rows, int horizon,
                                const kernels::KernelTable& kernels) {
   tile_ = tile_rows;
   horizon_ = horizon;
+  kernels_ = &kernels;
   exec_.clear();
   exec_.resize(agents.size());
+  step0_.clear();
+  size_t widest_x = 1, widest_h3 = 1;
   offsets_.clear();
   arena_bytes_ = 0;
   for (size_t ai = 0; ai < agents.size(); ++ai) {
@@ -43,6 +100,9 @@ Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, size_t t
     // z and x stay fixed over a rollout: hoist their part of the GRU input.
     TRAJRT_RETURN_IF_ERROR(
         exec_[ai].step.prepare(def.decoder_step, tile_rows, kernels, decoder_loop_invariants(def.decoder_step)));
+    step0_.push_back(build_step0(def, kernels));
+    widest_x = std::max(widest_x, static_cast<size_t>(agents[ai].X));
+    widest_h3 = std::max(widest_h3, 3 * static_cast<size_t>(agents[ai].H));
     for (GraphExecutor* e : {&exec_[ai].initial, &exec_[ai].step}) {
       offsets_.push_back(arena_bytes_);
       arena_bytes_ += (e->arena_bytes() + 63) / 64 * 64;
@@ -55,6 +115,10 @@ Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, size_t t
   row_z_.resize(tile_rows);
   row_sample_.resize(tile_rows);
   row_rng_.resize(tile_rows);
+  group_begin_.resize(tile_rows + 1);
+  group_x_.resize(tile_rows * widest_x);
+  group_sum_.resize(tile_rows * widest_h3);
+  gh0_.resize(tile_rows * widest_h3);
   return Status::Ok();
 }
 
@@ -113,11 +177,30 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
                   static_cast<size_t>(ar.D) * sizeof(float));
     }
     init.run(rows, nullptr);
-    // Step inputs that stay fixed over the rollout.
+    // Step inputs that stay fixed over the rollout; the rows of one agent share x, and z
+    // is one-hot (row_z_): the hoisted products are per agent plus a gather per row.
     if (ar.ds_z >= 0) std::memcpy(step_body.value(ar.ds_z), z, rows * Ks * sizeof(float));
     if (ar.ds_x >= 0)
       std::memcpy(step_body.value(ar.ds_x), init.value(ar.di_x), rows * static_cast<size_t>(ar.X) * sizeof(float));
-    step_body.begin_loop(rows);
+    const size_t groups = group_rows(rows);
+    step_body.begin_loop(rows, LoopRows{row_z_.data(), group_begin_.data(), groups});
+    const Step0& s0 = step0_[job.agent_type];
+    if (s0.on) {
+      // Step 0's W_hh·h0 + b_hh = T[z] + U·x + c: one product per agent, a gather per row.
+      const size_t H3 = 3 * H, X = s0.X;
+      const float* x_rows = init.value(ar.di_x);
+      for (size_t g = 0; g < groups; ++g)
+        std::memcpy(&group_x_[g * X], x_rows + group_begin_[g] * X, X * sizeof(float));
+      kernels_->linear_packed(group_x_.data(), X, groups, X, s0.packed_x.data(), s0.bias.data(), H3,
+                              group_sum_.data(), H3, false);
+      for (size_t g = 0; g < groups; ++g)
+        for (size_t r = group_begin_[g]; r < group_begin_[g + 1]; ++r) {
+          const float* t = &s0.table_z[static_cast<size_t>(row_z_[r]) * H3];
+          const float* u = &group_sum_[g * H3];
+          float* dst = &gh0_[r * H3];
+          for (size_t j = 0; j < H3; ++j) dst[j] = u[j] + t[j];
+        }
+    }
     std::memcpy(step_body.value(ar.ds_h), init.value(ar.do_h), rows * H * sizeof(float));
     std::memcpy(step_body.value(ar.ds_a), init.value(ar.do_a), rows * 2 * sizeof(float));
     for (int step = 0; step < PH; ++step) {
@@ -132,6 +215,7 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
           std::memcpy(step_body.value(ar.ds_robot) + r * Dr, src, Dr * sizeof(float));
         }
       }
+      if (s0.on) step_body.override_recurrent(s0.gru_op, step == 0 ? gh0_.data() : nullptr);
       step_body.run(rows, nullptr);
       const float* mus = step_body.value(ar.so_mus);
       const float* ls = step_body.value(ar.so_log_sigmas);

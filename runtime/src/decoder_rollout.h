@@ -47,16 +47,32 @@ class DecoderRollout {
   struct Executors {
     GraphExecutor initial, step;
   };
+  // The step-0 recurrent term from tables (graph_rewrites.h, Step0Table), per agent type.
+  struct Step0 {
+    bool on = false;
+    size_t gru_op = 0, X = 0;
+    std::vector<float> table_z;   // [K][3H]: W_hh·W_0z, transposed for the row gather
+    std::vector<float> packed_x;  // W_hh·W_0x, [3H][X] in the kernel path's packed layout
+    std::vector<float> bias;      // [3H]: W_hh·b_0 + b_hh
+  };
+  static Step0 build_step0(const AgentModel& def, const kernels::KernelTable& kernels);
+  // Rows [group_begin_[g], group_begin_[g + 1]) of a tile belong to one agent.
+  size_t group_rows(size_t rows);
+
   std::vector<Executors> exec_;  // per agent type
+  std::vector<Step0> step0_;     // per agent type
   std::vector<size_t> offsets_;
   size_t arena_bytes_ = 0;
   size_t tile_ = 0;
   int horizon_ = 0;
+  const kernels::KernelTable* kernels_ = nullptr;
   std::vector<StepGaussian> step_gmm_;  // [tile][PH]
   std::vector<float> actions_;          // [tile][PH][2]
   std::vector<size_t> row_agent_;       // batch entry per row
   std::vector<int> row_z_, row_sample_;
   std::vector<RowRandom> row_rng_;
+  std::vector<size_t> group_begin_;  // [tile + 1]
+  std::vector<float> group_x_, group_sum_, gh0_;  // [tile][X], [tile][3H], [tile][3H]
 };
 
 }  // namespace trajrt::detail

@@ -149,12 +149,24 @@ Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kern
     Hoist h;
     h.op = plan.op;
     h.fused_cell = plan.fused_cell && static_cast<size_t>(a.hidden_size) <= kernels::kMaxHoistedGruHidden;
-    size_t offset = 0;
+    size_t offset = 0, widest = 0;
     std::vector<float> columns;
     for (size_t si = 0; si < plan.segments.size(); ++si) {
       const int v = plan.segments[si];
       Segment seg{v, sizes_[static_cast<size_t>(v)], plan.invariant[si], packed_storage_.size()};
       const float* W = op.params[0]->data;
+      if (plan.onehot[si]) {
+        // For the row gather: the columns transposed, [width][3H].
+        seg.onehot = true;
+        seg.columns = packed_storage_.size();
+        packed_storage_.resize(seg.columns + seg.width * H3);
+        float* dst = packed_storage_.data() + seg.columns;
+        for (size_t r = 0; r < H3; ++r)
+          for (size_t col = 0; col < seg.width; ++col) dst[col * H3 + r] = W[r * in_size + offset + col];
+        seg.packed = packed_storage_.size();
+      } else if (seg.invariant) {
+        widest = std::max(widest, seg.width);
+      }
       if (!seg.invariant && h.fused_cell) {
         // The cell kernel reads these columns transposed: [width][3H], unpacked.
         packed_storage_.resize(seg.packed + seg.width * H3);
@@ -172,6 +184,8 @@ Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kern
       h.segments.push_back(seg);
     }
     h.buffer = planner_.add_buffer(max_rows * H3 * sizeof(float), 0, static_cast<int>(nops) + 1);
+    h.group_in = planner_.add_buffer(std::max<size_t>(widest, 1) * max_rows * sizeof(float), 0, static_cast<int>(nops) + 1);
+    h.group_out = planner_.add_buffer(max_rows * H3 * sizeof(float), 0, static_cast<int>(nops) + 1);
     hoist_of_op_[plan.op] = static_cast<int>(hoists_.size());
     skip_op_[plan.concat] = 1;
     hoists_.push_back(std::move(h));
@@ -179,6 +193,7 @@ Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kern
   planner_.plan();
   arena_bytes_ = planner_.arena_bytes();
   carried_.assign(nops, {nullptr, nullptr});
+  recurrent_override_.assign(nops, nullptr);
   key_mask_.assign(nops, nullptr);
   values_.assign(nv, nullptr);
   scratch_.assign(nops, nullptr);
@@ -199,7 +214,11 @@ void GraphExecutor::bind(unsigned char* arena) {
   for (size_t i = 0; i < scratch_.size(); ++i)
     scratch_[i] = scratch_buffer_[i] < 0 ? nullptr
                                          : reinterpret_cast<float*>(arena + planner_.offset(scratch_buffer_[i]));
-  for (Hoist& h : hoists_) h.data = reinterpret_cast<float*>(arena + planner_.offset(h.buffer));
+  for (Hoist& h : hoists_) {
+    h.data = reinterpret_cast<float*>(arena + planner_.offset(h.buffer));
+    h.group_x = reinterpret_cast<float*>(arena + planner_.offset(h.group_in));
+    h.group_sum = reinterpret_cast<float*>(arena + planner_.offset(h.group_out));
+  }
   for (Fusion& f : fusions_) f.data = reinterpret_cast<float*>(arena + planner_.offset(f.buffer));
 }
 
@@ -211,17 +230,46 @@ void GraphExecutor::mask_attention_keys(size_t op_index, const unsigned char* pr
   key_mask_[op_index] = present;
 }
 
-void GraphExecutor::begin_loop(size_t rows) {
+void GraphExecutor::begin_loop(size_t rows, const LoopRows& shared) {
   for (Hoist& h : hoists_) {
     const OpNode& op = graph_->ops[h.op];
     const size_t H3 = 3 * static_cast<size_t>(std::get<GruCellAttrs>(op.attrs).hidden_size);
+    const float* b_ih = op.params[2]->data;
+    if (!shared.group_begin || !shared.hot) {  // every row on its own
+      bool first = true;
+      for (const Segment& seg : h.segments) {
+        if (!seg.invariant) continue;
+        k_->linear_packed(value(seg.value), seg.width, rows, seg.width, packed_storage_.data() + seg.packed,
+                          first ? b_ih : nullptr, H3, h.data, H3, !first);
+        first = false;
+      }
+      continue;
+    }
+    // Per group (agent): b_ih + W·[the invariant inputs other than z], from each group's first row.
+    const size_t G = shared.groups;
     bool first = true;
     for (const Segment& seg : h.segments) {
-      if (!seg.invariant) continue;
-      k_->linear_packed(value(seg.value), seg.width, rows, seg.width, packed_storage_.data() + seg.packed,
-                        first ? op.params[2]->data : nullptr, H3, h.data, H3, !first);
+      if (!seg.invariant || seg.onehot) continue;
+      for (size_t g = 0; g < G; ++g)
+        std::memcpy(h.group_x + g * seg.width, value(seg.value) + shared.group_begin[g] * seg.width,
+                    seg.width * sizeof(float));
+      k_->linear_packed(h.group_x, seg.width, G, seg.width, packed_storage_.data() + seg.packed,
+                        first ? b_ih : nullptr, H3, h.group_sum, H3, !first);
       first = false;
     }
+    if (first)
+      for (size_t g = 0; g < G; ++g) std::memcpy(h.group_sum + g * H3, b_ih, H3 * sizeof(float));
+    // Per row: its group's sum plus the gathered W_z column of its one-hot index.
+    for (size_t g = 0; g < G; ++g)
+      for (size_t r = shared.group_begin[g]; r < shared.group_begin[g + 1]; ++r) {
+        float* dst = h.data + r * H3;
+        std::memcpy(dst, h.group_sum + g * H3, H3 * sizeof(float));
+        for (const Segment& seg : h.segments) {
+          if (!seg.onehot) continue;
+          const float* col = packed_storage_.data() + seg.columns + static_cast<size_t>(shared.hot[r]) * H3;
+          for (size_t j = 0; j < H3; ++j) dst[j] += col[j];
+        }
+      }
   }
 }
 
@@ -388,13 +436,18 @@ void GraphExecutor::run_op(const OpNode& op, size_t op_index, size_t rows, const
       const auto& a = std::get<GruCellAttrs>(op.attrs);
       const size_t H = static_cast<size_t>(a.hidden_size), in = static_cast<size_t>(a.input_size);
       float* gi = scratch;
-      float* gh = scratch + rows * 3 * H;
+      // gh = W_hh h + b_hh, or the caller's step-0 table (override_recurrent).
+      const float* gh = recurrent_override_[op_index];
+      if (!gh) {
+        float* buf = scratch + rows * 3 * H;
+        k_->linear_packed(value(op.inputs[1]), H, rows, H, packed(op_index, 1), op.params[3]->data, 3 * H, buf,
+                          3 * H, false);
+        gh = buf;
+      }
+      std::memcpy(out, value(op.inputs[1]), rows * H * sizeof(float));
       const Hoist* hoist = hoist_of_op_[op_index] >= 0 ? &hoists_[static_cast<size_t>(hoist_of_op_[op_index])] : nullptr;
       if (hoist && hoist->fused_cell) {
         // W_ih*[invariant] + b_ih from begin_loop(); the action's columns go into the cell kernel.
-        k_->linear_packed(value(op.inputs[1]), H, rows, H, packed(op_index, 1), op.params[3]->data, 3 * H, gh, 3 * H,
-                          false);
-        std::memcpy(out, value(op.inputs[1]), rows * H * sizeof(float));
         for (const Segment& seg : hoist->segments)
           if (!seg.invariant)
             k_->gru_cell_hoisted(hoist->data, value(seg.value), seg.width, packed_storage_.data() + seg.packed, gh,
@@ -403,9 +456,8 @@ void GraphExecutor::run_op(const OpNode& op, size_t op_index, size_t rows, const
       }
       if (hoist) {
         // The invariant columns' product was computed by begin_loop(); add the rest.
-        const Hoist& h = *hoist;
-        std::memcpy(gi, h.data, rows * 3 * H * sizeof(float));
-        for (const Segment& seg : h.segments)
+        std::memcpy(gi, hoist->data, rows * 3 * H * sizeof(float));
+        for (const Segment& seg : hoist->segments)
           if (!seg.invariant)
             k_->linear_packed(value(seg.value), seg.width, rows, seg.width, packed_storage_.data() + seg.packed,
                               nullptr, 3 * H, gi, 3 * H, true);
@@ -413,9 +465,6 @@ void GraphExecutor::run_op(const OpNode& op, size_t op_index, size_t rows, const
         k_->linear_packed(value(op.inputs[0]), in, rows, in, packed(op_index, 0), op.params[2]->data, 3 * H, gi,
                           3 * H, false);
       }
-      k_->linear_packed(value(op.inputs[1]), H, rows, H, packed(op_index, 1), op.params[3]->data, 3 * H, gh, 3 * H,
-                        false);
-      std::memcpy(out, value(op.inputs[1]), rows * H * sizeof(float));
       k_->gru_cell(gi, gh, rows, H, out);
       break;
     }

@@ -29,6 +29,16 @@
 
 namespace trajrt {
 
+// How the rows of a loop share their invariant inputs (the decoder's rows are agents x
+// modes or samples): hot[r] is row r's index of the one-hot input (the latent z, see
+// GruInputHoist::onehot), and rows [group_begin[g], group_begin[g + 1]) hold equal
+// values of every other invariant input (one agent's x). Default: nothing shared.
+struct LoopRows {
+  const int* hot = nullptr;
+  const size_t* group_begin = nullptr;  // groups + 1 entries, group_begin[groups] == rows
+  size_t groups = 0;
+};
+
 class GraphExecutor {
  public:
   // Plans storage for up to `max_rows` rows. Refuses op kinds or shapes it cannot run.
@@ -57,8 +67,13 @@ class GraphExecutor {
   void run(size_t rows, const int* first_history_index);
 
   // Recomputes the hoisted loop-invariant products for rows [0, rows); call after
-  // filling the loop-invariant inputs and before the run()s that use them.
-  void begin_loop(size_t rows);
+  // filling the loop-invariant inputs and before the run()s that use them. With `shared`
+  // the one-hot part is a row gather and the rest is computed once per group.
+  void begin_loop(size_t rows, const LoopRows& shared = LoopRows());
+
+  // Step-0 table hook: while set, GRUCell `op_index` takes W_hh·h + b_hh from `gh`
+  // ([rows][3H], computed by the caller) instead of multiplying. nullptr clears.
+  void override_recurrent(size_t op_index, const float* gh) { recurrent_override_[op_index] = gh; }
   // Number of GRUCell inputs hoisted (for inspect and tests).
   size_t hoisted_ops() const { return hoists_.size(); }
   // The rewrites this executor applies (planned from the graph, see graph_rewrites.h).
@@ -103,6 +118,8 @@ class GraphExecutor {
     size_t width;
     bool invariant;
     size_t packed;  // offset into packed_storage_ of W_ih's columns for this segment
+    bool onehot = false;
+    size_t columns = 0;  // one-hot: offset of the same columns transposed, [width][3H]
   };
   struct Hoist {
     size_t op;
@@ -110,6 +127,9 @@ class GraphExecutor {
     int buffer;  // planner id of [max_rows, 3H] W_ih * invariant + b_ih
     float* data = nullptr;
     bool fused_cell = false;  // the varying segment's columns are stored [width][3H] for gru_cell_hoisted
+    int group_in = -1, group_out = -1;  // planner ids: [max_rows, widest invariant], [max_rows, 3H]
+    float* group_x = nullptr;
+    float* group_sum = nullptr;
   };
   // One fused sibling-Linear group: stacked packed weights, stacked bias, its output buffer.
   struct Fusion {
@@ -128,6 +148,7 @@ class GraphExecutor {
   // Online extensions (empty unless set).
   std::vector<std::pair<float*, float*>> carried_;  // per op: LSTM state carried across run()s
   std::vector<const unsigned char*> key_mask_;      // per op: attention keys present per row
+  std::vector<const float*> recurrent_override_;    // per op: a GRUCell's W_hh·h + b_hh given
 };
 
 }  // namespace trajrt

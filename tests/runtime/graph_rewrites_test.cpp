@@ -81,6 +81,50 @@ TEST_P(DecoderStepRewrites, OutputsUnchangedOverTheStepLoop) {
   }
 }
 
+TEST_P(DecoderStepRewrites, SharedRowsGiveTheSameHoist) {
+  // Rows in agent groups sharing x, z one-hot: the per-agent product plus the W_z row
+  // gather equals the per-row product of the hoist.
+  auto model = Model::load(std::string(TRAJRT_TEST_MODELS_DIR) + "/" + GetParam() + ".trajrt");
+  ASSERT_TRUE(model.ok()) << model.status().message();
+  for (const AgentModel& agent : (*model)->agents) {
+    const GraphDef& g = agent.decoder_step;
+    const int z = g.find_input(ValueRole::LatentSample), x = g.find_input(ValueRole::Condition);
+    const int h_out = g.find_output(ValueRole::DecoderHidden);
+    ASSERT_GE(z, 0);
+    const std::vector<size_t> group_begin = {0, 3, 4, 11, 13};
+    std::vector<int> hot(13);
+    std::mt19937 rng(8);
+    std::normal_distribution<float> normal;
+    for (const kernels::KernelTable* k : paths()) {
+      GraphExecutor per_row, shared;
+      const size_t rows = 13;
+      ASSERT_TRUE(per_row.prepare(g, rows, *k, decoder_loop_invariants(g)).ok());
+      ASSERT_TRUE(shared.prepare(g, rows, *k, decoder_loop_invariants(g)).ok());
+      std::vector<unsigned char> arena_a(per_row.arena_bytes() + 64), arena_b(shared.arena_bytes() + 64);
+      per_row.bind(arena_a.data() + (64 - reinterpret_cast<uintptr_t>(arena_a.data()) % 64) % 64);
+      shared.bind(arena_b.data() + (64 - reinterpret_cast<uintptr_t>(arena_b.data()) % 64) % 64);
+      for (int v : g.inputs)
+        for (size_t i = 0; i < rows * per_row.size(v); ++i) per_row.value(v)[i] = shared.value(v)[i] = normal(rng);
+      const size_t K = per_row.size(z), X = per_row.size(x);
+      for (size_t gi = 0; gi + 1 < group_begin.size(); ++gi)
+        for (size_t r = group_begin[gi]; r < group_begin[gi + 1]; ++r) {
+          hot[r] = static_cast<int>((r * 7 + gi) % K);
+          for (GraphExecutor* e : {&per_row, &shared}) {
+            std::fill(e->value(z) + r * K, e->value(z) + (r + 1) * K, 0.f);
+            e->value(z)[r * K + static_cast<size_t>(hot[r])] = 1.f;
+            std::copy(e->value(x) + group_begin[gi] * X, e->value(x) + (group_begin[gi] + 1) * X, e->value(x) + r * X);
+          }
+        }
+      per_row.begin_loop(rows);
+      shared.begin_loop(rows, LoopRows{hot.data(), group_begin.data(), group_begin.size() - 1});
+      per_row.run(rows, nullptr);
+      shared.run(rows, nullptr);
+      for (size_t i = 0; i < rows * per_row.size(h_out); ++i)
+        ASSERT_NEAR(per_row.value(h_out)[i], shared.value(h_out)[i], 2e-6f) << agent.node_type << " on " << k->name;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Models, DecoderStepRewrites, ::testing::Values("eth_vel", "zara1_attention_radius_3", "int_ee_me"));
 
 TEST(GraphRewrites, DescribedForInspect) {
@@ -91,7 +135,12 @@ TEST(GraphRewrites, DescribedForInspect) {
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_NE(lines[0].find("fuse Linear [2], [3], [4], [5] on h_next into one [6,128] product"), std::string::npos)
       << lines[0];
-  EXPECT_NE(lines[1].find("hoist W_ih*[z, x] of GRUCell [1]"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[1].find("hoist W_ih*[z, x] of GRUCell [1] out of the step loop (z one-hot: a row gather, x once per agent)"),
+            std::string::npos) << lines[1];
+  const Step0Table t = plan_step0_table((*model)->agents[0].decoder_initial, g);
+  EXPECT_TRUE(t.applies);
+  EXPECT_EQ(t.step_gru, 1u);
+  EXPECT_EQ(t.is_z, (std::vector<bool>{true, false}));
   // Without loop invariants nothing is hoisted; the encoder has nothing to fuse.
   EXPECT_TRUE(plan_rewrites(g, {}).gru_hoists.empty());
 }

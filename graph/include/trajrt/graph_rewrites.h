@@ -11,6 +11,12 @@
 //   before the loop; each step multiplies only the varying columns (the fed-back
 //   action). When those are a single value of at most kMaxFusedGruInputs columns, the
 //   step's W_ih part is formed inside the GRU cell kernel (no gi written to memory).
+//   Within the hoist, the one-hot z is a row gather of W_z (no product) and W_x·x is
+//   computed once per agent and shared by that agent's modes or samples.
+// * Step-0 recurrent term from tables (across decoder_initial and decoder_step): with
+//   h0 = W_0·[z; x] + b_0, the first step's W_hh·h0 + b_hh is T[z] + U·x + c with
+//   T = W_hh·W_0z, U = W_hh·W_0x, c = W_hh·b_0 + b_hh precomputed at load: one gather
+//   per row and one product per agent instead of a recurrent product per row.
 #pragma once
 
 #include <cstddef>
@@ -35,6 +41,7 @@ struct GruInputHoist {
   size_t concat = 0;         // the Concat feeding it (skipped: nothing else reads it)
   std::vector<int> segments;       // the Concat's inputs, in order
   std::vector<bool> invariant;     // per segment
+  std::vector<bool> onehot;        // per segment: the latent z (one-hot in this model family)
   bool fused_cell = false;   // the single varying segment is folded into the cell kernel
 };
 
@@ -49,6 +56,16 @@ struct GraphRewrites {
 
 // `loop_invariant`: graph inputs that stay fixed across repeated runs of the graph.
 GraphRewrites plan_rewrites(const GraphDef& g, const std::vector<int>& loop_invariant);
+
+struct Step0Table {
+  bool applies = false;
+  size_t initial_linear = 0;   // the Linear of decoder_initial producing h0
+  std::vector<int> segments;   // its Concat's inputs in order (decoder_initial values: z or x)
+  std::vector<bool> is_z;      // per segment
+  size_t step_gru = 0;         // the GRUCell of decoder_step reading h
+  std::string describe() const;
+};
+Step0Table plan_step0_table(const GraphDef& initial, const GraphDef& step);
 
 // The decoder step body's loop-invariant inputs: the latent z and the condition x.
 std::vector<int> decoder_loop_invariants(const GraphDef& step);
