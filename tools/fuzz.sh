@@ -11,6 +11,8 @@
 # A crash leaves its input as build-fuzz/artifacts/<target>/crash-*; replay it with
 #   build-fuzz/bin/<target> FILE
 # Prints each target's executions, exec/s and coverage, and a summary line.
+# TRAJRT_FUZZ_TIMEOUT: seconds of wall clock one input may take (default 25); raise it
+# for long runs at low priority on a busy machine, where a starved process hits it.
 set -euo pipefail
 
 cd "$(dirname "$0")/.."
@@ -52,7 +54,7 @@ for t in "${targets[@]}"; do
   [[ $t == fuzz_model_load ]] && extra+=(-rss_limit_mb=4096 -max_len=1500000)
   printf '\n=== %s for %ss\n' "$t" "$seconds"
   rc=0
-  "$build/bin/$t" "$work" "$seeds" -max_total_time="$seconds" -timeout=25 -print_final_stats=1 \
+  "$build/bin/$t" "$work" "$seeds" -max_total_time="$seconds" -timeout="${TRAJRT_FUZZ_TIMEOUT:-25}" -print_final_stats=1 \
       -artifact_prefix="$artifacts/" "${extra[@]}" >"$log" 2>&1 || rc=$?
   grep -E '^#[0-9]+.*(INITED|DONE)' "$log" | tail -2 || true
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)

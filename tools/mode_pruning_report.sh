@@ -9,11 +9,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 shared=${TRAJRT_SHARED_DIR:-../shared}
-out=build/mode_pruning
+out=${TRAJRT_PRUNING_OUT:-build/mode_pruning}
+bin=${TRAJRT_BIN:-build/bin/trajrt}  # a copy keeps a long run independent of rebuilds
 mkdir -p "$out"
 eval_json() {  # name args...
   local name=$1; shift
-  [[ -s "$out/$name.json" ]] || build/bin/trajrt eval --json "$@" | tail -n 1 > "$out/$name.json"
+  [[ -s "$out/$name.json" ]] || "$bin" eval --json "$@" | tail -n 1 > "$out/$name.json"
 }
 for eps in 1e-2 1e-3 1e-4; do
   eval_json "kept_$eps" --model "build/models/{dataset}_attention_radius_3.trajrt" --data "$shared/trajectron/raw" \
@@ -30,7 +31,7 @@ for d in eth hotel; do
   done
 done
 for eps in 0 1e-4 1e-3 1e-2; do
-  build/bin/trajrt bench --model build/models/eth_attention_radius_3.trajrt --agents 50 --output modes \
+  "$bin" bench --model build/models/eth_attention_radius_3.trajrt --agents 50 --output modes \
     --threads 2 --iterations 200 --prune-mass "$eps" --json | tail -n 1 > "$out/bench_$eps.json"
 done
 echo "raw results in $out"
