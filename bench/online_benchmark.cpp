@@ -59,6 +59,7 @@ void BM_Online(benchmark::State& state, trajrt::OnlineEncoder mode) {
   trajrt::OnlineOptions options;
   options.encoder = mode;
   options.max_agents = agents;
+  options.threads = static_cast<int>(state.range(1));
   options.max_samples = 0;
   trajrt::OnlinePredictor online(model, options);
   if (!online.status().ok()) return state.SkipWithError(online.status().message().c_str());
@@ -100,6 +101,7 @@ void BM_Offline(benchmark::State& state) {
   const trajrt::Scene scene = owned.scene();
   trajrt::PredictorOptions options;
   options.max_agents = agents;
+  options.threads = static_cast<int>(state.range(1));
   options.max_samples = 0;
   auto predictor = trajrt::Predictor::create(model, options);
   if (!predictor.ok()) return state.SkipWithError(predictor.status().message().c_str());
@@ -117,8 +119,12 @@ void BM_Offline(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_Online, window, trajrt::OnlineEncoder::window)->Arg(1)->Arg(10)->Arg(50)->UseRealTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Online, incremental, trajrt::OnlineEncoder::incremental)->Arg(1)->Arg(10)->Arg(50)->UseRealTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Offline)->Arg(1)->Arg(10)->Arg(50)->UseRealTime()->Unit(benchmark::kMicrosecond);
+// Args: {agents, decoder threads}.
+#define TRAJRT_ONLINE_ARGS ->ArgNames({"agents", "threads"})->Args({1, 1})->Args({10, 1})->Args({10, 2})->Args({50, 1})->Args({50, 2})
+BENCHMARK_CAPTURE(BM_Online, window, trajrt::OnlineEncoder::window)
+TRAJRT_ONLINE_ARGS->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Online, incremental, trajrt::OnlineEncoder::incremental)
+TRAJRT_ONLINE_ARGS->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Offline) TRAJRT_ONLINE_ARGS->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

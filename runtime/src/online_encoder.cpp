@@ -236,16 +236,22 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
   e.nbr_index_.assign(max_rows, 0);
   e.nbr_scaling_.assign(max_rows, 0.f);
 
-  TRAJRT_RETURN_IF_ERROR(e.rollout_.prepare(e.agents_, options.decoder_tile_rows, h.prediction_horizon, *e.k_));
-  offsets.push_back(total);
-  total += (e.rollout_.arena_bytes() + 63) / 64 * 64;
+  if (options.threads < 1 || options.threads > 64)
+    return Status::InvalidArgument("threads = " + std::to_string(options.threads) + " (1..64)");
+  e.rollouts_.resize(static_cast<size_t>(options.threads));
+  for (DecoderRollout& r : e.rollouts_) {
+    TRAJRT_RETURN_IF_ERROR(r.prepare(e.agents_, options.decoder_tile_rows, h.prediction_horizon, *e.k_));
+    offsets.push_back(total);
+    total += (r.arena_bytes() + 63) / 64 * 64;
+  }
+  e.pool_ = std::make_unique<WorkerPool>(static_cast<size_t>(options.threads));
   e.arena_ = static_cast<unsigned char*>(std::aligned_alloc(64, std::max<size_t>(total, 64)));
   if (!e.arena_) return Status::Internal("cannot allocate the online encoder's arena");
   std::memset(e.arena_, 0, total);
   size_t next = 0;
   for (AgentRuntime& ar : e.agents_)
     for (GraphExecutor* x : {&ar.encoder, &ar.initializer}) x->bind(e.arena_ + offsets[next++]);
-  e.rollout_.bind(e.arena_ + offsets[next++]);
+  for (DecoderRollout& r : e.rollouts_) r.bind(e.arena_ + offsets[next++]);
   return enc;
 }
 
@@ -439,13 +445,28 @@ Status OnlineEncoder::predict(const PredictRequest& request, Prediction& out) {
       job.per_agent = kind == RowKind::mode ? (all_modes ? static_cast<size_t>(K) : need_ml ? 1 : 0)
                                             : static_cast<size_t>(request.num_samples);
       if (job.per_agent == 0) continue;
-      job.agent_begin = 0;
-      job.agent_end = ar.count;
       job.all_modes = all_modes;
       job.request = &request;
       job.scene = &last_scene_;
       job.t = last_t_;
-      rollout_.decode(agents_, job, model_->environment.dt, out);
+      // The agents split evenly between the decoder threads, as Predictor does.
+      struct Dispatch {
+        OnlineEncoder* self;
+        DecodeJob job;
+        size_t count;
+        Prediction* out;
+        static void run(void* ctx, size_t part) {
+          auto* d = static_cast<Dispatch*>(ctx);
+          const size_t parts = d->self->rollouts_.size();
+          DecodeJob j = d->job;
+          j.agent_begin = d->count * part / parts;
+          j.agent_end = d->count * (part + 1) / parts;
+          if (j.agent_begin < j.agent_end)
+            d->self->rollouts_[part].decode(d->self->agents_, j, d->self->model_->environment.dt, *d->out);
+        }
+      };
+      Dispatch d{this, job, ar.count, &out};
+      pool_->run(&Dispatch::run, &d);
     }
   }
   PA::set_counts(out, slots, request.num_samples);

@@ -18,6 +18,7 @@
 
 #include "agent_runtime.h"
 #include "decoder_rollout.h"
+#include "worker_pool.h"
 #include "trajrt/online_predictor.h"
 #include "trajrt/scene_inputs.h"
 
@@ -78,7 +79,8 @@ class OnlineEncoder {
   const kernels::KernelTable* k_ = nullptr;
   std::vector<AgentRuntime> agents_;
   std::vector<TypePlan> plans_;
-  DecoderRollout rollout_;
+  std::vector<DecoderRollout> rollouts_;  // one per decoder thread
+  std::unique_ptr<WorkerPool> pool_;
   unsigned char* arena_ = nullptr;
   size_t state_floats_ = 0;                 // per slot
   std::vector<float> state_;                // [max_agents][state_floats_]

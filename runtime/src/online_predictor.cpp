@@ -179,7 +179,7 @@ OnlinePredictor::OnlinePredictor(std::shared_ptr<const Model> model, const Onlin
     po.max_agents = n;
     po.max_neighbors = options.max_neighbors;
     po.max_samples = options.max_samples;
-    po.threads = 1;
+    po.threads = options.threads;
     po.decoder_tile_rows = options.decoder_tile_rows;
     po.kernel_path = options.kernel_path;
     auto p = Predictor::create(model_, po);

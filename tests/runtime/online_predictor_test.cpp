@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -216,6 +217,50 @@ TEST(OnlineWindow, WholeEthSceneEqualsOffline) {
     EXPECT_GT(compared, 1000u);
     EXPECT_LE(err, 1e-4);
     EXPECT_LE(state_err, 1e-9);
+  }
+}
+
+// Two decoder threads give the same bits as one, in both encoder modes (streamed ETH, all
+// modes plus seeded samples).
+TEST(OnlinePredictor, TwoThreadsEqualOne) {
+  auto model = Model::load(testing::model_path("eth_vel"));
+  ASSERT_TRUE(model.ok()) << model.status();
+  auto owned = data::read_eth_ucy(testing::raw_eth_path(), data::Derivative::central,
+                                  static_cast<double>((*model)->environment.dt));
+  ASSERT_TRUE(owned.ok());
+  const Scene scene = owned->scene();
+  for (OnlineEncoder mode : {OnlineEncoder::window, OnlineEncoder::incremental}) {
+    OnlineOptions oo;
+    oo.encoder = mode;
+    oo.max_agents = 64;
+    oo.max_samples = 5;
+    oo.decoder_tile_rows = 40;  // several tiles per thread
+    OnlinePredictor one(*model, oo);
+    oo.threads = 2;
+    OnlinePredictor two(*model, oo);
+    ASSERT_TRUE(one.status().ok() && two.status().ok()) << two.status();
+    Prediction a = one.make_prediction(), b = two.make_prediction();
+    PredictRequest request;
+    request.all_modes = true;
+    request.num_samples = 5;
+    request.seed = 3;
+    std::vector<FrameAgent> frame;
+    size_t compared = 0;
+    for (int t = 0; t < 120; ++t) {
+      testing::frame_at(scene, t, false, frame);
+      ASSERT_TRUE(one.step(t, Frame{frame.data(), frame.size()}).ok());
+      ASSERT_TRUE(two.step(t, Frame{frame.data(), frame.size()}).ok());
+      ASSERT_TRUE(one.predict(request, a).ok());
+      ASSERT_TRUE(two.predict(request, b).ok());
+      ASSERT_EQ(a.num_agents(), b.num_agents());
+      for (size_t i = 0; i < a.num_agents(); ++i, ++compared) {
+        ASSERT_EQ(std::memcmp(a.mode(i, 0), b.mode(i, 0), sizeof(float) * size_t(a.latent_k() * a.horizon() * 2)), 0)
+            << "t=" << t;
+        ASSERT_EQ(std::memcmp(a.sample(i, 0), b.sample(i, 0), sizeof(float) * size_t(5 * a.horizon() * 2)), 0)
+            << "t=" << t;
+      }
+    }
+    EXPECT_GT(compared, 100u);
   }
 }
 
