@@ -1,10 +1,13 @@
 // trajrt bench --model M.trajrt --agents N --output ml|modes|samples [--samples 20]
 //              [--threads T] [--iterations K] [--data FILE --t T] [--kernels P] [--json]
+//              [--dump-inputs FILE]
 // Latency of whole predict() calls (scene graph included). Others script against
 // the --json output: keep it stable.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -14,14 +17,149 @@
 #include "eth_ucy_reader.h"
 #include "synthetic_scene.h"
 #include "trajrt/predictor.h"
+#include "trajrt/scene_inputs.h"
 
 namespace trajrt::cli {
 namespace {
 
+// --dump-inputs FILE: the encoder inputs of every predicted agent at the predicted
+// timestep, built with SceneInputs::encoder_inputs as predict() builds them, plus
+// trajrt's own outputs for them (one extra predict() with all modes), so that other
+// engines (bench/side_by_side.sh) run on exactly these inputs and are checked
+// against trajrt. Format "trajrt-bench-inputs-1": one line of JSON (the header,
+// with each tensor's name, dtype, shape and byte offset into the data), "\n", then
+// the raw little-endian tensors (float32, int64 for first_history_index).
+struct DumpTensor {
+  std::string name;
+  std::string dtype;
+  std::vector<size_t> shape;
+  std::vector<char> bytes;
+};
+
+template <typename T>
+DumpTensor dump_tensor(std::string name, const char* dtype, std::vector<size_t> shape, const std::vector<T>& v) {
+  DumpTensor d{std::move(name), dtype, std::move(shape), std::vector<char>(v.size() * sizeof(T))};
+  if (!v.empty()) std::memcpy(d.bytes.data(), v.data(), d.bytes.size());
+  return d;
+}
+
+int dump_inputs(const std::string& path, const std::string& model_path, const Model& model, Predictor& predictor,
+                const PredictorOptions& options, const Scene& scene, int t) {
+  if (model.agents.size() != 1 || model.hyperparameters.incl_robot_node || model.agents[0].map_encoder ||
+      model.agents[0].dynamics.kind != DynamicsKind::SingleIntegrator) {
+    std::cerr << "trajrt bench: --dump-inputs supports models of one single-integrator agent type without "
+                 "robot or map (the pedestrian models)\n";
+    return kExitUsage;
+  }
+  const AgentModel& am = model.agents[0];
+  const Hyperparameters& h = model.hyperparameters;
+  const size_t T = static_cast<size_t>(h.maximum_history_length + 1), D = am.state.size();
+  const size_t K = static_cast<size_t>(h.latent_n * h.latent_k), PH = static_cast<size_t>(h.prediction_horizon);
+  const bool has_mask = h.edge_encoding && h.dynamic_edges;
+
+  Prediction out = predictor.make_prediction();
+  PredictRequest request;
+  request.most_likely = true;
+  request.all_modes = true;
+  if (Status s = predictor.predict(scene, t, request, out); !s.ok()) {
+    std::cerr << "trajrt bench: " << s << "\n";
+    return kExitUsage;
+  }
+  const size_t N = out.num_agents();
+  SceneInputs inputs(model);
+  std::vector<int> type_of(std::max<size_t>(scene.num_agents, 1), -1);
+  int robot = -1;
+  if (Status s = inputs.resolve(scene, options, t, type_of.data(), robot); !s.ok()) {
+    std::cerr << "trajrt bench: " << s << "\n";
+    return kExitUsage;
+  }
+  const size_t E = h.edge_encoding ? am.edge_types.size() : 0;
+  size_t max_nbr_dim = 1;
+  for (const EdgeTypeDef& e : am.edge_types) max_nbr_dim = std::max(max_nbr_dim, static_cast<size_t>(e.neighbor_state_dim));
+  std::vector<float> history(N * T * D), mask(N, 0.f), position(N * 2), scratch(T * max_nbr_dim);
+  std::vector<int64_t> fhi(N);
+  std::vector<std::vector<float>> neighbors(E);
+  for (size_t e = 0; e < E; ++e) neighbors[e].resize(N * T * static_cast<size_t>(am.edge_types[e].neighbor_state_dim));
+  for (size_t a = 0; a < N; ++a) {
+    const size_t node = out.agent(a).scene_index;
+    float* edge_ptrs[16] = {};
+    for (size_t e = 0; e < E && e < 16; ++e)
+      edge_ptrs[e] = neighbors[e].data() + a * T * static_cast<size_t>(am.edge_types[e].neighbor_state_dim);
+    if (Status s = inputs.encoder_inputs(scene, type_of.data(), node, out.agent(a).agent_type, t, options.max_neighbors,
+                                         history.data() + a * T * D, E ? edge_ptrs : nullptr,
+                                         has_mask ? &mask[a] : nullptr, scratch.data());
+        !s.ok()) {
+      std::cerr << "trajrt bench: " << s << "\n";
+      return kExitUsage;
+    }
+    fhi[a] = inputs.first_history_index(scene.agents[node], t);
+    const double* cur = SceneInputs::state_at(scene.agents[node], t);
+    position[2 * a] = static_cast<float>(cur[0]);
+    position[2 * a + 1] = static_cast<float>(cur[1]);
+  }
+  std::vector<float> pz(N * K), modes(N * K * PH * 2), mus(N * K * PH * 2), log_sigmas(N * K * PH * 2),
+      corrs(N * K * PH), ml(N * PH * 2);
+  for (size_t a = 0; a < N; ++a) {
+    std::memcpy(&pz[a * K], out.pz(a), K * sizeof(float));
+    std::memcpy(&ml[a * PH * 2], out.most_likely(a), PH * 2 * sizeof(float));
+    for (size_t k = 0; k < K; ++k) {
+      std::memcpy(&modes[(a * K + k) * PH * 2], out.mode(a, static_cast<int>(k)), PH * 2 * sizeof(float));
+      const ControlGaussian* c = out.mode_controls(a, static_cast<int>(k));
+      for (size_t s = 0; s < PH; ++s) {
+        const size_t i = (a * K + k) * PH + s;
+        mus[2 * i] = c[s].mu[0], mus[2 * i + 1] = c[s].mu[1];
+        log_sigmas[2 * i] = c[s].log_sigma[0], log_sigmas[2 * i + 1] = c[s].log_sigma[1];
+        corrs[i] = c[s].corr;
+      }
+    }
+  }
+  std::vector<DumpTensor> tensors;
+  tensors.push_back(dump_tensor("node_history_st", "float32", {N, T, D}, history));
+  for (size_t e = 0; e < E; ++e)
+    tensors.push_back(dump_tensor(am.edge_types[e].name + "/neighbors_st", "float32",
+                                  {N, T, static_cast<size_t>(am.edge_types[e].neighbor_state_dim)}, neighbors[e]));
+  if (has_mask) tensors.push_back(dump_tensor("edge_mask", "float32", {N, 1}, mask));
+  tensors.push_back(dump_tensor("first_history_index", "int64", {N}, fhi));
+  tensors.push_back(dump_tensor("current_position", "float32", {N, 2}, position));
+  tensors.push_back(dump_tensor("trajrt/pz", "float32", {N, K}, pz));
+  tensors.push_back(dump_tensor("trajrt/modes/positions", "float32", {N, K, PH, 2}, modes));
+  tensors.push_back(dump_tensor("trajrt/modes/mus", "float32", {N, K, PH, 2}, mus));
+  tensors.push_back(dump_tensor("trajrt/modes/log_sigmas", "float32", {N, K, PH, 2}, log_sigmas));
+  tensors.push_back(dump_tensor("trajrt/modes/corrs", "float32", {N, K, PH}, corrs));
+  tensors.push_back(dump_tensor("trajrt/ml/positions", "float32", {N, 1, PH, 2}, ml));
+
+  nlohmann::ordered_json header{{"format", "trajrt-bench-inputs-1"},
+                                {"model", model_path},
+                                {"agent_type", am.node_type},
+                                {"agents", N},
+                                {"t", t},
+                                {"dt", model.environment.dt},
+                                {"latent_k", K},
+                                {"prediction_horizon", PH},
+                                {"kernel_path", predictor.kernel_path()}};
+  size_t offset = 0;
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const DumpTensor& d : tensors) {
+    list.push_back({{"name", d.name}, {"dtype", d.dtype}, {"shape", d.shape}, {"offset", offset},
+                    {"bytes", d.bytes.size()}});
+    offset += d.bytes.size();
+  }
+  header["tensors"] = list;
+  std::ofstream f(path, std::ios::binary);
+  f << header.dump() << "\n";
+  for (const DumpTensor& d : tensors) f.write(d.bytes.data(), static_cast<std::streamsize>(d.bytes.size()));
+  f.close();
+  if (!f) {
+    std::cerr << "trajrt bench: cannot write " << path << "\n";
+    return kExitUsage;
+  }
+  return kExitOk;
+}
+
 void print_help(std::ostream& os) {
   os << "usage: trajrt bench --model M.trajrt --agents N --output ml|modes|samples [--samples S]\n"
         "                    [--threads T] [--iterations K] [--data FILE --t T] [--kernels P]\n"
-        "                    [--prune-mass EPS] [--prune-topk K] [--json]\n"
+        "                    [--prune-mass EPS] [--prune-topk K] [--json] [--dump-inputs FILE]\n"
         "\n"
         "Times predict() end to end (scene graph, encoders, decoder rollout, dynamics) on a\n"
         "deterministic synthetic scene of N pedestrians with neighbours, or on --data FILE at\n"
@@ -40,11 +178,14 @@ void print_help(std::ostream& os) {
         "  --prune-topk K  (modes) decode at most the K most probable latent modes\n"
         "  --json          last line: {\"median_us\", \"p99_us\", \"median_us_per_agent\", \"agents\",\n"
         "                  \"threads\", \"kernel_path\", \"output\", \"iterations\", \"prune_mass\", \"prune_topk\"}\n"
+        "  --dump-inputs F also write the encoder inputs of every predicted agent (as predict()\n"
+        "                  builds them) and trajrt's p(z|x), mode paths and GMMs for them to F\n"
+        "                  (a JSON header line, then raw tensors; for bench/side_by_side.sh)\n"
         "  --help          show this help\n";
 }
 
 int run(int argc, char** argv) {
-  std::string model_path, output = "modes", data_path, kernels;
+  std::string model_path, output = "modes", data_path, kernels, dump_path;
   long agents = 10, samples = 20, threads = 1, iterations = 200, t = -1, prune_topk = 0;
   double prune_mass = 0;
   bool json = false;
@@ -76,6 +217,7 @@ int run(int argc, char** argv) {
     else if (arg == "--output") output = v;
     else if (arg == "--data") data_path = v;
     else if (arg == "--kernels") kernels = v;
+    else if (arg == "--dump-inputs") dump_path = v;
     else if (arg == "--agents") { if (!number(agents, 1, 100000)) return kExitUsage; }
     else if (arg == "--samples") { if (!number(samples, 1, 100000)) return kExitUsage; }
     else if (arg == "--threads") { if (!number(threads, 1, 64)) return kExitUsage; }
@@ -172,6 +314,7 @@ int run(int argc, char** argv) {
                              {"prune_topk", prune_topk}};
     std::cout << j.dump() << "\n";
   }
+  if (!dump_path.empty()) return dump_inputs(dump_path, model_path, **model, **predictor, o, view, at);
   return kExitOk;
 }
 
