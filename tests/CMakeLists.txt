@@ -66,6 +66,18 @@ if(TRAJRT_CONVERTER_TESTS)
     TIMEOUT 900)
 endif()
 
+# The ONNX exports run with onnxruntime-node vs the goldens and vs trajrt (bench --dump-inputs).
+# Skipped (exit 77) when node or onnxruntime-node (${CMAKE_BINARY_DIR}/ort/node_modules, which
+# bench/side_by_side.sh installs) is missing.
+add_test(NAME converter_onnxruntime
+         COMMAND ${TRAJRT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/converter/onnx_runtime_check.py)
+set_tests_properties(converter_onnxruntime PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${TRAJRT_CONVERTER_PYTHONPATH};TRAJRT_BUILD_DIR=${CMAKE_BINARY_DIR};TRAJRT_SHARED_DIR=${TRAJRT_SHARED_DIR}"
+  FIXTURES_REQUIRED convert_models
+  SKIP_RETURN_CODE 77
+  LABELS converter
+  TIMEOUT 600)
+
 # Runtime, data and golden tests: they also link the runtime and the tools'
 # libraries, and read ../shared (TRAJRT_SHARED_DIR) directly.
 function(trajrt_runtime_gtest name)
