@@ -163,11 +163,9 @@ def main():
         write_tensors(feeds, tensors, agents=n, model=args.model)
         iters = iterations_for(n, args.iterations)
         for output in outputs:
-            row = {"output": output, "agents": n, "iterations": iters}
             # One thread for a lone agent, for every engine (a 2-thread pool only adds hand-off cost there,
             # and on a loaded machine torch's OpenMP regions stall for milliseconds waiting for a thread).
             threads = 1 if n == 1 else args.threads
-            row["threads"] = threads
             torch.set_num_threads(threads)
             # trajrt
             r = subprocess.run([trajrt, "bench", "--model", model_file, "--agents", str(n), "--output", output,
@@ -234,7 +232,7 @@ def main():
     lines = [f"us per agent (median; p99 in the JSON), {args.model}, {info['machine']['cpu']}, "
              f"load {info['machine']['loadavg_start'][0]:.1f}; {args.threads} threads (1 for N = 1); "
              f"trajrt times whole predict() calls, ORT and PyTorch the graph only",
-             f"{'output':8s} {'N':>4s} {'trajrt':>9s} {'ORT-hoist':>10s} {'ORT-plain':>10s} {'torch':>9s} "
+             f"{'output':11s} {'N':>4s} {'trajrt':>9s} {'ORT-hoist':>10s} {'ORT-plain':>10s} {'torch':>9s} "
              f"{'hoist/trt':>9s} {'plain/trt':>9s} {'torch/trt':>9s}"]
     for output in outputs:
         for n in agents:
@@ -248,7 +246,7 @@ def main():
                   "torch_over_trajrt": pt["median_us"] / t["median_us"]}
             ratios.append(rr)
             label = f"{output}" + (f"({args.samples})" if output == "samples" else "")
-            lines.append(f"{label:8s} {n:4d} {base:9.1f} {h['median_us_per_agent']:10.1f} "
+            lines.append(f"{label:11s} {n:4d} {base:9.1f} {h['median_us_per_agent']:10.1f} "
                          f"{pl['median_us_per_agent']:10.1f} {pt['median_us_per_agent']:9.1f} "
                          f"{rr['ort_hoisted_over_trajrt']:9.2f} {rr['ort_plain_over_trajrt']:9.2f} "
                          f"{rr['torch_over_trajrt']:9.2f}")

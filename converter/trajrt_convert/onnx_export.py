@@ -309,7 +309,7 @@ def _make_modules():
             if eps_a is not None:
                 eps_a = eps_a.reshape(-1, self.PH, 2)
             H = self.H
-            mus, log_sigmas, corrs, actions = [], [], [], []
+            mus, log_sigmas, corrs = [], [], []
             for step in range(self.PH):
                 if self.variant == "plain":
                     gi = self.w_ih(torch.cat([z, xr, a], dim=1))
