@@ -30,8 +30,12 @@ for d in eth hotel; do
       --data "$shared/trajectron/raw/$d/test" --derivative central --seed 0 --prune-mass "$eps"
   done
 done
+# One bench run: every eps back to back on the same scenes (50 synthetic pedestrians, and
+# the ETH test scene at its busiest step), 25-mode output, two threads.
 for eps in 0 1e-4 1e-3 1e-2; do
   "$bin" bench --model build/models/eth_attention_radius_3.trajrt --agents 50 --output modes \
-    --threads 2 --iterations 200 --prune-mass "$eps" --json | tail -n 1 > "$out/bench_$eps.json"
+    --threads 2 --iterations 400 --prune-mass "$eps" --json | tail -n 1 > "$out/bench_$eps.json"
+  "$bin" bench --model build/models/eth_attention_radius_3.trajrt --data "$shared/trajectron/raw/eth/test/biwi_eth.txt" \
+    --t 960 --output modes --threads 2 --iterations 1000 --prune-mass "$eps" --json | tail -n 1 > "$out/bench_eth_t960_$eps.json"
 done
 echo "raw results in $out"

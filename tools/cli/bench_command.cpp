@@ -178,6 +178,7 @@ void print_help(std::ostream& os) {
         "  --prune-topk K  (modes) decode at most the K most probable latent modes\n"
         "  --json          last line: {\"median_us\", \"p99_us\", \"median_us_per_agent\", \"agents\",\n"
         "                  \"threads\", \"kernel_path\", \"output\", \"iterations\", \"prune_mass\", \"prune_topk\"}\n"
+        "                  (and \"kept_modes_mean\" when pruning)\n"
         "  --dump-inputs F also write the encoder inputs of every predicted agent (as predict()\n"
         "                  builds them) and trajrt's p(z|x), mode paths and GMMs for them to F\n"
         "                  (a JSON header line, then raw tensors; for bench/side_by_side.sh)\n"
@@ -312,6 +313,11 @@ int run(int argc, char** argv) {
                              {"iterations", us.size()},
                              {"prune_mass", prune_mass},
                              {"prune_topk", prune_topk}};
+    if (prune_mass > 0 || prune_topk > 0) {  // what the pruned calls decoded (last call)
+      double kept = 0;
+      for (size_t a = 0; a < out.num_agents(); ++a) kept += out.num_kept_modes(a);
+      j["kept_modes_mean"] = kept / static_cast<double>(n);
+    }
     std::cout << j.dump() << "\n";
   }
   if (!dump_path.empty()) return dump_inputs(dump_path, model_path, **model, **predictor, o, view, at);
