@@ -44,6 +44,32 @@ void BM_GruCell(benchmark::State& state, const KernelTable* k) {
   state.counters["rows/s"] = benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
 }
 
+// The decoder's per-step cell: gi from the hoisted part plus the 2-column action.
+void BM_GruCellHoisted(benchmark::State& state, const KernelTable* k) {
+  const size_t M = static_cast<size_t>(state.range(0)), H = 128;
+  auto base = random_vec(M * 3 * H), a = random_vec(M * 2), Wa = random_vec(2 * 3 * H), gh = random_vec(M * 3 * H),
+       h = random_vec(M * H);
+  for (auto _ : state) {
+    k->gru_cell_hoisted(base.data(), a.data(), 2, Wa.data(), gh.data(), M, H, h.data());
+    benchmark::DoNotOptimize(h.data());
+  }
+  state.counters["rows/s"] = benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+// The fused GMM heads: C[M, 6] = h[M, 128] * W^T (one narrow panel).
+void BM_Heads(benchmark::State& state, const KernelTable* k) {
+  const size_t M = static_cast<size_t>(state.range(0)), K = 128, N = 6;
+  auto x = random_vec(M * K), W = random_vec(N * K), b = random_vec(N);
+  std::vector<float> packed(k->packed_floats(N, K)), y(M * N);
+  k->pack_linear(W.data(), N, K, packed.data());
+  for (auto _ : state) {
+    k->linear_packed(x.data(), K, M, K, packed.data(), b.data(), N, y.data(), N, false);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["rows/s"] = benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
 // One registration per available path (unavailable paths are not listed).
 int register_all() {
   size_t n = 0;
@@ -52,6 +78,9 @@ int register_all() {
     benchmark::RegisterBenchmark((std::string("linear_packed_384x128/") + t[i]->name).c_str(), BM_LinearPacked, t[i])
         ->Arg(25)->Arg(250)->Arg(1000);
     benchmark::RegisterBenchmark((std::string("gru_cell_h128/") + t[i]->name).c_str(), BM_GruCell, t[i])->Arg(250);
+    benchmark::RegisterBenchmark((std::string("gru_cell_hoisted_h128/") + t[i]->name).c_str(), BM_GruCellHoisted, t[i])
+        ->Arg(250);
+    benchmark::RegisterBenchmark((std::string("gmm_heads_6x128/") + t[i]->name).c_str(), BM_Heads, t[i])->Arg(250);
   }
   return 0;
 }
