@@ -20,8 +20,8 @@ std::vector<float> random_vec(size_t n) {
   return v;
 }
 
-void BM_LinearPacked(benchmark::State& state, const KernelTable* k) {
-  const size_t M = static_cast<size_t>(state.range(0)), K = 128, N = 384;
+// C[M, N] = x[M, K] * W^T + b with W packed for the path; GFLOP/s and rows/s.
+void run_linear(benchmark::State& state, const KernelTable* k, size_t M, size_t K, size_t N) {
   auto x = random_vec(M * K), W = random_vec(N * K), b = random_vec(N);
   std::vector<float> packed(k->packed_floats(N, K)), y(M * N);
   k->pack_linear(W.data(), N, K, packed.data());
@@ -32,6 +32,16 @@ void BM_LinearPacked(benchmark::State& state, const KernelTable* k) {
   }
   state.counters["GFLOP/s"] = benchmark::Counter(2.0 * M * K * N * 1e-9 * state.iterations(),
                                                  benchmark::Counter::kIsRate);
+  state.counters["rows/s"] = benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+void BM_LinearPacked(benchmark::State& state, const KernelTable* k) {
+  run_linear(state, k, static_cast<size_t>(state.range(0)), 128, 384);
+}
+
+// The fused GMM heads: C[M, 6] = h[M, 128] * W^T (one narrow panel).
+void BM_Heads(benchmark::State& state, const KernelTable* k) {
+  run_linear(state, k, static_cast<size_t>(state.range(0)), 128, 6);
 }
 
 void BM_GruCell(benchmark::State& state, const KernelTable* k) {
@@ -52,20 +62,6 @@ void BM_GruCellHoisted(benchmark::State& state, const KernelTable* k) {
   for (auto _ : state) {
     k->gru_cell_hoisted(base.data(), a.data(), 2, Wa.data(), gh.data(), M, H, h.data());
     benchmark::DoNotOptimize(h.data());
-  }
-  state.counters["rows/s"] = benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
-}
-
-// The fused GMM heads: C[M, 6] = h[M, 128] * W^T (one narrow panel).
-void BM_Heads(benchmark::State& state, const KernelTable* k) {
-  const size_t M = static_cast<size_t>(state.range(0)), K = 128, N = 6;
-  auto x = random_vec(M * K), W = random_vec(N * K), b = random_vec(N);
-  std::vector<float> packed(k->packed_floats(N, K)), y(M * N);
-  k->pack_linear(W.data(), N, K, packed.data());
-  for (auto _ : state) {
-    k->linear_packed(x.data(), K, M, K, packed.data(), b.data(), N, y.data(), N, false);
-    benchmark::DoNotOptimize(y.data());
-    benchmark::ClobberMemory();
   }
   state.counters["rows/s"] = benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
 }

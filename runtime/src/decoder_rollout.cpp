@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "prediction_access.h"
+#include "worker_pool.h"
 #include "trajrt/scene_inputs.h"
 
 namespace trajrt::detail {
@@ -289,6 +290,28 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
       }
     }
   }
+}
+
+void decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool, const std::vector<AgentRuntime>& agents,
+                       const DecodeJob& job, size_t count, float dt, Prediction& out) {
+  struct Split {
+    std::vector<DecoderRollout>& rollouts;
+    const std::vector<AgentRuntime>& agents;
+    const DecodeJob& job;
+    size_t count;
+    float dt;
+    Prediction& out;
+    static void run(void* ctx, size_t part) {
+      auto* s = static_cast<Split*>(ctx);
+      const size_t parts = s->rollouts.size();
+      DecodeJob j = s->job;
+      j.agent_begin = s->count * part / parts;
+      j.agent_end = s->count * (part + 1) / parts;
+      if (j.agent_begin < j.agent_end) s->rollouts[part].decode(s->agents, j, s->dt, s->out);
+    }
+  };
+  Split split{rollouts, agents, job, count, dt, out};
+  pool.run(&Split::run, &split);
 }
 
 }  // namespace trajrt::detail

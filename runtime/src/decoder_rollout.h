@@ -75,4 +75,11 @@ class DecoderRollout {
   std::vector<float> group_x_, group_sum_, gh0_;  // [tile][X], [tile][3H], [tile][3H]
 };
 
+class WorkerPool;
+
+// Runs `job` for its type's `count` batch entries, split evenly between the pool's threads
+// (one rollout per thread; part p decodes entries [count·p/P, count·(p+1)/P)).
+void decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool, const std::vector<AgentRuntime>& agents,
+                       const DecodeJob& job, size_t count, float dt, Prediction& out);
+
 }  // namespace trajrt::detail

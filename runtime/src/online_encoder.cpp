@@ -449,24 +449,7 @@ Status OnlineEncoder::predict(const PredictRequest& request, Prediction& out) {
       job.request = &request;
       job.scene = &last_scene_;
       job.t = last_t_;
-      // The agents split evenly between the decoder threads, as Predictor does.
-      struct Dispatch {
-        OnlineEncoder* self;
-        DecodeJob job;
-        size_t count;
-        Prediction* out;
-        static void run(void* ctx, size_t part) {
-          auto* d = static_cast<Dispatch*>(ctx);
-          const size_t parts = d->self->rollouts_.size();
-          DecodeJob j = d->job;
-          j.agent_begin = d->count * part / parts;
-          j.agent_end = d->count * (part + 1) / parts;
-          if (j.agent_begin < j.agent_end)
-            d->self->rollouts_[part].decode(d->self->agents_, j, d->self->model_->environment.dt, *d->out);
-        }
-      };
-      Dispatch d{this, job, ar.count, &out};
-      pool_->run(&Dispatch::run, &d);
+      decode_on_workers(rollouts_, *pool_, agents_, job, ar.count, model_->environment.dt, out);
     }
   }
   PA::set_counts(out, slots, request.num_samples);

@@ -489,37 +489,22 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
   // Decoders: rows = agents x modes (GMM mode fed back) or agents x samples, the agents
   // of each type split evenly between the worker threads.
   const bool need_ml = request.most_likely || request.most_likely_distribution;
-  struct Dispatch {
-    Impl* im;
-    DecodeJob job;
-    size_t count;
-    float dt;
-    Prediction* out;
-    static void run(void* ctx, size_t part) {
-      auto* d = static_cast<Dispatch*>(ctx);
-      const size_t parts = d->im->rollouts.size();
-      DecodeJob job = d->job;
-      job.agent_begin = d->count * part / parts;
-      job.agent_end = d->count * (part + 1) / parts;
-      if (job.agent_begin < job.agent_end) d->im->rollouts[part].decode(d->im->agents, job, d->dt, *d->out);
-    }
-  };
   for (size_t ai = 0; ai < im.agents.size(); ++ai) {
     const AgentRuntime& ar = im.agents[ai];
     if (ar.count == 0) continue;
     for (RowKind kind : {RowKind::mode, RowKind::sample}) {
-      Dispatch d{&im, {}, ar.count, model_->environment.dt, &out};
-      d.job.agent_type = ai;
-      d.job.kind = kind;
-      d.job.per_agent = kind == RowKind::mode ? (all_modes ? static_cast<size_t>(K) : need_ml ? 1 : 0)
-                                              : static_cast<size_t>(request.num_samples);
-      d.job.all_modes = all_modes;
-      d.job.pruned = pruned && all_modes;  // mode rows come from the kept table only for the all-modes output
-      d.job.request = &request;
-      d.job.scene = &scene;
-      d.job.t = t;
-      if (d.job.per_agent == 0) continue;
-      im.pool->run(&Dispatch::run, &d);
+      DecodeJob job;
+      job.agent_type = ai;
+      job.kind = kind;
+      job.per_agent = kind == RowKind::mode ? (all_modes ? static_cast<size_t>(K) : need_ml ? 1 : 0)
+                                            : static_cast<size_t>(request.num_samples);
+      job.all_modes = all_modes;
+      job.pruned = pruned && all_modes;  // mode rows come from the kept table only for the all-modes output
+      job.request = &request;
+      job.scene = &scene;
+      job.t = t;
+      if (job.per_agent == 0) continue;
+      detail::decode_on_workers(im.rollouts, *im.pool, im.agents, job, ar.count, model_->environment.dt, out);
     }
   }
   out.num_agents_ = slots;
