@@ -3,6 +3,8 @@
 //              [--dump-inputs FILE]
 // Latency of whole predict() calls (scene graph included). Others script against
 // the --json output: keep it stable.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -156,6 +158,12 @@ int dump_inputs(const std::string& path, const std::string& model_path, const Mo
   return kExitOk;
 }
 
+long minor_faults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt + u.ru_majflt;
+}
+
 void print_help(std::ostream& os) {
   os << "usage: trajrt bench --model M.trajrt --agents N --output ml|modes|samples [--samples S]\n"
         "                    [--threads T] [--iterations K] [--data FILE --t T] [--kernels P]\n"
@@ -178,7 +186,7 @@ void print_help(std::ostream& os) {
         "  --prune-topk K  (modes) decode at most the K most probable latent modes\n"
         "  --json          last line: {\"median_us\", \"p99_us\", \"median_us_per_agent\", \"agents\",\n"
         "                  \"threads\", \"kernel_path\", \"output\", \"iterations\", \"prune_mass\", \"prune_topk\"}\n"
-        "                  (and \"kept_modes_mean\" when pruning)\n"
+        "                  (and \"page_faults\" of the timed calls; \"kept_modes_mean\" when pruning)\n"
         "  --dump-inputs F also write the encoder inputs of every predicted agent (as predict()\n"
         "                  builds them) and trajrt's p(z|x), mode paths and GMMs for them to F\n"
         "                  (a JSON header line, then raw tensors; for bench/side_by_side.sh)\n"
@@ -283,7 +291,9 @@ int run(int argc, char** argv) {
   const long warmup = std::max(5L, iterations / 10);
   std::vector<double> us;
   us.reserve(static_cast<size_t>(iterations));
+  long faults_before = 0;  // page faults of the timed calls (the arena is touched at warm-up)
   for (long i = 0; i < warmup + iterations; ++i) {
+    if (i == warmup) faults_before = minor_faults();
     request.seed = static_cast<uint64_t>(i);
     const auto a = std::chrono::steady_clock::now();
     Status s = (*predictor)->predict(view, at, request, out);
@@ -294,14 +304,15 @@ int run(int argc, char** argv) {
     }
     if (i >= warmup) us.push_back(std::chrono::duration<double, std::micro>(b - a).count());
   }
+  const long page_faults = minor_faults() - faults_before;
   std::sort(us.begin(), us.end());
   const double median = us[us.size() / 2];
   const double p99 = us[std::min(us.size() - 1, static_cast<size_t>(0.99 * static_cast<double>(us.size())))];
   const size_t n = std::max<size_t>(out.num_agents(), 1);
   std::printf("%zu agents, output %s, %ld threads, kernels %s: median %.1f us (%.1f us/agent), p99 %.1f us "
-              "(p99/median %.2f), %zu calls\n",
+              "(p99/median %.2f), %zu calls, %ld page faults\n",
               out.num_agents(), output.c_str(), threads, (*predictor)->kernel_path(), median,
-              median / static_cast<double>(n), p99, p99 / median, us.size());
+              median / static_cast<double>(n), p99, p99 / median, us.size(), page_faults);
   if (json) {
     nlohmann::ordered_json j{{"median_us", median},
                              {"p99_us", p99},
@@ -313,6 +324,7 @@ int run(int argc, char** argv) {
                              {"iterations", us.size()},
                              {"prune_mass", prune_mass},
                              {"prune_topk", prune_topk}};
+    j["page_faults"] = page_faults;
     if (prune_mass > 0 || prune_topk > 0) {  // what the pruned calls decoded (last call)
       double kept = 0;
       for (size_t a = 0; a < out.num_agents(); ++a) kept += out.num_kept_modes(a);
