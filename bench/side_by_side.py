@@ -134,7 +134,7 @@ def main():
     info = {"model": args.model, "samples": args.samples, "threads": args.threads,
             "machine": {"cpu": platform.processor() or "", "nproc": os.cpu_count(),
                         "loadavg_start": os.getloadavg()},
-            "env": {k: os.environ.get(k) for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")},
+            "env": {k: os.environ.get(k) for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_CORETYPE")},
             "torch": torch_blas()}
     try:
         with open("/proc/cpuinfo") as f:
