@@ -1,0 +1,48 @@
+#!/usr/bin/python3
+"""bench/render_side_by_side.py [BUILD/side_by_side.json]: the side-by-side results as the
+markdown tables of docs/performance.md (µs per agent, median and p99, and the ratios)."""
+import json
+import sys
+
+
+def main():
+    path = sys.argv[1] if len(sys.argv) > 1 else "build/side_by_side.json"
+    j = json.load(open(path))
+    cols = [("trajrt", ""), ("onnxruntime", "hoisted"), ("onnxruntime", "plain"), ("pytorch", "plain")]
+    names = ["trajrt", "ORT hoisted", "ORT plain", "PyTorch eager"]
+    by = {}
+    for r in j["results"]:
+        by[(r["output"], r["agents"], r["engine"], r["variant"])] = r
+    outputs = []
+    for r in j["results"]:
+        if r["output"] not in outputs:
+            outputs.append(r["output"])
+    agents = sorted({r["agents"] for r in j["results"]})
+    m = j["machine"]
+    print(f"Model {j['model']}; {m['cpu']}, {m['nproc']} cores, load average {m['loadavg_start'][0]:.2f} at the start "
+          f"and {m['loadavg_end'][0]:.2f} at the end; PyTorch {j['torch']['torch']} on {j['torch']['blas_loaded']}; "
+          f"all outputs match trajrt: {'yes' if j['all_checks_ok'] else 'NO'}.\n")
+    for out in outputs:
+        label = out if out != "samples" else f"samples ({j['samples']})"
+        print(f"**{label}**: µs per agent, median (p99)\n")
+        print("| agents | threads | " + " | ".join(names) + " | ORT hoisted / trajrt | ORT plain / trajrt | PyTorch / trajrt |")
+        print("|---|---|" + "---|" * (len(names) + 3))
+        for n in agents:
+            cells, med = [], {}
+            threads = ""
+            for (engine, variant) in cols:
+                r = by.get((out, n, engine, variant))
+                if not r:
+                    cells.append("—")
+                    continue
+                med[(engine, variant)] = r["median_us_per_agent"]
+                threads = threads or str(r["threads"])
+                cells.append(f"{r['median_us_per_agent']:.1f} ({r['p99_us_per_agent']:.1f})")
+            base = med.get(("trajrt", ""))
+            ratios = [f"{med[c] / base:.2f}×" if base and c in med else "—" for c in cols[1:]]
+            print(f"| {n} | {threads} | " + " | ".join(cells) + " | " + " | ".join(ratios) + " |")
+        print()
+
+
+if __name__ == "__main__":
+    main()
