@@ -34,8 +34,11 @@ fi
   echo "fuzz.sh: no converted models in $TRAJRT_FUZZ_MODELS (set TRAJRT_FUZZ_MODELS)" >&2; exit 1; }
 
 corpus=$build/corpus
-rm -rf "$corpus/seeds"
-/usr/bin/python3 fuzz/make_seeds.py "$corpus/seeds" "$shared" "$TRAJRT_FUZZ_MODELS" >/dev/null
+# TRAJRT_FUZZ_REUSE_SEEDS=1 keeps existing seeds (another fuzz.sh may be running on them).
+if [[ "${TRAJRT_FUZZ_REUSE_SEEDS:-0}" != 1 || ! -d "$corpus/seeds" ]]; then
+  rm -rf "$corpus/seeds"
+  /usr/bin/python3 fuzz/make_seeds.py "$corpus/seeds" "$shared" "$TRAJRT_FUZZ_MODELS" >/dev/null
+fi
 export TRAJRT_FUZZ_JSON_DIR=$corpus/seeds/json_maps
 # Leaks are reported at exit and fail the run; UBSan reports abort (-fno-sanitize-recover).
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
