@@ -141,8 +141,7 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
   const int K = ar.K, PH = horizon_;
   const size_t Ks = static_cast<size_t>(K), PHs = static_cast<size_t>(PH);
   const bool table = job.kind == RowKind::mode && job.pruned;  // rows from the kept-mode table
-  const size_t first_row = table ? ar.pruned_offset[job.agent_begin] : job.agent_begin * job.per_agent;
-  const size_t end_row = table ? ar.pruned_offset[job.agent_end] : job.agent_end * job.per_agent;
+  const size_t first_row = job.row_begin, end_row = job.row_end;
   const size_t H = static_cast<size_t>(ar.H);
 
   for (size_t first = first_row; first < end_row; first += tile_) {
@@ -298,19 +297,21 @@ void decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool, 
     std::vector<DecoderRollout>& rollouts;
     const std::vector<AgentRuntime>& agents;
     const DecodeJob& job;
-    size_t count;
     float dt;
     Prediction& out;
+    size_t rows;
     static void run(void* ctx, size_t part) {
       auto* s = static_cast<Split*>(ctx);
       const size_t parts = s->rollouts.size();
       DecodeJob j = s->job;
-      j.agent_begin = s->count * part / parts;
-      j.agent_end = s->count * (part + 1) / parts;
-      if (j.agent_begin < j.agent_end) s->rollouts[part].decode(s->agents, j, s->dt, s->out);
+      j.row_begin = s->rows * part / parts;
+      j.row_end = s->rows * (part + 1) / parts;
+      if (j.row_begin < j.row_end) s->rollouts[part].decode(s->agents, j, s->dt, s->out);
     }
   };
-  Split split{rollouts, agents, job, count, dt, out};
+  const AgentRuntime& ar = agents[job.agent_type];
+  const bool table = job.kind == RowKind::mode && job.pruned;  // the kept-mode rows
+  Split split{rollouts, agents, job, dt, out, table ? ar.pruned_offset[count] : count * job.per_agent};
   pool.run(&Split::run, &split);
 }
 

@@ -26,7 +26,7 @@ struct DecodeJob {
   size_t agent_type = 0;
   RowKind kind = RowKind::mode;
   size_t per_agent = 0;             // rows per agent
-  size_t agent_begin = 0, agent_end = 0;  // batch entries of this type
+  size_t row_begin = 0, row_end = 0;  // this part's rows of the job (agent-major; see decode_on_workers)
   bool all_modes = false;           // rows are z = 0..K-1 (else the argmax z, for kind == mode)
   bool pruned = false;              // mode rows are the kept modes (AgentRuntime::pruned_*)
   const PredictRequest* request = nullptr;
@@ -77,8 +77,9 @@ class DecoderRollout {
 
 class WorkerPool;
 
-// Runs `job` for its type's `count` batch entries, split evenly between the pool's threads
-// (one rollout per thread; part p decodes entries [count·p/P, count·(p+1)/P)).
+// Runs `job` for its type's `count` batch entries, their rows split evenly between the
+// pool's threads (one rollout per thread; part p decodes rows [R·p/P, R·(p+1)/P) of the R
+// rows): rows, not agents, so that a lone agent's modes also use both cores.
 void decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool, const std::vector<AgentRuntime>& agents,
                        const DecodeJob& job, size_t count, float dt, Prediction& out);
 
