@@ -289,8 +289,9 @@ int run(int argc, char** argv) {
   request.prune_topk = static_cast<int>(prune_topk);
   const Scene view = scene.scene();
   const long warmup = std::max(5L, iterations / 10);
-  std::vector<double> us;
-  us.reserve(static_cast<size_t>(iterations));
+  // Filled (not just reserved) before timing, so the bench's own first touches of it are
+  // not counted as the predict path's page faults.
+  std::vector<double> us(static_cast<size_t>(iterations), 0.0);
   long faults_before = 0;  // page faults of the timed calls (the arena is touched at warm-up)
   for (long i = 0; i < warmup + iterations; ++i) {
     if (i == warmup) faults_before = minor_faults();
@@ -302,7 +303,7 @@ int run(int argc, char** argv) {
       std::cerr << "trajrt bench: " << s << "\n";
       return kExitUsage;
     }
-    if (i >= warmup) us.push_back(std::chrono::duration<double, std::micro>(b - a).count());
+    if (i >= warmup) us[static_cast<size_t>(i - warmup)] = std::chrono::duration<double, std::micro>(b - a).count();
   }
   const long page_faults = minor_faults() - faults_before;
   std::sort(us.begin(), us.end());
