@@ -9,6 +9,7 @@
 #include "dynamics.h"
 #include "graph_executor.h"
 #include "trajrt/model.h"
+#include "trajrt/status.h"
 
 namespace trajrt::detail {
 
@@ -53,5 +54,15 @@ struct AgentRuntime {
   size_t count = 0;
   bool needs_robot() const { return in_robot_future >= 0 || ds_robot >= 0; }
 };
+
+// Finds the decoder graphs' values by role (di_*, do_*, ds_*, so_*, and P, H) and checks
+// their sizes against the encoder's D, X, K (set before): what Predictor and the online
+// encoder both need before a DecoderRollout can run them. ds_robot is bound, not checked.
+Status bind_decoder(AgentRuntime& ar, const AgentModel& def);
+
+// p(z|x) from the latent logits as Trajectron's DiscreteLatent computes it: the mean of
+// the logits subtracted before the softmax.
+void softmax_centered(const float* logits, int n, float* p);
+int argmax(const float* p, int n);
 
 }  // namespace trajrt::detail

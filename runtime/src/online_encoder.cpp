@@ -14,25 +14,6 @@
 namespace trajrt::detail {
 namespace {
 
-void softmax_centered(const float* logits, int n, float* p) {
-  // As Predictor: Trajectron subtracts the mean of the logits before the softmax.
-  float mean = 0.f;
-  for (int i = 0; i < n; ++i) mean += logits[i];
-  mean /= static_cast<float>(n);
-  float m = -std::numeric_limits<float>::infinity();
-  for (int i = 0; i < n; ++i) m = std::max(m, logits[i] - mean);
-  float total = 0.f;
-  for (int i = 0; i < n; ++i) total += (p[i] = std::exp(logits[i] - mean - m));
-  for (int i = 0; i < n; ++i) p[i] /= total;
-}
-
-int argmax(const float* p, int n) {
-  int best = 0;
-  for (int i = 1; i < n; ++i)
-    if (p[i] > p[best]) best = i;
-  return best;
-}
-
 // What value v of g is computed from: the edge type of an EdgeNeighbors input it reads
 // (-1 if none), whether it reads the node history, whether it reads any other input.
 struct Lineage {
@@ -176,28 +157,7 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
     ar.D = g.values[static_cast<size_t>(ar.in_history)].shape[1];
     ar.X = static_cast<int>(ar.encoder.size(ar.out_condition));
     ar.K = static_cast<int>(ar.encoder.size(ar.out_logits));
-    const GraphDef& di = def.decoder_initial;
-    const GraphDef& ds = def.decoder_step;
-    ar.di_z = di.find_input(ValueRole::LatentSample);
-    ar.di_x = di.find_input(ValueRole::Condition);
-    ar.di_state = di.find_input(ValueRole::NodeCurrentState);
-    ar.do_h = di.find_output(ValueRole::DecoderHidden);
-    ar.do_a = di.find_output(ValueRole::DecoderAction);
-    ar.ds_z = ds.find_input(ValueRole::LatentSample);
-    ar.ds_x = ds.find_input(ValueRole::Condition);
-    ar.ds_a = ds.find_input(ValueRole::DecoderAction);
-    ar.ds_h = ds.find_input(ValueRole::DecoderHidden);
-    ar.so_h = ds.find_output(ValueRole::DecoderHidden);
-    ar.so_mus = ds.find_output(ValueRole::GmmMus);
-    ar.so_log_sigmas = ds.find_output(ValueRole::GmmLogSigmas);
-    ar.so_corrs = ds.find_output(ValueRole::GmmCorrs);
-    for (int v : {ar.di_state, ar.do_h, ar.do_a, ar.ds_a, ar.ds_h, ar.so_h, ar.so_mus, ar.so_log_sigmas, ar.so_corrs})
-      if (v < 0) return Status::CorruptModel(who + "a decoder graph lacks one of its inputs or outputs");
-    ar.P = static_cast<int>(value_floats(di, ar.do_a));
-    ar.H = static_cast<int>(value_floats(ds, ar.ds_h));
-    if (ar.P != 2) return Status::Unsupported(who + "the decoder does not predict 2 dims");
-    if (static_cast<int>(value_floats(di, ar.di_state)) != ar.D)
-      return Status::CorruptModel(who + "decoder state size differs from the history's");
+    if (Status s = bind_decoder(ar, def); !s.ok()) return Status(s.code(), who + s.message());
     if (ar.unicycle) {
       ar.ii_x = ar.initializer.input(ValueRole::Condition);
       ar.ii_phi = ar.initializer.input(ValueRole::VelocityHeading);
