@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "field_table.h"
 #include "trajrt/predictor.h"
 #include "reference_noise.h"
 #include "trajrt/scene_inputs.h"
@@ -14,64 +15,17 @@
 namespace trajrt::golden {
 namespace {
 
-class Fields {
- public:
-  Fields() {
-    for (auto [name, tol] : {std::pair{"x_st", 1e-6}, {"states_st", 1e-6}, {"edge_scaling", 1e-6},
-                             {"neighbor_ids", 0.0}, {"x_enc", 1e-5}, {"pz", 1e-5}, {"ml", 1e-4},
-                             {"modes", 1e-4}, {"ml_gmm_mus", 1e-4}, {"ml_gmm_cov", 1e-4},
-                             {"ml_unicycle", 1e-4}, {"modes_unicycle", 1e-4}, {"ml_gmm_mus_unicycle", 1e-4},
-                             {"ml_gmm_cov_unicycle", 1e-4},
-                             {"map_encoding", 1e-5}, {"robot_future_st", 1e-6}, {"map_patch", 1e-4},
-                             {"ml_control_mus", 1e-4}, {"ml_control_log_sigmas", 1e-4},
-                             {"ml_control_corrs", 1e-4},
-                             // Informational: the reference's float32 noise (never fails).
-                             {"reference_noise_pos", INFINITY}, {"reference_noise_cov", INFINITY}}) {
-      FieldResult f;
-      f.name = name;
-      f.tolerance = tol;
-      fields_.push_back(f);
-    }
-  }
-  FieldResult& operator[](const std::string& name) {
-    for (auto& f : fields_)
-      if (f.name == name) return f;
-    FieldResult f;
-    f.name = name;
-    fields_.push_back(f);
-    return fields_.back();
-  }
-  // Records |a - b| / scale (NaN must pair with NaN: a NaN on one side only counts as
-  // infinite error).
-  void compare(const std::string& field, double ours, double ref, const std::string& where, double scale = 1.0) {
-    FieldResult& f = (*this)[field];
-    double err;
-    if (std::isnan(ref) || std::isnan(ours)) err = (std::isnan(ref) && std::isnan(ours)) ? 0.0 : INFINITY;
-    else err = std::fabs(ours - ref) / scale;
-    ++f.compared;
-    if (err > f.max_error || (f.compared == 1 && f.worst_case.empty())) {
-      if (err > f.max_error) f.max_error = err;
-      f.worst_case = where;
-    }
-  }
-  void count_mismatch(const std::string& field, bool mismatch, const std::string& where) {
-    FieldResult& f = (*this)[field];
-    ++f.compared;
-    if (mismatch) {
-      f.max_error += 1;
-      if (f.worst_case.empty()) f.worst_case = where;
-    }
-  }
-  std::vector<FieldResult> take() {
-    std::vector<FieldResult> out;
-    for (auto& f : fields_)
-      if (f.compared) out.push_back(f);
-    return out;
-  }
-
- private:
-  std::vector<FieldResult> fields_;
-};
+// The fields of a golden check in report order, with their tolerances.
+FieldTable make_fields() {
+  return FieldTable({{"x_st", 1e-6}, {"states_st", 1e-6}, {"edge_scaling", 1e-6}, {"neighbor_ids", 0.0},
+                     {"x_enc", 1e-5}, {"pz", 1e-5}, {"ml", 1e-4}, {"modes", 1e-4}, {"ml_gmm_mus", 1e-4},
+                     {"ml_gmm_cov", 1e-4}, {"ml_unicycle", 1e-4}, {"modes_unicycle", 1e-4},
+                     {"ml_gmm_mus_unicycle", 1e-4}, {"ml_gmm_cov_unicycle", 1e-4}, {"map_encoding", 1e-5},
+                     {"robot_future_st", 1e-6}, {"map_patch", 1e-4}, {"ml_control_mus", 1e-4},
+                     {"ml_control_log_sigmas", 1e-4}, {"ml_control_corrs", 1e-4},
+                     // Informational: the reference's float32 noise (never fails).
+                     {"reference_noise_pos", INFINITY}, {"reference_noise_cov", INFINITY}});
+}
 
 std::string where(const GoldenCase& c) { return "t=" + std::to_string(c.t) + " node " + c.node_id; }
 
@@ -130,7 +84,7 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
   for (size_t i = 0; i < tracks.size(); ++i) index_of[golden.nodes[i].id] = i;
   const int T = inputs.history_steps();
 
-  Fields fields;
+  FieldTable fields = make_fields();
   PredictRequest request;
   request.most_likely = true;
   request.all_modes = true;

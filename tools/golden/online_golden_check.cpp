@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "field_table.h"
 #include "json_array.h"
 #include "trajrt/scene_inputs.h"
 
@@ -112,50 +113,6 @@ Result<OnlineGoldenFile> load_unchecked(const std::string& path) {
   return g;
 }
 
-// Max-error bookkeeping per field (as golden_check.cpp).
-class Fields {
- public:
-  explicit Fields(std::initializer_list<std::pair<const char*, double>> order) {
-    for (auto [name, tol] : order) add(name, tol);
-  }
-  FieldResult& add(const std::string& name, double tol) {
-    for (auto& f : fields_)
-      if (f.name == name) return f;
-    FieldResult f;
-    f.name = name;
-    f.tolerance = tol;
-    fields_.push_back(f);
-    return fields_.back();
-  }
-  void compare(const std::string& field, double ours, double ref, const std::string& where) {
-    FieldResult& f = add(field, 0);
-    double err;
-    if (std::isnan(ref) || std::isnan(ours)) err = (std::isnan(ref) && std::isnan(ours)) ? 0.0 : INFINITY;
-    else err = std::fabs(ours - ref);
-    ++f.compared;
-    if (err > f.max_error || f.worst_case.empty()) {
-      if (err > f.max_error) f.max_error = err;
-      f.worst_case = where;
-    }
-  }
-  void count_mismatch(const std::string& field, bool mismatch, const std::string& where) {
-    FieldResult& f = add(field, 0);
-    ++f.compared;
-    if (mismatch) {
-      f.max_error += 1;
-      if (f.worst_case.empty()) f.worst_case = where;
-    }
-  }
-  std::vector<FieldResult> take() {
-    std::vector<FieldResult> out;
-    for (auto& f : fields_)
-      if (f.compared) out.push_back(f);
-    return out;
-  }
-
- private:
-  std::vector<FieldResult> fields_;
-};
 
 }  // namespace
 
@@ -231,7 +188,7 @@ Result<CheckResult> check_online_golden(const std::shared_ptr<const Model>& mode
   request.all_modes = true;
   SceneInputs inputs(*model);
 
-  Fields fields({{"pz", 1e-5}, {"ml", 1e-4}, {"modes", 1e-4}, {"pz_unicycle", 1e-5}, {"ml_unicycle", 5e-3},
+  FieldTable fields({{"pz", 1e-5}, {"ml", 1e-4}, {"modes", 1e-4}, {"pz_unicycle", 1e-5}, {"ml_unicycle", 5e-3},
                  {"modes_unicycle", 5e-3}, {"predicted_nodes", 0}, {"lstm_steps", 0}, {"edge_lstm_steps", 0},
                  {"neighbor_ids", 0}, {"edge_scaling", 1e-6}});
   size_t records = 0;
