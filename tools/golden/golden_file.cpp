@@ -18,7 +18,7 @@ using nlohmann::json;
 
 }  // namespace
 
-std::vector<AgentTrack> GoldenFile::tracks() const {
+std::vector<AgentTrack> GoldenScene::tracks() const {
   std::vector<AgentTrack> out;
   out.reserve(nodes.size());
   for (const GoldenNode& n : nodes) {
@@ -33,6 +33,60 @@ std::vector<AgentTrack> GoldenFile::tracks() const {
     out.push_back(a);
   }
   return out;
+}
+
+namespace {
+
+// The bytes of `file`, a path relative to the golden file at `path`.
+Status read_beside(const std::string& path, const std::string& file, std::vector<uint8_t>& bytes) {
+  const std::string dir = path.find('/') == std::string::npos ? "." : path.substr(0, path.find_last_of('/'));
+  std::ifstream raw(dir + "/" + file, std::ios::binary);
+  if (!raw) return Status::IoError(path + ": cannot open " + dir + "/" + file);
+  bytes.assign(std::istreambuf_iterator<char>(raw), std::istreambuf_iterator<char>());
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status read_golden_scene(const json& j, const std::string& path, GoldenScene& out) {
+  if (!j.contains("scene") || !j["scene"].is_object() || !j["scene"].contains("nodes"))
+    return Status::InvalidArgument(path + ": no scene.nodes");
+  const json& scene = j["scene"];
+  out.dt = scene.value("dt", 0.0);
+  for (const json& n : scene["nodes"]) {
+    GoldenNode node;
+    node.id = n.value("id", "");
+    node.type = n.value("type", "");
+    node.first_timestep = n.value("first_timestep", 0);
+    node.is_robot = n.value("is_robot", false);
+    Array states;
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("states", json::array()), states, "node " + node.id + " states"));
+    if (states.shape.size() != 2) return Status::InvalidArgument(path + ": node " + node.id + " states are not [steps][dim]");
+    node.state_dim = states.shape[1];
+    node.states = std::move(states.data);
+    out.nodes.push_back(std::move(node));
+  }
+  // Non-map models' files describe the map but ship no raster (data_file null).
+  if (scene.contains("map") && scene["map"].is_object() && scene["map"].value("data_file", json()).is_string()) {
+    const json& m = scene["map"];
+    Array shape, homography;
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(m.value("shape", json()), shape, "scene.map.shape"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(m.value("homography", json()), homography, "scene.map.homography"));
+    if (shape.data.size() != 3 || homography.data.size() != 9)
+      return Status::InvalidArgument(path + ": scene.map needs a [C, X, Y] shape and a 3x3 homography");
+    TRAJRT_RETURN_IF_ERROR(read_beside(path, m.value("data_file", ""), out.map_data));
+    const size_t expect = static_cast<size_t>(shape.data[0] * shape.data[1] * shape.data[2]);
+    if (out.map_data.size() != expect)
+      return Status::InvalidArgument(path + ": map raster has " + std::to_string(out.map_data.size()) +
+                                     " bytes, its shape says " + std::to_string(expect));
+    out.has_map = true;
+    out.map.channels = static_cast<int>(shape.data[0]);
+    out.map.size_x = static_cast<int>(shape.data[1]);
+    out.map.size_y = static_cast<int>(shape.data[2]);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) out.map.homography[r][c] = homography.data[static_cast<size_t>(r * 3 + c)];
+  }
+  return Status::Ok();
 }
 
 Result<GoldenFile> GoldenFile::load(const std::string& path) {
@@ -54,54 +108,11 @@ Result<GoldenFile> GoldenFile::load_unchecked(const std::string& path) {
   if (g.format != "tpp-golden-1") return Status::InvalidArgument(path + ": format '" + g.format + "' is not tpp-golden-1");
   g.model = j.value("model", "");
   g.derivative = j.value("derivative", "");
-  if (!j.contains("scene") || !j["scene"].is_object() || !j["scene"].contains("nodes"))
-    return Status::InvalidArgument(path + ": no scene.nodes");
-  const json& scene = j["scene"];
-  g.dt = scene.value("dt", 0.0);
-  for (const json& n : scene["nodes"]) {
-    GoldenNode node;
-    node.id = n.value("id", "");
-    node.type = n.value("type", "");
-    node.first_timestep = n.value("first_timestep", 0);
-    node.is_robot = n.value("is_robot", false);
-    Array states;
-    TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("states", json::array()), states, "node " + node.id + " states"));
-    if (states.shape.size() != 2) return Status::InvalidArgument(path + ": node " + node.id + " states are not [steps][dim]");
-    node.state_dim = states.shape[1];
-    node.states = std::move(states.data);
-    g.nodes.push_back(std::move(node));
-  }
-  const std::string dir = path.find('/') == std::string::npos ? "." : path.substr(0, path.find_last_of('/'));
-  auto read_raw = [&](const std::string& file, std::vector<uint8_t>& bytes) -> Status {
-    std::ifstream raw(dir + "/" + file, std::ios::binary);
-    if (!raw) return Status::IoError(path + ": cannot open " + dir + "/" + file);
-    bytes.assign(std::istreambuf_iterator<char>(raw), std::istreambuf_iterator<char>());
-    return Status::Ok();
-  };
-  // Non-map models' files describe the map but ship no raster (data_file null).
-  if (scene.contains("map") && scene["map"].is_object() && scene["map"].value("data_file", json()).is_string()) {
-    const json& m = scene["map"];
-    Array shape, homography;
-    TRAJRT_RETURN_IF_ERROR(flatten_json_array(m.value("shape", json()), shape, "scene.map.shape"));
-    TRAJRT_RETURN_IF_ERROR(flatten_json_array(m.value("homography", json()), homography, "scene.map.homography"));
-    if (shape.data.size() != 3 || homography.data.size() != 9)
-      return Status::InvalidArgument(path + ": scene.map needs a [C, X, Y] shape and a 3x3 homography");
-    TRAJRT_RETURN_IF_ERROR(read_raw(m.value("data_file", ""), g.map_data));
-    const size_t expect = static_cast<size_t>(shape.data[0] * shape.data[1] * shape.data[2]);
-    if (g.map_data.size() != expect)
-      return Status::InvalidArgument(path + ": map raster has " + std::to_string(g.map_data.size()) +
-                                     " bytes, its shape says " + std::to_string(expect));
-    g.has_map = true;
-    g.map.channels = static_cast<int>(shape.data[0]);
-    g.map.size_x = static_cast<int>(shape.data[1]);
-    g.map.size_y = static_cast<int>(shape.data[2]);
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) g.map.homography[r][c] = homography.data[static_cast<size_t>(r * 3 + c)];
-  }
+  TRAJRT_RETURN_IF_ERROR(read_golden_scene(j, path, g));
   if (j.contains("map_patches") && j["map_patches"].is_object() &&
       j["map_patches"].value("data_file", json()).is_string()) {
     std::vector<uint8_t> bytes;
-    TRAJRT_RETURN_IF_ERROR(read_raw(j["map_patches"].value("data_file", ""), bytes));
+    TRAJRT_RETURN_IF_ERROR(read_beside(path, j["map_patches"].value("data_file", ""), bytes));
     Array shape;
     TRAJRT_RETURN_IF_ERROR(flatten_json_array(j["map_patches"].value("shape", json()), shape, "map_patches.shape"));
     size_t n = 1;

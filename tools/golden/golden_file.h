@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <map>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -53,25 +54,32 @@ struct GoldenNode {
   std::vector<double> states;  // [steps][state_dim]
 };
 
-struct GoldenFile {
-  std::string path, format, model, derivative;
+// What the offline and the online golden formats share: the scene's nodes with their
+// states, and the map raster if the file ships one (nuScenes map models).
+struct GoldenScene {
   double dt = 0;
   std::vector<GoldenNode> nodes;
-  std::vector<GoldenCase> cases;
-  // The scene map (nuScenes map models): raster bytes beside the JSON file.
   bool has_map = false;
-  std::vector<uint8_t> map_data;
-  SceneMap map;  // views map_data
-  // A few CNN inputs (before *2-1) the original cropped: [n][C][H][W].
-  Array map_patches;
+  std::vector<uint8_t> map_data;  // raster bytes beside the JSON file
+  SceneMap map;                   // views map_data
 
   // The Scene of this file: tracks as tracks() returns them, and the map if any.
   Scene scene(const std::vector<AgentTrack>& tracks) const {
     return Scene{dt, tracks.data(), tracks.size(), has_map ? &map : nullptr};
   }
-
-  // Tracks viewing this file's nodes (valid while the GoldenFile lives, unmodified).
+  // Tracks viewing this file's nodes (valid while the file lives, unmodified).
   std::vector<AgentTrack> tracks() const;
+};
+
+// Reads j["scene"] of the golden file at `path` into `out` (the map raster from beside
+// the file). Set out.map.data = out.map_data.data() once `out` has its final place.
+Status read_golden_scene(const nlohmann::json& j, const std::string& path, GoldenScene& out);
+
+struct GoldenFile : GoldenScene {
+  std::string path, format, model, derivative;
+  std::vector<GoldenCase> cases;
+  // A few CNN inputs (before *2-1) the original cropped: [n][C][H][W].
+  Array map_patches;
 
   static Result<GoldenFile> load(const std::string& path);
 

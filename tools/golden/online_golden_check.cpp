@@ -37,44 +37,7 @@ Result<OnlineGoldenFile> load_unchecked(const std::string& path) {
     g.first_t = j["stream"].value("first_t", 0);
     g.last_t = j["stream"].value("last_t", -1);
   }
-  if (!j.contains("scene") || !j["scene"].is_object() || !j["scene"].contains("nodes"))
-    return Status::InvalidArgument(path + ": no scene.nodes");
-  const json& scene = j["scene"];
-  g.dt = scene.value("dt", 0.0);
-  for (const json& n : scene["nodes"]) {
-    GoldenNode node;
-    node.id = n.value("id", "");
-    node.type = n.value("type", "");
-    node.first_timestep = n.value("first_timestep", 0);
-    node.is_robot = n.value("is_robot", false);
-    Array states;
-    TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("states", json::array()), states, "node " + node.id + " states"));
-    if (states.shape.size() != 2) return Status::InvalidArgument(path + ": node " + node.id + " states are not [steps][dim]");
-    node.state_dim = states.shape[1];
-    node.states = std::move(states.data);
-    g.nodes.push_back(std::move(node));
-  }
-  const std::string dir = path.find('/') == std::string::npos ? "." : path.substr(0, path.find_last_of('/'));
-  if (scene.contains("map") && scene["map"].is_object() && scene["map"].value("data_file", json()).is_string()) {
-    const json& m = scene["map"];
-    Array shape, homography;
-    TRAJRT_RETURN_IF_ERROR(flatten_json_array(m.value("shape", json()), shape, "scene.map.shape"));
-    TRAJRT_RETURN_IF_ERROR(flatten_json_array(m.value("homography", json()), homography, "scene.map.homography"));
-    if (shape.data.size() != 3 || homography.data.size() != 9)
-      return Status::InvalidArgument(path + ": scene.map needs a [C, X, Y] shape and a 3x3 homography");
-    const std::string file = dir + "/" + m.value("data_file", "");
-    std::ifstream raw(file, std::ios::binary);
-    if (!raw) return Status::IoError(path + ": cannot open " + file);
-    g.map_data.assign(std::istreambuf_iterator<char>(raw), std::istreambuf_iterator<char>());
-    const size_t expect = static_cast<size_t>(shape.data[0] * shape.data[1] * shape.data[2]);
-    if (g.map_data.size() != expect) return Status::InvalidArgument(path + ": map raster size does not match its shape");
-    g.has_map = true;
-    g.map.channels = static_cast<int>(shape.data[0]);
-    g.map.size_x = static_cast<int>(shape.data[1]);
-    g.map.size_y = static_cast<int>(shape.data[2]);
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) g.map.homography[r][c] = homography.data[static_cast<size_t>(r * 3 + c)];
-  }
+  TRAJRT_RETURN_IF_ERROR(read_golden_scene(j, path, g));
   auto edges = [&](const json& e, std::map<std::string, GoldenNeighbors>& out, const std::string& what) -> Status {
     if (!e.is_object()) return Status::Ok();
     for (auto it = e.begin(); it != e.end(); ++it) {
@@ -116,21 +79,6 @@ Result<OnlineGoldenFile> load_unchecked(const std::string& path) {
 
 }  // namespace
 
-std::vector<AgentTrack> OnlineGoldenFile::tracks() const {
-  std::vector<AgentTrack> out;
-  for (const GoldenNode& n : nodes) {
-    AgentTrack a;
-    a.id = n.id;
-    a.type = n.type;
-    a.first_timestep = n.first_timestep;
-    a.state_dim = n.state_dim;
-    a.num_steps = n.state_dim ? static_cast<int>(n.states.size() / static_cast<size_t>(n.state_dim)) : 0;
-    a.states = n.states.data();
-    a.is_robot = n.is_robot;
-    out.push_back(a);
-  }
-  return out;
-}
 
 std::vector<FrameAgent> OnlineGoldenFile::frame(int t) const {
   std::vector<FrameAgent> out;

@@ -47,20 +47,10 @@ struct OnlineStep {
   std::vector<OnlineRecord> nodes;
 };
 
-struct OnlineGoldenFile {
+struct OnlineGoldenFile : GoldenScene {
   std::string path, format, model, derivative;
-  double dt = 0;
   int prediction_horizon = 0, first_t = 0, last_t = -1;
-  std::vector<GoldenNode> nodes;
   std::vector<OnlineStep> steps;
-  bool has_map = false;
-  std::vector<uint8_t> map_data;
-  SceneMap map;  // views map_data
-
-  std::vector<AgentTrack> tracks() const;
-  Scene scene(const std::vector<AgentTrack>& tracks) const {
-    return Scene{dt, tracks.data(), tracks.size(), has_map ? &map : nullptr};
-  }
   // The frame of step t: every node with a state at t, full state rows.
   std::vector<FrameAgent> frame(int t) const;
 
