@@ -201,7 +201,6 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
 
     TRAJRT_RETURN_IF_ERROR(detail::bind_decoder(ar, def));
     const GraphDef& ds = def.decoder_step;
-    ar.ds_robot = ds.find_input(ValueRole::RobotStep);
     if (ar.ds_robot >= 0 && (ar.in_robot_future < 0 || value_floats(ds, ar.ds_robot) != static_cast<size_t>(ar.Dr)))
       return Status::CorruptModel(def.node_type + ": the decoder reads robot rows the encoder does not have");
     if (ar.unicycle) {
