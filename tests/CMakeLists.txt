@@ -97,6 +97,8 @@ trajrt_runtime_gtest(predictor_input_errors_test runtime/predictor_input_errors_
 trajrt_runtime_gtest(prediction_outputs_test runtime/prediction_outputs_test.cpp)
 trajrt_runtime_gtest(eth_ucy_reader_test data/eth_ucy_reader_test.cpp)
 
+include(${CMAKE_CURRENT_SOURCE_DIR}/golden_suite.cmake)
+
 # check-golden's exit codes: 0 within tolerance, 2 unusable input.
 add_test(NAME cli.check_golden_eth_vel
          COMMAND trajrt check-golden --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # convert_all.sh BUILD_DIR SHARED_DIR
 # Converts the 14 released Trajectron++ models into BUILD_DIR/models/<name>.trajrt
-# (+ <name>.dump, every tensor, for the bit-exactness test). The CTest fixture
+# (+ <name>.dump, every tensor, for the bit-exactness test), and every model of
+# SHARED_DIR/trajectron/goldens_config into BUILD_DIR/models/<variant>.trajrt (except
+# those tests/golden_pending.txt lists). The CTest fixture
 # `convert_models` runs this before every test that reads a model.
 # A model is reconverted only when its output is older than its checkpoint,
 # config, the schema or any converter source, so repeated ctest runs are quick.
@@ -41,8 +43,9 @@ up_to_date() {  # name ckpt config
   [[ "$out_time" -gt "${newest_tool%.*}" ]]
 }
 
-convert_one() {  # name env checkpoint_file
-  local name=$1 env=$2 ckpt="$models_src/$1/$3" config="$models_src/$1/config.json"
+convert_one() {  # name env checkpoint_file [source_dir]
+  local name=$1 env=$2 src=${4:-$models_src}
+  local ckpt="$src/$1/$3" config="$src/$1/config.json"
   if up_to_date "$name" "$ckpt" "$config"; then
     echo "convert_all: $name up to date"
     return 0
@@ -61,5 +64,19 @@ for name in "${pedestrian_models[@]}"; do
 done
 for name in "${nuscenes_models[@]}"; do
   convert_one "$name" nuscenes model_registrar-12.pt || { echo "convert_all: $name FAILED" >&2; failed=1; }
+done
+# The config variants: pedestrian ones were made on the eth environment, vehicle ones
+# on the nuScenes-like synthetic environment (../shared/trajectron/GOLDEN_FORMAT_CONFIG.md).
+config_src="$2/trajectron/goldens_config"
+pending="$repo_dir/tests/golden_pending.txt"
+for dir in "$config_src"/*/; do
+  name=$(basename "$dir")
+  if grep -qx "goldens_config/$name" "$pending"; then
+    echo "convert_all: $name pending (tests/golden_pending.txt)"
+    continue
+  fi
+  env=eth_ucy
+  [[ "$name" == veh_* ]] && env=nuscenes
+  convert_one "$name" "$env" model_registrar-0.pt "$config_src" || { echo "convert_all: $name FAILED" >&2; failed=1; }
 done
 exit $failed
