@@ -1,9 +1,6 @@
 // The four nuScenes models (vehicles, pedestrians, maps, robot future) against the
-// original's goldens on the synthetic scenes. Every field meets its tolerance except
-// the unicycle-integrated vehicle trajectories (*_unicycle fields), whose golden values
-// carry the original's float32 rounding noise (see tools/golden/golden_check.h); those
-// are printed with the reference noise beside them and pinned to a 2e-3 m bound here so
-// a real regression (a wrong formula is off by metres) still fails.
+// original's goldens on the synthetic scenes: every field within the one contract of
+// tools/golden/golden_check.h (vehicle trajectories against the *_f64 fields).
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -31,21 +28,42 @@ TEST_P(NuScenesGoldens, FieldsWithinTolerance) {
   auto result = golden::check_golden(*model, *golden);
   ASSERT_TRUE(result.ok()) << result.status();
   std::cout << result->to_text();
-  bool saw_map = false, saw_robot = false;
+  bool saw_map = false, saw_robot = false, saw_f64 = false;
   for (const auto& f : result->fields) {
     saw_map |= f.name == "map_encoding";
     saw_robot |= f.name == "robot_future_st";
-    const bool unicycle = f.name.size() > 9 && f.name.compare(f.name.size() - 9, 9, "_unicycle") == 0;
-    if (unicycle) {
-      const double bound = f.name == "ml_gmm_cov_unicycle" ? 0.5 : 2e-3;  // relative / metres
-      EXPECT_LE(f.max_error, bound) << c.model << " " << c.scene << " " << f.name << " at " << f.worst_case;
-    } else {
-      EXPECT_LE(f.max_error, f.tolerance) << c.model << " " << c.scene << " " << f.name << " at " << f.worst_case;
-    }
+    saw_f64 |= f.name == "ml_f64";
+    EXPECT_LE(f.max_error, f.tolerance) << c.model << " " << c.scene << " " << f.name << " at " << f.worst_case;
   }
+  EXPECT_TRUE(result->ok());
   const std::string m = c.model;
   EXPECT_EQ(saw_map, m == "int_ee_me" || m == "robot");
   EXPECT_EQ(saw_robot, m == "robot");
+  EXPECT_EQ(saw_f64, m != "vel_ee");  // the unicycle models' vehicles are judged by the float64 twins
+}
+
+// A Unicycle case without its float64 twins cannot be judged: bad input, not a pass.
+TEST(NuScenesGoldenInput, UnicycleCaseWithoutFloat64TwinsIsRefused) {
+  auto model = Model::load(testing::model_path("int_ee"));
+  ASSERT_TRUE(model.ok()) << model.status();
+  const std::string path = std::string(TRAJRT_SHARED_DIR) + "/trajectron/goldens/int_ee/synA_curve.json";
+  for (int strip = 0; strip < 3; ++strip) {
+    auto golden = golden::GoldenFile::load(path);
+    ASSERT_TRUE(golden.ok()) << golden.status();
+    size_t vehicles = 0;
+    for (golden::GoldenCase& c : golden->cases) {
+      if (c.ml_f64.empty()) continue;
+      ++vehicles;
+      if (strip == 0) c.ml_f64 = {};
+      if (strip == 1) c.modes_f64 = {};
+      if (strip == 2) c.ml_gmm_f64_mus = {};
+    }
+    ASSERT_GT(vehicles, 0u);
+    auto result = golden::check_golden(*model, *golden);
+    ASSERT_FALSE(result.ok()) << "stripped twin " << strip;
+    EXPECT_EQ(result.status().code(), StatusCode::invalid_argument);
+    EXPECT_NE(result.status().message().find("float64 twins"), std::string::npos) << result.status();
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, NuScenesGoldens,

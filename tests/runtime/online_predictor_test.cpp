@@ -46,6 +46,28 @@ TEST_P(OnlineGoldens, IncrementalMatchesTheOriginalOnlineMode) {
   EXPECT_GT(result->cases, 100u);
 }
 
+// A vehicle record without its float64 twins cannot be judged: bad input, not a pass.
+TEST(OnlineGoldenInput, UnicycleRecordWithoutFloat64TwinsIsRefused) {
+  auto model = Model::load(testing::model_path("int_ee"));
+  ASSERT_TRUE(model.ok()) << model.status();
+  for (bool strip_modes : {false, true}) {
+    auto golden = golden::OnlineGoldenFile::load(golden_path("int_ee/synA_intersection.json"));
+    ASSERT_TRUE(golden.ok()) << golden.status();
+    size_t vehicles = 0;
+    for (golden::OnlineStep& step : golden->steps)
+      for (golden::OnlineRecord& r : step.nodes)
+        if (!r.ml_f64.empty()) {
+          ++vehicles;
+          (strip_modes ? r.modes_f64 : r.ml_f64) = {};
+        }
+    ASSERT_GT(vehicles, 0u);
+    auto result = golden::check_online_golden(*model, *golden);
+    ASSERT_FALSE(result.ok()) << (strip_modes ? "modes_f64" : "ml_f64") << " stripped";
+    EXPECT_EQ(result.status().code(), StatusCode::invalid_argument);
+    EXPECT_NE(result.status().message().find("float64 twins"), std::string::npos) << result.status();
+  }
+}
+
 // Largest |a - b| per field, split by dynamics.
 struct MaxErr {
   std::map<std::string, double> err;
@@ -113,12 +135,16 @@ TEST_P(OnlineGoldens, WindowEqualsOfflineAtEveryStep) {
       for (const golden::OnlineRecord& r : step.nodes) {
         if (r.id != id || r.offline_pz.empty()) continue;
         ++golden_records;
+        // Vehicles against the float64 twins (tools/golden/golden_check.h).
+        const golden::Array& ml = uni ? r.offline_ml_f64 : r.offline_ml;
+        const golden::Array& modes = uni ? r.offline_modes_f64 : r.offline_modes;
+        ASSERT_EQ(ml.data.size(), static_cast<size_t>(PH * 2)) << "t=" << t << " " << id;
+        ASSERT_EQ(modes.data.size(), static_cast<size_t>(K * PH * 2)) << "t=" << t << " " << id;
         for (int k = 0; k < K; ++k) vs_golden.add("pz" + sfx, on.pz(b)[k], r.offline_pz.data[static_cast<size_t>(k)]);
-        for (int k = 0; k < PH * 2; ++k)
-          vs_golden.add("ml" + sfx, on.most_likely(b)[k], r.offline_ml.data[static_cast<size_t>(k)]);
+        for (int k = 0; k < PH * 2; ++k) vs_golden.add("ml" + sfx, on.most_likely(b)[k], ml.data[static_cast<size_t>(k)]);
         for (int z = 0; z < K; ++z)
           for (int k = 0; k < PH * 2; ++k)
-            vs_golden.add("modes" + sfx, on.mode(b, z)[k], r.offline_modes.data[static_cast<size_t>(z * PH * 2 + k)]);
+            vs_golden.add("modes" + sfx, on.mode(b, z)[k], modes.data[static_cast<size_t>(z * PH * 2 + k)]);
       }
     }
   }
@@ -131,14 +157,14 @@ TEST_P(OnlineGoldens, WindowEqualsOfflineAtEveryStep) {
   // Same scene, step and derivative: the same computation (up to neighbour summation order).
   for (const char* f : {"pz", "pz_unicycle"}) EXPECT_LE(vs_offline[f], 1e-5) << f;
   for (const char* f : {"ml", "modes", "ml_unicycle", "modes_unicycle"}) EXPECT_LE(vs_offline[f], 1e-4) << f;
-  // Against the original's offline predictions: the offline goldens' tolerances (vehicle
-  // positions carry the original's float32 unicycle rounding, reported above).
+  // Against the original's offline predictions: the offline goldens' contract (vehicle
+  // positions against offline_ml_f64 / offline_modes_f64).
   EXPECT_LE(vs_golden["pz"], 1e-5);
   EXPECT_LE(vs_golden["pz_unicycle"], 1e-5);
   EXPECT_LE(vs_golden["ml"], 1e-4);
   EXPECT_LE(vs_golden["modes"], 1e-4);
-  EXPECT_LE(vs_golden["ml_unicycle"], 5e-3);
-  EXPECT_LE(vs_golden["modes_unicycle"], 5e-3);
+  EXPECT_LE(vs_golden["ml_unicycle"], golden::kUnicycleTolerance);
+  EXPECT_LE(vs_golden["modes_unicycle"], golden::kUnicycleTolerance);
 }
 
 INSTANTIATE_TEST_SUITE_P(Files, OnlineGoldens, ::testing::ValuesIn(kGoldens),

@@ -3,7 +3,6 @@
 add_library(trajrt_golden STATIC
   golden_file.cpp
   golden_check.cpp
-  reference_noise.cpp
   json_array.cpp)
 target_include_directories(trajrt_golden PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trajrt_golden PUBLIC trajrt_runtime PRIVATE nlohmann_json::nlohmann_json)

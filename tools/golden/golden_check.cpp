@@ -9,25 +9,64 @@
 
 #include "field_table.h"
 #include "trajrt/predictor.h"
-#include "reference_noise.h"
 #include "trajrt/scene_inputs.h"
 
 namespace trajrt::golden {
 namespace {
 
-// The fields of a golden check in report order, with their tolerances.
+// The fields of a golden check in report order, with their tolerances. Unicycle agents'
+// trajectories are judged by the *_f64 fields (see the header).
 FieldTable make_fields() {
   return FieldTable({{"x_st", 1e-6}, {"states_st", 1e-6}, {"edge_scaling", 1e-6}, {"neighbor_ids", 0.0},
                      {"x_enc", 1e-5}, {"pz", 1e-5}, {"ml", 1e-4}, {"modes", 1e-4}, {"ml_gmm_mus", 1e-4},
-                     {"ml_gmm_cov", 1e-4}, {"ml_unicycle", 1e-4}, {"modes_unicycle", 1e-4},
-                     {"ml_gmm_mus_unicycle", 1e-4}, {"ml_gmm_cov_unicycle", 1e-4}, {"map_encoding", 1e-5},
-                     {"robot_future_st", 1e-6}, {"map_patch", 1e-4}, {"ml_control_mus", 1e-4},
-                     {"ml_control_log_sigmas", 1e-4}, {"ml_control_corrs", 1e-4},
-                     // Informational: the reference's float32 noise (never fails).
-                     {"reference_noise_pos", INFINITY}, {"reference_noise_cov", INFINITY}});
+                     {"ml_gmm_cov", 1e-4}, {"ml_f64", kUnicycleTolerance}, {"modes_f64", kUnicycleTolerance},
+                     {"ml_gmm_mus_f64", kUnicycleTolerance}, {"ml_gmm_cov_f64", kUnicycleTolerance},
+                     {"map_encoding", 1e-5}, {"robot_future_st", 1e-6}, {"map_patch", 1e-4},
+                     {"ml_control_mus", 1e-4}, {"ml_control_log_sigmas", 1e-4}, {"ml_control_corrs", 1e-4}});
 }
 
 std::string where(const GoldenCase& c) { return "t=" + std::to_string(c.t) + " node " + c.node_id; }
+
+// The golden trajectories a case's predictions are judged by, and the suffix of their field names.
+struct TrajectoryRefs {
+  const Array *ml, *modes, *gmm_mus, *gmm_cov;
+  const char* suffix;
+};
+
+// Unicycle agents are held to the float64 twins; a file without them for such an agent is bad input.
+Result<TrajectoryRefs> trajectory_refs(const GoldenFile& golden, const GoldenCase& c, const AgentModel& am,
+                                       const std::string& at) {
+  if (am.dynamics.kind != DynamicsKind::Unicycle) return TrajectoryRefs{&c.ml, &c.modes, &c.ml_gmm_mus, &c.ml_gmm_cov, ""};
+  const bool needs_modes = !c.modes.empty(), needs_gmm = !c.ml_gmm_mus.empty();
+  if (c.ml_f64.empty() || (needs_modes && c.modes_f64.empty()) || (needs_gmm && c.ml_gmm_f64_mus.empty()))
+    return Status::InvalidArgument(golden.path + ": " + at +
+                                   " is a Unicycle case without the float64 twins ml_f64 / modes_f64 / ml_gmm_f64 "
+                                   "(GOLDEN_FORMAT_NUS.md) that its trajectories are judged by");
+  return TrajectoryRefs{&c.ml_f64, &c.modes_f64, &c.ml_gmm_f64_mus, &c.ml_gmm_f64_cov, "_f64"};
+}
+
+// ml, modes and the most-likely position GMM (its covariance relative to the step's largest variance).
+Status compare_trajectories(const GoldenFile& golden, const GoldenCase& c, const AgentModel& am, const Prediction& pred,
+                            size_t slot, const std::string& at, FieldTable& fields) {
+  auto refs = trajectory_refs(golden, c, am, at);
+  if (!refs.ok()) return refs.status();
+  const std::string sfx = refs->suffix;
+  const size_t K = static_cast<size_t>(pred.latent_k()), PH = static_cast<size_t>(pred.horizon());
+  for (size_t k = 0; k < refs->ml->data.size() && k < PH * 2; ++k)
+    fields.compare("ml" + sfx, pred.most_likely(slot)[k], refs->ml->data[k], at);
+  for (size_t k = 0; k < refs->modes->data.size() && k < K * PH * 2; ++k)
+    fields.compare("modes" + sfx, pred.mode(slot, static_cast<int>(k / (PH * 2)))[k % (PH * 2)],
+                   refs->modes->data[k], at);
+  const Gaussian2* g = pred.most_likely_distribution(slot);
+  for (size_t k = 0; k < refs->gmm_mus->data.size() && k < PH * 2; ++k)
+    fields.compare("ml_gmm_mus" + sfx, g[k / 2].mu[k % 2], refs->gmm_mus->data[k], at);
+  for (size_t k = 0; k < PH && k * 4 + 3 < refs->gmm_cov->data.size(); ++k) {
+    const double* ref = &refs->gmm_cov->data[k * 4];
+    const double scale = std::max({std::fabs(ref[0]), std::fabs(ref[3]), 1e-12});
+    for (int m = 0; m < 4; ++m) fields.compare("ml_gmm_cov" + sfx, g[k].cov[m], ref[m], at, scale);
+  }
+  return Status::Ok();
+}
 
 }  // namespace
 
@@ -184,37 +223,7 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
     for (size_t k = 0; k < c.x_enc.data.size(); ++k) fields.compare("x_enc", pred.condition(slot)[k], c.x_enc.data[k], at);
     for (size_t k = 0; k < c.pz.data.size() && k < static_cast<size_t>(K); ++k)
       fields.compare("pz", pred.pz(slot)[k], c.pz.data[k], at);
-    // Unicycle agents: how much float32 rounding noise the reference's own formula has at
-    // this point (reference_noise.h). Reported beside the errors it explains; not subtracted.
-    if (am.dynamics.kind == DynamicsKind::Unicycle) {
-      std::vector<double> ml_pos_noise(static_cast<size_t>(PH)), ml_cov_noise(static_cast<size_t>(PH));
-      std::vector<double> mode_pos_noise(static_cast<size_t>(K * PH)), scratch_cov(static_cast<size_t>(PH));
-      const double* cur = SceneInputs::state_at(a, c.t);
-      const UnicycleStart s0{static_cast<float>(cur[0]), static_cast<float>(cur[1]), pred.agent(slot).initial_heading,
-                             std::hypot(static_cast<float>(cur[2]), static_cast<float>(cur[3]))};
-      const float dt = model->environment.dt;
-      unicycle_noise_envelope(s0, pred.most_likely_controls(slot), PH, dt, ml_pos_noise.data(), ml_cov_noise.data());
-      for (int z = 0; z < K; ++z)
-        unicycle_noise_envelope(s0, pred.mode_controls(slot, z), PH, dt, &mode_pos_noise[static_cast<size_t>(z * PH)],
-                                scratch_cov.data());
-      for (int k = 0; k < PH; ++k) fields.compare("reference_noise_cov", ml_cov_noise[static_cast<size_t>(k)], 0.0, at);
-      for (double n : mode_pos_noise) fields.compare("reference_noise_pos", n, 0.0, at);
-    }
-    // Unicycle agents' trajectories get their own fields (same tolerances): see the header.
-    const std::string dyn = am.dynamics.kind == DynamicsKind::Unicycle ? "_unicycle" : "";
-    for (size_t k = 0; k < c.ml.data.size() && k < static_cast<size_t>(PH * 2); ++k)
-      fields.compare("ml" + dyn, pred.most_likely(slot)[k], c.ml.data[k], at);
-    for (size_t k = 0; k < c.modes.data.size() && k < static_cast<size_t>(K * PH * 2); ++k)
-      fields.compare("modes" + dyn, pred.mode(slot, static_cast<int>(k / (PH * 2)))[k % (PH * 2)], c.modes.data[k],
-                     at);
-    const Gaussian2* g = pred.most_likely_distribution(slot);
-    for (size_t k = 0; k < c.ml_gmm_mus.data.size() && k < static_cast<size_t>(PH * 2); ++k)
-      fields.compare("ml_gmm_mus" + dyn, g[k / 2].mu[k % 2], c.ml_gmm_mus.data[k], at);
-    for (int k = 0; k < PH && static_cast<size_t>(k * 4 + 3) < c.ml_gmm_cov.data.size(); ++k) {
-      const double* ref = &c.ml_gmm_cov.data[static_cast<size_t>(k) * 4];
-      const double scale = std::max({std::fabs(ref[0]), std::fabs(ref[3]), 1e-12});
-      for (int m = 0; m < 4; ++m) fields.compare("ml_gmm_cov" + dyn, g[k].cov[m], ref[m], at, scale);
-    }
+    TRAJRT_RETURN_IF_ERROR(compare_trajectories(golden, c, am, pred, slot, at, fields));
     // The decoder's control-space Gaussians of the most-likely path (before the dynamics).
     const ControlGaussian* u = pred.most_likely_controls(slot);
     for (size_t k = 0; k < c.ml_control_mus.data.size() && k < static_cast<size_t>(PH * 2); ++k) {

@@ -13,11 +13,16 @@
 //   robot_future_st                 1e-6   (robot model)
 //   map_patch                       1e-4   (the cropped map before the CNN; float32 rounding
 //                                          of the original's inverse warp, see GOLDEN_FORMAT_NUS.md)
-// Unicycle agents' trajectory fields are reported separately (ml_unicycle, modes_unicycle,
-// ml_gmm_mus_unicycle, ml_gmm_cov_unicycle; same tolerances), beside reference_noise_pos /
-// _cov: the rounding noise of the original's float32 unicycle formula at the same points
-// (reference_noise.h), which exceeds 1e-4 m for small turn rates; where it does, so may
-// those errors (the reference fields are informational and never fail).
+//   ml_f64, modes_f64,              2e-4 m (Unicycle agents, i.e. vehicles, instead of ml, modes,
+//   ml_gmm_mus_f64                          ml_gmm_mus: against the golden's float64 twins)
+//   ml_gmm_cov_f64                  2e-4 relative to the step's largest variance
+// Vehicles: the original integrates the unicycle in float32 with a formula that cancels for
+// small turn rates (terms in a/w^2), so its float32 positions carry rounding noise of up to
+// 1.7e-3 m. The goldens' *_f64 fields are the same predictions integrated in float64 (as
+// trajrt does) on the original's float32 controls; a Unicycle case without them is bad
+// input. What is left is the reference's float32 rounding of the map-sampling coordinates
+// (up to 8.4e-5 in patch values), which passes through the CNN and the controls to a 40 m
+// vehicle path as up to ~1.5e-4 m: hence 2e-4 m, not 1e-4.
 #pragma once
 
 #include <memory>
@@ -29,6 +34,9 @@
 #include "trajrt/status.h"
 
 namespace trajrt::golden {
+
+// Tolerance of vehicle (Unicycle) trajectories against the *_f64 fields, offline and online.
+inline constexpr double kUnicycleTolerance = 2e-4;
 
 struct FieldResult {
   std::string name;

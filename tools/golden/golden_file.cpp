@@ -46,6 +46,13 @@ Status read_beside(const std::string& path, const std::string& file, std::vector
   return Status::Ok();
 }
 
+// A position GMM field {"mus": [PH][2], "cov": [PH][2][2]} of a case, if present.
+Status read_gmm(const json& c, const char* key, Array& mus, Array& cov, const std::string& what) {
+  if (!c.contains(key) || !c[key].is_object()) return Status::Ok();
+  TRAJRT_RETURN_IF_ERROR(flatten_json_array(c[key].value("mus", json()), mus, what + " " + key + ".mus"));
+  return flatten_json_array(c[key].value("cov", json()), cov, what + " " + key + ".cov");
+}
+
 }  // namespace
 
 Status read_golden_scene(const json& j, const std::string& path, GoldenScene& out) {
@@ -137,10 +144,10 @@ Result<GoldenFile> GoldenFile::load_unchecked(const std::string& path) {
     TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("map_encoding", json()), gc.map_encoding, what + " map_encoding"));
     if (c.contains("map_patch_index") && c["map_patch_index"].is_number_integer())
       gc.map_patch_index = c["map_patch_index"].get<int>();
-    if (c.contains("ml_gmm") && c["ml_gmm"].is_object()) {
-      TRAJRT_RETURN_IF_ERROR(flatten_json_array(c["ml_gmm"].value("mus", json()), gc.ml_gmm_mus, what + " ml_gmm.mus"));
-      TRAJRT_RETURN_IF_ERROR(flatten_json_array(c["ml_gmm"].value("cov", json()), gc.ml_gmm_cov, what + " ml_gmm.cov"));
-    }
+    TRAJRT_RETURN_IF_ERROR(read_gmm(c, "ml_gmm", gc.ml_gmm_mus, gc.ml_gmm_cov, what));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("ml_f64", json()), gc.ml_f64, what + " ml_f64"));
+    TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("modes_f64", json()), gc.modes_f64, what + " modes_f64"));
+    TRAJRT_RETURN_IF_ERROR(read_gmm(c, "ml_gmm_f64", gc.ml_gmm_f64_mus, gc.ml_gmm_f64_cov, what));
     if (c.contains("ml_control_gmm") && c["ml_control_gmm"].is_object()) {
       const json& cg = c["ml_control_gmm"];
       TRAJRT_RETURN_IF_ERROR(flatten_json_array(cg.value("mus", json()), gc.ml_control_mus, what + " ml_control_gmm.mus"));

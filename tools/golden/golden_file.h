@@ -43,6 +43,9 @@ struct GoldenCase {
   Array map_encoding;                              // [32] (map models, VEHICLE)
   int map_patch_index = -1;                        // into GoldenFile::map_patches
   Array ml_gmm_mus, ml_gmm_cov;                    // [PH][2], [PH][2][2]
+  // Unicycle cases: the same trajectories with the original's unicycle integration in
+  // float64 ("Float64 unicycle twins" of GOLDEN_FORMAT_NUS.md); empty for other cases.
+  Array ml_f64, modes_f64, ml_gmm_f64_mus, ml_gmm_f64_cov;
   Array ml_control_mus, ml_control_log_sigmas, ml_control_corrs;  // [PH][2], [PH][2], [PH] (nuScenes)
 };
 

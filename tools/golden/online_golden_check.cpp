@@ -9,6 +9,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <utility>
 
 #include "field_table.h"
 #include "json_array.h"
@@ -64,6 +65,9 @@ Result<OnlineGoldenFile> load_unchecked(const std::string& path) {
       TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("offline_ml", json()), r.offline_ml, what + " offline_ml"));
       TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("offline_modes", json()), r.offline_modes, what + " offline_modes"));
       TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("offline_pz", json()), r.offline_pz, what + " offline_pz"));
+      for (auto [key, out] : {std::pair<const char*, Array*>{"ml_f64", &r.ml_f64}, {"modes_f64", &r.modes_f64},
+                               {"offline_ml_f64", &r.offline_ml_f64}, {"offline_modes_f64", &r.offline_modes_f64}})
+        TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value(key, json()), *out, what + " " + key));
       TRAJRT_RETURN_IF_ERROR(edges(n.value("online_edges", json()), r.online_edges, what + " online_edges"));
       if (n.contains("online_edge_lstm_steps") && n["online_edge_lstm_steps"].is_object())
         for (auto it = n["online_edge_lstm_steps"].begin(); it != n["online_edge_lstm_steps"].end(); ++it)
@@ -136,9 +140,9 @@ Result<CheckResult> check_online_golden(const std::shared_ptr<const Model>& mode
   request.all_modes = true;
   SceneInputs inputs(*model);
 
-  FieldTable fields({{"pz", 1e-5}, {"ml", 1e-4}, {"modes", 1e-4}, {"pz_unicycle", 1e-5}, {"ml_unicycle", 5e-3},
-                 {"modes_unicycle", 5e-3}, {"predicted_nodes", 0}, {"lstm_steps", 0}, {"edge_lstm_steps", 0},
-                 {"neighbor_ids", 0}, {"edge_scaling", 1e-6}});
+  FieldTable fields({{"pz", 1e-5}, {"ml", 1e-4}, {"modes", 1e-4}, {"ml_f64", kUnicycleTolerance},
+                     {"modes_f64", kUnicycleTolerance}, {"predicted_nodes", 0}, {"lstm_steps", 0},
+                     {"edge_lstm_steps", 0}, {"neighbor_ids", 0}, {"edge_scaling", 1e-6}});
   size_t records = 0;
   std::vector<size_t> idx(options.max_agents);
   std::vector<float> scaling(options.max_agents);
@@ -170,16 +174,21 @@ Result<CheckResult> check_online_golden(const std::shared_ptr<const Model>& mode
       const size_t vi = pred.agent(slot).scene_index;
       const int agent = pred.agent(slot).agent_type;
       const AgentModel& am = model->agents[static_cast<size_t>(agent)];
+      // Vehicles (Unicycle) are judged by the float64 twins, as offline (golden_check.h).
       const bool unicycle = am.dynamics.kind == DynamicsKind::Unicycle;
-      const std::string sfx = unicycle ? "_unicycle" : "";
-      const int K = pred.latent_k(), PH = pred.horizon();
-      for (size_t k = 0; k < r.pz.data.size() && k < static_cast<size_t>(K); ++k)
-        fields.compare("pz" + sfx, pred.pz(slot)[k], r.pz.data[k], at);
-      for (size_t k = 0; k < r.ml.data.size() && k < static_cast<size_t>(PH * 2); ++k)
-        fields.compare("ml" + sfx, pred.most_likely(slot)[k], r.ml.data[k], at);
-      for (size_t k = 0; k < r.modes.data.size() && k < static_cast<size_t>(K * PH * 2); ++k)
-        fields.compare("modes" + sfx, pred.mode(slot, static_cast<int>(k / static_cast<size_t>(PH * 2)))[k % static_cast<size_t>(PH * 2)],
-                       r.modes.data[k], at);
+      if (unicycle && (r.ml_f64.empty() || (!r.modes.empty() && r.modes_f64.empty())))
+        return Status::InvalidArgument(golden.path + ": " + at +
+                                       " is a Unicycle record without the float64 twins ml_f64 / modes_f64 "
+                                       "(GOLDEN_FORMAT_ONLINE.md) that its trajectories are judged by");
+      const Array& ml = unicycle ? r.ml_f64 : r.ml;
+      const Array& modes = unicycle ? r.modes_f64 : r.modes;
+      const std::string sfx = unicycle ? "_f64" : "";
+      const size_t K = static_cast<size_t>(pred.latent_k()), PH = static_cast<size_t>(pred.horizon());
+      for (size_t k = 0; k < r.pz.data.size() && k < K; ++k) fields.compare("pz", pred.pz(slot)[k], r.pz.data[k], at);
+      for (size_t k = 0; k < ml.data.size() && k < PH * 2; ++k)
+        fields.compare("ml" + sfx, pred.most_likely(slot)[k], ml.data[k], at);
+      for (size_t k = 0; k < modes.data.size() && k < K * PH * 2; ++k)
+        fields.compare("modes" + sfx, pred.mode(slot, static_cast<int>(k / (PH * 2)))[k % (PH * 2)], modes.data[k], at);
       fields.count_mismatch("lstm_steps", op.history_lstm_steps(vi) != r.lstm_steps, at);
       bool edges_same = true;
       for (size_t e = 0; e < am.edge_types.size(); ++e) {

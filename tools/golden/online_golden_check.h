@@ -5,15 +5,10 @@
 // the file's format.
 //
 // Fields (absolute tolerances, those of the offline goldens):
-//   pz 1e-5; ml, modes 1e-4 m                 pedestrians (and every non-Unicycle type)
-//   pz_unicycle 1e-5                          Unicycle (vehicle) nodes: p(z|x) is before the dynamics
-//   ml_unicycle, modes_unicycle 5e-3 m        Unicycle nodes' positions: the original integrates the
-//                                             unicycle in float32 with a formula that cancels for small
-//                                             turn rates (terms in a/w^2); trajrt in float64. Its rounding
-//                                             noise reaches ~1e-3 m offline and 2.6e-3 m in the online
-//                                             files (the online rows feed larger velocities); reported on
-//                                             their own with this explicit bound, so that the pedestrian
-//                                             fields keep 1e-4 m and p(z|x) of every type 1e-5.
+//   pz 1e-5 (every type); ml, modes 1e-4 m    pedestrians (and every non-Unicycle type)
+//   ml_f64, modes_f64 2e-4 m                  Unicycle (vehicle) nodes: against the records' float64
+//                                             twins ml_f64 / modes_f64, as offline (golden_check.h);
+//                                             a Unicycle record without them is bad input
 //   predicted_nodes 0     steps whose set of predicted node ids differs from the file's
 //   lstm_steps 0          records whose history-LSTM input count differs (online_edge_lstm_steps too:
 //   edge_lstm_steps 0     records whose per-edge-type LSTM input counts differ)
@@ -38,6 +33,8 @@ struct OnlineRecord {
   int history_len = 0, lstm_steps = 0;
   Array ml, modes, pz;                       // [PH][2], [K][PH][2], [K]
   Array offline_ml, offline_modes, offline_pz;  // empty when null
+  // Unicycle records: the float64 twins of ml, modes, offline_ml, offline_modes.
+  Array ml_f64, modes_f64, offline_ml_f64, offline_modes_f64;
   std::map<std::string, GoldenNeighbors> online_edges;  // ids + edge_scaling
   std::map<std::string, int> online_edge_lstm_steps;
 };
