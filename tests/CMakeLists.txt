@@ -113,6 +113,15 @@ add_test(NAME cli.check_golden_wrong_model
                  --model ${TRAJRT_TEST_MODELS_DIR}/hotel_vel.trajrt
                  --golden ${TRAJRT_SHARED_DIR}/trajectron/goldens/eth_vel/eth_test_biwi_eth.json)
 set_tests_properties(cli.check_golden_wrong_model PROPERTIES FIXTURES_REQUIRED convert_models)
+# A Unicycle golden without its float64 twins is unusable input (exit 2), offline and online.
+foreach(golden goldens/int_ee/synA_curve goldens_online/int_ee/synA_intersection)
+  string(REPLACE "/" "_" name ${golden})
+  add_test(NAME cli.check_golden_without_f64_${name}
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_golden_without_f64.sh ${TRAJRT_PYTHON}
+                   $<TARGET_FILE:trajrt> ${TRAJRT_TEST_MODELS_DIR}/int_ee.trajrt
+                   ${TRAJRT_SHARED_DIR}/trajectron/${golden}.json)
+  set_tests_properties(cli.check_golden_without_f64_${name} PROPERTIES FIXTURES_REQUIRED convert_models)
+endforeach()
 add_test(NAME cli.predict_json
          COMMAND trajrt predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                  --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --json)
