@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "golden_check.h"
+#include "golden_file.h"
+#include "trajrt/prediction.h"
 
 namespace trajrt::golden {
 
@@ -61,5 +63,17 @@ class FieldTable {
  private:
   std::vector<FieldResult> fields_;
 };
+
+// The most-likely path and every mode of prediction `slot` against `ml` [PH][2] and `modes`
+// [K][PH][2], into fields "ml" + suffix and "modes" + suffix (offline and online checkers).
+inline void compare_paths(FieldTable& fields, const Prediction& pred, size_t slot, const Array& ml, const Array& modes,
+                          const std::string& suffix, const std::string& where) {
+  const size_t K = static_cast<size_t>(pred.latent_k()), PH = static_cast<size_t>(pred.horizon());
+  for (size_t k = 0; k < ml.data.size() && k < PH * 2; ++k)
+    fields.compare("ml" + suffix, pred.most_likely(slot)[k], ml.data[k], where);
+  for (size_t k = 0; k < modes.data.size() && k < K * PH * 2; ++k)
+    fields.compare("modes" + suffix, pred.mode(slot, static_cast<int>(k / (PH * 2)))[k % (PH * 2)], modes.data[k],
+                   where);
+}
 
 }  // namespace trajrt::golden

@@ -51,12 +51,8 @@ Status compare_trajectories(const GoldenFile& golden, const GoldenCase& c, const
   auto refs = trajectory_refs(golden, c, am, at);
   if (!refs.ok()) return refs.status();
   const std::string sfx = refs->suffix;
-  const size_t K = static_cast<size_t>(pred.latent_k()), PH = static_cast<size_t>(pred.horizon());
-  for (size_t k = 0; k < refs->ml->data.size() && k < PH * 2; ++k)
-    fields.compare("ml" + sfx, pred.most_likely(slot)[k], refs->ml->data[k], at);
-  for (size_t k = 0; k < refs->modes->data.size() && k < K * PH * 2; ++k)
-    fields.compare("modes" + sfx, pred.mode(slot, static_cast<int>(k / (PH * 2)))[k % (PH * 2)],
-                   refs->modes->data[k], at);
+  compare_paths(fields, pred, slot, *refs->ml, *refs->modes, sfx, at);
+  const size_t PH = static_cast<size_t>(pred.horizon());
   const Gaussian2* g = pred.most_likely_distribution(slot);
   for (size_t k = 0; k < refs->gmm_mus->data.size() && k < PH * 2; ++k)
     fields.compare("ml_gmm_mus" + sfx, g[k / 2].mu[k % 2], refs->gmm_mus->data[k], at);

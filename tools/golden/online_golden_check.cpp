@@ -182,13 +182,10 @@ Result<CheckResult> check_online_golden(const std::shared_ptr<const Model>& mode
                                        "(GOLDEN_FORMAT_ONLINE.md) that its trajectories are judged by");
       const Array& ml = unicycle ? r.ml_f64 : r.ml;
       const Array& modes = unicycle ? r.modes_f64 : r.modes;
-      const std::string sfx = unicycle ? "_f64" : "";
-      const size_t K = static_cast<size_t>(pred.latent_k()), PH = static_cast<size_t>(pred.horizon());
-      for (size_t k = 0; k < r.pz.data.size() && k < K; ++k) fields.compare("pz", pred.pz(slot)[k], r.pz.data[k], at);
-      for (size_t k = 0; k < ml.data.size() && k < PH * 2; ++k)
-        fields.compare("ml" + sfx, pred.most_likely(slot)[k], ml.data[k], at);
-      for (size_t k = 0; k < modes.data.size() && k < K * PH * 2; ++k)
-        fields.compare("modes" + sfx, pred.mode(slot, static_cast<int>(k / (PH * 2)))[k % (PH * 2)], modes.data[k], at);
+      const char* sfx = unicycle ? "_f64" : "";
+      for (size_t k = 0; k < r.pz.data.size() && k < static_cast<size_t>(pred.latent_k()); ++k)
+        fields.compare("pz", pred.pz(slot)[k], r.pz.data[k], at);
+      compare_paths(fields, pred, slot, ml, modes, sfx, at);
       fields.count_mismatch("lstm_steps", op.history_lstm_steps(vi) != r.lstm_steps, at);
       bool edges_same = true;
       for (size_t e = 0; e < am.edge_types.size(); ++e) {
