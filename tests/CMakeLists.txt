@@ -49,6 +49,44 @@ set_tests_properties(cli.inspect_rewrites PROPERTIES
 add_test(NAME cli.inspect_json COMMAND trajrt inspect --json ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt)
 set_tests_properties(cli.inspect_json PROPERTIES
   FIXTURES_REQUIRED convert_models PASS_REGULAR_EXPRESSION "\"prediction_horizon\": 12")
+# The model's options in words (graph/src/inspect.cpp describe_*_options) on the released
+# models: each listed line must appear, in this order (tests/cli/expect_lines.sh).
+function(trajrt_cli_lines_test name)
+  add_test(NAME cli.${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_lines.sh ${ARGN})
+  set_tests_properties(cli.${name} PROPERTIES FIXTURES_REQUIRED convert_models)
+endfunction()
+trajrt_cli_lines_test(inspect_options_robot
+  "options" "  agent types: VEHICLE predicted (PEDESTRIAN a neighbour only)"
+  "  latent: N=1 x K=25 (25 joint modes)" "  history: up to 8 steps before t (4 s), at least 1"
+  "  horizon: 6 steps (3 s)" "  edge encoding: yes" "  edge state combine: sum" "  edge influence: attention"
+  "  dynamic edges: yes (addition filter [0.25, 0.5, 0.75, 1], removal filter [1, 0])" "  p(z|x): MLP, hidden 32"
+  "  decoder: GRU, hidden 128, GMM of 1 component"
+  "  robot future: the VEHICLE robot's next 6 steps (VEHICLE: bidirectional LSTM, hidden 32, each step fed to the decoder)"
+  "agent VEHICLE" "  dynamics: Unicycle (distribution true), limits max_a 4"
+  "  map encoder: 3x100x100 patch around the agent, turned by its heading (state 6), 4 convolutions (channels [10, 20, 10, 1], kernels [5, 5, 5, 3], strides [2, 2, 1, 1]) to 32"
+  "graph encoder 'VEHICLE/encoder'" "graph decoder_step 'VEHICLE/decoder_step'"
+  -- $<TARGET_FILE:trajrt> inspect ${TRAJRT_TEST_MODELS_DIR}/robot.trajrt)
+trajrt_cli_lines_test(inspect_options_int_ee_me
+  "  agent types: VEHICLE, PEDESTRIAN predicted" "  robot future: none"
+  "agent VEHICLE" "  dynamics: Unicycle (distribution true)" "  map encoder: 3x100x100 patch"
+  "graph encoder 'VEHICLE/encoder'" "graph dynamics initializer 'VEHICLE/unicycle_initializer'"
+  "agent PEDESTRIAN" "  dynamics: SingleIntegrator (distribution true)" "  map encoder: none"
+  "graph encoder 'PEDESTRIAN/encoder'" "graph decoder_initial 'PEDESTRIAN/decoder_initial'"
+  "graph decoder_step 'PEDESTRIAN/decoder_step'"
+  -- $<TARGET_FILE:trajrt> inspect ${TRAJRT_TEST_MODELS_DIR}/int_ee_me.trajrt)
+trajrt_cli_lines_test(inspect_options_eth_vel
+  "  agent types: PEDESTRIAN predicted" "  latent: N=1 x K=25 (25 joint modes)"
+  "  history: up to 7 steps before t (2.8 s), at least 1" "  horizon: 12 steps (4.8 s)"
+  "  edge state combine: sum" "  edge influence: attention" "  p(z|x): MLP, hidden 32" "  robot future: none"
+  "agent PEDESTRIAN" "  dynamics: SingleIntegrator (distribution false)" "  map encoder: none"
+  -- $<TARGET_FILE:trajrt> inspect ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt)
+trajrt_cli_lines_test(inspect_options_json
+  "\"options\": {" "\"agent types\": \"VEHICLE predicted (PEDESTRIAN a neighbour only)\","
+  "\"latent\": \"N=1 x K=25 (25 joint modes)\"," "\"edge influence\": \"attention\","
+  "\"robot future\": \"the VEHICLE robot's next 6 steps (VEHICLE: bidirectional LSTM" "\"joint_latent_modes\": 25,"
+  "\"node_type\": \"VEHICLE\"" "\"options\": {" "\"dynamics\": \"Unicycle (distribution true)"
+  "\"map encoder\": \"3x100x100 patch"
+  -- $<TARGET_FILE:trajrt> inspect --json ${TRAJRT_TEST_MODELS_DIR}/robot.trajrt)
 # Exit code 2 (not 1, not a crash) for a missing file, a non-model file, an unknown command.
 function(trajrt_cli_exit2_test name)
   add_test(NAME cli.exit2_${name} COMMAND sh -c "\"$0\" \"$@\"; test $? -eq 2" $<TARGET_FILE:trajrt> ${ARGN})

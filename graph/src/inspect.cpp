@@ -4,6 +4,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <variant>
@@ -101,7 +105,166 @@ void print_graph(const char* title, const GraphDef& g, std::ostream& os, const s
   for (const std::string& line : rw.describe(g)) os << "    rewrite at load: " << line << "\n";
 }
 
+
+// ---------------------------------------------------------------- options in words
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// "3.2 s" for 8 steps of 0.4 s.
+std::string seconds_str(int steps, float dt) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g s", steps * static_cast<double>(dt));
+  return buf;
+}
+
+std::string edge_influence_words(EdgeInfluenceCombine c) {
+  switch (c) {
+    case EdgeInfluenceCombine::Attention: return "attention";
+    case EdgeInfluenceCombine::BiRnn: return "bi-rnn";
+    default: return lower(fb::EnumNameEdgeInfluenceCombine(c));
+  }
+}
+
+std::string joint_modes_str(const Hyperparameters& h) {
+  const uint64_t joint = joint_latent_modes(h);
+  return joint == std::numeric_limits<uint64_t>::max() ? "more than 2^64" : std::to_string(joint);
+}
+
+// The op reading the first value of `role` in g, or nullptr.
+const OpNode* op_reading(const GraphDef& g, ValueRole role) {
+  const int v = g.find_input(role);
+  if (v < 0) return nullptr;
+  for (const OpNode& op : g.ops)
+    for (int in : op.inputs)
+      if (in == v) return &op;
+  return nullptr;
+}
+
+// "VEHICLE, PEDESTRIAN predicted" or "VEHICLE predicted (PEDESTRIAN a neighbour only)".
+std::string agent_types_words(const Model& m) {
+  std::string predicted, others;
+  for (const AgentModel& a : m.agents) predicted += (predicted.empty() ? "" : ", ") + a.node_type;
+  for (const NodeTypeDef& nt : m.environment.node_types)
+    if (!m.find_agent(nt.name)) others += (others.empty() ? "" : ", ") + nt.name;
+  return predicted + " predicted" + (others.empty() ? "" : " (" + others + " a neighbour only)");
+}
+
+// How the encoder computes the p(z|x) logits from x: one Linear ("linear in x"), or
+// through a hidden layer (p_z_x_MLP_dims). Read from the graphs, which all agent types share.
+std::string p_z_x_words(const Model& m) {
+  for (const AgentModel& a : m.agents) {
+    const int logits = a.encoder.find_output(ValueRole::LatentLogits);
+    for (const OpNode& op : a.encoder.ops) {
+      if (op.inputs.empty() || std::find(op.outputs.begin(), op.outputs.end(), logits) == op.outputs.end()) continue;
+      const ValueDef& in = a.encoder.values[static_cast<size_t>(op.inputs[0])];
+      if (in.role == ValueRole::Condition) return "linear in x";
+      const auto* linear = std::get_if<LinearAttrs>(&op.attrs);
+      return "MLP, hidden " + (linear ? std::to_string(linear->in_features) : shape_str(in.shape));
+    }
+  }
+  return m.hyperparameters.p_z_x_mlp_dims > 0 ? "MLP, hidden " + std::to_string(m.hyperparameters.p_z_x_mlp_dims)
+                                              : "linear in x";
+}
+
+// Per agent type conditioning on the robot's plan: how its encoder reads it.
+std::string robot_future_words(const Model& m) {
+  std::string uses;
+  for (const AgentModel& a : m.agents) {
+    const OpNode* op = op_reading(a.encoder, ValueRole::RobotFuture);
+    if (!op) continue;
+    std::string use = "(" + a.node_type + ": ";
+    if (const auto* lstm = std::get_if<LstmAttrs>(&op->attrs))
+      use += std::string(lstm->bidirectional ? "bidirectional" : "unidirectional") + " LSTM, hidden " +
+             std::to_string(lstm->hidden_size);
+    else
+      use += std::string(fb::EnumNameOpKind(op->kind)) + " '" + op->name + "'";
+    if (a.decoder_step.find_input(ValueRole::RobotStep) >= 0) use += ", each step fed to the decoder";
+    uses += " " + use + ")";
+  }
+  if (uses.empty()) return "none";
+  const std::string robot = m.environment.robot_type.empty() ? "robot" : m.environment.robot_type + " robot";
+  return "the " + robot + "'s next " + std::to_string(m.hyperparameters.prediction_horizon) + " steps" + uses;
+}
+
+// "Unicycle (distribution true), limits max_a 4, ..." (the limits are recorded; the original never applies them).
+std::string dynamics_words(const DynamicsDef& d) {
+  std::ostringstream os;
+  os << fb::EnumNameDynamicsKind(d.kind) << " (distribution " << (d.distribution ? "true" : "false") << ")";
+  for (size_t i = 0; i < d.limits.size(); ++i) os << (i ? ", " : ", limits ") << d.limits[i].name << " " << d.limits[i].value;
+  if (!d.limits.empty()) os << " (recorded, never applied)";
+  return os.str();
+}
+
+std::string dropout_str(float p) {
+  std::ostringstream os;
+  os << p;
+  return os.str();
+}
+
+std::string map_encoder_words(const AgentModel& a) {
+  if (!a.map_encoder) return "none";
+  const MapEncoderDef& me = *a.map_encoder;
+  std::string patch = "patch";
+  if (const int v = a.encoder.find_input(ValueRole::MapPatch); v >= 0) {
+    const std::vector<int>& shape = a.encoder.values[static_cast<size_t>(v)].shape;
+    patch = "";
+    for (size_t i = 0; i < shape.size(); ++i) patch += (i ? "x" : "") + std::to_string(shape[i]);
+    patch += " patch";
+  }
+  return patch + " around the agent, turned by its heading (state " + std::to_string(me.heading_state_index) +
+         "), " + std::to_string(me.hidden_channels.size()) + " convolutions (channels " + list_str(me.hidden_channels) +
+         ", kernels " + list_str(me.kernel_sizes) + ", strides " + list_str(me.strides) + ") to " +
+         std::to_string(me.output_size) + ", patch_size " + list_str(me.patch_size) + ", dropout " +
+         dropout_str(me.dropout) + " in training";
+}
+
+void print_options(const std::vector<ModelOption>& options, const char* indent, std::ostream& os) {
+  for (const ModelOption& o : options) os << indent << o.name << ": " << o.text << "\n";
+}
+
 }  // namespace
+
+uint64_t joint_latent_modes(const Hyperparameters& h) {
+  const uint64_t k = static_cast<uint64_t>(std::max(h.latent_k, 0));
+  uint64_t joint = 1;
+  for (int i = 0; i < h.latent_n; ++i) {
+    if (k != 0 && joint > std::numeric_limits<uint64_t>::max() / k) return std::numeric_limits<uint64_t>::max();
+    joint *= k;
+  }
+  return joint;
+}
+
+std::vector<ModelOption> describe_model_options(const Model& m) {
+  const Hyperparameters& h = m.hyperparameters;
+  const float dt = m.environment.dt;
+  const std::string no_edges = "none (no edge encoding)";
+  std::vector<ModelOption> out;
+  out.push_back({"agent types", agent_types_words(m)});
+  out.push_back({"latent", "N=" + std::to_string(h.latent_n) + " x K=" + std::to_string(h.latent_k) + " (" +
+                               joint_modes_str(h) + " joint modes)"});
+  out.push_back({"history", "up to " + std::to_string(h.maximum_history_length) + " steps before t (" +
+                                seconds_str(h.maximum_history_length, dt) + "), at least " +
+                                std::to_string(h.minimum_history_length)});
+  out.push_back({"horizon", std::to_string(h.prediction_horizon) + " steps (" + seconds_str(h.prediction_horizon, dt) + ")"});
+  out.push_back({"edge encoding", yes_no(h.edge_encoding)});
+  out.push_back({"edge state combine", h.edge_encoding ? lower(fb::EnumNameEdgeStateCombine(h.edge_state_combine)) : no_edges});
+  out.push_back({"edge influence", h.edge_encoding ? edge_influence_words(h.edge_influence_combine) : no_edges});
+  out.push_back({"dynamic edges", !h.edge_encoding ? no_edges : h.dynamic_edges ? "yes (addition filter " + list_str(h.edge_addition_filter) +
+                                                        ", removal filter " + list_str(h.edge_removal_filter) + ")"
+                                                  : "no"});
+  out.push_back({"p(z|x)", p_z_x_words(m)});
+  out.push_back({"decoder", "GRU, hidden " + std::to_string(h.dec_rnn_dim) + ", GMM of " +
+                                std::to_string(h.gmm_components) + " component" + (h.gmm_components == 1 ? "" : "s")});
+  out.push_back({"robot future", robot_future_words(m)});
+  return out;
+}
+
+std::vector<ModelOption> describe_agent_options(const AgentModel& a) {
+  return {{"dynamics", dynamics_words(a.dynamics)}, {"map encoder", map_encoder_words(a)}};
+}
 
 void print_model_summary(const Model& m, std::ostream& os) {
   os << "trajrt model: " << m.file().source() << " (" << m.file().size() << " bytes, schema version "
@@ -153,6 +316,8 @@ void print_model_summary(const Model& m, std::ostream& os) {
      << "  offline_scene_graph:        " << yes_no(h.offline_scene_graph) << "\n"
      << "  log_p_yt_xz_max:            " << h.log_p_yt_xz_max << "\n";
   os << "robot state: " << state_str(m.robot_state) << "\n";
+  os << "options\n";
+  print_options(describe_model_options(m), "  ", os);
 
   for (const AgentModel& a : m.agents) {
     os << "agent " << a.node_type << "\n"
@@ -163,17 +328,7 @@ void print_model_summary(const Model& m, std::ostream& os) {
       os << "  edge type " << i << ": " << e.name << " (" << e.src << "->" << e.dst << "), radius " << e.attention_radius
          << ", neighbor state dim " << e.neighbor_state_dim << "\n";
     }
-    os << "  dynamics: " << fb::EnumNameDynamicsKind(a.dynamics.kind) << ", distribution "
-       << yes_no(a.dynamics.distribution);
-    for (const DynamicsLimit& l : a.dynamics.limits) os << ", " << l.name << " " << l.value;
-    os << "\n";
-    if (a.map_encoder) {
-      const MapEncoderDef& me = *a.map_encoder;
-      os << "  map encoder: " << me.map_channels << " channels, hidden channels " << list_str(me.hidden_channels)
-         << ", kernels " << list_str(me.kernel_sizes) << ", strides " << list_str(me.strides) << ", patch "
-         << list_str(me.patch_size) << ", heading state index " << me.heading_state_index << ", output "
-         << me.output_size << ", dropout " << me.dropout << "\n";
-    }
+    print_options(describe_agent_options(a), "  ", os);
     print_graph("encoder", a.encoder, os);
     print_graph("decoder_initial", a.decoder_initial, os);
     print_graph("decoder_step", a.decoder_step, os, decoder_loop_invariants(a.decoder_step));
@@ -245,6 +400,13 @@ json graph_json(const GraphDef& g, const std::vector<int>& loop_invariant = {}) 
           {"rewrites", plan_rewrites(g, loop_invariant).describe(g)}};
 }
 
+// {"latent": "N=1 x K=25 (25 joint modes)", ...}, the option lines of the text summary.
+json options_json(const std::vector<ModelOption>& options) {
+  json out = json::object();
+  for (const ModelOption& o : options) out[o.name] = o.text;
+  return out;
+}
+
 }  // namespace
 
 void print_model_summary_json(const Model& m, std::ostream& os) {
@@ -293,6 +455,9 @@ void print_model_summary_json(const Model& m, std::ostream& os) {
       {"log_p_yt_xz_max", h.log_p_yt_xz_max},
   };
   j["robot_state"] = state_json(m.robot_state);
+  j["options"] = options_json(describe_model_options(m));
+  const uint64_t joint = joint_latent_modes(h);  // null when K^N does not fit 64 bits
+  j["joint_latent_modes"] = joint == std::numeric_limits<uint64_t>::max() ? json(nullptr) : json(joint);
 
   json agents = json::array();
   for (const AgentModel& a : m.agents) {
@@ -309,6 +474,7 @@ void print_model_summary_json(const Model& m, std::ostream& os) {
     json ja = {{"node_type", a.node_type}, {"state", state_json(a.state)}, {"pred_state", state_json(a.pred_state)},
                {"edge_types", edges}, {"encoder", graph_json(a.encoder)}, {"decoder_initial", graph_json(a.decoder_initial)},
                {"decoder_step", graph_json(a.decoder_step, decoder_loop_invariants(a.decoder_step))}, {"dynamics", dyn}};
+    ja["options"] = options_json(describe_agent_options(a));
     if (a.map_encoder) {
       const MapEncoderDef& me = *a.map_encoder;
       ja["map_encoder"] = {{"map_channels", me.map_channels}, {"hidden_channels", me.hidden_channels},

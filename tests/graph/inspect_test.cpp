@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
+#include <limits>
 #include <sstream>
 
 #include "test_files.h"
@@ -85,6 +87,50 @@ TEST(InspectTest, JsonIsValidAndComplete) {
   EXPECT_EQ(j["hyperparameters"]["prediction_horizon"].get<int>(), m->hyperparameters.prediction_horizon);
   EXPECT_EQ(j["agents"].size(), m->agents.size());
   EXPECT_FALSE(j["agents"][0]["encoder"]["ops"].empty());
+  EXPECT_EQ(j["options"]["latent"], "N=1 x K=25 (25 joint modes)");
+  EXPECT_EQ(j["joint_latent_modes"].get<int>(), 25);
+  EXPECT_EQ(j["agents"][0]["options"]["dynamics"].get<std::string>().rfind("Unicycle (distribution true)", 0), 0u);
+}
+
+TEST(InspectTest, JointLatentModesIsKToTheN) {
+  Hyperparameters h;
+  h.latent_n = 2, h.latent_k = 5;
+  EXPECT_EQ(joint_latent_modes(h), 25u);
+  h.latent_n = 3, h.latent_k = 4;
+  EXPECT_EQ(joint_latent_modes(h), 64u);
+  h.latent_n = 1, h.latent_k = 25;
+  EXPECT_EQ(joint_latent_modes(h), 25u);
+  h.latent_n = 64, h.latent_k = 2;  // 2^64 does not fit
+  EXPECT_EQ(joint_latent_modes(h), std::numeric_limits<uint64_t>::max());
+  h.latent_n = 63;
+  EXPECT_EQ(joint_latent_modes(h), uint64_t{1} << 63);
+}
+
+std::string option(const std::vector<ModelOption>& options, const std::string& name) {
+  for (const ModelOption& o : options)
+    if (o.name == name) return o.text;
+  return "(missing " + name + ")";
+}
+
+TEST(InspectTest, OptionsInWordsFollowTheGraphs) {
+  auto robot = load("robot");
+  auto eth = load("eth_vel");
+  ASSERT_TRUE(robot && eth);
+  const auto r = describe_model_options(*robot);
+  EXPECT_EQ(option(r, "agent types"), "VEHICLE predicted (PEDESTRIAN a neighbour only)");
+  EXPECT_EQ(option(r, "robot future"),
+            "the VEHICLE robot's next 6 steps (VEHICLE: bidirectional LSTM, hidden 32, each step fed to the decoder)");
+  EXPECT_EQ(option(r, "horizon"), "6 steps (3 s)");
+  const auto vehicle = describe_agent_options(robot->agents[0]);
+  EXPECT_EQ(option(vehicle, "map encoder").rfind("3x100x100 patch around the agent", 0), 0u) << option(vehicle, "map encoder");
+  const auto e = describe_model_options(*eth);
+  EXPECT_EQ(option(e, "robot future"), "none");
+  EXPECT_EQ(option(e, "edge influence"), "attention");
+  EXPECT_EQ(option(e, "edge state combine"), "sum");
+  EXPECT_EQ(option(e, "p(z|x)"), "MLP, hidden 32");
+  EXPECT_EQ(option(e, "history"), "up to 7 steps before t (2.8 s), at least 1");
+  EXPECT_EQ(option(describe_agent_options(eth->agents[0]), "dynamics"), "SingleIntegrator (distribution false)");
+  EXPECT_EQ(option(describe_agent_options(eth->agents[0]), "map encoder"), "none");
 }
 
 }  // namespace

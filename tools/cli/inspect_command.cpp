@@ -14,8 +14,10 @@ void print_help(std::ostream& os) {
   os << "usage: trajrt inspect FILE.trajrt [--json]\n"
         "\n"
         "Loads FILE (verifies and validates it) and prints its provenance, environment,\n"
-        "hyperparameters, every graph's ops with value and parameter shapes, and the\n"
-        "parameter counts.\n"
+        "hyperparameters, the model's options in words (agent types, latent N x K and the\n"
+        "K^N joint modes, history and horizon, edge encoding and influence, p(z|x),\n"
+        "decoder, robot future; per agent type its dynamics and map encoder), every agent\n"
+        "type's graphs with their ops, value and parameter shapes, and the parameter counts.\n"
         "\n"
         "  --json    print the summary as one JSON document\n"
         "  --help    show this help\n";
