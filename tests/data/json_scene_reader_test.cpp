@@ -229,8 +229,17 @@ INSTANTIATE_TEST_SUITE_P(
         Malformed{"map_wrong_size", map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 5, "data_file": "map_24.bin")"),
                   "has 24 bytes, channels * size_x * size_y = 30"},
         Malformed{"map_unknown_field",
+                  map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin", "layer": 1)"),
+                  "map: unknown field 'layer'"},
+        Malformed{"map_layers_not_array",
                   map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin", "layers": 1)"),
-                  "map: unknown field 'layers'"}),
+                  "map.layers: expected an array of strings, got number"},
+        Malformed{"map_layers_count",
+                  map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin", "layers": ["a"])"),
+                  "map.layers: 1 names for 2 channels"},
+        Malformed{"map_layers_empty_name",
+                  map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin", "layers": ["a", ""])"),
+                  "map.layers[1]: empty string"}),
     [](const ::testing::TestParamInfo<Malformed>& info) { return std::string(info.param.name); });
 
 TEST(JsonSceneReader, ValidMapIsRead) {
@@ -240,6 +249,19 @@ TEST(JsonSceneReader, ValidMapIsRead) {
   ASSERT_TRUE(s.ok()) << s.status();
   ASSERT_TRUE(s->has_map);
   EXPECT_EQ(s->map_data, std::vector<uint8_t>(24, 7));
+  EXPECT_TRUE(s->map_layers.empty());
+}
+
+TEST(JsonSceneReader, MapLayerNamesRoundTrip) {
+  write_file(temp_dir() + "/map_24.bin", std::string(24, '\x07'));
+  auto s = parse_json_scene(map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin", )"
+                                          R"("layers": ["drivable area", "lane divider"])"),
+                            temp_dir());
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->map_layers, (std::vector<std::string>{"drivable area", "lane divider"}));
+  auto back = parse_json_scene(scene_to_json(*s, "map_24.bin"), temp_dir());
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->map_layers, s->map_layers);
 }
 
 TEST(JsonSceneReader, MissingFileIsNotFound) {

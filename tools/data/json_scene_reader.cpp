@@ -112,10 +112,21 @@ class Reader {
     return {};
   }
 
+  // map.layers: one non-empty name per channel (for plots; the predictor never reads them).
+  Status layer_names(const json& j, size_t channels, std::vector<std::string>& out) const {
+    if (!j.is_array()) return error("map.layers", std::string("expected an array of strings, got ") + type_name(j));
+    if (j.size() != channels)
+      return error("map.layers", std::to_string(j.size()) + " names for " + std::to_string(channels) + " channels");
+    out.assign(channels, "");
+    for (size_t c = 0; c < channels; ++c)
+      TRAJRT_RETURN_IF_ERROR(string(j[c], "map.layers[" + std::to_string(c) + "]", out[c]));
+    return {};
+  }
+
   Status map(const json& j, const std::string& base_dir, OwnedScene& scene) const {
     const std::string where = "map";
     if (!j.is_object()) return error(where, std::string("expected an object, got ") + type_name(j));
-    TRAJRT_RETURN_IF_ERROR(only_fields(j, where, {"homography", "channels", "size_x", "size_y", "data_file"}));
+    TRAJRT_RETURN_IF_ERROR(only_fields(j, where, {"homography", "channels", "size_x", "size_y", "data_file", "layers"}));
     const json* f = nullptr;
     TRAJRT_RETURN_IF_ERROR(field(j, where, "homography", f));
     if (!f->is_array() || f->size() != 3) return error("map.homography", "expected a 3x3 array of numbers");
@@ -153,6 +164,8 @@ class Reader {
     in.seekg(0);
     in.read(reinterpret_cast<char*>(scene.map_data.data()), static_cast<std::streamsize>(bytes));
     if (!in) return Status::IoError(source_ + ": map.data_file: cannot read '" + path + "'");
+    if (auto it = j.find("layers"); it != j.end())
+      TRAJRT_RETURN_IF_ERROR(layer_names(*it, static_cast<size_t>(channels), scene.map_layers));
     scene.map.channels = static_cast<int>(channels);
     scene.map.size_x = static_cast<int>(sx);
     scene.map.size_y = static_cast<int>(sy);
@@ -261,7 +274,9 @@ std::string scene_to_json(const OwnedScene& scene, const std::string& map_data_f
       os << "]";
     }
     os << "], \"channels\": " << scene.map.channels << ", \"size_x\": " << scene.map.size_x
-       << ", \"size_y\": " << scene.map.size_y << ", \"data_file\": " << json(map_data_file).dump() << "}";
+       << ", \"size_y\": " << scene.map.size_y << ", \"data_file\": " << json(map_data_file).dump();
+    if (!scene.map_layers.empty()) os << ", \"layers\": " << json(scene.map_layers).dump();
+    os << "}";
   }
   os << "\n}\n";
   return os.str();

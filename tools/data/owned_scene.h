@@ -39,6 +39,7 @@ class OwnedScene {
   bool has_map = false;
   std::vector<uint8_t> map_data;
   SceneMap map;
+  std::vector<std::string> map_layers;  // optional: one name per map channel, e.g. "drivable area"
 
   // Refreshes the views; call after changing `agents` or the map.
   void rebuild_tracks();
