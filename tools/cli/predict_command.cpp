@@ -12,7 +12,7 @@
 
 #include "commands.h"
 #include "eth_ucy_reader.h"
-#include "json_scene_reader.h"
+#include "scene_file.h"
 #include "online_predict.h"
 #include "trajrt/predictor.h"
 
@@ -137,13 +137,12 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt predict: " << model.status() << "\n";
     return kExitUsage;
   }
-  const bool is_json = data_path.size() >= 5 && data_path.compare(data_path.size() - 5, 5, ".json") == 0;
+  const bool is_json = data::is_json_scene_path(data_path);
   if (is_json && have_derivative) {
     std::cerr << "trajrt predict: --derivative applies to raw ETH/UCY files; a JSON scene carries its states\n";
     return kExitUsage;
   }
-  auto scene = is_json ? data::read_json_scene(data_path)
-                       : data::read_eth_ucy(data_path, derivative, (*model)->environment.dt);
+  auto scene = data::read_scene_file(data_path, derivative, (*model)->environment.dt);
   if (!scene.ok()) {
     std::cerr << "trajrt predict: " << scene.status() << "\n";
     return kExitUsage;

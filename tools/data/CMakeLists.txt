@@ -8,5 +8,5 @@ target_link_libraries(trajrt_data PUBLIC trajrt_runtime)
 trajrt_enable_warnings(trajrt_data)
 
 # The JSON scene format (docs/scene_format.md).
-target_sources(trajrt_data PRIVATE json_scene_reader.cpp)
+target_sources(trajrt_data PRIVATE json_scene_reader.cpp scene_file.cpp)
 target_link_libraries(trajrt_data PRIVATE nlohmann_json::nlohmann_json)
