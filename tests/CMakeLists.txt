@@ -191,6 +191,35 @@ add_test(NAME cli.plot_svg
                  $<TARGET_FILE:trajrt> ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                  ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt ${CMAKE_CURRENT_BINARY_DIR}/eth_137.svg)
 set_tests_properties(cli.plot_svg PROPERTIES FIXTURES_REQUIRED convert_models)
+# The example vehicle scene (examples/vehicle_scene): made by its script, predicted by the
+# robot model (`trajrt predict --json`: the three other cars, not the ego) and drawn by
+# `trajrt plot` with the three map layers under the vehicle boxes and the ego; then the
+# figure the README shows must be what run.sh draws now (same_figure.py: equal up to 0.05 px).
+add_test(NAME examples.vehicle_scene
+         COMMAND sh -c "\"$0\" \"$1\" \"$2\" && p=\"$1/vehicle_scene/prediction.json\" &&
+                        grep -q '\"id\":\"car-west\"' \"$p\" && grep -q '\"id\":\"car-brakes\"' \"$p\" &&
+                        grep -q '\"id\":\"car-turns\"' \"$p\" && ! grep -q '\"id\":\"ego\"' \"$p\" &&
+                        grep -q '<path id=\"map-layer-2\" fill=\"[^\"]*\" fill-opacity=\"0.45\" d=\"M' \"$2\" &&
+                        test $(grep -c '<polygon' \"$2\") -eq 4 && grep -q '>ego</text>' \"$2\" &&
+                        grep -q '>lane divider</text>' \"$2\""
+                 ${CMAKE_SOURCE_DIR}/examples/vehicle_scene/run.sh ${CMAKE_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/vehicle_scene_t8.svg)
+set_tests_properties(examples.vehicle_scene PROPERTIES FIXTURES_REQUIRED convert_models
+                     FIXTURES_SETUP vehicle_scene_figure)
+add_test(NAME examples.vehicle_scene_figure_current
+         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/examples/vehicle_scene/same_figure.py
+                 ${CMAKE_SOURCE_DIR}/docs/results/vehicle_scene_t8.svg ${CMAKE_CURRENT_BINARY_DIR}/vehicle_scene_t8.svg)
+set_tests_properties(examples.vehicle_scene_figure_current PROPERTIES FIXTURES_REQUIRED vehicle_scene_figure)
+# A JSON scene without a map (the ETH test scene): the same drawing as the raw file, no map layers.
+add_test(NAME cli.plot_json_scene
+         COMMAND sh -c "\"$0\" plot --model \"$1\" --data \"$2\" --t 7 -o \"$3\" && grep -q '<polyline' \"$3\" &&
+                        ! grep -q 'map-layer' \"$3\""
+                 $<TARGET_FILE:trajrt> ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/eth_t137_scene.json ${CMAKE_CURRENT_BINARY_DIR}/eth_t137_json.svg)
+set_tests_properties(cli.plot_json_scene PROPERTIES FIXTURES_REQUIRED convert_models)
+trajrt_cli_exit2_test(plot_json_derivative plot --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                      --data ${CMAKE_CURRENT_SOURCE_DIR}/data/eth_t137_scene.json --t 7 -o ${CMAKE_CURRENT_BINARY_DIR}/plot_json_derivative.svg
+                      --derivative causal)
 add_test(NAME cli.bench_json
          COMMAND trajrt bench --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt --agents 4 --output modes
                  --iterations 5 --threads 2 --json)
