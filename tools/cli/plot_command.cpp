@@ -183,20 +183,25 @@ std::string layer_path(const SceneMap& map, int c, const PixelBox& box, int step
       }
     }
     // Extend the runs that continue unchanged, close the others.
+    const int end = std::min(x, box.x1);
     size_t j = 0;
     for (Run& r : next) {
-      while (j < open.size() && open[j].y0 < r.y0) emit(open[j++], x);
+      while (j < open.size() && open[j].y0 < r.y0) emit(open[j++], end);
       if (j < open.size() && open[j].y0 == r.y0 && open[j].y1 == r.y1) r.x0 = open[j++].x0;
     }
-    while (j < open.size()) emit(open[j++], x);
+    while (j < open.size()) emit(open[j++], end);
     open.swap(next);
   }
   return d.str();
 }
 
-void draw_map(const SceneMap& map, Svg& svg) {
+// False (nothing drawn) when the homography cannot be inverted or is not finite.
+bool draw_map(const SceneMap& map, Svg& svg) {
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(map.homography[r][c])) return false;
   double m[6];
-  if (!pixel_to_svg(map, svg, m)) return;  // the predictor refuses such a map before we get here
+  if (!pixel_to_svg(map, svg, m)) return false;
   const PixelBox box = pixels_under(map, svg.bounds());
   const int step = std::max(1, (std::max(box.x1 - box.x0, box.y1 - box.y0) + 999) / 1000);
   std::ostringstream os;
@@ -209,6 +214,7 @@ void draw_map(const SceneMap& map, Svg& svg) {
        << "\" d=\"" << layer_path(map, c, box, step) << "\"/>\n";
   os << "</g></g>\n";
   svg.raw(os.str());
+  return true;
 }
 
 // ---------------------------------------------------------------- agents
@@ -462,7 +468,8 @@ int run(int argc, char** argv) {
   b.x0 -= 1, b.y0 -= 1, b.x1 += 1, b.y1 += 1;
   Svg svg(b, 900);
   svg.set_legend_lines(scene_legend ? 1 + scene_legend_lines(view.map) : 1);
-  if (view.map) draw_map(*view.map, svg);
+  if (view.map && !draw_map(*view.map, svg))
+    std::cerr << "trajrt plot: warning: the map's homography has no finite inverse; the map is not drawn\n";
   for (const AgentDrawing& d : context) draw_context_agent(svg, d);
   for (const AgentDrawing& d : predicted) {
     for (const auto& [prob, path] : d.modes)
