@@ -143,13 +143,26 @@ const OpNode* op_reading(const GraphDef& g, ValueRole role) {
   return nullptr;
 }
 
-// "VEHICLE, PEDESTRIAN predicted" or "VEHICLE predicted (PEDESTRIAN a neighbour only)".
+// "VEHICLE, PEDESTRIAN predicted", or "VEHICLE predicted (PEDESTRIAN a neighbour only)" for
+// environment types some edge type reads but no model predicts ("not used" when none does).
 std::string agent_types_words(const Model& m) {
-  std::string predicted, others;
+  std::string predicted, neighbours, unused;
+  auto is_neighbour = [&](const std::string& type) {
+    for (const AgentModel& a : m.agents)
+      for (const EdgeTypeDef& e : a.edge_types)
+        if (e.src == type || e.dst == type) return true;
+    return false;
+  };
   for (const AgentModel& a : m.agents) predicted += (predicted.empty() ? "" : ", ") + a.node_type;
-  for (const NodeTypeDef& nt : m.environment.node_types)
-    if (!m.find_agent(nt.name)) others += (others.empty() ? "" : ", ") + nt.name;
-  return predicted + " predicted" + (others.empty() ? "" : " (" + others + " a neighbour only)");
+  for (const NodeTypeDef& nt : m.environment.node_types) {
+    if (m.find_agent(nt.name)) continue;
+    std::string& list = is_neighbour(nt.name) ? neighbours : unused;
+    list += (list.empty() ? "" : ", ") + nt.name;
+  }
+  std::string extra;
+  if (!neighbours.empty()) extra += neighbours + " a neighbour only";
+  if (!unused.empty()) extra += (extra.empty() ? "" : ", ") + unused + " not used";
+  return predicted + " predicted" + (extra.empty() ? "" : " (" + extra + ")");
 }
 
 // How the encoder computes the p(z|x) logits from x: one Linear ("linear in x"), or
