@@ -1,6 +1,7 @@
 """Conversion pipeline: read config + environment + checkpoint, check, build graphs, write."""
 import hashlib
 import json
+import math
 import os
 import struct
 
@@ -29,20 +30,85 @@ def _sha256(path):
     return h.hexdigest()
 
 
+# How the model file records the combine methods. Only some of them run (see _refuse_unrunnable).
+STATE_COMBINE_ENUM = {"sum": "Sum", "mean": "Mean", "max": "Max"}
+INFLUENCE_COMBINE_ENUM = {"attention": "Attention", "sum": "Sum", "mean": "Mean", "max": "Max", "bi-rnn": "BiRnn"}
+
+
+def _no_reference(option, why):
+    return ConversionError(f"{option}: the original Trajectron++ code cannot run it at inference ({why}), "
+                           f"so there is no reference to match; trajrt refuses it")
+
+
+def _refuse_unrunnable(c):
+    """The option values on which the original fails at inference (GOLDEN_FORMAT_CONFIG.md)."""
+    if int(c["GMM_components"]) != 1:
+        raise _no_reference(f"GMM_components = {c['GMM_components']}",
+                            "GMM2D.mode() unpacks 5 dims from a 3-dim mus in the decoder loop")
+    if not c["edge_encoding"]:
+        return  # the edge options below are read only by the edge encoder
+    influence, state = c["edge_influence_combine_method"], c["edge_state_combine_method"]
+    if influence not in EDGE_INFLUENCE_COMBINE:
+        raise _no_reference(f"edge_influence_combine_method '{influence}'",
+                            "eie_output_dims is set only for bi-rnn and attention")
+    if state == "max":
+        raise _no_reference("edge_state_combine_method 'max'", "torch.stack of torch.max's (values, indices)")
+    if state in ("pointnet", "attention"):
+        raise _no_reference(f"edge_state_combine_method '{state}'", "encode_edge has no branch for it")
+    if state not in EDGE_STATE_COMBINE:
+        raise ConversionError(f"unknown edge_state_combine_method '{state}'")
+    if c["dynamic_edges"] == "no":
+        raise _no_reference("dynamic_edges 'no'", "neighbors_edge_value stays empty and is indexed by edge type")
+    if influence == "attention" and int(c["enc_rnn_dim_edge"]) != int(c["enc_rnn_dim_edge_influence"]):
+        raise _no_reference(f"edge_influence_combine_method 'attention' with enc_rnn_dim_edge = "
+                            f"{c['enc_rnn_dim_edge']} != enc_rnn_dim_edge_influence = "
+                            f"{c['enc_rnn_dim_edge_influence']}",
+                            "AdditiveAttention is built for enc_rnn_dim_edge_influence inputs")
+
+
 def _check_config(c):
     missing = [k for k in REQUIRED_CONFIG_KEYS if k not in c]
     if missing:
         raise ConversionError(f"config.json lacks {', '.join(missing)}")
     if c["dynamic_edges"] not in ("yes", "no"):
         raise ConversionError(f"dynamic_edges '{c['dynamic_edges']}' is not 'yes' or 'no'")
-    if c["edge_influence_combine_method"] not in EDGE_INFLUENCE_COMBINE:
+    if c["edge_influence_combine_method"] not in INFLUENCE_COMBINE_ENUM:
         raise ConversionError(f"unknown edge_influence_combine_method '{c['edge_influence_combine_method']}'")
-    if c["edge_state_combine_method"] not in EDGE_STATE_COMBINE:
-        raise ConversionError(f"unknown edge_state_combine_method '{c['edge_state_combine_method']}'")
-    if c.get("override_attention_radius"):
-        raise ConversionError("override_attention_radius is set: give the radii in an --env JSON file instead")
+    _refuse_unrunnable(c)
+    if c["edge_state_combine_method"] not in STATE_COMBINE_ENUM:
+        raise ConversionError(f"edge_state_combine_method '{c['edge_state_combine_method']}' has no value in "
+                              f"the trajrt model file (one of: {', '.join(STATE_COMBINE_ENUM)})")
     if int(c["N"]) != 1:
         raise ConversionError(f"N = {c['N']}: trajrt supports one categorical latent (N = 1)")
+
+
+def _override_attention_radii(env, overrides):
+    """What the original's train.py and evaluate.py do with config["override_attention_radius"]
+    before building the scene graphs: each "SRC DST RADIUS" entry sets
+    env.attention_radius[(SRC, DST)] = float(RADIUS). Returns a copy of env with them applied."""
+    if not overrides:
+        return env
+    if not isinstance(overrides, list):
+        raise ConversionError(f"override_attention_radius must be a list of \"SRC DST RADIUS\" strings, "
+                              f"found {overrides!r}")
+    radii = dict(env["attention_radius"])
+    for entry in overrides:
+        parts = entry.split(" ") if isinstance(entry, str) else []
+        if len(parts) != 3:
+            raise ConversionError(f"override_attention_radius entry {entry!r} is not \"SRC DST RADIUS\"")
+        src, dst, radius = parts
+        for t in (src, dst):
+            if t not in env["node_types"]:
+                raise ConversionError(f"override_attention_radius entry {entry!r}: environment {env['name']} "
+                                      f"has no node type {t}")
+        try:
+            value = float(radius)
+        except ValueError:
+            raise ConversionError(f"override_attention_radius entry {entry!r}: radius is not a number")
+        if not math.isfinite(value) or value <= 0:
+            raise ConversionError(f"override_attention_radius entry {entry!r}: radius must be finite and > 0")
+        radii[f"{src}->{dst}"] = value
+    return dict(env, attention_radius=radii)
 
 
 def _hyperparameters(c):
@@ -59,8 +125,8 @@ def _hyperparameters(c):
         "enc_rnn_dim_future": int(c["enc_rnn_dim_future"]),
         "p_z_x_mlp_dims": int(c["p_z_x_MLP_dims"]) if c.get("p_z_x_MLP_dims") is not None else 0,
         "edge_encoding": bool(c["edge_encoding"]),
-        "edge_state_combine": EDGE_STATE_COMBINE[c["edge_state_combine_method"]],
-        "edge_influence_combine": EDGE_INFLUENCE_COMBINE[c["edge_influence_combine_method"]],
+        "edge_state_combine": STATE_COMBINE_ENUM[c["edge_state_combine_method"]],
+        "edge_influence_combine": INFLUENCE_COMBINE_ENUM[c["edge_influence_combine_method"]],
         "dynamic_edges": c["dynamic_edges"] == "yes",
         "edge_addition_filter": [float(v) for v in c["edge_addition_filter"]],
         "edge_removal_filter": [float(v) for v in c["edge_removal_filter"]],
@@ -96,6 +162,7 @@ def convert(ckpt_path, config_path, env_spec, out_path, seed=None, dump_path=Non
         env = load_environment(env_spec)
     except EnvironmentError_ as e:
         raise ConversionError(str(e))
+    env = _override_attention_radii(env, config.get("override_attention_radius"))
 
     if ckpt_path is None:
         store = ParamStore(None, seed=seed)

@@ -11,10 +11,10 @@ The graphs mirror MultimodalGenerativeCVAE in PREDICT mode (no dropout):
 """
 from .params import ConversionError
 
-EDGE_STATE_COMBINE = {"sum": "Sum", "mean": "Mean", "max": "Max"}
-EDGE_INFLUENCE_COMBINE = {"attention": "Attention", "sum": "Sum", "mean": "Mean", "max": "Max",
-                          "bi-rnn": "BiRnn"}
-SUPPORTED_INFLUENCE = ("attention", "sum", "mean", "max")
+# The combine methods the original code runs at inference (with edge encoding). The others
+# fail there (GOLDEN_FORMAT_CONFIG.md), so there is no reference for trajrt to match.
+EDGE_STATE_COMBINE = {"sum": "Sum", "mean": "Mean"}
+EDGE_INFLUENCE_COMBINE = {"attention": "Attention", "bi-rnn": "BiRnn"}
 DYNAMICS = {"SingleIntegrator": "SingleIntegrator", "Unicycle": "Unicycle"}
 
 
@@ -175,22 +175,26 @@ class AgentBuilder:
         return g, x_dim
 
     def edge_influence(self, g, encodings, query):
+        """encode_total_edge_influence over the (masked) per-edge-type encodings."""
         method = self.c["edge_influence_combine_method"]
-        if method not in SUPPORTED_INFLUENCE:
-            raise ConversionError(f"edge_influence_combine_method '{method}' is not supported by trajrt "
-                                  f"(supported: {', '.join(SUPPORTED_INFLUENCE)})")
         dim = g.shape(encodings[0])[-1]
-        if method == "attention":
-            module = f"{self.t}/edge_influence_encoder"
-            hidden = int(self.c["enc_rnn_dim_edge_influence"])
-            q = g.shape(query)[-1]
-            params = [self.store.take(module, "w1.weight", (hidden, dim), "attention W1 over edge encodings"),
-                      self.store.take(module, "w2.weight", (hidden, q), "attention W2 over the history encoding"),
-                      self.store.take(module, "v.weight", (1, hidden))]
-            return g.op("AdditiveAttention", module, [query] + encodings, "edge_influence", [dim], params,
-                        ("AttentionAttrs", {"key_size": dim, "query_size": q, "hidden_size": hidden}))
-        kind = {"sum": "Sum", "mean": "Mean", "max": "Max"}[method]
-        return g.op(kind, "", encodings, "edge_influence", [dim])
+        module = f"{self.t}/edge_influence_encoder"
+        hidden = int(self.c["enc_rnn_dim_edge_influence"])
+        if method == "bi-rnn":
+            # nn.LSTM(batch_first) over the encodings stacked along time, in edge-type order, from a
+            # zero state; the output is unpack_RNN_state((h_n, c_n)) = [h_fwd, h_bwd, c_fwd, c_bwd].
+            seq = g.op("Stack", "", encodings, "edge_encodings", [len(encodings), dim])
+            return self.lstm(g, module, [seq], "edge_influence", hidden, bidirectional=True, start="Zero",
+                             output="FinalStates")
+        # AdditiveAttention(encoder_hidden_state_dim=enc_rnn_dim_edge_influence, decoder_hidden_state_dim=
+        # enc_rnn_dim_history): its internal size is int((influence + history) / 2).
+        q = g.shape(query)[-1]
+        internal = (hidden + q) // 2
+        params = [self.store.take(module, "w1.weight", (internal, dim), "attention W1 over edge encodings"),
+                  self.store.take(module, "w2.weight", (internal, q), "attention W2 over the history encoding"),
+                  self.store.take(module, "v.weight", (1, internal))]
+        return g.op("AdditiveAttention", module, [query] + encodings, "edge_influence", [dim], params,
+                    ("AttentionAttrs", {"key_size": dim, "query_size": q, "hidden_size": internal}))
 
     def robot_future_encoder(self, g, present, future):
         hidden = int(self.c["enc_rnn_dim_future"])
@@ -295,12 +299,6 @@ class AgentBuilder:
         for needed in ("state", "pred_state", "dynamic"):
             if self.t not in self.c[needed]:
                 raise ConversionError(f"config has no '{needed}' entry for {self.t}")
-        if self.M != 1:
-            raise ConversionError(f"GMM_components = {self.M}: trajrt supports 1 component per latent value")
-        combine = self.c["edge_state_combine_method"]
-        if combine not in EDGE_STATE_COMBINE:
-            raise ConversionError(f"edge_state_combine_method '{combine}' is not supported "
-                                  f"(supported: {', '.join(EDGE_STATE_COMBINE)})")
         edge_types = self.edge_types() if self.c["edge_encoding"] else []
         encoder, x_dim = self.build_encoder(edge_types)
         dec_init, dec_step = self.build_decoder(x_dim)

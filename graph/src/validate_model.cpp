@@ -184,6 +184,35 @@ Status validate_filter(const char* field, const flatbuffers::Vector<float>& f) {
   return Status::Ok();
 }
 
+Status no_reference(const std::string& option, const char* why) {
+  return Status::Unsupported(cat("model declares ", option, ", which the original Trajectron++ code cannot run at inference (",
+                                 why, "): there is no reference to match"));
+}
+
+// The option values on which the original fails at inference (GOLDEN_FORMAT_CONFIG.md); the
+// edge options count only with edge encoding, the only place the original reads them.
+Status refuse_unrunnable_options(const fb::Hyperparameters& h) {
+  if (h.gmm_components() != 1) {
+    return no_reference(cat("gmm_components = ", h.gmm_components()), "GMM2D.mode() fails on more than one component");
+  }
+  if (!h.edge_encoding()) return Status::Ok();
+  using C = fb::EdgeInfluenceCombine;
+  if (h.edge_influence_combine() != C::Attention && h.edge_influence_combine() != C::BiRnn) {
+    return no_reference(cat("edge_influence_combine ", fb::EnumNameEdgeInfluenceCombine(h.edge_influence_combine())),
+                        "only bi-rnn and attention set its output size");
+  }
+  if (h.edge_state_combine() == fb::EdgeStateCombine::Max) {
+    return no_reference("edge_state_combine Max", "torch.stack of torch.max's (values, indices)");
+  }
+  if (!h.dynamic_edges()) return no_reference("dynamic_edges false", "the edge values stay empty and are indexed by edge type");
+  if (h.edge_influence_combine() == C::Attention && h.enc_rnn_dim_edge() != h.enc_rnn_dim_edge_influence()) {
+    return no_reference(cat("attention with enc_rnn_dim_edge = ", h.enc_rnn_dim_edge(), " != enc_rnn_dim_edge_influence = ",
+                            h.enc_rnn_dim_edge_influence()),
+                        "AdditiveAttention is built for enc_rnn_dim_edge_influence inputs");
+  }
+  return Status::Ok();
+}
+
 Status validate_hyperparameters(const fb::Hyperparameters& h) {
   TRAJRT_RETURN_IF_ERROR(in_range("prediction_horizon", h.prediction_horizon(), 1, 100));
   TRAJRT_RETURN_IF_ERROR(in_range("maximum_history_length", h.maximum_history_length(), 0, 100));
@@ -204,6 +233,7 @@ Status validate_hyperparameters(const fb::Hyperparameters& h) {
   if (h.edge_influence_combine() > fb::EdgeInfluenceCombine::MAX) {
     return Status::Unsupported(cat("unknown edge_influence_combine ", static_cast<int>(h.edge_influence_combine())));
   }
+  TRAJRT_RETURN_IF_ERROR(refuse_unrunnable_options(h));
   TRAJRT_RETURN_IF_ERROR(validate_filter("edge_addition_filter", *h.edge_addition_filter()));
   TRAJRT_RETURN_IF_ERROR(validate_filter("edge_removal_filter", *h.edge_removal_filter()));
   if (!finite(h.edge_connection_threshold()) || h.edge_connection_threshold() < 0) {
@@ -582,10 +612,24 @@ Status GraphValidator::check_op_semantics(const fb::Op& op) {
     case K::Sum:
     case K::Mean:
     case K::Max:
+      return Status::Unsupported(cat(label_, ": ", op_label(op), " is an edge-influence combine ", fb::EnumNameOpKind(op.kind()),
+                                     ", which the original Trajectron++ code cannot run at inference: no reference to match"));
+    case K::Stack: {
       TRAJRT_RETURN_IF_ERROR(no_attrs());
       TRAJRT_RETURN_IF_ERROR(expect_io(op, 1, kAny, 1));
       TRAJRT_RETURN_IF_ERROR(expect_params(op, 0));
-      return same_shape_io();
+      const Shape& y = out(op, 0);
+      if (y.size() != 2 || !dim_ok(y[0], static_cast<int>(op.inputs()->size()))) {
+        return op_error(op, cat("output ", value_desc(op.outputs()->Get(0)), " is not [", op.inputs()->size(), ", D]"));
+      }
+      for (size_t i = 0; i < op.inputs()->size(); ++i) {
+        if (!shapes_compatible(in(op, i), {y[1]})) {
+          return op_error(op, cat("input ", i, " ", value_desc(op.inputs()->Get(static_cast<flatbuffers::uoffset_t>(i))),
+                                  " is not a row [", y[1], "] of output ", value_desc(op.outputs()->Get(0))));
+        }
+      }
+      return Status::Ok();
+    }
   }
   return Status::Unsupported(cat(label_, ": op '", str(op.name()), "' has unknown kind ", static_cast<int>(op.kind())));
 }

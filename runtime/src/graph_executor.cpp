@@ -61,8 +61,7 @@ Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kern
     size_t floats = 0;
     switch (op.kind) {
       case OpKind::Linear: case OpKind::Concat: case OpKind::Relu: case OpKind::LeakyRelu: case OpKind::Tanh:
-      case OpKind::Scale: case OpKind::Conv2d: case OpKind::Flatten: case OpKind::Sum: case OpKind::Mean:
-      case OpKind::Max:
+      case OpKind::Scale: case OpKind::Conv2d: case OpKind::Flatten: case OpKind::Stack:
         break;
       case OpKind::LSTM: {
         const auto& a = std::get<LstmAttrs>(op.attrs);
@@ -363,6 +362,23 @@ void GraphExecutor::run_lstm(const OpNode& op, size_t op_index, const LstmAttrs&
   }
 }
 
+void GraphExecutor::concat(const OpNode& op, size_t rows, size_t outer) {
+  // Each input is `outer` blocks of its width; output block t is the inputs' blocks t side by side.
+  const size_t out_size = size(op.outputs[0]);
+  const size_t width = out_size / outer;
+  float* out = value(op.outputs[0]);
+  for (size_t r = 0; r < rows; ++r) {
+    size_t col = 0;
+    for (int in_id : op.inputs) {
+      const size_t w = size(in_id) / outer;
+      const float* src = value(in_id) + r * size(in_id);
+      float* dst = out + r * out_size;
+      for (size_t t = 0; t < outer; ++t) std::memcpy(dst + t * width + col, src + t * w, w * sizeof(float));
+      col += w;
+    }
+  }
+}
+
 void GraphExecutor::run_op(const OpNode& op, size_t op_index, size_t rows, const int* fhi) {
   float* scratch = scratch_[op_index];
   const int out_id = op.outputs[0];
@@ -377,21 +393,12 @@ void GraphExecutor::run_op(const OpNode& op, size_t op_index, size_t rows, const
                         a.bias ? op.params[1]->data : nullptr, o, out, o, false);
       break;
     }
-    case OpKind::Concat: {
-      const size_t outer = out_size / last_dim(graph_->values[static_cast<size_t>(out_id)].shape);
-      const size_t width = out_size / outer;
-      for (size_t r = 0; r < rows; ++r) {
-        size_t col = 0;
-        for (int in_id : op.inputs) {
-          const size_t w = size(in_id) / outer;
-          const float* src = value(in_id) + r * size(in_id);
-          float* dst = out + r * out_size;
-          for (size_t t = 0; t < outer; ++t) std::memcpy(dst + t * width + col, src + t * w, w * sizeof(float));
-          col += w;
-        }
-      }
+    case OpKind::Concat:
+      concat(op, rows, out_size / last_dim(graph_->values[static_cast<size_t>(out_id)].shape));
       break;
-    }
+    case OpKind::Stack:  // [n, D] from n rows [D]: per batch row, the same bytes as a Concat of them
+      concat(op, rows, 1);
+      break;
     case OpKind::Relu:
       std::memcpy(out, value(op.inputs[0]), rows * out_size * sizeof(float));
       k_->relu(out, rows * out_size);
@@ -413,20 +420,6 @@ void GraphExecutor::run_op(const OpNode& op, size_t op_index, size_t rows, const
       const size_t ss = size(op.inputs[1]);
       for (size_t r = 0; r < rows; ++r)
         for (size_t j = 0; j < out_size; ++j) out[r * out_size + j] = x[r * out_size + j] * s[r * ss];
-      break;
-    }
-    case OpKind::Sum: case OpKind::Mean: case OpKind::Max: {
-      const size_t n = rows * out_size;
-      std::memcpy(out, value(op.inputs[0]), n * sizeof(float));
-      for (size_t i = 1; i < op.inputs.size(); ++i) {
-        const float* x = value(op.inputs[i]);
-        if (op.kind == OpKind::Max)
-          for (size_t j = 0; j < n; ++j) out[j] = std::max(out[j], x[j]);
-        else
-          for (size_t j = 0; j < n; ++j) out[j] += x[j];
-      }
-      if (op.kind == OpKind::Mean)
-        for (size_t j = 0; j < n; ++j) out[j] /= static_cast<float>(op.inputs.size());
       break;
     }
     case OpKind::LSTM:

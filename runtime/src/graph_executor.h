@@ -90,6 +90,7 @@ class GraphExecutor {
   void mask_attention_keys(size_t op_index, const unsigned char* present);
 
  private:
+  void concat(const OpNode& op, size_t rows, size_t outer);  // Concat and Stack
   void run_op(const OpNode& op, size_t op_index, size_t rows, const int* fhi);
   void run_lstm(const OpNode& op, size_t op_index, const LstmAttrs& a, float* scratch, size_t rows, const int* fhi);
   // Weight matrix `param` of op `op_index` in the kernel path's packed layout.

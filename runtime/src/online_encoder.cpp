@@ -60,6 +60,10 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
     return Status::Unsupported(std::string("kernel path '") + options.kernel_path + "' is not available on this CPU");
   const Hyperparameters& h = model.hyperparameters;
   if (h.gmm_components != 1) return Status::Unsupported("GMM_components != 1");
+  if (h.edge_encoding && h.edge_influence_combine == EdgeInfluenceCombine::BiRnn)
+    return Status::Unsupported("the incremental online mode does not run the bi-rnn edge influence (the original's "
+                               "online model runs it over the edge types present at each step, with no reference "
+                               "here); use the window mode");
   if (h.prediction_horizon < 1 || h.prediction_horizon > kMaxHorizon) return Status::Unsupported("prediction_horizon");
   const size_t max_rows = options.max_agents;
   const int T = h.maximum_history_length + 1;
@@ -234,7 +238,6 @@ int OnlineEncoder::edge_steps(size_t slot, size_t edge) const {
 }
 
 void OnlineEncoder::encode(const Scene& scene, const int* type_of, const OnlineNode* nodes, int t) {
-  const auto combine = model_->hyperparameters.edge_state_combine;
   for (size_t ai = 0; ai < agents_.size(); ++ai) {
     AgentRuntime& ar = agents_[ai];
     TypePlan& plan = plans_[ai];
@@ -285,13 +288,10 @@ void OnlineEncoder::encode(const Scene& scene, const int* type_of, const OnlineN
           const double* nb = SceneInputs::state_at(scene.agents[nbr_index_[k]], t);
           for (size_t d = 0; d < Dn; ++d) {
             const float rel = d < shared ? static_cast<float>(s[d]) : 0.f;
-            const float x = (static_cast<float>(nb[d]) - rel) / plan.edge_std[e][d];
-            if (combine == EdgeStateCombine::Max) out[d] = k == 0 ? x : std::max(out[d], x);
-            else out[d] += x;
+            out[d] += (static_cast<float>(nb[d]) - rel) / plan.edge_std[e][d];
           }
         }
-        if (combine == EdgeStateCombine::Mean && n > 0)
-          for (size_t d = 0; d < Dn; ++d) out[d] /= static_cast<float>(n);
+        inputs_->finish_neighbor_combine(n, out, Dn);
         present[e] = n > 0 ? 1 : 0;
       }
       if (ar.in_mask >= 0)

@@ -26,6 +26,7 @@ SceneInputs::SceneInputs(const Model& model) : model_(model) {
   addition_filter_ = h.edge_addition_filter;
   removal_filter_ = h.edge_removal_filter;
   threshold_ = h.edge_connection_threshold;
+  mean_combine_ = h.edge_state_combine == EdgeStateCombine::Mean;
 
   const auto& types = model.environment.node_types;
   radius_.assign(types.size(), std::vector<float>(types.size(), 0.f));
@@ -215,11 +216,22 @@ size_t SceneInputs::neighbors(const Scene& scene, const int* type_of, size_t nod
 
 float SceneInputs::edge_mask(const Scene& scene, const int* type_of, size_t node, int t) const {
   double sum = 0;
+  size_t count = 0;
   for (size_t j = 0; j < scene.num_agents; ++j) {
     const float s = edge_scaling(scene, type_of, node, j, t);
-    if (s > threshold_) sum += s;
+    if (s > threshold_) {
+      sum += s;
+      ++count;
+    }
   }
+  // Mean of no neighbour: the original's NaN; trajrt takes the sum rule's 0 (README, "Departures").
+  if (mean_combine_ && count > 0) sum /= static_cast<double>(count);
   return static_cast<float>(std::min(1.0, sum));
+}
+
+void SceneInputs::finish_neighbor_combine(size_t count, float* combined, size_t n) const {
+  if (!mean_combine_ || count == 0) return;  // Sum; no neighbour stays the zero block
+  for (size_t k = 0; k < n; ++k) combined[k] /= static_cast<float>(count);
 }
 
 Status SceneInputs::encoder_inputs(const Scene& scene, const int* type_of, size_t node, int agent, int t,
@@ -228,7 +240,6 @@ Status SceneInputs::encoder_inputs(const Scene& scene, const int* type_of, size_
   const AgentTrack& a = scene.agents[node];
   node_history(a, agent, t, history);
   const AgentTables& tab = agents_[static_cast<size_t>(agent)];
-  const auto combine = model_.hyperparameters.edge_state_combine;
   size_t total_neighbors = 0;
   for (size_t e = 0; e < tab.edges.size(); ++e) {
     if (edge_neighbors == nullptr || edge_neighbors[e] == nullptr) continue;
@@ -246,16 +257,10 @@ Status SceneInputs::encoder_inputs(const Scene& scene, const int* type_of, size_
                                         std::to_string(max_neighbors) + " neighbours at timestep " +
                                         std::to_string(t));
       neighbor_history(a, scene.agents[j], agent, static_cast<int>(e), t, scratch);
-      for (size_t k = 0; k < n; ++k) {
-        switch (combine) {
-          case EdgeStateCombine::Max: out[k] = count == 0 ? scratch[k] : std::max(out[k], scratch[k]); break;
-          default: out[k] += scratch[k]; break;  // Sum, and Mean before its division below
-        }
-      }
+      for (size_t k = 0; k < n; ++k) out[k] += scratch[k];
       ++count;
     }
-    if (combine == EdgeStateCombine::Mean && count > 0)
-      for (size_t k = 0; k < n; ++k) out[k] /= static_cast<float>(count);
+    finish_neighbor_combine(count, out, n);
   }
   if (mask) *mask = edge_mask(scene, type_of, node, t);
   return Status::Ok();

@@ -8,11 +8,14 @@
 //  * neighbours of edge type src->dst: agents of type dst whose edge scaling
 //    at t is above the threshold, in scene order; each standardized relative to
 //    the node's full current state on shared dims, missing steps filled with 0.0
-//    in world units before standardizing; combined (sum, mean or max);
+//    in world units before standardizing; summed, or averaged for the state
+//    combine Mean (no neighbour: a zero block either way);
 //  * edge scaling: A[t] * min(1, conv(A, addition filter)[t]) then the removal
 //    filter, A[t] = both present and distance <= radius(src, dst), valued as the
 //    original's node-type matrix: the neighbour type's enum value (index + 1);
-//  * dynamic-edge mask: min(1, sum of the scaling of all neighbours of all types).
+//  * dynamic-edge mask: min(1, sum of the scaling of all neighbours of all types),
+//    or min(1, mean of it) for Mean, which is 0 without neighbours (the original's
+//    NaN there is trajrt's one deliberate departure).
 //
 // Built once per predictor (allocates its small tables then); every call
 // after that only writes into caller-provided buffers.
@@ -77,8 +80,12 @@ class SceneInputs {
   size_t neighbors(const Scene& scene, const int* type_of, size_t node, int agent, int edge, int t,
                    size_t* indices, float* scaling, size_t capacity) const;
 
-  // Dynamic-edge mask of `node`: min(1, sum of scaling of all connected agents).
+  // Dynamic-edge mask of `node`: min(1, sum (Mean: mean) of the scaling of all connected agents).
   float edge_mask(const Scene& scene, const int* type_of, size_t node, int t) const;
+
+  // Turns `combined` [n], the sum of `count` neighbours' standardized states, into the
+  // model's combine: unchanged for Sum, divided by count for Mean (0 neighbours: zeros).
+  void finish_neighbor_combine(size_t count, float* combined, size_t n) const;
 
   // The robot's states at t..t+horizon relative to the node's own states at the same
   // steps (shared dims), standardized with the robot type's std (position std =
@@ -109,6 +116,7 @@ class SceneInputs {
   int max_ht_ = 0;
   std::vector<float> addition_filter_, removal_filter_;
   float threshold_ = 0.01f;
+  bool mean_combine_ = false;  // edge_state_combine Mean (else Sum; the loader refuses Max)
   std::vector<std::vector<float>> radius_;  // [src type][dst type], 0 = no edge
   std::vector<AgentTables> agents_;         // per Model::agents
 };
