@@ -33,6 +33,14 @@ def model_paths(name):
     return os.path.join(d, ckpt), os.path.join(d, "config.json"), ("nuscenes" if name in NUSCENES_MODELS else "eth_ucy")
 
 
+CONFIG_VARIANTS = os.path.join(SHARED, "trajectron", "goldens_config")
+
+
+def model_paths_config(variant):
+    d = os.path.join(CONFIG_VARIANTS, variant)
+    return os.path.join(d, "model_registrar-0.pt"), os.path.join(d, "config.json"), "eth_ucy"
+
+
 def read_model(path):
     with open(path, "rb") as f:
         buf = bytearray(f.read())
@@ -121,9 +129,47 @@ class RefusesBadInput(unittest.TestCase):
         for frag in fragments:
             self.assertIn(frag, str(ctx.exception))
 
-    def test_unsupported_edge_influence_combine(self):
-        cfg = dict(self.cfg, edge_influence_combine_method="bi-rnn")
-        self.assertRefused(self.ckpt, self.write_config(cfg), "bi-rnn", "not supported")
+    def assertNoReference(self, option_fragment, **overrides):
+        """Refused before any checkpoint is read: the message names the option and the reason."""
+        cfg = dict(self.cfg, **overrides)
+        self.assertRefused(self.ckpt, self.write_config(cfg), option_fragment,
+                           "the original Trajectron++ code cannot run it at inference", "no reference to match")
+
+    def test_gmm_components_above_one_has_no_reference(self):
+        self.assertNoReference("GMM_components = 2", GMM_components=2)
+
+    def test_edge_influence_sum_mean_max_have_no_reference(self):
+        for method in ("sum", "mean", "max"):
+            with self.subTest(method=method):
+                self.assertNoReference(f"edge_influence_combine_method '{method}'",
+                                       edge_influence_combine_method=method)
+
+    def test_edge_state_max_pointnet_attention_have_no_reference(self):
+        for method in ("max", "pointnet", "attention"):
+            with self.subTest(method=method):
+                self.assertNoReference(f"edge_state_combine_method '{method}'", edge_state_combine_method=method)
+
+    def test_dynamic_edges_no_has_no_reference(self):
+        self.assertNoReference("dynamic_edges 'no'", dynamic_edges="no")
+
+    def test_attention_with_unequal_edge_dims_has_no_reference(self):
+        self.assertNoReference("enc_rnn_dim_edge = 24 != enc_rnn_dim_edge_influence = 32", enc_rnn_dim_edge=24)
+
+    def test_edge_options_without_edge_encoding_are_not_refused(self):
+        """The original reads them only in the edge encoder: a model without it runs."""
+        ckpt, config, _ = model_paths_config("ped_noedge_h8")
+        with open(config) as f:
+            cfg = dict(json.load(f), dynamic_edges="no", edge_influence_combine_method="max")
+        convert(ckpt, self.write_config(cfg), self.env, os.path.join(self.tmp.name, "noedge.trajrt"))
+
+    def test_malformed_override_attention_radius(self):
+        for entry, frag in (("PEDESTRIAN PEDESTRIAN", "is not \"SRC DST RADIUS\""),
+                            ("PEDESTRIAN VEHICLE 3.0", "has no node type VEHICLE"),
+                            ("PEDESTRIAN PEDESTRIAN wide", "radius is not a number"),
+                            ("PEDESTRIAN PEDESTRIAN -1", "finite and > 0")):
+            with self.subTest(entry=entry):
+                cfg = dict(self.cfg, override_attention_radius=[entry])
+                self.assertRefused(self.ckpt, self.write_config(cfg), "override_attention_radius", frag)
 
     def test_shape_mismatch_names_module_and_shapes(self):
         cfg = dict(self.cfg, dec_rnn_dim=64)
@@ -169,6 +215,67 @@ class RefusesBadInput(unittest.TestCase):
         with open(junk, "wb") as f:
             f.write(b"not a pickle at all")
         self.assertRefused(junk, self.config, "cannot read checkpoint")
+
+
+def radii(m):
+    """The model's radii: the environment table and every agent's edge types, as exact floats."""
+    env = m.Environment()
+    table = [(env.AttentionRadii(i).Src(), env.AttentionRadii(i).Dst(), env.AttentionRadii(i).Radius())
+             for i in range(env.AttentionRadiiLength())]
+    edges = [(m.Agents(a).EdgeTypes(e).Name(), m.Agents(a).EdgeTypes(e).AttentionRadius())
+             for a in range(m.AgentsLength()) for e in range(m.Agents(a).EdgeTypesLength())]
+    return table, edges
+
+
+class OverrideAttentionRadius(unittest.TestCase):
+    """config["override_attention_radius"] = ["SRC DST R", ...] sets env.attention_radius[(SRC, DST)]
+    (the original's train.py / evaluate.py): the same model as an --env file with those radii."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.ckpt, config, _ = model_paths("eth_vel")
+        with open(config) as f:
+            cfg = json.load(f)
+        self.plain = os.path.join(self.tmp.name, "plain.trajrt")
+        convert(self.ckpt, config, "eth_ucy", self.plain)
+        cfg_path = os.path.join(self.tmp.name, "config.json")
+        with open(cfg_path, "w") as f:
+            json.dump(dict(cfg, override_attention_radius=["PEDESTRIAN PEDESTRIAN 2.5"]), f)
+        self.overridden = os.path.join(self.tmp.name, "override.trajrt")
+        convert(self.ckpt, cfg_path, "eth_ucy", self.overridden)
+        from trajrt_convert.environments import ETH_UCY
+        env_path = os.path.join(self.tmp.name, "env.json")
+        with open(env_path, "w") as f:
+            json.dump(dict(ETH_UCY, attention_radius={"PEDESTRIAN->PEDESTRIAN": 2.5}), f)
+        self.env_file = os.path.join(self.tmp.name, "envfile.trajrt")
+        convert(self.ckpt, config, env_path, self.env_file)
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def test_radii_equal_bit_for_bit(self):
+        _, over = read_model(self.overridden)
+        _, env = read_model(self.env_file)
+        _, plain = read_model(self.plain)
+        self.assertEqual(radii(over), radii(env))
+        self.assertEqual(radii(over)[0], [(b"PEDESTRIAN", b"PEDESTRIAN", 2.5)])
+        self.assertNotEqual(radii(over), radii(plain))
+
+    def test_outputs_on_a_scene_equal(self):
+        build = os.environ.get("TRAJRT_BUILD_DIR")
+        trajrt = os.path.join(build or "", "bin", "trajrt")
+        if not build or not os.path.exists(trajrt):
+            self.skipTest("TRAJRT_BUILD_DIR/bin/trajrt not built")
+        import subprocess
+        scene = os.path.join(SHARED, "trajectron", "raw", "eth", "test", "biwi_eth.txt")
+
+        def predict(model):
+            return subprocess.run([trajrt, "predict", "--model", model, "--data", scene, "--t", "137", "--json"],
+                                  check=True, capture_output=True).stdout
+
+        over = predict(self.overridden)
+        self.assertEqual(over, predict(self.env_file))
+        self.assertNotEqual(over, predict(self.plain))  # the radius matters on this scene
 
 
 class RandomInit(unittest.TestCase):
