@@ -95,6 +95,7 @@ trajrt_runtime_gtest(golden_test runtime/golden_test.cpp)
 trajrt_runtime_gtest(no_allocation_test runtime/no_allocation_test.cpp)
 trajrt_runtime_gtest(predictor_input_errors_test runtime/predictor_input_errors_test.cpp)
 trajrt_runtime_gtest(prediction_outputs_test runtime/prediction_outputs_test.cpp)
+trajrt_runtime_gtest(edge_combine_test runtime/edge_combine_test.cpp)
 trajrt_runtime_gtest(eth_ucy_reader_test data/eth_ucy_reader_test.cpp)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/golden_suite.cmake)

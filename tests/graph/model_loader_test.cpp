@@ -287,6 +287,84 @@ TEST_F(ModelLoaderTest, RejectsBadHyperparameters) {
   expect_rejected(StatusCode::corrupt_model, "latent_k");
 }
 
+// The option values the original code cannot run at inference are refused by name, each in
+// a model file the converter would not write (crafted from converted ones).
+class RefusesUnrunnableOptions : public ModelLoaderTest {
+ protected:
+  void use(const std::string& name) {
+    original_ = read_bytes(model_path(name));
+    ASSERT_FALSE(original_.empty()) << "missing " << model_path(name) << " (run the convert_models fixture)";
+    bytes_ = original_;
+    ASSERT_TRUE(check().ok()) << check();
+  }
+  fb::Hyperparameters* hp() { return mutable_model()->mutable_hyperparameters(); }
+  void expect_no_reference(const std::string& option) {
+    expect_rejected(StatusCode::unsupported, option);
+    EXPECT_NE(check().message().find("the original Trajectron++ code cannot run at inference"), std::string::npos)
+        << check();
+    bytes_ = original_;
+  }
+};
+
+TEST_F(RefusesUnrunnableOptions, GmmComponentsAboveOne) {
+  ASSERT_TRUE(hp()->mutate_gmm_components(2));
+  expect_no_reference("gmm_components = 2");
+}
+
+TEST_F(RefusesUnrunnableOptions, DynamicEdgesFalse) {
+  ASSERT_TRUE(hp()->mutate_dynamic_edges(false));
+  expect_no_reference("dynamic_edges false");
+}
+
+TEST_F(RefusesUnrunnableOptions, AttentionWithUnequalEdgeDims) {
+  ASSERT_TRUE(hp()->mutate_enc_rnn_dim_edge(24));
+  expect_no_reference("attention with enc_rnn_dim_edge = 24 != enc_rnn_dim_edge_influence = 32");
+}
+
+TEST_F(RefusesUnrunnableOptions, MaxStateCombine) {
+  use("ped_mean");  // Sum is the schema default and not stored, Mean is
+  ASSERT_EQ(hp()->edge_state_combine(), fb::EdgeStateCombine::Mean);
+  ASSERT_TRUE(hp()->mutate_edge_state_combine(fb::EdgeStateCombine::Max));
+  expect_no_reference("edge_state_combine Max");
+}
+
+TEST_F(RefusesUnrunnableOptions, SumMeanMaxInfluenceCombine) {
+  use("ped_birnn");
+  for (auto c : {fb::EdgeInfluenceCombine::Sum, fb::EdgeInfluenceCombine::Mean, fb::EdgeInfluenceCombine::Max}) {
+    ASSERT_TRUE(hp()->mutate_edge_influence_combine(c));
+    expect_no_reference(std::string("edge_influence_combine ") + fb::EnumNameEdgeInfluenceCombine(c));
+  }
+}
+
+TEST_F(RefusesUnrunnableOptions, SumMeanMaxInfluenceOps) {
+  use("ped_birnn");
+  for (auto kind : {fb::OpKind::Sum, fb::OpKind::Mean, fb::OpKind::Max}) {
+    fb::Op* stack = find_encoder_op(fb::OpKind::Stack);
+    ASSERT_NE(stack, nullptr);
+    ASSERT_TRUE(stack->mutate_kind(kind));
+    expect_rejected(StatusCode::unsupported, std::string("is an edge-influence combine ") + fb::EnumNameOpKind(kind));
+    bytes_ = original_;
+  }
+}
+
+TEST_F(RefusesUnrunnableOptions, EdgeOptionsCountOnlyWithEdgeEncoding) {
+  use("ped_noedge_h8");  // no edge encoder: the original never reads these
+  ASSERT_TRUE(hp()->mutate_dynamic_edges(false));
+  EXPECT_TRUE(check().ok()) << check();
+}
+
+TEST_F(ModelLoaderTest, RejectsStackOfWrongShape) {
+  original_ = read_bytes(model_path("ped_birnn"));
+  bytes_ = original_;
+  fb::Op* stack = find_encoder_op(fb::OpKind::Stack);
+  ASSERT_NE(stack, nullptr);
+  auto* values = mutable_model()->mutable_agents()->GetMutableObject(0)->mutable_encoder()->mutable_values();
+  auto* shape = values->GetMutableObject(stack->outputs()->Get(0))->mutable_shape();
+  ASSERT_EQ(shape->size(), 2u);
+  shape->Mutate(0, shape->Get(0) + 1);
+  expect_rejected(StatusCode::corrupt_model, "is not [1, D]");
+}
+
 TEST_F(ModelLoaderTest, RejectsBadEnvironment) {
   auto* env = mutable_model()->mutable_environment();
   env->mutable_node_types()->GetMutableObject(0)->mutable_standardization_std()->Mutate(1, 0.0f);

@@ -172,8 +172,12 @@ INSTANTIATE_TEST_SUITE_P(Files, OnlineGoldens, ::testing::ValuesIn(kGoldens),
 
 // Window mode on the whole ETH test scene (agents come and go, long histories), with
 // full central states and with positions only (causal derivatives).
-TEST(OnlineWindow, WholeEthSceneEqualsOffline) {
-  auto model = Model::load(testing::model_path("eth_vel"));
+// Besides eth_vel, the edge variants of goldens_config (mean state combine, bi-rnn influence,
+// no edge encoding): the window mode and the offline Predictor share one scene front end.
+class OnlineWindow : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(OnlineWindow, WholeEthSceneEqualsOffline) {
+  auto model = Model::load(testing::model_path(GetParam()));
   ASSERT_TRUE(model.ok()) << model.status();
   const double dt = static_cast<double>((*model)->environment.dt);
   for (bool positions_only : {false, true}) {
@@ -244,6 +248,44 @@ TEST(OnlineWindow, WholeEthSceneEqualsOffline) {
     EXPECT_LE(err, 1e-4);
     EXPECT_LE(state_err, 1e-9);
   }
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, OnlineWindow, ::testing::Values("eth_vel", "ped_mean", "ped_birnn", "ped_noedge_h8"),
+                         [](const ::testing::TestParamInfo<const char*>& p) { return std::string(p.param); });
+
+// The incremental mode runs the mean and no-edge variants on the ETH stream with finite
+// outputs (no online golden exists for them), and refuses the bi-rnn influence by name.
+TEST(OnlineIncremental, EdgeVariants) {
+  auto owned = data::read_eth_ucy(testing::raw_eth_path(), data::Derivative::central, 0.4);
+  ASSERT_TRUE(owned.ok());
+  const Scene scene = owned->scene();
+  OnlineOptions oo;
+  oo.max_agents = 64;
+  oo.max_samples = 0;
+  oo.encoder = OnlineEncoder::incremental;
+  for (const char* name : {"ped_mean", "ped_noedge_h8"}) {
+    auto model = Model::load(testing::model_path(name));
+    ASSERT_TRUE(model.ok()) << model.status();
+    OnlinePredictor online(*model, oo);
+    ASSERT_TRUE(online.status().ok()) << name << ": " << online.status();
+    Prediction on = online.make_prediction();
+    PredictRequest request;
+    std::vector<FrameAgent> frame;
+    size_t predicted = 0;
+    for (int t = 0; t < testing::scene_end(scene); ++t) {
+      testing::frame_at(scene, t, false, frame);
+      ASSERT_TRUE(online.step(t, Frame{frame.data(), frame.size()}).ok()) << name << " t=" << t;
+      ASSERT_TRUE(online.predict(request, on).ok()) << name << " t=" << t;
+      for (size_t b = 0; b < on.num_agents(); ++b, ++predicted)
+        for (int k = 0; k < on.horizon() * 2; ++k) ASSERT_TRUE(std::isfinite(on.most_likely(b)[k])) << name << " t=" << t;
+    }
+    EXPECT_GT(predicted, 1000u) << name;
+  }
+  auto birnn = Model::load(testing::model_path("ped_birnn"));
+  ASSERT_TRUE(birnn.ok()) << birnn.status();
+  OnlinePredictor online(*birnn, oo);
+  EXPECT_EQ(online.status().code(), StatusCode::unsupported);
+  EXPECT_NE(online.status().message().find("bi-rnn"), std::string::npos) << online.status();
 }
 
 // Two decoder threads give the same bits as one, in both encoder modes (streamed ETH, all
