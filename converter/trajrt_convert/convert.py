@@ -8,7 +8,7 @@ import struct
 from . import CONVERTER_VERSION
 from .checkpoint import CheckpointError, load_registrar
 from .environments import EnvironmentError_, load_environment, standardization
-from .graph_builder import AgentBuilder, EDGE_INFLUENCE_COMBINE, EDGE_STATE_COMBINE, state_layout
+from .graph_builder import AgentBuilder, refuse_unrunnable, state_layout
 from .params import ConversionError, ParamStore
 from .writer import write_model
 
@@ -35,37 +35,6 @@ STATE_COMBINE_ENUM = {"sum": "Sum", "mean": "Mean", "max": "Max"}
 INFLUENCE_COMBINE_ENUM = {"attention": "Attention", "sum": "Sum", "mean": "Mean", "max": "Max", "bi-rnn": "BiRnn"}
 
 
-def _no_reference(option, why):
-    return ConversionError(f"{option}: the original Trajectron++ code cannot run it at inference ({why}), "
-                           f"so there is no reference to match; trajrt refuses it")
-
-
-def _refuse_unrunnable(c):
-    """The option values on which the original fails at inference (GOLDEN_FORMAT_CONFIG.md)."""
-    if int(c["GMM_components"]) != 1:
-        raise _no_reference(f"GMM_components = {c['GMM_components']}",
-                            "GMM2D.mode() unpacks 5 dims from a 3-dim mus in the decoder loop")
-    if not c["edge_encoding"]:
-        return  # the edge options below are read only by the edge encoder
-    influence, state = c["edge_influence_combine_method"], c["edge_state_combine_method"]
-    if influence not in EDGE_INFLUENCE_COMBINE:
-        raise _no_reference(f"edge_influence_combine_method '{influence}'",
-                            "eie_output_dims is set only for bi-rnn and attention")
-    if state == "max":
-        raise _no_reference("edge_state_combine_method 'max'", "torch.stack of torch.max's (values, indices)")
-    if state in ("pointnet", "attention"):
-        raise _no_reference(f"edge_state_combine_method '{state}'", "encode_edge has no branch for it")
-    if state not in EDGE_STATE_COMBINE:
-        raise ConversionError(f"unknown edge_state_combine_method '{state}'")
-    if c["dynamic_edges"] == "no":
-        raise _no_reference("dynamic_edges 'no'", "neighbors_edge_value stays empty and is indexed by edge type")
-    if influence == "attention" and int(c["enc_rnn_dim_edge"]) != int(c["enc_rnn_dim_edge_influence"]):
-        raise _no_reference(f"edge_influence_combine_method 'attention' with enc_rnn_dim_edge = "
-                            f"{c['enc_rnn_dim_edge']} != enc_rnn_dim_edge_influence = "
-                            f"{c['enc_rnn_dim_edge_influence']}",
-                            "AdditiveAttention is built for enc_rnn_dim_edge_influence inputs")
-
-
 def _check_config(c):
     missing = [k for k in REQUIRED_CONFIG_KEYS if k not in c]
     if missing:
@@ -74,7 +43,7 @@ def _check_config(c):
         raise ConversionError(f"dynamic_edges '{c['dynamic_edges']}' is not 'yes' or 'no'")
     if c["edge_influence_combine_method"] not in INFLUENCE_COMBINE_ENUM:
         raise ConversionError(f"unknown edge_influence_combine_method '{c['edge_influence_combine_method']}'")
-    _refuse_unrunnable(c)
+    refuse_unrunnable(c)
     if c["edge_state_combine_method"] not in STATE_COMBINE_ENUM:
         raise ConversionError(f"edge_state_combine_method '{c['edge_state_combine_method']}' has no value in "
                               f"the trajrt model file (one of: {', '.join(STATE_COMBINE_ENUM)})")

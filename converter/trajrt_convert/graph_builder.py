@@ -18,6 +18,37 @@ EDGE_INFLUENCE_COMBINE = {"attention": "Attention", "bi-rnn": "BiRnn"}
 DYNAMICS = {"SingleIntegrator": "SingleIntegrator", "Unicycle": "Unicycle"}
 
 
+def _no_reference(option, why):
+    return ConversionError(f"{option}: the original Trajectron++ code cannot run it at inference ({why}), "
+                           f"so there is no reference to match; trajrt refuses it")
+
+
+def refuse_unrunnable(c):
+    """The option values on which the original fails at inference (GOLDEN_FORMAT_CONFIG.md)."""
+    if int(c["GMM_components"]) != 1:
+        raise _no_reference(f"GMM_components = {c['GMM_components']}",
+                            "GMM2D.mode() unpacks 5 dims from a 3-dim mus in the decoder loop")
+    if not c["edge_encoding"]:
+        return  # the edge options below are read only by the edge encoder
+    influence, state = c["edge_influence_combine_method"], c["edge_state_combine_method"]
+    if influence not in EDGE_INFLUENCE_COMBINE:
+        raise _no_reference(f"edge_influence_combine_method '{influence}'",
+                            "eie_output_dims is set only for bi-rnn and attention")
+    if state == "max":
+        raise _no_reference("edge_state_combine_method 'max'", "torch.stack of torch.max's (values, indices)")
+    if state in ("pointnet", "attention"):
+        raise _no_reference(f"edge_state_combine_method '{state}'", "encode_edge has no branch for it")
+    if state not in EDGE_STATE_COMBINE:
+        raise ConversionError(f"unknown edge_state_combine_method '{state}'")
+    if c["dynamic_edges"] == "no":
+        raise _no_reference("dynamic_edges 'no'", "neighbors_edge_value stays empty and is indexed by edge type")
+    if influence == "attention" and int(c["enc_rnn_dim_edge"]) != int(c["enc_rnn_dim_edge_influence"]):
+        raise _no_reference(f"edge_influence_combine_method 'attention' with enc_rnn_dim_edge = "
+                            f"{c['enc_rnn_dim_edge']} != enc_rnn_dim_edge_influence = "
+                            f"{c['enc_rnn_dim_edge_influence']}",
+                            "AdditiveAttention is built for enc_rnn_dim_edge_influence inputs")
+
+
 def state_layout(config_state):
     """config {'position': ['x','y'], ...} -> [('position','x'), ...] in config order."""
     return [(q, a) for q, axes in config_state.items() for a in axes]

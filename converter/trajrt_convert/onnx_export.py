@@ -28,7 +28,7 @@ import numpy as np
 
 from .checkpoint import CheckpointError, load_registrar
 from .environments import EnvironmentError_, load_environment
-from .graph_builder import state_layout
+from .graph_builder import refuse_unrunnable, state_layout
 from .params import ConversionError
 
 VARIANTS = ("plain", "hoisted")
@@ -68,8 +68,10 @@ class ModelSpec:
             raise ConversionError("ONNX export handles models without robot future or map encoding only")
         if int(c["N"]) != 1 or int(c["GMM_components"]) != 1:
             raise ConversionError("ONNX export needs N = 1 and GMM_components = 1")
-        if c["edge_influence_combine_method"] not in ("attention", "sum", "mean", "max"):
-            raise ConversionError(f"edge influence '{c['edge_influence_combine_method']}' not supported")
+        refuse_unrunnable(c)
+        if c["edge_encoding"] and c["edge_influence_combine_method"] != "attention":
+            raise ConversionError(f"ONNX export handles the attention edge influence only, not "
+                                  f"'{c['edge_influence_combine_method']}'")
         self.dt = float(env["dt"])
         self.T = int(c["maximum_history_length"]) + 1
         self.PH = int(c["prediction_horizon"])
@@ -190,7 +192,6 @@ def _make_modules():
             self.K, self.PH, self.dt, self.T = s.K, s.PH, s.dt, s.T
             self.n_edges = len(s.edge_types)
             self.dynamic_edges = s.dynamic_edges
-            self.influence = c["edge_influence_combine_method"]
 
             def lstm(module):
                 return VarLenLSTM(*(s.p(module, n) for n in ("weight_ih_l0", "weight_hh_l0", "bias_ih_l0",
@@ -201,7 +202,7 @@ def _make_modules():
 
             self.history = lstm(f"{t}/node_history_encoder")
             self.edges = nn.ModuleList([lstm(f"{name}/edge_encoder") for name, _ in s.edge_types])
-            if self.n_edges and self.influence == "attention":
+            if self.n_edges:
                 m = f"{t}/edge_influence_encoder"
                 self.att_w1 = linear(m, "w1.", bias=False)
                 self.att_w2 = linear(m, "w2.", bias=False)
@@ -246,16 +247,9 @@ def _make_modules():
                         enc = enc * edge_mask
                     encs.append(enc)
                 keys = torch.stack(encs, dim=1)  # [N, E, De]
-                if self.influence == "attention":
-                    score = self.att_v(torch.tanh(self.att_w1(keys) + self.att_w2(h_hist).unsqueeze(1)))  # [N,E,1]
-                    w = torch.softmax(score, dim=1)
-                    parts.append((w * keys).sum(dim=1))
-                elif self.influence == "sum":
-                    parts.append(keys.sum(dim=1))
-                elif self.influence == "mean":
-                    parts.append(keys.mean(dim=1))
-                else:
-                    parts.append(keys.max(dim=1)[0])
+                score = self.att_v(torch.tanh(self.att_w1(keys) + self.att_w2(h_hist).unsqueeze(1)))  # [N,E,1]
+                w = torch.softmax(score, dim=1)
+                parts.append((w * keys).sum(dim=1))
             parts.append(h_hist)
             x = torch.cat(parts, dim=1) if len(parts) > 1 else parts[0]
             h = x
