@@ -209,8 +209,10 @@ set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^trajrt ${P
 trajrt_runtime_gtest(nuscenes_golden_test runtime/nuscenes_golden_test.cpp)
 trajrt_runtime_gtest(mode_pruning_test runtime/mode_pruning_test.cpp)
 trajrt_runtime_gtest(graph_rewrites_test runtime/graph_rewrites_test.cpp)
-# The rewrite test drives GraphExecutor, an internal of the runtime.
+trajrt_runtime_gtest(stack_birnn_test runtime/stack_birnn_test.cpp)
+# These tests drive GraphExecutor, an internal of the runtime.
 target_include_directories(graph_rewrites_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+target_include_directories(stack_birnn_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 trajrt_runtime_gtest(map_patch_test runtime/map_patch_test.cpp)
 target_include_directories(map_patch_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 
