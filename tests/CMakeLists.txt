@@ -133,6 +133,7 @@ trajrt_runtime_gtest(golden_test runtime/golden_test.cpp)
 trajrt_runtime_gtest(no_allocation_test runtime/no_allocation_test.cpp)
 trajrt_runtime_gtest(predictor_input_errors_test runtime/predictor_input_errors_test.cpp)
 trajrt_runtime_gtest(prediction_outputs_test runtime/prediction_outputs_test.cpp)
+trajrt_runtime_gtest(edge_combine_test runtime/edge_combine_test.cpp)
 trajrt_runtime_gtest(eth_ucy_reader_test data/eth_ucy_reader_test.cpp)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/golden_suite.cmake)
@@ -275,8 +276,10 @@ set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^trajrt ${P
 trajrt_runtime_gtest(nuscenes_golden_test runtime/nuscenes_golden_test.cpp)
 trajrt_runtime_gtest(mode_pruning_test runtime/mode_pruning_test.cpp)
 trajrt_runtime_gtest(graph_rewrites_test runtime/graph_rewrites_test.cpp)
-# The rewrite test drives GraphExecutor, an internal of the runtime.
+trajrt_runtime_gtest(stack_birnn_test runtime/stack_birnn_test.cpp)
+# These tests drive GraphExecutor, an internal of the runtime.
 target_include_directories(graph_rewrites_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+target_include_directories(stack_birnn_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 trajrt_runtime_gtest(map_patch_test runtime/map_patch_test.cpp)
 target_include_directories(map_patch_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 
