@@ -21,6 +21,10 @@ REQUIRED_CONFIG_KEYS = ("state", "pred_state", "dynamic", "prediction_horizon", 
                         "edge_removal_filter", "incl_robot_node", "use_map_encoding")
 
 
+# K^N joint latent modes at most (the loader's limit, graph/src/validate_model.cpp).
+MAX_JOINT_MODES = 1024
+
+
 def _sha256(path):
     h = hashlib.sha256()
     with open(path, "rb") as f:
@@ -41,8 +45,10 @@ def _check_config(c):
         raise ConversionError(f"unknown edge_state_combine_method '{c['edge_state_combine_method']}'")
     if c.get("override_attention_radius"):
         raise ConversionError("override_attention_radius is set: give the radii in an --env JSON file instead")
-    if int(c["N"]) != 1:
-        raise ConversionError(f"N = {c['N']}: trajrt supports one categorical latent (N = 1)")
+    if int(c["N"]) < 1 or int(c["K"]) < 1:
+        raise ConversionError(f"N = {c['N']}, K = {c['K']}: the latent needs N >= 1 and K >= 1")
+    if int(c["K"]) ** int(c["N"]) > MAX_JOINT_MODES:
+        raise ConversionError(f"K^N = {c['K']}^{c['N']} joint latent modes: trajrt decodes at most {MAX_JOINT_MODES}")
 
 
 def _hyperparameters(c):

@@ -7,7 +7,8 @@ The graphs mirror MultimodalGenerativeCVAE in PREDICT mode (no dropout):
                     x = [edge influence, history, robot future, map] and p(z|x) logits.
   decoder_initial:  h0 = Linear([z, x]), a0 = Linear(x_st[last]).
   decoder_step:     GRUCell([z, x, a_prev(, robot row)], h) and the GMM heads.
-  dynamics:         SingleIntegrator or Unicycle (with its learned heading initializer).
+  dynamics:         SingleIntegrator, Unicycle (with its learned heading initializer) or Linear
+                    (the decoder output is the prediction itself).
 """
 from .params import ConversionError
 
@@ -15,7 +16,7 @@ EDGE_STATE_COMBINE = {"sum": "Sum", "mean": "Mean", "max": "Max"}
 EDGE_INFLUENCE_COMBINE = {"attention": "Attention", "sum": "Sum", "mean": "Mean", "max": "Max",
                           "bi-rnn": "BiRnn"}
 SUPPORTED_INFLUENCE = ("attention", "sum", "mean", "max")
-DYNAMICS = {"SingleIntegrator": "SingleIntegrator", "Unicycle": "Unicycle"}
+DYNAMICS = {"SingleIntegrator": "SingleIntegrator", "Unicycle": "Unicycle", "Linear": "Linear"}
 
 
 def state_layout(config_state):
@@ -182,8 +183,9 @@ class AgentBuilder:
         dim = g.shape(encodings[0])[-1]
         if method == "attention":
             module = f"{self.t}/edge_influence_encoder"
-            hidden = int(self.c["enc_rnn_dim_edge_influence"])
             q = g.shape(query)[-1]
+            # AdditiveAttention's internal size defaults to the mean of its key and query sizes.
+            hidden = (dim + q) // 2
             params = [self.store.take(module, "w1.weight", (hidden, dim), "attention W1 over edge encodings"),
                       self.store.take(module, "w2.weight", (hidden, q), "attention W2 over the history encoding"),
                       self.store.take(module, "v.weight", (1, hidden))]

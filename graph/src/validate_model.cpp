@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "trajrt/model.h"
 #include "trajrt/model_file.h"
 #include "trajrt_generated.h"
 
@@ -191,6 +192,9 @@ Status validate_hyperparameters(const fb::Hyperparameters& h) {
   TRAJRT_RETURN_IF_ERROR(in_range("latent_n", h.latent_n(), 1, 1024));
   TRAJRT_RETURN_IF_ERROR(in_range("latent_k", h.latent_k(), 1, 1024));
   TRAJRT_RETURN_IF_ERROR(in_range("latent_n*latent_k", int64_t{h.latent_n()} * h.latent_k(), 1, 1024));
+  if (joint_latent_modes(h.latent_n(), h.latent_k()) < 0)
+    return corrupt(cat("hyperparameters latent_k^latent_n = ", h.latent_k(), "^", h.latent_n(),
+                       " joint latent modes exceed ", kMaxJointModes));
   TRAJRT_RETURN_IF_ERROR(in_range("gmm_components", h.gmm_components(), 1, 1 << 16));
   TRAJRT_RETURN_IF_ERROR(in_range("dec_rnn_dim", h.dec_rnn_dim(), 1, 1 << 16));
   TRAJRT_RETURN_IF_ERROR(in_range("enc_rnn_dim_history", h.enc_rnn_dim_history(), 1, 1 << 16));

@@ -161,6 +161,17 @@ struct EnvironmentDef {
   std::string robot_type;                  // empty when the model has no robot
 };
 
+// Joint latent modes of N categorical latents of K values each: K^N, or -1 when that
+// exceeds kMaxJointModes (the loader refuses such models).
+inline constexpr int64_t kMaxJointModes = 1024;
+inline int64_t joint_latent_modes(int64_t n, int64_t k) {
+  if (n < 1 || k < 1) return -1;
+  int64_t modes = 1;
+  for (int64_t i = 0; i < n; ++i)
+    if ((modes *= k) > kMaxJointModes) return -1;
+  return modes;
+}
+
 struct Hyperparameters {
   int prediction_horizon = 0;
   int minimum_history_length = 0;
@@ -185,6 +196,9 @@ struct Hyperparameters {
   bool use_map_encoding = false;
   bool offline_scene_graph = false;
   float log_p_yt_xz_max = 0;
+  // The decoder enumerates K^N joint modes; mode c is (k_0, ..., k_{N-1}) with
+  // c = sum_n k_n K^(N-1-n) (the first latent varies slowest, as the original).
+  int joint_modes() const { return static_cast<int>(joint_latent_modes(latent_n, latent_k)); }
 };
 
 struct Provenance {

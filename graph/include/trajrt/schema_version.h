@@ -7,6 +7,6 @@
 
 namespace trajrt {
 
-inline constexpr uint32_t kSchemaVersion = 1;
+inline constexpr uint32_t kSchemaVersion = 2;
 
 }  // namespace trajrt
