@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
     const double dt = trajrt_model_dt(model);
     const int32_t dim = trajrt_model_state_dim(model, "PEDESTRIAN");
     const int32_t horizon = trajrt_model_prediction_horizon(model);
-    const int32_t latent_k = trajrt_model_latent_k(model);
+    const int32_t num_modes = trajrt_model_num_modes(model); /* K^N joint latent modes */
     trajrt_predictor_options options = trajrt_predictor_options_default();
     trajrt_predict_request request = trajrt_predict_request_default();
     trajrt_scene scene;
@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
       goto done;
     }
     path = malloc(sizeof(float) * 2 * (size_t)horizon);
-    pz = malloc(sizeof(float) * (size_t)latent_k);
+    pz = malloc(sizeof(float) * (size_t)num_modes);
     if (!path || !pz) {
       fprintf(stderr, "c_consumer: out of memory\n");
       goto free_buffers;
@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
       trajrt_agent_info info;
       if (trajrt_predictor_get_agent_info(predictor, a, &info) != TRAJRT_OK ||
           trajrt_predictor_get_most_likely(predictor, a, path, 2 * (size_t)horizon) != TRAJRT_OK ||
-          trajrt_predictor_get_pz(predictor, a, pz, (size_t)latent_k) != TRAJRT_OK) {
+          trajrt_predictor_get_pz(predictor, a, pz, (size_t)num_modes) != TRAJRT_OK) {
         fprintf(stderr, "c_consumer: %s\n", trajrt_predictor_last_error(predictor));
         goto free_buffers;
       }

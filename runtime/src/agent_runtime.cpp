@@ -75,4 +75,34 @@ int argmax(const float* p, int n) {
   return best;
 }
 
+Status bind_latents(AgentRuntime& ar, const Hyperparameters& h, const std::string& graph_name) {
+  if (ar.K != h.latent_n * h.latent_k || h.joint_modes() < 1)
+    return Status::CorruptModel("graph '" + graph_name + "': LatentLogits has " + std::to_string(ar.K) +
+                                " values; N * K = " + std::to_string(h.latent_n) + " * " + std::to_string(h.latent_k));
+  ar.latent_n = h.latent_n;
+  ar.latent_k = h.latent_k;
+  ar.modes = h.joint_modes();
+  return Status::Ok();
+}
+
+int latent_distribution(const float* logits, int n, int k, float* latent_pz, float* joint_pz) {
+  int ml = 0;
+  for (int i = 0; i < n; ++i) {
+    softmax_centered(logits + i * k, k, latent_pz + i * k);
+    ml = ml * k + argmax(latent_pz + i * k, k);
+  }
+  if (n == 1) {
+    std::copy(latent_pz, latent_pz + k, joint_pz);
+    return ml;
+  }
+  int modes = 1;
+  for (int i = 0; i < n; ++i) modes *= k;
+  for (int c = 0; c < modes; ++c) {
+    float p = 1.f;
+    for (int i = 0; i < n; ++i) p *= latent_pz[i * k + mode_latent_value(c, i, n, k)];
+    joint_pz[c] = p;
+  }
+  return ml;
+}
+
 }  // namespace trajrt::detail

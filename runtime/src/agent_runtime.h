@@ -30,7 +30,9 @@ struct AgentRuntime {
   const AgentModel* def = nullptr;
   GraphExecutor encoder, initializer;  // initializer: Unicycle heading correction
   bool unicycle = false;
-  int D = 0, X = 0, K = 0, P = 0, T = 0, Dr = 0, H = 0;
+  bool linear = false;  // Linear dynamics: the decoder output is the prediction (dynamics.h)
+  int D = 0, X = 0, K = 0, P = 0, T = 0, Dr = 0, H = 0;  // K: the z width N * K
+  int latent_n = 1, latent_k = 0, modes = 0;              // N latents of latent_k values; modes = K^N
   // encoder bindings
   int in_history = -1, in_mask = -1, out_condition = -1, out_logits = -1;
   int in_robot_present = -1, in_robot_future = -1, in_map = -1;
@@ -49,8 +51,8 @@ struct AgentRuntime {
   // Mode rows when pruning: batch entry b's kept modes are rows pruned_offset[b] ..
   // pruned_offset[b + 1] of (pruned_agent, pruned_z).
   std::vector<size_t> pruned_offset;  // [max_agents + 1]
-  std::vector<size_t> pruned_agent;   // [max_agents * K]
-  std::vector<int> pruned_z;          // [max_agents * K]
+  std::vector<size_t> pruned_agent;   // [max_agents * modes]
+  std::vector<int> pruned_z;          // [max_agents * modes]
   size_t count = 0;
   bool needs_robot() const { return in_robot_future >= 0 || ds_robot >= 0; }
 };
@@ -60,9 +62,31 @@ struct AgentRuntime {
 // encoder both need before a DecoderRollout can run them. ds_robot is bound, not checked.
 Status bind_decoder(AgentRuntime& ar, const AgentModel& def);
 
+// Sets the latent shape (latent_n, latent_k, modes) from the hyperparameters once K (the
+// LatentLogits size) is known, refusing a graph whose logits are not N * K values.
+Status bind_latents(AgentRuntime& ar, const Hyperparameters& h, const std::string& graph_name);
+
 // p(z|x) from the latent logits as Trajectron's DiscreteLatent computes it: the mean of
 // the logits subtracted before the softmax.
 void softmax_centered(const float* logits, int n, float* p);
 int argmax(const float* p, int n);
+
+// The N latents' distributions from their N * K logits (row n: logits n*K .. n*K+K-1),
+// each row mean-centred and softmaxed on its own into latent_pz [N][K]; the joint mode
+// probabilities prod_n latent_pz[n][k_n] into joint_pz [K^N] (see Prediction). Returns
+// the joint mode of the per-latent argmaxes (the original's z_mode).
+int latent_distribution(const float* logits, int n, int k, float* latent_pz, float* joint_pz);
+
+// Value k_n of latent n in joint mode c (c = sum_n k_n K^(N-1-n)).
+inline int mode_latent_value(int c, int n, int latents, int k) {
+  for (int i = latents - 1; i > n; --i) c /= k;
+  return c % k;
+}
+
+// The positions of joint mode c's ones in the decoder's z (N one-hot blocks of K):
+// hot[n] = n K + k_n.
+inline void mode_hot_columns(int c, int latents, int k, int* hot) {
+  for (int n = latents - 1; n >= 0; --n, c /= k) hot[n] = n * k + c % k;
+}
 
 }  // namespace trajrt::detail

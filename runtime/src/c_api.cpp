@@ -146,6 +146,8 @@ int32_t trajrt_model_prediction_horizon(const trajrt_model* m) {
 int32_t trajrt_model_latent_k(const trajrt_model* m) {
   return m ? m->model->hyperparameters.latent_k : 0;
 }
+int32_t trajrt_model_latent_n(const trajrt_model* m) { return m ? m->model->hyperparameters.latent_n : 0; }
+int32_t trajrt_model_num_modes(const trajrt_model* m) { return m ? m->model->hyperparameters.joint_modes() : 0; }
 int32_t trajrt_model_min_history(const trajrt_model* m) {
   return m ? m->model->hyperparameters.minimum_history_length : 0;
 }
@@ -320,6 +322,8 @@ uint32_t trajrt_predictor_num_agents(const trajrt_predictor* p) {
 }
 int32_t trajrt_predictor_horizon(const trajrt_predictor* p) { return p ? p->out.horizon() : 0; }
 int32_t trajrt_predictor_latent_k(const trajrt_predictor* p) { return p ? p->out.latent_k() : 0; }
+int32_t trajrt_predictor_latent_n(const trajrt_predictor* p) { return p ? p->out.latent_n() : 0; }
+int32_t trajrt_predictor_num_modes(const trajrt_predictor* p) { return p ? p->out.num_modes() : 0; }
 int32_t trajrt_predictor_num_samples(const trajrt_predictor* p) { return p ? p->out.num_samples() : 0; }
 
 trajrt_status trajrt_predictor_get_agent_info(trajrt_predictor* p, uint32_t a, trajrt_agent_info* out) {
@@ -338,9 +342,19 @@ trajrt_status trajrt_predictor_get_agent_info(trajrt_predictor* p, uint32_t a, t
 trajrt_status trajrt_predictor_get_pz(trajrt_predictor* p, uint32_t a, float* out, size_t capacity) {
   return on_predictor(p, [&]() -> trajrt::Status {
     TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
-    const size_t n = static_cast<size_t>(p->out.latent_k());
+    const size_t n = static_cast<size_t>(p->out.num_modes());
     TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "pz"));
     copy_out(out, p->out.pz(a), n);
+    return {};
+  });
+}
+
+trajrt_status trajrt_predictor_get_latent_pz(trajrt_predictor* p, uint32_t a, float* out, size_t capacity) {
+  return on_predictor(p, [&]() -> trajrt::Status {
+    TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
+    const size_t n = static_cast<size_t>(p->out.latent_n() * p->out.latent_k());
+    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "latent_pz"));
+    copy_out(out, p->out.latent_pz(a), n);
     return {};
   });
 }
@@ -360,9 +374,9 @@ trajrt_status trajrt_predictor_get_mode(trajrt_predictor* p, uint32_t a, int32_t
   return on_predictor(p, [&]() -> trajrt::Status {
     TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
     TRAJRT_RETURN_IF_ERROR(check_requested(p->last_request.all_modes, "mode", "all_modes"));
-    if (k < 0 || k >= p->out.latent_k())
+    if (k < 0 || k >= p->out.num_modes())
       return trajrt::Status::InvalidArgument("mode " + std::to_string(k) + " out of range (K = " +
-                                             std::to_string(p->out.latent_k()) + ")");
+                                             std::to_string(p->out.num_modes()) + ")");
     const size_t n = static_cast<size_t>(p->out.horizon()) * 2;
     TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "mode"));
     copy_out(out, p->out.mode(a, k), n);
@@ -414,9 +428,9 @@ trajrt_status trajrt_predictor_get_mode_controls(trajrt_predictor* p, uint32_t a
   return on_predictor(p, [&]() -> trajrt::Status {
     TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
     TRAJRT_RETURN_IF_ERROR(check_requested(p->last_request.all_modes, "mode_controls", "all_modes"));
-    if (k < 0 || k >= p->out.latent_k())
+    if (k < 0 || k >= p->out.num_modes())
       return trajrt::Status::InvalidArgument("mode " + std::to_string(k) + " out of range (K = " +
-                                             std::to_string(p->out.latent_k()) + ")");
+                                             std::to_string(p->out.num_modes()) + ")");
     const size_t n = static_cast<size_t>(p->out.horizon());
     TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "mode_controls"));
     copy_out(out, p->out.mode_controls(a, k), n);
@@ -433,7 +447,7 @@ trajrt_status trajrt_predictor_get_full_distribution(trajrt_predictor* p, uint32
     if (step < 0 || step >= p->out.horizon())
       return trajrt::Status::InvalidArgument("step " + std::to_string(step) + " out of range (PH = " +
                                              std::to_string(p->out.horizon()) + ")");
-    const size_t n = static_cast<size_t>(p->out.latent_k());
+    const size_t n = static_cast<size_t>(p->out.num_modes());
     TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "full_distribution"));
     copy_out(out, p->out.full_distribution(a, step), n);
     return {};

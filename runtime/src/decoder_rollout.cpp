@@ -24,6 +24,14 @@ void sample_gaussian(const StepGaussian& g, RowRandom& rng, float out[2]) {
                            std::sqrt(std::max(0.f, 1.f - g.corr * g.corr)) * static_cast<float>(e1));
 }
 
+// A joint mode drawn latent by latent, each from its own row of p(z|x) (the original's
+// OneHotCategorical over [N][K]); for N = 1 the one draw over p(z|x).
+int draw_latents(RowRandom& rng, const float* latent_pz, int latents, int k) {
+  int c = 0;
+  for (int n = 0; n < latents; ++n) c = c * k + rng.categorical(latent_pz + n * k, k);
+  return c;
+}
+
 ControlGaussian control_of(const StepGaussian& g) {
   return {{g.mu[0], g.mu[1]}, {g.log_sigma[0], g.log_sigma[1]}, g.corr};
 }
@@ -92,7 +100,7 @@ Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, size_t t
   exec_.clear();
   exec_.resize(agents.size());
   step0_.clear();
-  size_t widest_x = 1, widest_h3 = 1;
+  size_t widest_x = 1, widest_h3 = 1, widest_n = 1;
   offsets_.clear();
   arena_bytes_ = 0;
   for (size_t ai = 0; ai < agents.size(); ++ai) {
@@ -104,6 +112,7 @@ Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, size_t t
     step0_.push_back(build_step0(def, kernels));
     widest_x = std::max(widest_x, static_cast<size_t>(agents[ai].X));
     widest_h3 = std::max(widest_h3, 3 * static_cast<size_t>(agents[ai].H));
+    widest_n = std::max(widest_n, static_cast<size_t>(agents[ai].latent_n));
     for (GraphExecutor* e : {&exec_[ai].initial, &exec_[ai].step}) {
       offsets_.push_back(arena_bytes_);
       arena_bytes_ += (e->arena_bytes() + 63) / 64 * 64;
@@ -114,6 +123,7 @@ Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, size_t t
   actions_.resize(tile_rows * PH * 2);
   row_agent_.resize(tile_rows);
   row_z_.resize(tile_rows);
+  row_hot_.resize(tile_rows * widest_n);
   row_sample_.resize(tile_rows);
   row_rng_.resize(tile_rows);
   group_begin_.resize(tile_rows + 1);
@@ -138,8 +148,8 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
   GraphExecutor& init = exec_[job.agent_type].initial;
   GraphExecutor& step_body = exec_[job.agent_type].step;
   const PredictRequest& request = *job.request;
-  const int K = ar.K, PH = horizon_;
-  const size_t Ks = static_cast<size_t>(K), PHs = static_cast<size_t>(PH);
+  const int K = ar.K, PH = horizon_, N = ar.latent_n;  // K: the z width N * latent_k
+  const size_t Ks = static_cast<size_t>(K), PHs = static_cast<size_t>(PH), Ns = static_cast<size_t>(N);
   const bool table = job.kind == RowKind::mode && job.pruned;  // rows from the kept-mode table
   const size_t first_row = job.row_begin, end_row = job.row_end;
   const size_t H = static_cast<size_t>(ar.H);
@@ -161,11 +171,14 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
         row_z_[r] = job.all_modes ? static_cast<int>(j) : PA::agent(out, slot).most_likely_z;
       } else {
         row_rng_[r] = RowRandom(request.seed, ar.scene_index[b], j);
-        row_z_[r] = row_rng_[r].categorical(request.prune_sampling ? PA::pz(out, slot) : PA::pz_unpruned(out, slot), K);
+        row_z_[r] = request.prune_sampling ? row_rng_[r].categorical(PA::pz(out, slot), ar.modes)
+                                           : draw_latents(row_rng_[r], PA::latent_pz(out, slot), N, ar.latent_k);
       }
+      int* hot = &row_hot_[r * Ns];
+      mode_hot_columns(row_z_[r], N, ar.latent_k, hot);
       if (z) {
         std::fill(z + r * Ks, z + (r + 1) * Ks, 0.f);
-        z[r * Ks + static_cast<size_t>(row_z_[r])] = 1.f;
+        for (size_t n = 0; n < Ns; ++n) z[r * Ks + static_cast<size_t>(hot[n])] = 1.f;
       }
       if (ar.di_x >= 0)
         std::memcpy(init.value(ar.di_x) + r * static_cast<size_t>(ar.X),
@@ -183,7 +196,7 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
     if (ar.ds_x >= 0)
       std::memcpy(step_body.value(ar.ds_x), init.value(ar.di_x), rows * static_cast<size_t>(ar.X) * sizeof(float));
     const size_t groups = group_rows(rows);
-    step_body.begin_loop(rows, LoopRows{row_z_.data(), group_begin_.data(), groups});
+    step_body.begin_loop(rows, LoopRows{row_hot_.data(), group_begin_.data(), groups, Ns});
     const Step0& s0 = step0_[job.agent_type];
     if (s0.on) {
       // Step 0's W_hh·h0 + b_hh = T[z] + U·x + c: one product per agent, a gather per row.
@@ -195,10 +208,14 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
                               group_sum_.data(), H3, false);
       for (size_t g = 0; g < groups; ++g)
         for (size_t r = group_begin_[g]; r < group_begin_[g + 1]; ++r) {
-          const float* t = &s0.table_z[static_cast<size_t>(row_z_[r]) * H3];
           const float* u = &group_sum_[g * H3];
           float* dst = &gh0_[r * H3];
+          const float* t = &s0.table_z[static_cast<size_t>(row_hot_[r * Ns]) * H3];
           for (size_t j = 0; j < H3; ++j) dst[j] = u[j] + t[j];
+          for (size_t n = 1; n < Ns; ++n) {
+            t = &s0.table_z[static_cast<size_t>(row_hot_[r * Ns + n]) * H3];
+            for (size_t j = 0; j < H3; ++j) dst[j] += t[j];
+          }
         }
     }
     std::memcpy(step_body.value(ar.ds_h), init.value(ar.do_h), rows * H * sizeof(float));
@@ -243,10 +260,12 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
       const StepGaussian* g = &step_gmm_[r * PHs];
       auto integrate = [&](const float* controls, float* positions) {
         if (ar.unicycle) integrate_unicycle(ar.start[b], controls, PH, dt, positions);
+        else if (ar.linear) integrate_linear(controls, PH, positions);
         else integrate_single_integrator(p0, controls, PH, dt, positions);
       };
       auto integrate_distribution = [&](Gaussian2* dist) {
         if (ar.unicycle) integrate_unicycle_distribution(ar.start[b], g, PH, dt, dist);
+        else if (ar.linear) integrate_linear_distribution(g, PH, dist);
         else integrate_single_integrator_distribution(p0, g, PH, dt, dist);
       };
       float* act = &actions_[r * PHs * 2];

@@ -27,7 +27,7 @@ struct DecodeJob {
   RowKind kind = RowKind::mode;
   size_t per_agent = 0;             // rows per agent
   size_t row_begin = 0, row_end = 0;  // this part's rows of the job (agent-major; see decode_on_workers)
-  bool all_modes = false;           // rows are z = 0..K-1 (else the argmax z, for kind == mode)
+  bool all_modes = false;           // rows are the joint modes 0..K^N-1 (else the most likely, for kind == mode)
   bool pruned = false;              // mode rows are the kept modes (AgentRuntime::pruned_*)
   const PredictRequest* request = nullptr;
   const Scene* scene = nullptr;
@@ -51,7 +51,7 @@ class DecoderRollout {
   struct Step0 {
     bool on = false;
     size_t gru_op = 0, X = 0;
-    std::vector<float> table_z;   // [K][3H]: W_hh·W_0z, transposed for the row gather
+    std::vector<float> table_z;   // [N*K][3H]: W_hh·W_0z, transposed for the row gather
     std::vector<float> packed_x;  // W_hh·W_0x, [3H][X] in the kernel path's packed layout
     std::vector<float> bias;      // [3H]: W_hh·b_0 + b_hh
   };
@@ -69,7 +69,8 @@ class DecoderRollout {
   std::vector<StepGaussian> step_gmm_;  // [tile][PH]
   std::vector<float> actions_;          // [tile][PH][2]
   std::vector<size_t> row_agent_;       // batch entry per row
-  std::vector<int> row_z_, row_sample_;
+  std::vector<int> row_z_, row_sample_;  // row_z_: the joint mode
+  std::vector<int> row_hot_;             // [tile][N]: where joint mode row_z_ has its ones in z
   std::vector<RowRandom> row_rng_;
   std::vector<size_t> group_begin_;  // [tile + 1]
   std::vector<float> group_x_, group_sum_, gh0_;  // [tile][X], [tile][3H], [tile][3H]

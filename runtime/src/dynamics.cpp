@@ -49,6 +49,18 @@ void integrate_single_integrator_distribution(const float p0[2], const StepGauss
   }
 }
 
+void integrate_linear(const float* outputs, int horizon, float* predictions) {
+  std::copy(outputs, outputs + 2 * horizon, predictions);
+}
+
+void integrate_linear_distribution(const StepGaussian* steps, int horizon, Gaussian2* out) {
+  for (int k = 0; k < horizon; ++k) {
+    out[k].mu[0] = steps[k].mu[0];
+    out[k].mu[1] = steps[k].mu[1];
+    step_covariance(steps[k], out[k].cov);
+  }
+}
+
 UnicycleState unicycle_initial_state(const float p0[2], const float v0[2], float heading_correction) {
   return {p0[0], p0[1], std::atan2(v0[1], v0[0]) + heading_correction, std::sqrt(v0[0] * v0[0] + v0[1] * v0[1])};
 }

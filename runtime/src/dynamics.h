@@ -15,6 +15,10 @@
 // catastrophically for small omega (terms ~ a / omega^2), so float32 evaluation (the
 // original's) carries position noise up to ~1e-3 m; float64 keeps ours near exact.
 //
+// Linear (linear.py): the decoder output is the prediction itself (for the released
+// state layouts, velocities): nothing is integrated, and the distribution is the
+// decoder's Gaussian unchanged (Linear.integrate_distribution returns it as it is).
+//
 // Pure functions on caller buffers; no allocation.
 #pragma once
 
@@ -52,6 +56,12 @@ void integrate_single_integrator_distribution(const float p0[2], const StepGauss
 
 // GMM2D's re-assembly of a covariance through (sigma, rho).
 void reassemble_covariance(float cov[4]);
+
+// Linear: predictions [horizon][2] are the decoder's outputs [horizon][2].
+void integrate_linear(const float* outputs, int horizon, float* predictions);
+
+// Linear: the decoder's Gaussians [horizon] as they are (covariance from sigma and rho).
+void integrate_linear_distribution(const StepGaussian* steps, int horizon, Gaussian2* out);
 
 struct UnicycleState {
   float x, y, phi, v;

@@ -259,15 +259,18 @@ void GraphExecutor::begin_loop(size_t rows, const LoopRows& shared) {
     }
     if (first)
       for (size_t g = 0; g < G; ++g) std::memcpy(h.group_sum + g * H3, b_ih, H3 * sizeof(float));
-    // Per row: its group's sum plus the gathered W_z column of its one-hot index.
+    // Per row: its group's sum plus the gathered W_z columns of its ones.
     for (size_t g = 0; g < G; ++g)
       for (size_t r = shared.group_begin[g]; r < shared.group_begin[g + 1]; ++r) {
         float* dst = h.data + r * H3;
         std::memcpy(dst, h.group_sum + g * H3, H3 * sizeof(float));
         for (const Segment& seg : h.segments) {
           if (!seg.onehot) continue;
-          const float* col = packed_storage_.data() + seg.columns + static_cast<size_t>(shared.hot[r]) * H3;
-          for (size_t j = 0; j < H3; ++j) dst[j] += col[j];
+          for (size_t i = 0; i < shared.hot_per_row; ++i) {
+            const size_t hot = static_cast<size_t>(shared.hot[r * shared.hot_per_row + i]);
+            const float* col = packed_storage_.data() + seg.columns + hot * H3;
+            for (size_t j = 0; j < H3; ++j) dst[j] += col[j];
+          }
         }
       }
   }

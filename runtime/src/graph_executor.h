@@ -30,13 +30,15 @@
 namespace trajrt {
 
 // How the rows of a loop share their invariant inputs (the decoder's rows are agents x
-// modes or samples): hot[r] is row r's index of the one-hot input (the latent z, see
-// GruInputHoist::onehot), and rows [group_begin[g], group_begin[g + 1]) hold equal
+// modes or samples): hot[r * hot_per_row + i], i < hot_per_row, are row r's positions of
+// the ones in the one-hot input (the latent z, see GruInputHoist::onehot: N one-hot
+// blocks for N latents), and rows [group_begin[g], group_begin[g + 1]) hold equal
 // values of every other invariant input (one agent's x). Default: nothing shared.
 struct LoopRows {
   const int* hot = nullptr;
   const size_t* group_begin = nullptr;  // groups + 1 entries, group_begin[groups] == rows
   size_t groups = 0;
+  size_t hot_per_row = 1;
 };
 
 class GraphExecutor {

@@ -131,6 +131,7 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
     }
     TRAJRT_RETURN_IF_ERROR(ar.encoder.prepare(g, max_rows, *e.k_));
     ar.unicycle = def.dynamics.kind == DynamicsKind::Unicycle;
+    ar.linear = def.dynamics.kind == DynamicsKind::Linear;
     if (ar.unicycle) {
       if (!def.dynamics.initializer) return Status::CorruptModel(who + "Unicycle dynamics without an initializer");
       TRAJRT_RETURN_IF_ERROR(ar.initializer.prepare(*def.dynamics.initializer, max_rows, *e.k_));
@@ -157,6 +158,7 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
     ar.D = g.values[static_cast<size_t>(ar.in_history)].shape[1];
     ar.X = static_cast<int>(ar.encoder.size(ar.out_condition));
     ar.K = static_cast<int>(ar.encoder.size(ar.out_logits));
+    TRAJRT_RETURN_IF_ERROR(bind_latents(ar, model.hyperparameters, g.name));
     if (Status s = bind_decoder(ar, def); !s.ok()) return Status(s.code(), who + s.message());
     if (ar.unicycle) {
       ar.ii_x = ar.initializer.input(ValueRole::Condition);
@@ -357,16 +359,15 @@ Prediction OnlineEncoder::make_prediction() const {
   int max_x = 0;
   for (const AgentRuntime& a : agents_) max_x = std::max(max_x, a.X);
   const Hyperparameters& h = model_->hyperparameters;
-  return Prediction(options_.max_agents, h.latent_n * h.latent_k, h.prediction_horizon, options_.max_samples, max_x);
+  return Prediction(options_.max_agents, h.latent_n, h.latent_k, h.prediction_horizon, options_.max_samples, max_x);
 }
 
 Status OnlineEncoder::predict(const PredictRequest& request, Prediction& out) {
   using PA = PredictionAccess;
   PA::set_counts(out, 0, 0);
   const Hyperparameters& h = model_->hyperparameters;
-  const int K = h.latent_n * h.latent_k, PH = h.prediction_horizon;
-  if (out.capacity() < options_.max_agents || out.latent_k() != K || out.horizon() != PH ||
-      PA::max_samples(out) < options_.max_samples)
+  const int K = h.joint_modes();  // joint modes
+  if (out.capacity() < options_.max_agents || !PA::fits(out, h) || PA::max_samples(out) < options_.max_samples)
     return Status::InvalidArgument("the Prediction was not made by this predictor's make_prediction()");
   if (request.num_samples < 0 || request.num_samples > options_.max_samples)
     return Status::CapacityExceeded("num_samples = " + std::to_string(request.num_samples) +
@@ -380,12 +381,12 @@ Status OnlineEncoder::predict(const PredictRequest& request, Prediction& out) {
     for (size_t b = 0; b < ar.count; ++b) {
       const size_t slot = static_cast<size_t>(ar.out_slot[b]);
       float* pz = PA::pz(out, slot);
-      softmax_centered(ar.encoder.value(ar.out_logits) + b * static_cast<size_t>(K), K, pz);
       AgentPrediction& ap = PA::agent(out, slot);
       ap = AgentPrediction{};
       ap.scene_index = ar.scene_index[b];
       ap.agent_type = static_cast<int>(ai);
-      ap.most_likely_z = argmax(pz, K);
+      ap.most_likely_z = latent_distribution(ar.encoder.value(ar.out_logits) + b * static_cast<size_t>(ar.K),
+                                             ar.latent_n, ar.latent_k, PA::latent_pz(out, slot), pz);
       PA::set_distribution_in_position(out, slot, ar.def->dynamics.distribution);
       if (request.keep_condition && ar.X <= PA::max_condition(out))
         std::memcpy(PA::condition(out, slot), ar.encoder.value(ar.out_condition) + b * static_cast<size_t>(ar.X),

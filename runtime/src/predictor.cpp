@@ -23,19 +23,27 @@ using detail::DecoderRollout;
 using detail::kMaxEdgeTypes;
 using detail::kMaxHorizon;
 using detail::RowKind;
-using detail::argmax;
-using detail::softmax_centered;
 using detail::value_floats;
 using detail::WorkerPool;
 
 // ------------------------------------------------------------------ Prediction
 
 Prediction::Prediction(size_t max_agents, int latent_k, int horizon, int max_samples, int max_condition)
-    : latent_k_(latent_k), horizon_(horizon), max_samples_(max_samples), max_condition_(max_condition) {
-  const size_t K = static_cast<size_t>(latent_k), PH = static_cast<size_t>(horizon);
+    : Prediction(max_agents, 1, latent_k, horizon, max_samples, max_condition) {}
+
+Prediction::Prediction(size_t max_agents, int latent_n, int latent_k, int horizon, int max_samples,
+                       int max_condition)
+    : latent_n_(latent_n),
+      latent_k_(latent_k),
+      num_modes_(static_cast<int>(std::max<int64_t>(0, joint_latent_modes(latent_n, latent_k)))),
+      horizon_(horizon),
+      max_samples_(max_samples),
+      max_condition_(max_condition) {
+  const size_t K = static_cast<size_t>(num_modes_), PH = static_cast<size_t>(horizon);
   agents_.resize(max_agents);
   pz_.resize(max_agents * K);
   pz_full_.resize(max_agents * K);
+  latent_pz_.resize(max_agents * static_cast<size_t>(std::max(0, latent_n * latent_k)));
   kept_.resize(max_agents * K);
   num_kept_.resize(max_agents);
   dropped_mass_.resize(max_agents);
@@ -94,8 +102,8 @@ const char* Predictor::kernel_path() const { return impl_->k->name; }
 Prediction Predictor::make_prediction() const {
   int max_x = 0;
   for (const auto& a : impl_->agents) max_x = std::max(max_x, a.X);
-  return Prediction(options_.max_agents, model_->hyperparameters.latent_n * model_->hyperparameters.latent_k,
-                    model_->hyperparameters.prediction_horizon, options_.max_samples, max_x);
+  const Hyperparameters& h = model_->hyperparameters;
+  return Prediction(options_.max_agents, h.latent_n, h.latent_k, h.prediction_horizon, options_.max_samples, max_x);
 }
 
 Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model> model,
@@ -134,6 +142,7 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
       return Status::Unsupported(def.node_type + ": " + std::to_string(def.edge_types.size()) +
                                  " edge types; this runtime handles up to " + std::to_string(kMaxEdgeTypes));
     ar.unicycle = def.dynamics.kind == DynamicsKind::Unicycle;
+    ar.linear = def.dynamics.kind == DynamicsKind::Linear;
     if (ar.unicycle && !def.dynamics.initializer)
       return Status::CorruptModel(def.node_type + ": Unicycle dynamics without an initializer graph");
     TRAJRT_RETURN_IF_ERROR(ar.encoder.prepare(def.encoder, max_agents, *im.k));
@@ -196,8 +205,7 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
     if (ar.T != im.inputs.history_steps())
       return Status::CorruptModel("graph '" + enc.name + "': NodeHistory has " + std::to_string(ar.T) +
                                   " rows; maximum_history_length + 1 = " + std::to_string(im.inputs.history_steps()));
-    if (ar.K != h.latent_n * h.latent_k)
-      return Status::CorruptModel("graph '" + enc.name + "': LatentLogits size does not equal N * K");
+    TRAJRT_RETURN_IF_ERROR(detail::bind_latents(ar, h, enc.name));
 
     TRAJRT_RETURN_IF_ERROR(detail::bind_decoder(ar, def));
     const GraphDef& ds = def.decoder_step;
@@ -214,8 +222,8 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
     }
     ar.start.assign(max_agents, UnicycleState{});
     ar.pruned_offset.assign(max_agents + 1, 0);
-    ar.pruned_agent.assign(max_agents * static_cast<size_t>(ar.K), 0);
-    ar.pruned_z.assign(max_agents * static_cast<size_t>(ar.K), 0);
+    ar.pruned_agent.assign(max_agents * static_cast<size_t>(ar.modes), 0);
+    ar.pruned_z.assign(max_agents * static_cast<size_t>(ar.modes), 0);
     ar.scene_index.assign(max_agents, 0);
     ar.fhi.assign(max_agents, 0);
     ar.out_slot.assign(max_agents, 0);
@@ -239,7 +247,7 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
   im.type_of.assign(max_agents, -1);
   im.selected.assign(max_agents, 0);
   im.neighbor_scratch.resize(std::max<size_t>(max_nbr_dim, 1));
-  im.order.resize(static_cast<size_t>(h.latent_n * h.latent_k));
+  im.order.resize(static_cast<size_t>(h.joint_modes()));
   im.pool = std::make_unique<WorkerPool>(static_cast<size_t>(options.threads));
   return p;
 }
@@ -251,8 +259,8 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
   out.num_agents_ = 0;
   out.num_samples_ = 0;
   const Hyperparameters& h = model_->hyperparameters;
-  const int K = h.latent_n * h.latent_k, PH = h.prediction_horizon;
-  if (out.capacity() < options_.max_agents || out.latent_k_ != K || out.horizon_ != PH ||
+  const int K = h.joint_modes(), PH = h.prediction_horizon;  // K: joint modes here
+  if (out.capacity() < options_.max_agents || !detail::PredictionAccess::fits(out, h) ||
       out.max_samples_ < options_.max_samples)
     return Status::InvalidArgument("the Prediction was not made by this predictor's make_prediction()");
   if (!(request.prune_mass >= 0.0 && request.prune_mass < 1.0) || request.prune_topk < 0)
@@ -369,8 +377,9 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
     for (size_t b = 0; b < ar.count; ++b) {
       const size_t slot = static_cast<size_t>(ar.out_slot[b]);
       float* pz = &out.pz_[slot * static_cast<size_t>(K)];
-      softmax_centered(ar.encoder.value(ar.out_logits) + b * static_cast<size_t>(K), K, pz);
-      out.agents_[slot].most_likely_z = argmax(pz, K);
+      out.agents_[slot].most_likely_z =
+          detail::latent_distribution(ar.encoder.value(ar.out_logits) + b * static_cast<size_t>(ar.K), ar.latent_n,
+                                      ar.latent_k, detail::PredictionAccess::latent_pz(out, slot), pz);
       std::memcpy(&out.pz_full_[slot * static_cast<size_t>(K)], pz, static_cast<size_t>(K) * sizeof(float));
       out.dist_in_position_[slot] = ar.def->dynamics.distribution ? 1 : 0;
       if (request.keep_condition)

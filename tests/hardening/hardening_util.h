@@ -18,7 +18,7 @@ inline std::vector<uint8_t> output_bytes(const Prediction& out, const PredictReq
     const auto* b = static_cast<const uint8_t*>(p);
     v.insert(v.end(), b, b + n);
   };
-  const size_t n = out.num_agents(), ph = static_cast<size_t>(out.horizon()), k = static_cast<size_t>(out.latent_k());
+  const size_t n = out.num_agents(), ph = static_cast<size_t>(out.horizon()), k = static_cast<size_t>(out.num_modes());
   put(&n, sizeof n);
   for (size_t a = 0; a < n; ++a) {
     const AgentPrediction& ap = out.agent(a);

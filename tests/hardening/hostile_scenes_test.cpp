@@ -300,7 +300,7 @@ std::pair<double, double> shift_error(const Prediction& out, const Prediction& r
   double worst = 0, worst_pz = 0;
   EXPECT_EQ(out.num_agents(), ref.num_agents());
   for (size_t a = 0; a < std::min(out.num_agents(), ref.num_agents()); ++a) {
-    for (int k = 0; k < out.latent_k(); ++k)
+    for (int k = 0; k < out.num_modes(); ++k)
       worst_pz = std::max(worst_pz, static_cast<double>(std::fabs(out.pz(a)[k] - ref.pz(a)[k])));
     for (int i = 0; i < out.horizon() * 2; ++i) {
       EXPECT_TRUE(std::isfinite(out.most_likely(a)[i]));

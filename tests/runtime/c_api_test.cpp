@@ -42,7 +42,9 @@ TEST(CApi, PredictsWhatTheCppApiPredicts) {
   char error[256];
   ASSERT_EQ(trajrt_model_load(kModel.c_str(), &model, error, sizeof error), TRAJRT_OK) << error;
   EXPECT_EQ(trajrt_model_dt(model), 0.4f);
-  const int32_t PH = trajrt_model_prediction_horizon(model), K = trajrt_model_latent_k(model);
+  const int32_t PH = trajrt_model_prediction_horizon(model), K = trajrt_model_num_modes(model);
+  EXPECT_EQ(trajrt_model_latent_n(model), 1);
+  EXPECT_EQ(trajrt_model_latent_k(model), K);  // one latent: K^1 modes
   EXPECT_EQ(PH, 12);
   EXPECT_EQ(K, 25);
   ASSERT_EQ(trajrt_model_num_agent_types(model), 1u);
@@ -99,6 +101,8 @@ TEST(CApi, PredictsWhatTheCppApiPredicts) {
   ASSERT_GT(out.num_agents(), 0u);
   EXPECT_EQ(trajrt_predictor_horizon(predictor), PH);
   EXPECT_EQ(trajrt_predictor_latent_k(predictor), K);
+  EXPECT_EQ(trajrt_predictor_latent_n(predictor), 1);
+  EXPECT_EQ(trajrt_predictor_num_modes(predictor), K);
   EXPECT_EQ(trajrt_predictor_num_samples(predictor), 5);
   std::vector<float> path(2 * PH), pz(K);
   std::vector<trajrt_gaussian2> dist(PH);
@@ -113,6 +117,8 @@ TEST(CApi, PredictsWhatTheCppApiPredicts) {
     EXPECT_EQ(0, std::memcmp(path.data(), out.most_likely(a), path.size() * sizeof(float)));
     ASSERT_EQ(trajrt_predictor_get_pz(predictor, a, pz.data(), pz.size()), TRAJRT_OK);
     EXPECT_EQ(0, std::memcmp(pz.data(), out.pz(a), pz.size() * sizeof(float)));
+    ASSERT_EQ(trajrt_predictor_get_latent_pz(predictor, a, pz.data(), pz.size()), TRAJRT_OK);
+    EXPECT_EQ(0, std::memcmp(pz.data(), out.latent_pz(a), pz.size() * sizeof(float)));
     ASSERT_EQ(trajrt_predictor_get_mode(predictor, a, K - 1, path.data(), path.size()), TRAJRT_OK);
     EXPECT_EQ(0, std::memcmp(path.data(), out.mode(a, K - 1), path.size() * sizeof(float)));
     ASSERT_EQ(trajrt_predictor_get_sample(predictor, a, 4, path.data(), path.size()), TRAJRT_OK);

@@ -94,7 +94,7 @@ TEST_P(OnlineGoldens, WindowEqualsOfflineAtEveryStep) {
     ASSERT_TRUE((*online)->predict(request, on).ok());
     ASSERT_TRUE((*offline)->predict(scene, t, request, off).ok());
     ASSERT_EQ(on.num_agents(), off.num_agents()) << "t=" << t;
-    const int K = on.latent_k(), PH = on.horizon();
+    const int K = on.num_modes(), PH = on.horizon();
     for (size_t a = 0; a < on.num_agents(); ++a) {
       const std::string id(tracks[off.agent(a).scene_index].id);
       size_t b = on.num_agents();
@@ -205,8 +205,8 @@ TEST(OnlineWindow, WholeEthSceneEqualsOffline) {
         for (size_t b = 0; b < on.num_agents(); ++b) {
           if (online.agent_id(on.agent(b).scene_index) != id) continue;
           ++compared;
-          for (int k = 0; k < on.latent_k(); ++k) err = std::max(err, double(std::fabs(on.pz(b)[k] - off.pz(a)[k])) * 10);
-          for (int z = 0; z < on.latent_k(); ++z)
+          for (int k = 0; k < on.num_modes(); ++k) err = std::max(err, double(std::fabs(on.pz(b)[k] - off.pz(a)[k])) * 10);
+          for (int z = 0; z < on.num_modes(); ++z)
             for (int k = 0; k < on.horizon() * 2; ++k) err = std::max(err, double(std::fabs(on.mode(b, z)[k] - off.mode(a, z)[k])));
         }
       }
@@ -254,7 +254,7 @@ TEST(OnlinePredictor, TwoThreadsEqualOne) {
       ASSERT_TRUE(two.predict(request, b).ok());
       ASSERT_EQ(a.num_agents(), b.num_agents());
       for (size_t i = 0; i < a.num_agents(); ++i, ++compared) {
-        ASSERT_EQ(std::memcmp(a.mode(i, 0), b.mode(i, 0), sizeof(float) * size_t(a.latent_k() * a.horizon() * 2)), 0)
+        ASSERT_EQ(std::memcmp(a.mode(i, 0), b.mode(i, 0), sizeof(float) * size_t(a.num_modes() * a.horizon() * 2)), 0)
             << "t=" << t;
         ASSERT_EQ(std::memcmp(a.sample(i, 0), b.sample(i, 0), sizeof(float) * size_t(5 * a.horizon() * 2)), 0)
             << "t=" << t;
@@ -308,7 +308,7 @@ TEST(OnlinePredictor, BadFramesLeaveEveryAgentIntact) {
       ASSERT_EQ(a.num_agents(), b.num_agents());
       for (size_t k = 0; k < a.num_agents(); ++k) {
         ASSERT_EQ(clean.agent_id(a.agent(k).scene_index), dirty.agent_id(b.agent(k).scene_index));
-        for (int m = 0; m < a.latent_k(); ++m) ASSERT_EQ(a.pz(k)[m], b.pz(k)[m]);
+        for (int m = 0; m < a.num_modes(); ++m) ASSERT_EQ(a.pz(k)[m], b.pz(k)[m]);
         for (int m = 0; m < a.horizon() * 2; ++m) ASSERT_EQ(a.mode(k, 3)[m], b.mode(k, 3)[m]);
       }
     }

@@ -56,7 +56,7 @@ int dump_inputs(const std::string& path, const std::string& model_path, const Mo
   const AgentModel& am = model.agents[0];
   const Hyperparameters& h = model.hyperparameters;
   const size_t T = static_cast<size_t>(h.maximum_history_length + 1), D = am.state.size();
-  const size_t K = static_cast<size_t>(h.latent_n * h.latent_k), PH = static_cast<size_t>(h.prediction_horizon);
+  const size_t K = static_cast<size_t>(h.joint_modes()), PH = static_cast<size_t>(h.prediction_horizon);
   const bool has_mask = h.edge_encoding && h.dynamic_edges;
 
   Prediction out = predictor.make_prediction();

@@ -153,7 +153,7 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt plot: no agent to predict at t = " << t << "\n";
     return kExitUsage;
   }
-  const int PH = out.horizon(), K = out.latent_k(), hist = (*model)->hyperparameters.maximum_history_length;
+  const int PH = out.horizon(), K = out.num_modes(), hist = (*model)->hyperparameters.maximum_history_length;
   using Path = std::vector<std::pair<double, double>>;
   struct AgentPaths {
     Path history, future, ml;

@@ -54,7 +54,7 @@ void print_path(const float* p, int horizon) {
 }
 
 void print_agent_text(const AgentTrack& track, const Prediction& out, size_t a, int top) {
-  const int K = out.latent_k(), PH = out.horizon();
+  const int K = out.num_modes(), PH = out.horizon();
   const int z = out.agent(a).most_likely_z;
   std::printf("agent %s (%.*s)\n  most likely  z=%-2d p=%.3f:", std::string(track.id).c_str(),
               static_cast<int>(track.type.size()), track.type.data(), z, out.pz(a)[z]);
@@ -179,7 +179,7 @@ int run(int argc, char** argv) {
     return kExitUsage;
   }
 
-  const int K = out.latent_k(), PH = out.horizon();
+  const int K = out.num_modes(), PH = out.horizon();
   auto path = [&](const float* p) {
     nlohmann::json j = nlohmann::json::array();
     for (int k = 0; k < PH; ++k) j.push_back({p[2 * k], p[2 * k + 1]});
@@ -188,8 +188,18 @@ int run(int argc, char** argv) {
   nlohmann::json result = {{"t", t}, {"agents", nlohmann::json::array()}};
   for (size_t a = 0; a < out.num_agents(); ++a) {
     const AgentTrack& track = view.agents[out.agent(a).scene_index];
+    const AgentModel& am = (*model)->agents[static_cast<size_t>(out.agent(a).agent_type)];
+    // A Linear model's decoder output is the prediction itself: its paths are velocities.
+    const bool velocities = am.dynamics.kind == DynamicsKind::Linear;
     nlohmann::json agent = {{"id", std::string(track.id)}, {"type", std::string(track.type)},
-                            {"ml", path(out.most_likely(a))}, {"modes", nlohmann::json::array()}};
+                            {"ml", path(out.most_likely(a))}, {"modes", nlohmann::json::array()},
+                            {"paths", velocities ? "velocity" : "position"}};
+    // p(z|x) per latent [N][K]; each mode's "p" is its joint probability prod_n pz[n][k_n].
+    nlohmann::json latent_pz = nlohmann::json::array();
+    for (int n = 0; n < out.latent_n(); ++n)
+      latent_pz.push_back(std::vector<float>(out.latent_pz(a) + n * out.latent_k(),
+                                             out.latent_pz(a) + (n + 1) * out.latent_k()));
+    agent["latent_pz"] = latent_pz;
     for (int k = 0; k < K; ++k)
       agent["modes"].push_back({{"p", out.pz(a)[k]},
                                 {"traj", out.mode_kept(a, k) ? path(out.mode(a, k)) : nlohmann::json(nullptr)}});

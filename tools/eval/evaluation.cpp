@@ -55,6 +55,13 @@ Status evaluate_scene(Predictor& predictor, Prediction& out, const data::OwnedSc
                       const EvalOptions& options, EvalResult& result, const Progress& progress,
                       const std::atomic<bool>* stop, size_t progress_offset, size_t progress_total) {
   const Scene view = scene.scene();
+  // The metrics compare positions; a Linear model's paths are velocities (dynamics.h).
+  for (const AgentModel& am : predictor.model().agents)
+    if (am.dynamics.kind == DynamicsKind::Linear)
+      return Status::Unsupported(am.node_type + " has Linear dynamics: its paths are velocities, and the "
+                                 "evaluation's ADE/FDE/NLL are position metrics");
+  // For N > 1 latents, the mixtures weight the K^N joint modes by prod_n p(z_n|x)
+  // (Prediction::pz): the original's full_dist cannot run with N > 1.
   const int ph = predictor.model().hyperparameters.prediction_horizon;
   const float dt = predictor.model().environment.dt;
   std::vector<size_t> eligible;
@@ -96,7 +103,7 @@ Status evaluate_scene(Predictor& predictor, Prediction& out, const data::OwnedSc
       request.all_modes = true;
       request.num_samples = 0;
       TRAJRT_RETURN_IF_ERROR(predictor.predict(view, t, request, out));
-      const int K = out.latent_k();
+      const int K = out.num_modes();
       for (size_t a = 0; a < out.num_agents(); ++a) {
         ground_truth(out.agent(a).scene_index);
         const size_t kept = static_cast<size_t>(out.num_kept_modes(a));

@@ -180,10 +180,17 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
       continue;
     }
     fields.count_mismatch("predicted", false, at);
-    const int K = pred.latent_k(), PH = pred.horizon();
+    const int K = pred.num_modes(), PH = pred.horizon();  // K^N joint modes
+    const size_t latent_values = static_cast<size_t>(pred.latent_n() * pred.latent_k());
+    if (!c.pz.data.empty() && c.pz.data.size() != latent_values)
+      return Status::InvalidArgument(golden.path + ": " + at + " pz has " + std::to_string(c.pz.data.size()) +
+                                     " values; the model's p(z|x) is [N][K] = " + std::to_string(latent_values));
+    if (!c.modes.data.empty() && c.modes.data.size() != static_cast<size_t>(K * PH * 2))
+      return Status::InvalidArgument(golden.path + ": " + at + " modes has " + std::to_string(c.modes.data.size()) +
+                                     " values; the model has K^N = " + std::to_string(K) + " modes of " +
+                                     std::to_string(PH) + " steps");
     for (size_t k = 0; k < c.x_enc.data.size(); ++k) fields.compare("x_enc", pred.condition(slot)[k], c.x_enc.data[k], at);
-    for (size_t k = 0; k < c.pz.data.size() && k < static_cast<size_t>(K); ++k)
-      fields.compare("pz", pred.pz(slot)[k], c.pz.data[k], at);
+    for (size_t k = 0; k < c.pz.data.size(); ++k) fields.compare("pz", pred.latent_pz(slot)[k], c.pz.data[k], at);
     // Unicycle agents: how much float32 rounding noise the reference's own formula has at
     // this point (reference_noise.h). Reported beside the errors it explains; not subtracted.
     if (am.dynamics.kind == DynamicsKind::Unicycle) {

@@ -172,9 +172,10 @@ Result<CheckResult> check_online_golden(const std::shared_ptr<const Model>& mode
       const AgentModel& am = model->agents[static_cast<size_t>(agent)];
       const bool unicycle = am.dynamics.kind == DynamicsKind::Unicycle;
       const std::string sfx = unicycle ? "_unicycle" : "";
-      const int K = pred.latent_k(), PH = pred.horizon();
-      for (size_t k = 0; k < r.pz.data.size() && k < static_cast<size_t>(K); ++k)
-        fields.compare("pz" + sfx, pred.pz(slot)[k], r.pz.data[k], at);
+      const int K = pred.num_modes(), PH = pred.horizon();
+      // p(z|x) per latent, [N][K] (the golden's pz is [K] for N = 1).
+      for (size_t k = 0; k < r.pz.data.size() && k < static_cast<size_t>(pred.latent_n() * pred.latent_k()); ++k)
+        fields.compare("pz" + sfx, pred.latent_pz(slot)[k], r.pz.data[k], at);
       for (size_t k = 0; k < r.ml.data.size() && k < static_cast<size_t>(PH * 2); ++k)
         fields.compare("ml" + sfx, pred.most_likely(slot)[k], r.ml.data[k], at);
       for (size_t k = 0; k < r.modes.data.size() && k < static_cast<size_t>(K * PH * 2); ++k)

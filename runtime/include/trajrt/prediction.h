@@ -22,7 +22,8 @@ struct PredictRequest {
   // Argmax z with the GMM mode fed back at every step (Trajectron's
   // predict(z_mode=True, gmm_mode=True, full_dist=False)).
   bool most_likely = true;
-  // One trajectory per latent value z = e_k with the GMM mode fed back, and p(z|x).
+  // One trajectory per joint latent mode (K^N of them, see Prediction) with the GMM mode
+  // fed back, and p(z|x).
   bool all_modes = false;
   // Position-space Gaussian per step of the most-likely path (velocity GMM pushed
   // through the dynamics' linearised covariance propagation).
@@ -30,7 +31,7 @@ struct PredictRequest {
   // The per-step mixture over all z (weights p(z|x)) in the model's output space:
   // position space when the model's dynamics has distribution = true, else pred_state.
   bool full_distribution = false;
-  // N samples: z ~ p(z|x), a GMM sample fed back at every step, the returned path a
+  // N samples: z ~ p(z|x) (each latent drawn from its own row), a GMM sample fed back at every step, the returned path a
   // second independent draw from the per-step GMMs (as the original). Seeded and
   // reproducible for a given seed, whatever the thread count.
   int num_samples = 0;
@@ -74,35 +75,51 @@ struct MixtureComponent {
 struct AgentPrediction {
   size_t scene_index = 0;   // index into Scene::agents
   int agent_type = 0;       // index into the model's agents (Model::agents)
-  int most_likely_z = 0;    // argmax p(z|x)
+  int most_likely_z = 0;    // joint mode of the per-latent argmaxes of p(z|x)
   // Unicycle agents: the initial heading the dynamics start from (velocity direction
   // plus the learned correction), radians; 0 for other dynamics.
   float initial_heading = 0.f;
 };
 
+// Latent modes. A model has N categorical latents of K values each (N = 1, K = 25 for
+// the released models). The decoder runs once per joint mode c = (k_0, ..., k_{N-1}),
+// numbered c = sum_n k_n K^(N-1-n) (the first latent varies slowest, as the original's
+// all_z_sep), so there are num_modes() = K^N of them. latent_pz() is p(z|x) per latent,
+// [N][K], each row a softmax of its own. pz() is the joint mode probability
+// prod_n latent_pz[n][k_n] (for N = 1 equal to latent_pz): the original does not form it,
+// but pruning, sampling with prune_sampling, the full distribution's weights and the
+// tools need one order over the joint modes.
 class Prediction {
  public:
   Prediction() = default;
   // Sizes every buffer for up to `max_agents` agents (normally via Predictor::make_prediction).
+  // One latent of `latent_k` values:
   Prediction(size_t max_agents, int latent_k, int horizon, int max_samples, int max_condition);
+  // `latent_n` latents of `latent_k` values each (latent_k^latent_n joint modes):
+  Prediction(size_t max_agents, int latent_n, int latent_k, int horizon, int max_samples, int max_condition);
 
   size_t num_agents() const { return num_agents_; }
   int horizon() const { return horizon_; }
-  int latent_k() const { return latent_k_; }
+  int latent_n() const { return latent_n_; }    // N latents
+  int latent_k() const { return latent_k_; }    // K values per latent
+  int num_modes() const { return num_modes_; }  // K^N joint modes
   int num_samples() const { return num_samples_; }
   size_t capacity() const { return agents_.size(); }
   bool full_distribution_in_position_space(size_t a) const { return dist_in_position_[a] != 0; }
 
   const AgentPrediction& agent(size_t a) const { return agents_[a]; }
-  const float* pz(size_t a) const { return &pz_[a * latent_k_]; }                       // [K]
-  // p(z|x) before pruning (equal to pz() when the request prunes nothing).
-  const float* pz_unpruned(size_t a) const { return &pz_full_[a * latent_k_]; }          // [K]
+  // Joint mode probabilities [num_modes] (renormalised over the kept modes when pruning).
+  const float* pz(size_t a) const { return &pz_[a * num_modes_]; }
+  // p(z|x) before pruning (equal to pz() when the request prunes nothing), [num_modes].
+  const float* pz_unpruned(size_t a) const { return &pz_full_[a * num_modes_]; }
+  // p(z|x) per latent, [N][K] (never pruned).
+  const float* latent_pz(size_t a) const { return &latent_pz_[a * static_cast<size_t>(latent_n_ * latent_k_)]; }
   // Latent-mode pruning: whether mode k was decoded, how many were, the mass dropped.
-  bool mode_kept(size_t a, int k) const { return kept_[a * latent_k_ + static_cast<size_t>(k)] != 0; }
+  bool mode_kept(size_t a, int k) const { return kept_[a * num_modes_ + static_cast<size_t>(k)] != 0; }
   int num_kept_modes(size_t a) const { return num_kept_[a]; }
   float dropped_mass(size_t a) const { return dropped_mass_[a]; }
   const float* most_likely(size_t a) const { return &ml_[a * horizon_ * 2]; }          // [PH][2]
-  const float* mode(size_t a, int k) const { return &modes_[((a * latent_k_) + k) * horizon_ * 2]; }  // [PH][2]
+  const float* mode(size_t a, int k) const { return &modes_[((a * num_modes_) + k) * horizon_ * 2]; }  // [PH][2]
   const float* sample(size_t a, int s) const {
     return &samples_[((a * max_samples_) + static_cast<size_t>(s)) * horizon_ * 2];
   }
@@ -113,10 +130,10 @@ class Prediction {
   // Mode k's per-step decoder Gaussians before the dynamics (filled with all_modes): with the
   // weights p(z|x) they form the per-step action-space mixture Trajectron's full_dist builds.
   const ControlGaussian* mode_controls(size_t a, int k) const {
-    return &mode_controls_[(a * latent_k_ + static_cast<size_t>(k)) * horizon_];
+    return &mode_controls_[(a * num_modes_ + static_cast<size_t>(k)) * horizon_];
   }  // [PH]
-  const MixtureComponent* full_distribution(size_t a, int step) const {                 // [K]
-    return &full_dist_[(a * horizon_ + step) * latent_k_];
+  const MixtureComponent* full_distribution(size_t a, int step) const {                 // [num_modes]
+    return &full_dist_[(a * horizon_ + step) * num_modes_];
   }
   const float* condition(size_t a) const { return &condition_[a * max_condition_]; }    // [X of its type]
 
@@ -124,9 +141,10 @@ class Prediction {
   friend class Predictor;
   friend struct detail::PredictionAccess;
   size_t num_agents_ = 0;
-  int latent_k_ = 0, horizon_ = 0, max_samples_ = 0, num_samples_ = 0, max_condition_ = 0;
+  int latent_n_ = 0, latent_k_ = 0, num_modes_ = 0;
+  int horizon_ = 0, max_samples_ = 0, num_samples_ = 0, max_condition_ = 0;
   std::vector<AgentPrediction> agents_;
-  std::vector<float> pz_, pz_full_, ml_, modes_, samples_, condition_, dropped_mass_;
+  std::vector<float> pz_, pz_full_, latent_pz_, ml_, modes_, samples_, condition_, dropped_mass_;
   std::vector<unsigned char> kept_;
   std::vector<int> num_kept_;
   std::vector<Gaussian2> ml_dist_;

@@ -99,7 +99,12 @@ TRAJRT_API void trajrt_model_destroy(trajrt_model* model);
 
 TRAJRT_API double trajrt_model_dt(const trajrt_model* model);                 /* seconds per step */
 TRAJRT_API int32_t trajrt_model_prediction_horizon(const trajrt_model* model);  /* PH steps */
-TRAJRT_API int32_t trajrt_model_latent_k(const trajrt_model* model);          /* K latent modes */
+/* N categorical latents of K values each; the decoder enumerates K^N joint modes
+ * c = sum_n k_n K^(N-1-n) (the first latent varies slowest). N = 1, K = 25 for the
+ * released models. */
+TRAJRT_API int32_t trajrt_model_latent_k(const trajrt_model* model);          /* K values per latent */
+TRAJRT_API int32_t trajrt_model_latent_n(const trajrt_model* model);          /* N latents */
+TRAJRT_API int32_t trajrt_model_num_modes(const trajrt_model* model);         /* K^N joint modes */
 TRAJRT_API int32_t trajrt_model_min_history(const trajrt_model* model);       /* minimum_history_length */
 /* Agent types the model predicts (e.g. "PEDESTRIAN"); name pointers live as long as the model. */
 TRAJRT_API uint32_t trajrt_model_num_agent_types(const trajrt_model* model);
@@ -220,13 +225,19 @@ typedef struct trajrt_mixture_component {
 
 TRAJRT_API uint32_t trajrt_predictor_num_agents(const trajrt_predictor* predictor);
 TRAJRT_API int32_t trajrt_predictor_horizon(const trajrt_predictor* predictor);      /* PH */
-TRAJRT_API int32_t trajrt_predictor_latent_k(const trajrt_predictor* predictor);     /* K */
+TRAJRT_API int32_t trajrt_predictor_latent_k(const trajrt_predictor* predictor);     /* K values per latent */
+TRAJRT_API int32_t trajrt_predictor_latent_n(const trajrt_predictor* predictor);     /* N latents */
+TRAJRT_API int32_t trajrt_predictor_num_modes(const trajrt_predictor* predictor);    /* K^N joint modes */
 TRAJRT_API int32_t trajrt_predictor_num_samples(const trajrt_predictor* predictor);  /* of the last predict */
 
 TRAJRT_API trajrt_status trajrt_predictor_get_agent_info(trajrt_predictor* predictor, uint32_t a,
                                                          trajrt_agent_info* out);
-/* p(z|x): K floats. */
+/* p(z|x) of the joint modes: K^N floats, prod_n p(z_n = k_n | x) (for N = 1 the K
+ * values of p(z|x)); renormalised over the kept modes when pruning. */
 TRAJRT_API trajrt_status trajrt_predictor_get_pz(trajrt_predictor* predictor, uint32_t a, float* out, size_t capacity);
+/* p(z|x) per latent: N x K floats, row n the distribution of latent n (never pruned). */
+TRAJRT_API trajrt_status trajrt_predictor_get_latent_pz(trajrt_predictor* predictor, uint32_t a, float* out,
+                                                        size_t capacity);
 /* Paths: PH x 2 floats (x, y per step). */
 TRAJRT_API trajrt_status trajrt_predictor_get_most_likely(trajrt_predictor* predictor, uint32_t a, float* out,
                                                           size_t capacity);
@@ -241,7 +252,7 @@ TRAJRT_API trajrt_status trajrt_predictor_get_most_likely_controls(trajrt_predic
                                                                    trajrt_control_gaussian* out, size_t capacity);
 TRAJRT_API trajrt_status trajrt_predictor_get_mode_controls(trajrt_predictor* predictor, uint32_t a, int32_t k,
                                                             trajrt_control_gaussian* out, size_t capacity);
-/* K components of step `step` (0 .. PH - 1). */
+/* K^N components (one per joint mode) of step `step` (0 .. PH - 1). */
 TRAJRT_API trajrt_status trajrt_predictor_get_full_distribution(trajrt_predictor* predictor, uint32_t a,
                                                                 int32_t step, trajrt_mixture_component* out,
                                                                 size_t capacity);
