@@ -261,7 +261,8 @@ int run(int argc, char** argv) {
   if (data_path.empty()) {
     scene = data::synthetic_pedestrian_scene(static_cast<size_t>(agents), 9, (*model)->environment.dt);
   } else {
-    auto s = data::read_eth_ucy(data_path, data::Derivative::central, (*model)->environment.dt);
+    auto s = data::read_eth_ucy(data_path, data::Derivative::central, (*model)->environment.dt,
+                                data::pedestrian_state(**model));
     if (!s.ok()) {
       std::cerr << "trajrt bench: " << s.status() << "\n";
       return kExitUsage;

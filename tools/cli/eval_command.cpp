@@ -240,7 +240,7 @@ int run(int argc, char** argv) {
     std::vector<data::OwnedScene> scenes;
     size_t total_steps = 0, max_agents = 1;
     for (const std::string& f : ds.files) {
-      auto s = data::read_eth_ucy(f, derivative, (*model)->environment.dt);
+      auto s = data::read_eth_ucy(f, derivative, (*model)->environment.dt, data::pedestrian_state(**model));
       if (!s.ok()) {
         std::cerr << "trajrt eval: " << s.status() << "\n";
         return kExitUsage;

@@ -127,7 +127,7 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt plot: " << model.status() << "\n";
     return kExitUsage;
   }
-  auto scene = data::read_eth_ucy(data_path, derivative, (*model)->environment.dt);
+  auto scene = data::read_eth_ucy(data_path, derivative, (*model)->environment.dt, data::pedestrian_state(**model));
   if (!scene.ok()) {
     std::cerr << "trajrt plot: " << scene.status() << "\n";
     return kExitUsage;

@@ -29,6 +29,10 @@ void print_help(std::ostream& os) {
         "either a JSON scene (name ending in .json; dt, agents with their states, optional\n"
         "map; see docs/scene_format.md) or a raw ETH/UCY tracker file (frame id, track id,\n"
         "x, y; every 10th frame is one step; positions centred on the scene mean).\n"
+        "With N > 1 latents the modes are the K^N joint ones, p their product of the\n"
+        "per-latent p(z|x) (\"latent_pz\", [N][K], in --json). A model with Linear dynamics\n"
+        "predicts velocities (m/s, world axes), not positions: its paths are velocities\n"
+        "(\"paths\": \"velocity\" in --json, \"position\" otherwise).\n"
         "\n"
         "  --model M          the converted model\n"
         "  --data FILE        FILE.json scene, or raw ETH/UCY tracker file\n"
@@ -53,11 +57,12 @@ void print_path(const float* p, int horizon) {
   std::printf("\n");
 }
 
-void print_agent_text(const AgentTrack& track, const Prediction& out, size_t a, int top) {
+void print_agent_text(const AgentTrack& track, const Prediction& out, size_t a, int top, bool velocities) {
   const int K = out.num_modes(), PH = out.horizon();
   const int z = out.agent(a).most_likely_z;
-  std::printf("agent %s (%.*s)\n  most likely  z=%-2d p=%.3f:", std::string(track.id).c_str(),
-              static_cast<int>(track.type.size()), track.type.data(), z, out.pz(a)[z]);
+  std::printf("agent %s (%.*s)%s\n  most likely  z=%-2d p=%.3f:", std::string(track.id).c_str(),
+              static_cast<int>(track.type.size()), track.type.data(),
+              velocities ? ", paths are velocities (m/s): Linear dynamics" : "", z, out.pz(a)[z]);
   print_path(out.most_likely(a), PH);
   std::vector<int> order(static_cast<size_t>(K));
   std::iota(order.begin(), order.end(), 0);
@@ -143,7 +148,7 @@ int run(int argc, char** argv) {
     return kExitUsage;
   }
   auto scene = is_json ? data::read_json_scene(data_path)
-                       : data::read_eth_ucy(data_path, derivative, (*model)->environment.dt);
+                       : data::read_eth_ucy(data_path, derivative, (*model)->environment.dt, data::pedestrian_state(**model));
   if (!scene.ok()) {
     std::cerr << "trajrt predict: " << scene.status() << "\n";
     return kExitUsage;
@@ -208,7 +213,7 @@ int run(int argc, char** argv) {
       agent["dropped_mass"] = out.dropped_mass(a);
     }
     result["agents"].push_back(agent);
-    if (!json) print_agent_text(track, out, a, top);
+    if (!json) print_agent_text(track, out, a, top, velocities);
   }
   if (json) std::cout << result.dump() << "\n";
   return kExitOk;

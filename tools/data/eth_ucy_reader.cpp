@@ -32,7 +32,43 @@ void derivative_of(const double* x, size_t n, double dt, Derivative d, double* o
   }
 }
 
-Result<OwnedScene> read_eth_ucy(const std::string& path, Derivative derivative, double dt) {
+const std::vector<StateDim>& released_pedestrian_state() {
+  static const std::vector<StateDim> layout = {{"position", "x"},     {"position", "y"},    {"velocity", "x"},
+                                               {"velocity", "y"},     {"acceleration", "x"}, {"acceleration", "y"}};
+  return layout;
+}
+
+const std::vector<StateDim>& pedestrian_state(const Model& model) {
+  const NodeTypeDef* t = model.find_node_type("PEDESTRIAN");
+  return t ? t->state : released_pedestrian_state();
+}
+
+namespace {
+
+// The columns a tracker file gives, in the order read_eth_ucy derives them.
+enum Column { kPx, kPy, kVx, kVy, kAx, kAy, kColumns };
+
+Status state_columns(const std::vector<StateDim>& state, std::vector<int>& columns) {
+  columns.clear();
+  for (const StateDim& d : state) {
+    const int axis = d.axis == "x" ? 0 : d.axis == "y" ? 1 : -1;
+    const int base = d.quantity == "position" ? kPx : d.quantity == "velocity" ? kVx : d.quantity == "acceleration" ? kAx : -1;
+    if (axis < 0 || base < 0)
+      return Status::InvalidArgument("the model's pedestrian state names " + d.quantity + "/" + d.axis +
+                                     ", which a raw ETH/UCY file (positions only) cannot give");
+    columns.push_back(base + axis);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<OwnedScene> read_eth_ucy(const std::string& path, Derivative derivative, double dt,
+                                const std::vector<StateDim>& state) {
+  std::vector<int> columns;
+  TRAJRT_RETURN_IF_ERROR(state_columns(state, columns));
+  const bool needs_acceleration =
+      std::any_of(columns.begin(), columns.end(), [](int c) { return c == kAx || c == kAy; });
   std::ifstream in(path);
   if (!in) return Status::IoError("cannot open " + path);
   struct Row { long frame; long track; double x, y; size_t order; };
@@ -84,26 +120,28 @@ Result<OwnedScene> read_eth_ucy(const std::string& path, Derivative derivative, 
   scene.dt = dt;
   const std::string file = path.substr(path.find_last_of('/') + 1);
   scene.name = file.substr(0, file.find_last_of('.'));
-  std::vector<double> px, py, vx, vy, ax, ay;
+  std::vector<double> q[kColumns];  // per column: the track's values
   for (const Track& t : tracks) {
     const size_t n = t.rows.size();
-    px.resize(n); py.resize(n); vx.resize(n); vy.resize(n); ax.resize(n); ay.resize(n);
+    for (std::vector<double>& c : q) c.resize(n);
     for (size_t i = 0; i < n; ++i) {
-      px[i] = t.rows[i]->x - mx;
-      py[i] = t.rows[i]->y - my;
+      q[kPx][i] = t.rows[i]->x - mx;
+      q[kPy][i] = t.rows[i]->y - my;
     }
-    derivative_of(px.data(), n, dt, derivative, vx.data());
-    derivative_of(py.data(), n, dt, derivative, vy.data());
-    derivative_of(vx.data(), n, dt, derivative, ax.data());
-    derivative_of(vy.data(), n, dt, derivative, ay.data());
+    derivative_of(q[kPx].data(), n, dt, derivative, q[kVx].data());
+    derivative_of(q[kPy].data(), n, dt, derivative, q[kVy].data());
+    if (needs_acceleration) {
+      derivative_of(q[kVx].data(), n, dt, derivative, q[kAx].data());
+      derivative_of(q[kVy].data(), n, dt, derivative, q[kAy].data());
+    }
     OwnedAgent a;
     a.id = std::to_string(t.id);
     a.type = "PEDESTRIAN";
     a.first_timestep = static_cast<int>(t.first);
-    a.state_dim = 6;
-    a.states.reserve(n * 6);
+    a.state_dim = static_cast<int>(columns.size());
+    a.states.reserve(n * columns.size());
     for (size_t i = 0; i < n; ++i)
-      for (double v : {px[i], py[i], vx[i], vy[i], ax[i], ay[i]}) a.states.push_back(v);
+      for (int c : columns) a.states.push_back(q[c][i]);
     scene.agents.push_back(std::move(a));
   }
   scene.rebuild_tracks();
