@@ -198,6 +198,9 @@ add_test(NAME cli.version COMMAND trajrt --version)
 set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^trajrt ${PROJECT_VERSION}\n$")
 trajrt_runtime_gtest(nuscenes_golden_test runtime/nuscenes_golden_test.cpp)
 trajrt_runtime_gtest(mode_pruning_test runtime/mode_pruning_test.cpp)
+# N > 1 latents: the joint-mode numbering and a two-latent model end to end.
+trajrt_runtime_gtest(latent_modes_test runtime/latent_modes_test.cpp)
+target_include_directories(latent_modes_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 trajrt_runtime_gtest(graph_rewrites_test runtime/graph_rewrites_test.cpp)
 # The rewrite test drives GraphExecutor, an internal of the runtime.
 target_include_directories(graph_rewrites_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)

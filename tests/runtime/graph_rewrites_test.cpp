@@ -1,6 +1,7 @@
 // The load-time rewrites (graph_rewrites.h) leave every graph's outputs unchanged:
-// each released model's decoder step body, run as written and rewritten on random
-// inputs over a 12-step loop on every kernel path, and the plan inspect prints.
+// each released model's decoder step body (and those of models of other sizes and of two
+// latents), run as written and rewritten on random inputs over a 12-step loop on every
+// kernel path, and the plan inspect prints.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -92,7 +93,9 @@ TEST_P(DecoderStepRewrites, SharedRowsGiveTheSameHoist) {
     const int h_out = g.find_output(ValueRole::DecoderHidden);
     ASSERT_GE(z, 0);
     const std::vector<size_t> group_begin = {0, 3, 4, 11, 13};
-    std::vector<int> hot(13);
+    // z is N one-hot blocks of K (N latents): hot[r * N + n] is where block n has its one.
+    const size_t N = static_cast<size_t>((*model)->hyperparameters.latent_n);
+    std::vector<int> hot(13 * N);
     std::mt19937 rng(8);
     std::normal_distribution<float> normal;
     for (const kernels::KernelTable* k : paths()) {
@@ -105,18 +108,18 @@ TEST_P(DecoderStepRewrites, SharedRowsGiveTheSameHoist) {
       shared.bind(arena_b.data() + (64 - reinterpret_cast<uintptr_t>(arena_b.data()) % 64) % 64);
       for (int v : g.inputs)
         for (size_t i = 0; i < rows * per_row.size(v); ++i) per_row.value(v)[i] = shared.value(v)[i] = normal(rng);
-      const size_t K = per_row.size(z), X = per_row.size(x);
+      const size_t K = per_row.size(z), X = per_row.size(x), block = K / N;
       for (size_t gi = 0; gi + 1 < group_begin.size(); ++gi)
         for (size_t r = group_begin[gi]; r < group_begin[gi + 1]; ++r) {
-          hot[r] = static_cast<int>((r * 7 + gi) % K);
+          for (size_t n = 0; n < N; ++n) hot[r * N + n] = static_cast<int>(n * block + (r * 7 + gi + 3 * n) % block);
           for (GraphExecutor* e : {&per_row, &shared}) {
             std::fill(e->value(z) + r * K, e->value(z) + (r + 1) * K, 0.f);
-            e->value(z)[r * K + static_cast<size_t>(hot[r])] = 1.f;
+            for (size_t n = 0; n < N; ++n) e->value(z)[r * K + static_cast<size_t>(hot[r * N + n])] = 1.f;
             std::copy(e->value(x) + group_begin[gi] * X, e->value(x) + (group_begin[gi] + 1) * X, e->value(x) + r * X);
           }
         }
       per_row.begin_loop(rows);
-      shared.begin_loop(rows, LoopRows{hot.data(), group_begin.data(), group_begin.size() - 1});
+      shared.begin_loop(rows, LoopRows{hot.data(), group_begin.data(), group_begin.size() - 1, N});
       per_row.run(rows, nullptr);
       shared.run(rows, nullptr);
       for (size_t i = 0; i < rows * per_row.size(h_out); ++i)
@@ -125,7 +128,11 @@ TEST_P(DecoderStepRewrites, SharedRowsGiveTheSameHoist) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, DecoderStepRewrites, ::testing::Values("eth_vel", "zara1_attention_radius_3", "int_ee_me"));
+// Besides the released sizes: other encoder / decoder sizes and horizon (ped_dims_h16,
+// dec_rnn_dim 64), and two latents (ped_n2k5: z is two one-hot blocks).
+INSTANTIATE_TEST_SUITE_P(Models, DecoderStepRewrites,
+                         ::testing::Values("eth_vel", "zara1_attention_radius_3", "int_ee_me", "ped_dims_h16",
+                                           "ped_n2k5"));
 
 TEST(GraphRewrites, DescribedForInspect) {
   auto model = Model::load(std::string(TRAJRT_TEST_MODELS_DIR) + "/eth_vel.trajrt");

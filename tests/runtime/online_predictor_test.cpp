@@ -145,14 +145,19 @@ INSTANTIATE_TEST_SUITE_P(Files, OnlineGoldens, ::testing::ValuesIn(kGoldens),
                          [](const ::testing::TestParamInfo<GoldenCase>& p) { return std::string(p.param.model); });
 
 // Window mode on the whole ETH test scene (agents come and go, long histories), with
-// full central states and with positions only (causal derivatives).
-TEST(OnlineWindow, WholeEthSceneEqualsOffline) {
-  auto model = Model::load(testing::model_path("eth_vel"));
+// full central states and with positions only (causal derivatives): the released model,
+// one with N = 2 latents (25 joint modes) and one with a position + velocity state and
+// Linear dynamics.
+class OnlineWindow : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(OnlineWindow, WholeEthSceneEqualsOffline) {
+  auto model = Model::load(testing::model_path(GetParam()));
   ASSERT_TRUE(model.ok()) << model.status();
   const double dt = static_cast<double>((*model)->environment.dt);
   for (bool positions_only : {false, true}) {
     auto owned = data::read_eth_ucy(testing::raw_eth_path(),
-                                    positions_only ? data::Derivative::causal : data::Derivative::central, dt);
+                                    positions_only ? data::Derivative::causal : data::Derivative::central, dt,
+                                    data::pedestrian_state(**model));
     ASSERT_TRUE(owned.ok());
     const Scene scene = owned->scene();
     OnlineOptions oo;
@@ -170,7 +175,7 @@ TEST(OnlineWindow, WholeEthSceneEqualsOffline) {
     request.all_modes = true;
     std::vector<FrameAgent> frame;
     double err = 0, state_err = 0;
-    size_t compared = 0, skipped_steps = 0;
+    size_t compared = 0, skipped_steps = 0, ml_same = 0;
     const int end = testing::scene_end(scene);
     for (int t = 0; t < end; ++t) {
       testing::frame_at(scene, t, positions_only, frame);
@@ -188,9 +193,9 @@ TEST(OnlineWindow, WholeEthSceneEqualsOffline) {
           if (b.id != a.id) continue;
           for (int s = std::max(a.first_timestep, b.first_timestep + (positions_only ? 1 : 0));
                s < a.first_timestep + a.num_steps; ++s)
-            for (int d = 0; d < 6; ++d)
-              state_err = std::max(state_err, std::fabs(a.states[(s - a.first_timestep) * 6 + d] -
-                                                        b.states[(s - b.first_timestep) * 6 + d]));
+            for (int d = 0; d < a.state_dim; ++d)
+              state_err = std::max(state_err, std::fabs(a.states[(s - a.first_timestep) * a.state_dim + d] -
+                                                        b.states[(s - b.first_timestep) * b.state_dim + d]));
         }
       }
       if (positions_only && someone_starts) {
@@ -205,20 +210,30 @@ TEST(OnlineWindow, WholeEthSceneEqualsOffline) {
         for (size_t b = 0; b < on.num_agents(); ++b) {
           if (online.agent_id(on.agent(b).scene_index) != id) continue;
           ++compared;
+          for (int k = 0; k < on.latent_n() * on.latent_k(); ++k)
+            err = std::max(err, double(std::fabs(on.latent_pz(b)[k] - off.latent_pz(a)[k])) * 10);
           for (int k = 0; k < on.num_modes(); ++k) err = std::max(err, double(std::fabs(on.pz(b)[k] - off.pz(a)[k])) * 10);
+          for (int k = 0; k < on.horizon() * 2; ++k)
+            err = std::max(err, double(std::fabs(on.most_likely(b)[k] - off.most_likely(a)[k])));
+          ml_same += on.agent(b).most_likely_z == off.agent(a).most_likely_z;
           for (int z = 0; z < on.num_modes(); ++z)
             for (int k = 0; k < on.horizon() * 2; ++k) err = std::max(err, double(std::fabs(on.mode(b, z)[k] - off.mode(a, z)[k])));
         }
       }
     }
-    std::printf("ETH %s: %zu agent-steps, max |modes| or 10|pz| error %.3e, max state error %.3e, %zu steps skipped\n",
-                positions_only ? "positions only (causal)" : "full central states", compared, err, state_err,
-                skipped_steps);
+    std::printf("%s, ETH %s: %zu agent-steps, max |modes|, |ml| or 10|pz| error %.3e, max state error %.3e, "
+                "%zu steps skipped\n",
+                GetParam(), positions_only ? "positions only (causal)" : "full central states", compared, err,
+                state_err, skipped_steps);
     EXPECT_GT(compared, 1000u);
+    EXPECT_EQ(ml_same, compared);
     EXPECT_LE(err, 1e-4);
     EXPECT_LE(state_err, 1e-9);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Models, OnlineWindow, ::testing::Values("eth_vel", "ped_n2k5", "ped_pv_linear"),
+                         [](const ::testing::TestParamInfo<const char*>& p) { return std::string(p.param); });
 
 // Two decoder threads give the same bits as one, in both encoder modes (streamed ETH, all
 // modes plus seeded samples).
