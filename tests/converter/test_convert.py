@@ -2,6 +2,7 @@
 import copy
 import json
 import os
+import subprocess
 import sys
 import tempfile
 import unittest
@@ -41,6 +42,31 @@ def read_model(path):
     return buf, Model.GetRootAs(buf, 0)
 
 
+def convert_bit_exactly(test, ckpt, config, env, out):
+    """Converts, then checks the file's identity and that every checkpoint tensor is in it unchanged."""
+    convert(ckpt, config, env, out)
+    buf, m = read_model(out)
+    test.assertEqual(m.SchemaVersion(), SCHEMA_VERSION)
+    test.assertEqual(bytes(buf[4:8]), FILE_IDENTIFIER)
+    params, _ = load_registrar(ckpt)
+    expected = {f"{k}.{n}": a for k, p in params.items() for n, a in p.items()}
+    test.assertEqual(m.TensorsLength(), len(expected))
+    for i in range(m.TensorsLength()):
+        t = m.Tensors(i)
+        tname = t.Name().decode()
+        test.assertIn(tname, expected)
+        ref = expected.pop(tname)
+        test.assertEqual(list(t.ShapeAsNumpy()), list(ref.shape), tname)
+        b = m.Buffers(t.Buffer())
+        data = b.DataAsNumpy()
+        # 64-byte alignment of every weight relative to the file start.
+        start = b._tab.Vector(b._tab.Offset(4))
+        test.assertEqual(start % 64, 0, f"{tname} data at offset {start}")
+        test.assertEqual(data.tobytes(), ref.astype("<f4").tobytes(), f"{tname} not bit-identical")
+    test.assertEqual(expected, {})
+    return m
+
+
 class ReleasedModelsConvert(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -50,33 +76,15 @@ class ReleasedModelsConvert(unittest.TestCase):
     def tearDownClass(cls):
         cls.tmp.cleanup()
 
+
+
     def test_all_fourteen_convert_bit_exactly(self):
         names = released_models()
         self.assertEqual(len(names), 14, names)
         for name in names:
             with self.subTest(model=name):
                 ckpt, config, env = model_paths(name)
-                out = os.path.join(self.tmp.name, name + ".trajrt")
-                convert(ckpt, config, env, out)
-                buf, m = read_model(out)
-                self.assertEqual(m.SchemaVersion(), SCHEMA_VERSION)
-                self.assertEqual(bytes(buf[4:8]), FILE_IDENTIFIER)
-                params, _ = load_registrar(ckpt)
-                expected = {f"{k}.{n}": a for k, p in params.items() for n, a in p.items()}
-                self.assertEqual(m.TensorsLength(), len(expected))
-                for i in range(m.TensorsLength()):
-                    t = m.Tensors(i)
-                    tname = t.Name().decode()
-                    self.assertIn(tname, expected)
-                    ref = expected.pop(tname)
-                    self.assertEqual(list(t.ShapeAsNumpy()), list(ref.shape), tname)
-                    b = m.Buffers(t.Buffer())
-                    data = b.DataAsNumpy()
-                    # 64-byte alignment of every weight relative to the file start.
-                    start = b._tab.Vector(b._tab.Offset(4))
-                    self.assertEqual(start % 64, 0, f"{tname} data at offset {start}")
-                    self.assertEqual(data.tobytes(), ref.astype("<f4").tobytes(), f"{tname} not bit-identical")
-                self.assertEqual(expected, {})
+                convert_bit_exactly(self, ckpt, config, env, os.path.join(self.tmp.name, name + ".trajrt"))
 
     def test_map_and_robot_encoders_are_in_the_graph(self):
         for name, must in (("int_ee_me", "Conv2d"), ("robot", "LSTM")):
@@ -97,6 +105,93 @@ class ReleasedModelsConvert(unittest.TestCase):
                 self.assertIn("robot_future_encoder", names)
             else:
                 self.assertIn("VEHICLE/map_encoder/convs.0", names)
+
+
+CONFIG_VARIANTS = os.path.join(SHARED, "trajectron", "goldens_config")
+
+
+def variant_paths(name):
+    d = os.path.join(CONFIG_VARIANTS, name)
+    return os.path.join(d, "model_registrar-0.pt"), os.path.join(d, "config.json")
+
+
+class ConfigVariantsConvert(unittest.TestCase):
+    """The other configurations of goldens_config convert, and the file says what they are."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def convert_variant(self, name):
+        ckpt, config = variant_paths(name)
+        m = convert_bit_exactly(self, ckpt, config, "eth_ucy", os.path.join(self.tmp.name, name + ".trajrt"))
+        return m, m.Hyperparameters(), m.Agents(0)
+
+    def test_two_latents(self):
+        _, h, agent = self.convert_variant("ped_n2k5")
+        self.assertEqual((h.LatentN(), h.LatentK()), (2, 5))
+        z = [agent.DecoderInitial().Values(agent.DecoderInitial().Inputs(i)) for i in range(agent.DecoderInitial().InputsLength())]
+        self.assertIn([10], [list(v.ShapeAsNumpy()) for v in z if v.Name() == b"z"])  # N one-hot blocks of K
+
+    def test_k12_without_p_z_x(self):
+        _, h, agent = self.convert_variant("ped_k12_pzxnull")
+        self.assertEqual((h.LatentN(), h.LatentK(), h.PZXMlpDims()), (1, 12, 0))
+        enc = agent.Encoder()
+        names = [(enc.Ops(i).Name() or b"").decode() for i in range(enc.OpsLength())]
+        self.assertNotIn("PEDESTRIAN/p_z_x", names)
+        self.assertIn("PEDESTRIAN/hx_to_z", names)
+
+    def test_other_sizes_and_horizon(self):
+        _, h, agent = self.convert_variant("ped_dims_h16")
+        self.assertEqual((h.PredictionHorizon(), h.MaximumHistoryLength(), h.DecRnnDim()), (16, 10, 64))
+        hist = agent.Encoder().Values(agent.Encoder().Inputs(0))
+        self.assertEqual(list(hist.ShapeAsNumpy()), [11, 6])
+
+    def test_position_velocity_state_with_linear_dynamics(self):
+        m, _, agent = self.convert_variant("ped_pv_linear")
+        DynamicsKind = module("DynamicsKind").DynamicsKind
+        self.assertEqual(agent.Dynamics().Kind(), DynamicsKind.Linear)
+        self.assertTrue(agent.Dynamics().Distribution())
+        state = [(agent.State(i).Quantity().decode(), agent.State(i).Axis().decode()) for i in range(agent.StateLength())]
+        self.assertEqual(state, [("position", "x"), ("position", "y"), ("velocity", "x"), ("velocity", "y")])
+        self.assertEqual(m.Environment().NodeTypes(0).StateLength(), 4)
+
+
+class SeveralLatentsEndToEnd(unittest.TestCase):
+    """A synthetic N = 3, K = 4 model (random weights): 64 joint modes through `trajrt predict --json`."""
+
+    def test_three_latents(self):
+        trajrt = os.path.join(os.environ.get("TRAJRT_BUILD_DIR", os.path.join(REPO, "build")), "bin", "trajrt")
+        if not os.access(trajrt, os.X_OK):
+            self.skipTest(f"{trajrt} not built")
+        _, config = variant_paths("ped_n2k5")
+        with open(config) as f:
+            cfg = dict(json.load(f), N=3, K=4)
+        with tempfile.TemporaryDirectory() as tmp:
+            cfg_path, out = os.path.join(tmp, "config.json"), os.path.join(tmp, "n3k4.trajrt")
+            with open(cfg_path, "w") as f:
+                json.dump(cfg, f)
+            convert(None, cfg_path, "eth_ucy", out, seed=3)
+            raw = os.path.join(SHARED, "trajectron", "raw", "eth", "test", "biwi_eth.txt")
+            res = subprocess.run([trajrt, "predict", "--model", out, "--data", raw, "--t", "960", "--json"],
+                                 capture_output=True, text=True, check=True)
+        agents = json.loads(res.stdout)["agents"]
+        self.assertGreater(len(agents), 0)
+        for a in agents:
+            pz = np.array(a["latent_pz"], dtype=np.float32)
+            self.assertEqual(pz.shape, (3, 4))
+            np.testing.assert_allclose(pz.sum(axis=1), 1, rtol=1e-6)
+            self.assertEqual(len(a["modes"]), 64)
+            k = pz.argmax(axis=1)
+            c = 16 * k[0] + 4 * k[1] + k[2]  # the first latent varies slowest
+            self.assertEqual(a["modes"][c]["traj"], a["ml"])
+            for other in (c ^ 1, c ^ 16):  # another value of the last, of the first latent
+                self.assertNotEqual(a["modes"][other]["traj"], a["ml"])
+            for m, mode in enumerate(a["modes"]):
+                joint = pz[0, m // 16] * pz[1, (m // 4) % 4] * pz[2, m % 4]
+                self.assertAlmostEqual(mode["p"], float(joint), delta=1e-7 + 1e-6 * float(joint))
 
 
 class RefusesBadInput(unittest.TestCase):
@@ -163,6 +258,10 @@ class RefusesBadInput(unittest.TestCase):
         with open(path, "w") as f:
             json.dump(env, f)
         self.assertRefused(self.ckpt, self.config, "PEDESTRIAN->PEDESTRIAN", env=path)
+
+    def test_too_many_joint_latent_modes(self):
+        cfg = dict(self.cfg, N=3, K=11)  # 1331 joint modes
+        self.assertRefused(None, self.write_config(cfg), "K^N", "1024")
 
     def test_unreadable_checkpoint(self):
         junk = os.path.join(self.tmp.name, "junk.pt")
