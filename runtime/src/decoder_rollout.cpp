@@ -24,14 +24,6 @@ void sample_gaussian(const StepGaussian& g, RowRandom& rng, float out[2]) {
                            std::sqrt(std::max(0.f, 1.f - g.corr * g.corr)) * static_cast<float>(e1));
 }
 
-// A joint mode drawn latent by latent, each from its own row of p(z|x) (the original's
-// OneHotCategorical over [N][K]); for N = 1 the one draw over p(z|x).
-int draw_latents(RowRandom& rng, const float* latent_pz, int latents, int k) {
-  int c = 0;
-  for (int n = 0; n < latents; ++n) c = c * k + rng.categorical(latent_pz + n * k, k);
-  return c;
-}
-
 ControlGaussian control_of(const StepGaussian& g) {
   return {{g.mu[0], g.mu[1]}, {g.log_sigma[0], g.log_sigma[1]}, g.corr};
 }
@@ -172,7 +164,9 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
       } else {
         row_rng_[r] = RowRandom(request.seed, ar.scene_index[b], j);
         row_z_[r] = request.prune_sampling ? row_rng_[r].categorical(PA::pz(out, slot), ar.modes)
-                                           : draw_latents(row_rng_[r], PA::latent_pz(out, slot), N, ar.latent_k);
+                                           // each latent from its own row (the original's
+                                           // OneHotCategorical over [N][K]); N = 1: one draw
+                                           : row_rng_[r].categorical_rows(PA::latent_pz(out, slot), N, ar.latent_k);
       }
       int* hot = &row_hot_[r * Ns];
       mode_hot_columns(row_z_[r], N, ar.latent_k, hot);

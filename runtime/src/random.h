@@ -65,6 +65,14 @@ class RowRandom {
     return last_positive;  // rounding left u above the total
   }
 
+  // One draw from each of `rows` rows of `n` probabilities (independent latents), as the
+  // number sum_r k_r n^(rows-1-r): the joint latent mode, the first row slowest.
+  int categorical_rows(const float* p, int rows, int n) {
+    int c = 0;
+    for (int r = 0; r < rows; ++r) c = c * n + categorical(p + r * n, n);
+    return c;
+  }
+
  private:
   static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   uint64_t s_[4] = {1, 2, 3, 4};

@@ -1,8 +1,8 @@
 // Several categorical latents: the joint-mode numbering (c = sum_n k_n K^(N-1-n), the
 // first latent slowest, as the original's all_z_sep), the per-latent softmax and argmax,
 // the joint probabilities, and a model with N = 2, K = 5 (ped_n2k5) end to end: its most
-// likely path is the mode of the per-latent argmaxes, samples draw each latent from its
-// own row, pruning keeps the most likely mode.
+// likely path is the mode of the per-latent argmaxes, samples are seeded, pruning keeps
+// the most likely mode. Samples draw each latent from its own row.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "../../runtime/src/agent_runtime.h"
+#include "../../runtime/src/random.h"
 #include "../graph/test_files.h"
 #include "test_scenes.h"
 #include "trajrt/predictor.h"
@@ -76,10 +77,30 @@ TEST(JointModes, EachLatentSoftmaxedOnItsOwn) {
   EXPECT_EQ(std::memcmp(one_joint, expect, sizeof expect), 0);
 }
 
+TEST(JointModes, SamplesDrawEachLatentFromItsOwnRow) {
+  // Two latents of 3 values: the joint frequencies are the products of the rows'.
+  const float rows[6] = {0.7f, 0.2f, 0.1f, 0.05f, 0.15f, 0.8f};
+  constexpr int draws = 200000;
+  int count[9] = {};
+  RowRandom rng(5, 0, 0);
+  for (int i = 0; i < draws; ++i) ++count[rng.categorical_rows(rows, 2, 3)];
+  for (int c = 0; c < 9; ++c) {
+    const double p = double(rows[c / 3]) * rows[3 + c % 3];
+    const double sigma = std::sqrt(p * (1 - p) / draws);
+    EXPECT_NEAR(double(count[c]) / draws, p, 5 * sigma + 1e-9) << c;
+  }
+  // One row: the plain categorical draw, the same stream.
+  RowRandom a(9, 1, 2), b(9, 1, 2);
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(a.categorical_rows(rows, 1, 3), b.categorical(rows, 3));
+}
+
 struct N2Rig {
   std::shared_ptr<const Model> model;
   std::unique_ptr<Predictor> predictor;
   data::OwnedScene scene = testing::eth_scene();
+  bool predict(const PredictRequest& request, Prediction& out, int t = 960) {
+    return predictor->predict(scene.scene(), t, request, out).ok();
+  }
 };
 
 N2Rig make_rig(int max_samples) {
@@ -110,7 +131,7 @@ TEST(TwoLatents, MostLikelyIsTheModeOfThePerLatentArgmaxes) {
   size_t agents = 0;
   std::set<int> ml_modes;
   for (int t : {300, 600, 960}) {
-    ASSERT_TRUE(rig.predictor->predict(rig.scene.scene(), t, request, out).ok());
+    ASSERT_TRUE(rig.predict(request, out, t));
     for (size_t a = 0; a < out.num_agents(); ++a, ++agents) {
       const float* lp = out.latent_pz(a);
       const int k0 = static_cast<int>(std::max_element(lp, lp + 5) - lp);
@@ -131,7 +152,7 @@ TEST(TwoLatents, MostLikelyIsTheModeOfThePerLatentArgmaxes) {
   EXPECT_GT(agents, 5u);
 }
 
-TEST(TwoLatents, SamplesDrawEachLatentFromItsRow) {
+TEST(TwoLatents, SeededSamplesAndPrunedSampling) {
   N2Rig rig = make_rig(400);
   ASSERT_TRUE(rig.predictor);
   Prediction out = rig.predictor->make_prediction(), again = rig.predictor->make_prediction();
@@ -139,8 +160,8 @@ TEST(TwoLatents, SamplesDrawEachLatentFromItsRow) {
   request.most_likely = false;
   request.num_samples = 400;
   request.seed = 11;
-  ASSERT_TRUE(rig.predictor->predict(rig.scene.scene(), 960, request, out).ok());
-  ASSERT_TRUE(rig.predictor->predict(rig.scene.scene(), 960, request, again).ok());
+  ASSERT_TRUE(rig.predict(request, out));
+  ASSERT_TRUE(rig.predict(request, again));
   ASSERT_GT(out.num_agents(), 0u);
   for (size_t a = 0; a < out.num_agents(); ++a) {
     EXPECT_EQ(std::memcmp(out.sample(a, 0), again.sample(a, 0), sizeof(float) * 2 * 400 * out.horizon()), 0);
@@ -150,7 +171,7 @@ TEST(TwoLatents, SamplesDrawEachLatentFromItsRow) {
   // Pruned sampling draws from the kept joint modes (renormalised pz()).
   request.prune_topk = 1;
   request.prune_sampling = true;
-  ASSERT_TRUE(rig.predictor->predict(rig.scene.scene(), 960, request, again).ok());
+  ASSERT_TRUE(rig.predict(request, again));
   for (size_t a = 0; a < out.num_agents(); ++a) {
     EXPECT_EQ(again.num_kept_modes(a), 1);
     EXPECT_TRUE(again.mode_kept(a, again.agent(a).most_likely_z));
@@ -163,9 +184,9 @@ TEST(TwoLatents, PruningKeepsTheMostLikelyJointMode) {
   Prediction full = rig.predictor->make_prediction(), pruned = rig.predictor->make_prediction();
   PredictRequest request;
   request.all_modes = true;
-  ASSERT_TRUE(rig.predictor->predict(rig.scene.scene(), 960, request, full).ok());
+  ASSERT_TRUE(rig.predict(request, full));
   request.prune_topk = 4;
-  ASSERT_TRUE(rig.predictor->predict(rig.scene.scene(), 960, request, pruned).ok());
+  ASSERT_TRUE(rig.predict(request, pruned));
   ASSERT_EQ(full.num_agents(), pruned.num_agents());
   for (size_t a = 0; a < full.num_agents(); ++a) {
     EXPECT_EQ(pruned.num_kept_modes(a), 4);
