@@ -122,7 +122,7 @@ add_test(NAME cli.predict_prune_topk
          COMMAND trajrt predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                  --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --prune-topk 2 --json)
 set_tests_properties(cli.predict_prune_topk PROPERTIES FIXTURES_REQUIRED convert_models
-                     PASS_REGULAR_EXPRESSION "\"dropped_mass\":[0-9.e-]+,\"id\":\"41\",\"kept_modes\":2,\"ml\":[^\n]*\"traj\":null")
+                     PASS_REGULAR_EXPRESSION "\"dropped_mass\":[0-9.e-]+,\"id\":\"41\",\"kept_modes\":2,(\"latent_pz\":[^\n]*)?\"ml\":[^\n]*\"traj\":null")
 trajrt_cli_exit2_test(predict_bad_prune_mass predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                       --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --prune-mass 1.5)
 trajrt_cli_exit2_test(predict_bad_derivative predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt

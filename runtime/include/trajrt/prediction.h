@@ -39,8 +39,8 @@ struct PredictRequest {
   // Copy the condition vector x of every agent into the Prediction (for checks).
   bool keep_condition = false;
   // Latent-mode pruning for all_modes and full_distribution (0 = off): keep the smallest
-  // set of latent values whose p(z|x) mass reaches 1 - prune_mass, and/or at most
-  // prune_topk of them (the most probable first; argmax z is always kept). Only kept
+  // set of (joint) latent modes whose p(z|x) mass reaches 1 - prune_mass, and/or at most
+  // prune_topk of them (the most probable first; the most likely mode is always kept). Only kept
   // modes are decoded; pz() then reports the kept probabilities renormalised, pruned
   // modes' paths are NaN and their mixture weights -inf. Samples still draw z from the
   // full p(z|x) unless prune_sampling is set.
@@ -68,7 +68,7 @@ struct ControlGaussian {
 
 // One mixture component of the full distribution at one step.
 struct MixtureComponent {
-  float log_weight;  // log p(z = k | x)
+  float log_weight;  // log of the joint mode's probability, Prediction::pz()
   Gaussian2 gaussian;
 };
 

@@ -203,7 +203,7 @@ TRAJRT_API trajrt_status trajrt_predict(trajrt_predictor* predictor, const trajr
 typedef struct trajrt_agent_info {
   uint32_t scene_index;                      /* index into trajrt_scene.agents */
   int32_t agent_type;                        /* index of trajrt_model_agent_type_name */
-  int32_t most_likely_z;                     /* argmax p(z|x) */
+  int32_t most_likely_z;                     /* joint mode of the per-latent argmaxes of p(z|x) */
   int32_t full_distribution_in_position_space; /* nonzero: full distribution in metres, else pred_state */
 } trajrt_agent_info;
 
@@ -219,7 +219,7 @@ typedef struct trajrt_control_gaussian {   /* a decoder step's Gaussian in pred_
 } trajrt_control_gaussian;
 
 typedef struct trajrt_mixture_component {
-  float log_weight;                        /* log p(z = k | x) */
+  float log_weight;                        /* log p(z = c | x) of joint mode c (trajrt_predictor_get_pz) */
   trajrt_gaussian2 gaussian;
 } trajrt_mixture_component;
 
