@@ -59,7 +59,7 @@ TEST_P(KernelPaths, CellsAndActivationsMatchReference) {
   const KernelTable& k = *GetParam();
   const KernelTable& ref = scalar_kernels();
   std::mt19937 rng(5);
-  for (size_t H : {8, 16, 17, 32, 128}) {
+  for (size_t H : {8, 16, 17, 32, 40, 48, 64, 128}) {  // 40, 48, 64: ped_dims_h16
     for (size_t rows : {1, 3, 8}) {
       auto gates = random_vec(rng, rows * 4 * H, 4.f);
       auto h0 = random_vec(rng, rows * H), c0 = random_vec(rng, rows * H);
