@@ -258,17 +258,17 @@ int run(int argc, char** argv) {
   }
   data::OwnedScene scene;
   int at = 8;
-  if (data_path.empty()) {
-    scene = data::synthetic_pedestrian_scene(static_cast<size_t>(agents), 9, (*model)->environment.dt);
-  } else {
-    auto s = data::read_eth_ucy(data_path, data::Derivative::central, (*model)->environment.dt,
-                                data::pedestrian_state(**model));
+  {
+    const double dt = (*model)->environment.dt;
+    auto s = data_path.empty()
+                 ? data::synthetic_pedestrian_scene(static_cast<size_t>(agents), 9, dt, data::pedestrian_state(**model))
+                 : data::read_eth_ucy(data_path, data::Derivative::central, dt, data::pedestrian_state(**model));
     if (!s.ok()) {
       std::cerr << "trajrt bench: " << s.status() << "\n";
       return kExitUsage;
     }
     scene = std::move(s).value();
-    at = static_cast<int>(t);
+    if (!data_path.empty()) at = static_cast<int>(t);
   }
   PredictorOptions o;
   o.max_agents = std::max<size_t>(scene.agents.size(), 1);

@@ -45,7 +45,7 @@ const std::vector<StateDim>& pedestrian_state(const Model& model) {
 
 namespace {
 
-// The columns a tracker file gives, in the order read_eth_ucy derives them.
+// The quantities a track's positions give, in the order pedestrian_rows derives them.
 enum Column { kPx, kPy, kVx, kVy, kAx, kAy, kColumns };
 
 Status state_columns(const std::vector<StateDim>& state, std::vector<int>& columns) {
@@ -55,7 +55,7 @@ Status state_columns(const std::vector<StateDim>& state, std::vector<int>& colum
     const int base = d.quantity == "position" ? kPx : d.quantity == "velocity" ? kVx : d.quantity == "acceleration" ? kAx : -1;
     if (axis < 0 || base < 0)
       return Status::InvalidArgument("the model's pedestrian state names " + d.quantity + "/" + d.axis +
-                                     ", which a raw ETH/UCY file (positions only) cannot give");
+                                     ", which positions alone cannot give");
     columns.push_back(base + axis);
   }
   return Status::Ok();
@@ -63,12 +63,33 @@ Status state_columns(const std::vector<StateDim>& state, std::vector<int>& colum
 
 }  // namespace
 
+Status pedestrian_rows(const std::vector<double>& px, const std::vector<double>& py, double dt, Derivative derivative,
+                       const std::vector<StateDim>& state, OwnedAgent& agent) {
+  std::vector<int> columns;
+  TRAJRT_RETURN_IF_ERROR(state_columns(state, columns));
+  const size_t n = std::min(px.size(), py.size());
+  std::vector<double> q[kColumns];  // per quantity: the track's values
+  q[kPx].assign(px.begin(), px.begin() + static_cast<long>(n));
+  q[kPy].assign(py.begin(), py.begin() + static_cast<long>(n));
+  for (int c = kVx; c < kColumns; ++c) q[c].resize(n);
+  derivative_of(q[kPx].data(), n, dt, derivative, q[kVx].data());
+  derivative_of(q[kPy].data(), n, dt, derivative, q[kVy].data());
+  if (std::any_of(columns.begin(), columns.end(), [](int c) { return c == kAx || c == kAy; })) {
+    derivative_of(q[kVx].data(), n, dt, derivative, q[kAx].data());
+    derivative_of(q[kVy].data(), n, dt, derivative, q[kAy].data());
+  }
+  agent.state_dim = static_cast<int>(columns.size());
+  agent.states.clear();
+  agent.states.reserve(n * columns.size());
+  for (size_t i = 0; i < n; ++i)
+    for (int c : columns) agent.states.push_back(q[c][i]);
+  return Status::Ok();
+}
+
 Result<OwnedScene> read_eth_ucy(const std::string& path, Derivative derivative, double dt,
                                 const std::vector<StateDim>& state) {
   std::vector<int> columns;
-  TRAJRT_RETURN_IF_ERROR(state_columns(state, columns));
-  const bool needs_acceleration =
-      std::any_of(columns.begin(), columns.end(), [](int c) { return c == kAx || c == kAy; });
+  TRAJRT_RETURN_IF_ERROR(state_columns(state, columns));  // refuse a layout before reading the file
   std::ifstream in(path);
   if (!in) return Status::IoError("cannot open " + path);
   struct Row { long frame; long track; double x, y; size_t order; };
@@ -120,28 +141,20 @@ Result<OwnedScene> read_eth_ucy(const std::string& path, Derivative derivative, 
   scene.dt = dt;
   const std::string file = path.substr(path.find_last_of('/') + 1);
   scene.name = file.substr(0, file.find_last_of('.'));
-  std::vector<double> q[kColumns];  // per column: the track's values
+  std::vector<double> px, py;
   for (const Track& t : tracks) {
     const size_t n = t.rows.size();
-    for (std::vector<double>& c : q) c.resize(n);
+    px.resize(n);
+    py.resize(n);
     for (size_t i = 0; i < n; ++i) {
-      q[kPx][i] = t.rows[i]->x - mx;
-      q[kPy][i] = t.rows[i]->y - my;
-    }
-    derivative_of(q[kPx].data(), n, dt, derivative, q[kVx].data());
-    derivative_of(q[kPy].data(), n, dt, derivative, q[kVy].data());
-    if (needs_acceleration) {
-      derivative_of(q[kVx].data(), n, dt, derivative, q[kAx].data());
-      derivative_of(q[kVy].data(), n, dt, derivative, q[kAy].data());
+      px[i] = t.rows[i]->x - mx;
+      py[i] = t.rows[i]->y - my;
     }
     OwnedAgent a;
     a.id = std::to_string(t.id);
     a.type = "PEDESTRIAN";
     a.first_timestep = static_cast<int>(t.first);
-    a.state_dim = static_cast<int>(columns.size());
-    a.states.reserve(n * columns.size());
-    for (size_t i = 0; i < n; ++i)
-      for (int c : columns) a.states.push_back(q[c][i]);
+    TRAJRT_RETURN_IF_ERROR(pedestrian_rows(px, py, dt, derivative, state, a));
     scene.agents.push_back(std::move(a));
   }
   scene.rebuild_tracks();

@@ -38,6 +38,12 @@ const std::vector<StateDim>& released_pedestrian_state();
 // The state layout of `model`'s PEDESTRIAN node type (the released one if it has none).
 const std::vector<StateDim>& pedestrian_state(const Model& model);
 
+// One pedestrian track's state rows from its positions: the quantities `state` names
+// (position, velocity, acceleration; x and y) in its order, velocity and acceleration
+// by `derivative`. Sets agent.state_dim and agent.states.
+Status pedestrian_rows(const std::vector<double>& px, const std::vector<double>& py, double dt, Derivative derivative,
+                       const std::vector<StateDim>& state, OwnedAgent& agent);
+
 // `state`: the layout of the rows to build; only position, velocity and acceleration
 // (x, y) can come from a tracker file, anything else is refused.
 Result<OwnedScene> read_eth_ucy(const std::string& path, Derivative derivative, double dt = 0.4,
