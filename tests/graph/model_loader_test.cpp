@@ -285,6 +285,10 @@ TEST_F(ModelLoaderTest, RejectsBadHyperparameters) {
   bytes_ = original_;
   ASSERT_TRUE(mutable_model()->mutable_hyperparameters()->mutate_latent_k(2000));
   expect_rejected(StatusCode::corrupt_model, "latent_k");
+  bytes_ = original_;  // 11^3 = 1331 joint latent modes, more than the decoder enumerates
+  ASSERT_TRUE(mutable_model()->mutable_hyperparameters()->mutate_latent_n(3));
+  ASSERT_TRUE(mutable_model()->mutable_hyperparameters()->mutate_latent_k(11));
+  expect_rejected(StatusCode::corrupt_model, "latent_k^latent_n = 11^3 joint latent modes exceed 1024");
 }
 
 TEST_F(ModelLoaderTest, RejectsBadEnvironment) {
