@@ -170,7 +170,7 @@ add_test(NAME cli.predict_prune_topk
          COMMAND trajrt predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                  --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --prune-topk 2 --json)
 set_tests_properties(cli.predict_prune_topk PROPERTIES FIXTURES_REQUIRED convert_models
-                     PASS_REGULAR_EXPRESSION "\"dropped_mass\":[0-9.e-]+,\"id\":\"41\",\"kept_modes\":2,\"ml\":[^\n]*\"traj\":null")
+                     PASS_REGULAR_EXPRESSION "\"dropped_mass\":[0-9.e-]+,\"id\":\"41\",\"kept_modes\":2,(\"latent_pz\":[^\n]*)?\"ml\":[^\n]*\"traj\":null")
 trajrt_cli_exit2_test(predict_bad_prune_mass predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                       --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --prune-mass 1.5)
 trajrt_cli_exit2_test(predict_bad_derivative predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
@@ -275,6 +275,9 @@ add_test(NAME cli.version COMMAND trajrt --version)
 set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^trajrt ${PROJECT_VERSION}\n$")
 trajrt_runtime_gtest(nuscenes_golden_test runtime/nuscenes_golden_test.cpp)
 trajrt_runtime_gtest(mode_pruning_test runtime/mode_pruning_test.cpp)
+# N > 1 latents: the joint-mode numbering and a two-latent model end to end.
+trajrt_runtime_gtest(latent_modes_test runtime/latent_modes_test.cpp)
+target_include_directories(latent_modes_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 trajrt_runtime_gtest(graph_rewrites_test runtime/graph_rewrites_test.cpp)
 trajrt_runtime_gtest(stack_birnn_test runtime/stack_birnn_test.cpp)
 # These tests drive GraphExecutor, an internal of the runtime.

@@ -7,7 +7,8 @@ The graphs mirror MultimodalGenerativeCVAE in PREDICT mode (no dropout):
                     x = [edge influence, history, robot future, map] and p(z|x) logits.
   decoder_initial:  h0 = Linear([z, x]), a0 = Linear(x_st[last]).
   decoder_step:     GRUCell([z, x, a_prev(, robot row)], h) and the GMM heads.
-  dynamics:         SingleIntegrator or Unicycle (with its learned heading initializer).
+  dynamics:         SingleIntegrator, Unicycle (with its learned heading initializer) or Linear
+                    (the decoder output is the prediction itself).
 """
 from .params import ConversionError
 
@@ -15,7 +16,7 @@ from .params import ConversionError
 # fail there (GOLDEN_FORMAT_CONFIG.md), so there is no reference for trajrt to match.
 EDGE_STATE_COMBINE = {"sum": "Sum", "mean": "Mean"}
 EDGE_INFLUENCE_COMBINE = {"attention": "Attention", "bi-rnn": "BiRnn"}
-DYNAMICS = {"SingleIntegrator": "SingleIntegrator", "Unicycle": "Unicycle"}
+DYNAMICS = {"SingleIntegrator": "SingleIntegrator", "Unicycle": "Unicycle", "Linear": "Linear"}
 
 
 def _no_reference(option, why):

@@ -104,7 +104,7 @@ TEST_F(MeanCombine, NodeWithoutNeighboursIsTheSumRule) {
   ASSERT_TRUE((*predictor)->predict(scene_.scene(), kT, request, out).ok());
   ASSERT_EQ(out.num_agents(), 4u);
   for (size_t a = 0; a < out.num_agents(); ++a) {
-    for (int k = 0; k < out.latent_k(); ++k) EXPECT_TRUE(std::isfinite(out.pz(a)[k])) << a;
+    for (int k = 0; k < out.num_modes(); ++k) EXPECT_TRUE(std::isfinite(out.pz(a)[k])) << a;
     for (int k = 0; k < out.horizon() * 2; ++k) EXPECT_TRUE(std::isfinite(out.most_likely(a)[k])) << a;
   }
 }

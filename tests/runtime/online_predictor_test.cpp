@@ -116,7 +116,7 @@ TEST_P(OnlineGoldens, WindowEqualsOfflineAtEveryStep) {
     ASSERT_TRUE((*online)->predict(request, on).ok());
     ASSERT_TRUE((*offline)->predict(scene, t, request, off).ok());
     ASSERT_EQ(on.num_agents(), off.num_agents()) << "t=" << t;
-    const int K = on.latent_k(), PH = on.horizon();
+    const int K = on.num_modes(), PH = on.horizon();
     for (size_t a = 0; a < on.num_agents(); ++a) {
       const std::string id(tracks[off.agent(a).scene_index].id);
       size_t b = on.num_agents();
@@ -171,9 +171,11 @@ INSTANTIATE_TEST_SUITE_P(Files, OnlineGoldens, ::testing::ValuesIn(kGoldens),
                          [](const ::testing::TestParamInfo<GoldenCase>& p) { return std::string(p.param.model); });
 
 // Window mode on the whole ETH test scene (agents come and go, long histories), with
-// full central states and with positions only (causal derivatives).
-// Besides eth_vel, the edge variants of goldens_config (mean state combine, bi-rnn influence,
-// no edge encoding): the window mode and the offline Predictor share one scene front end.
+// full central states and with positions only (causal derivatives): the released model,
+// one with N = 2 latents (25 joint modes), one with a position + velocity state and
+// Linear dynamics, and the edge variants of goldens_config (mean state combine, bi-rnn
+// influence, no edge encoding): the window mode and the offline Predictor share one scene
+// front end.
 class OnlineWindow : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(OnlineWindow, WholeEthSceneEqualsOffline) {
@@ -182,7 +184,8 @@ TEST_P(OnlineWindow, WholeEthSceneEqualsOffline) {
   const double dt = static_cast<double>((*model)->environment.dt);
   for (bool positions_only : {false, true}) {
     auto owned = data::read_eth_ucy(testing::raw_eth_path(),
-                                    positions_only ? data::Derivative::causal : data::Derivative::central, dt);
+                                    positions_only ? data::Derivative::causal : data::Derivative::central, dt,
+                                    data::pedestrian_state(**model));
     ASSERT_TRUE(owned.ok());
     const Scene scene = owned->scene();
     OnlineOptions oo;
@@ -200,7 +203,7 @@ TEST_P(OnlineWindow, WholeEthSceneEqualsOffline) {
     request.all_modes = true;
     std::vector<FrameAgent> frame;
     double err = 0, state_err = 0;
-    size_t compared = 0, skipped_steps = 0;
+    size_t compared = 0, skipped_steps = 0, ml_same = 0;
     const int end = testing::scene_end(scene);
     for (int t = 0; t < end; ++t) {
       testing::frame_at(scene, t, positions_only, frame);
@@ -218,9 +221,9 @@ TEST_P(OnlineWindow, WholeEthSceneEqualsOffline) {
           if (b.id != a.id) continue;
           for (int s = std::max(a.first_timestep, b.first_timestep + (positions_only ? 1 : 0));
                s < a.first_timestep + a.num_steps; ++s)
-            for (int d = 0; d < 6; ++d)
-              state_err = std::max(state_err, std::fabs(a.states[(s - a.first_timestep) * 6 + d] -
-                                                        b.states[(s - b.first_timestep) * 6 + d]));
+            for (int d = 0; d < a.state_dim; ++d)
+              state_err = std::max(state_err, std::fabs(a.states[(s - a.first_timestep) * a.state_dim + d] -
+                                                        b.states[(s - b.first_timestep) * b.state_dim + d]));
         }
       }
       if (positions_only && someone_starts) {
@@ -235,22 +238,30 @@ TEST_P(OnlineWindow, WholeEthSceneEqualsOffline) {
         for (size_t b = 0; b < on.num_agents(); ++b) {
           if (online.agent_id(on.agent(b).scene_index) != id) continue;
           ++compared;
-          for (int k = 0; k < on.latent_k(); ++k) err = std::max(err, double(std::fabs(on.pz(b)[k] - off.pz(a)[k])) * 10);
-          for (int z = 0; z < on.latent_k(); ++z)
+          for (int k = 0; k < on.latent_n() * on.latent_k(); ++k)
+            err = std::max(err, double(std::fabs(on.latent_pz(b)[k] - off.latent_pz(a)[k])) * 10);
+          for (int k = 0; k < on.num_modes(); ++k) err = std::max(err, double(std::fabs(on.pz(b)[k] - off.pz(a)[k])) * 10);
+          for (int k = 0; k < on.horizon() * 2; ++k)
+            err = std::max(err, double(std::fabs(on.most_likely(b)[k] - off.most_likely(a)[k])));
+          ml_same += on.agent(b).most_likely_z == off.agent(a).most_likely_z;
+          for (int z = 0; z < on.num_modes(); ++z)
             for (int k = 0; k < on.horizon() * 2; ++k) err = std::max(err, double(std::fabs(on.mode(b, z)[k] - off.mode(a, z)[k])));
         }
       }
     }
-    std::printf("ETH %s: %zu agent-steps, max |modes| or 10|pz| error %.3e, max state error %.3e, %zu steps skipped\n",
-                positions_only ? "positions only (causal)" : "full central states", compared, err, state_err,
-                skipped_steps);
+    std::printf("%s, ETH %s: %zu agent-steps, max |modes|, |ml| or 10|pz| error %.3e, max state error %.3e, "
+                "%zu steps skipped\n",
+                GetParam(), positions_only ? "positions only (causal)" : "full central states", compared, err,
+                state_err, skipped_steps);
     EXPECT_GT(compared, 1000u);
+    EXPECT_EQ(ml_same, compared);
     EXPECT_LE(err, 1e-4);
     EXPECT_LE(state_err, 1e-9);
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, OnlineWindow, ::testing::Values("eth_vel", "ped_mean", "ped_birnn", "ped_noedge_h8"),
+INSTANTIATE_TEST_SUITE_P(Models, OnlineWindow, ::testing::Values("eth_vel", "ped_n2k5", "ped_pv_linear", "ped_mean", "ped_birnn",
+                                                                "ped_noedge_h8"),
                          [](const ::testing::TestParamInfo<const char*>& p) { return std::string(p.param); });
 
 // The incremental mode runs the mean and no-edge variants on the ETH stream with finite
@@ -322,7 +333,7 @@ TEST(OnlinePredictor, TwoThreadsEqualOne) {
       ASSERT_TRUE(two.predict(request, b).ok());
       ASSERT_EQ(a.num_agents(), b.num_agents());
       for (size_t i = 0; i < a.num_agents(); ++i, ++compared) {
-        ASSERT_EQ(std::memcmp(a.mode(i, 0), b.mode(i, 0), sizeof(float) * size_t(a.latent_k() * a.horizon() * 2)), 0)
+        ASSERT_EQ(std::memcmp(a.mode(i, 0), b.mode(i, 0), sizeof(float) * size_t(a.num_modes() * a.horizon() * 2)), 0)
             << "t=" << t;
         ASSERT_EQ(std::memcmp(a.sample(i, 0), b.sample(i, 0), sizeof(float) * size_t(5 * a.horizon() * 2)), 0)
             << "t=" << t;
@@ -376,7 +387,7 @@ TEST(OnlinePredictor, BadFramesLeaveEveryAgentIntact) {
       ASSERT_EQ(a.num_agents(), b.num_agents());
       for (size_t k = 0; k < a.num_agents(); ++k) {
         ASSERT_EQ(clean.agent_id(a.agent(k).scene_index), dirty.agent_id(b.agent(k).scene_index));
-        for (int m = 0; m < a.latent_k(); ++m) ASSERT_EQ(a.pz(k)[m], b.pz(k)[m]);
+        for (int m = 0; m < a.num_modes(); ++m) ASSERT_EQ(a.pz(k)[m], b.pz(k)[m]);
         for (int m = 0; m < a.horizon() * 2; ++m) ASSERT_EQ(a.mode(k, 3)[m], b.mode(k, 3)[m]);
       }
     }

@@ -259,7 +259,7 @@ AgentDrawing track_drawing(const Model& model, const AgentTrack& track, int t, i
 }
 
 void add_predicted_paths(const Prediction& out, size_t a, AgentDrawing& d, Bounds& b) {
-  const int PH = out.horizon(), K = out.latent_k();
+  const int PH = out.horizon(), K = out.num_modes();
   d.ml.push_back(d.history.back());
   for (int k = 0; k < PH; ++k) d.ml.emplace_back(out.most_likely(a)[2 * k], out.most_likely(a)[2 * k + 1]);
   for (int z = 0; z < K; ++z) {
@@ -419,7 +419,7 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt plot: " << model.status() << "\n";
     return kExitUsage;
   }
-  auto scene = data::read_scene_file(args.data_path, derivative, (*model)->environment.dt);
+  auto scene = data::read_scene_file(args.data_path, derivative, (*model)->environment.dt, data::pedestrian_state(**model));
   if (!scene.ok()) {
     std::cerr << "trajrt plot: " << scene.status() << "\n";
     return kExitUsage;

@@ -10,8 +10,9 @@ bool is_json_scene_path(const std::string& path) {
   return path.size() >= n && path.compare(path.size() - n, n, kSuffix) == 0;
 }
 
-Result<OwnedScene> read_scene_file(const std::string& path, Derivative derivative, double dt) {
-  return is_json_scene_path(path) ? read_json_scene(path) : read_eth_ucy(path, derivative, dt);
+Result<OwnedScene> read_scene_file(const std::string& path, Derivative derivative, double dt,
+                                   const std::vector<StateDim>& state) {
+  return is_json_scene_path(path) ? read_json_scene(path) : read_eth_ucy(path, derivative, dt, state);
 }
 
 }  // namespace trajrt::data

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "eth_ucy_reader.h"
 #include "owned_scene.h"
@@ -12,7 +13,9 @@ namespace trajrt::data {
 
 bool is_json_scene_path(const std::string& path);
 
-// The JSON scene as written, or the raw file's states built with `derivative` at `dt`.
-Result<OwnedScene> read_scene_file(const std::string& path, Derivative derivative, double dt);
+// The JSON scene as written, or the raw file's states built with `derivative` at `dt` in
+// the pedestrian state layout `state` (data::pedestrian_state of the model).
+Result<OwnedScene> read_scene_file(const std::string& path, Derivative derivative, double dt,
+                                   const std::vector<StateDim>& state);
 
 }  // namespace trajrt::data

@@ -65,10 +65,10 @@ class FieldTable {
 };
 
 // The most-likely path and every mode of prediction `slot` against `ml` [PH][2] and `modes`
-// [K][PH][2], into fields "ml" + suffix and "modes" + suffix (offline and online checkers).
+// [K^N][PH][2], into fields "ml" + suffix and "modes" + suffix (offline and online checkers).
 inline void compare_paths(FieldTable& fields, const Prediction& pred, size_t slot, const Array& ml, const Array& modes,
                           const std::string& suffix, const std::string& where) {
-  const size_t K = static_cast<size_t>(pred.latent_k()), PH = static_cast<size_t>(pred.horizon());
+  const size_t K = static_cast<size_t>(pred.num_modes()), PH = static_cast<size_t>(pred.horizon());
   for (size_t k = 0; k < ml.data.size() && k < PH * 2; ++k)
     fields.compare("ml" + suffix, pred.most_likely(slot)[k], ml.data[k], where);
   for (size_t k = 0; k < modes.data.size() && k < K * PH * 2; ++k)

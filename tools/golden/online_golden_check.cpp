@@ -183,8 +183,9 @@ Result<CheckResult> check_online_golden(const std::shared_ptr<const Model>& mode
       const Array& ml = unicycle ? r.ml_f64 : r.ml;
       const Array& modes = unicycle ? r.modes_f64 : r.modes;
       const char* sfx = unicycle ? "_f64" : "";
-      for (size_t k = 0; k < r.pz.data.size() && k < static_cast<size_t>(pred.latent_k()); ++k)
-        fields.compare("pz", pred.pz(slot)[k], r.pz.data[k], at);
+      // p(z|x) per latent, [N][K] (the golden's pz is [K] for N = 1).
+      for (size_t k = 0; k < r.pz.data.size() && k < static_cast<size_t>(pred.latent_n() * pred.latent_k()); ++k)
+        fields.compare("pz", pred.latent_pz(slot)[k], r.pz.data[k], at);
       compare_paths(fields, pred, slot, ml, modes, sfx, at);
       fields.count_mismatch("lstm_steps", op.history_lstm_steps(vi) != r.lstm_steps, at);
       bool edges_same = true;
