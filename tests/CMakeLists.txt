@@ -201,6 +201,9 @@ trajrt_runtime_gtest(mode_pruning_test runtime/mode_pruning_test.cpp)
 trajrt_runtime_gtest(graph_rewrites_test runtime/graph_rewrites_test.cpp)
 # The rewrite test drives GraphExecutor, an internal of the runtime.
 target_include_directories(graph_rewrites_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+trajrt_gtest(worker_pool_test SOURCES runtime/worker_pool_test.cpp)
+target_link_libraries(worker_pool_test PRIVATE trajrt_runtime)
+target_include_directories(worker_pool_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 
 # ---------------------------------------------------------------- online
 # Streaming prediction: incremental mode against the original's online goldens, window

@@ -60,7 +60,8 @@ UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
 
 step "ThreadSanitizer build of the threaded tests (build-tsan/)"
 cmake -S . -B build-tsan -DTRAJRT_SANITIZE_THREAD=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-tsan_tests=(prediction_outputs_test no_allocation_test threads_stress_test determinism_test online_predictor_test)
+tsan_tests=(prediction_outputs_test no_allocation_test threads_stress_test determinism_test online_predictor_test
+            worker_pool_test)
 cmake --build build-tsan -j"$jobs" --target "${tsan_tests[@]}"
 # The models the Release tests converted (no second conversion).
 [[ -e build-tsan/models && ! -L build-tsan/models ]] || ln -sfn "$PWD/build/models" build-tsan/models
@@ -69,6 +70,7 @@ export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:abort_on_error=1:second_dead
 build-tsan/bin/prediction_outputs_test --gtest_filter='Threads*' --gtest_brief=1
 build-tsan/bin/no_allocation_test --gtest_brief=1
 build-tsan/bin/threads_stress_test --gtest_brief=1
+build-tsan/bin/worker_pool_test --gtest_brief=1
 build-tsan/bin/determinism_test --gtest_filter='Determinism.TwoPredictors*' --gtest_brief=1
 build-tsan/bin/online_predictor_test --gtest_filter='OnlinePredictor.TwoThreads*' --gtest_brief=1
 

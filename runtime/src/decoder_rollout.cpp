@@ -1,5 +1,7 @@
 #include "decoder_rollout.h"
 
+#include <atomic>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -291,28 +293,45 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
   }
 }
 
+namespace {
+
+// Rows one claim takes: a part's even share when the job fits in one tile per part (so
+// that an idle machine splits it as evenly as a static split would), else a quarter of
+// it, at least 16 rows (narrower claims waste the GEMM's row blocking) and at most a tile.
+size_t claim_rows(size_t rows, size_t parts, size_t tile) {
+  const size_t share = (rows + parts - 1) / parts;
+  if (share <= tile / 4) return share;
+  return std::min(tile, std::max<size_t>({(share + 3) / 4, 16}));
+}
+
+}  // namespace
+
 void decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool, const std::vector<AgentRuntime>& agents,
                        const DecodeJob& job, size_t count, float dt, Prediction& out) {
-  struct Split {
+  struct Claims {
     std::vector<DecoderRollout>& rollouts;
     const std::vector<AgentRuntime>& agents;
     const DecodeJob& job;
     float dt;
     Prediction& out;
-    size_t rows;
+    size_t rows, chunk;
+    std::atomic<size_t> next{0};
     static void run(void* ctx, size_t part) {
-      auto* s = static_cast<Split*>(ctx);
-      const size_t parts = s->rollouts.size();
-      DecodeJob j = s->job;
-      j.row_begin = s->rows * part / parts;
-      j.row_end = s->rows * (part + 1) / parts;
-      if (j.row_begin < j.row_end) s->rollouts[part].decode(s->agents, j, s->dt, s->out);
+      auto* c = static_cast<Claims*>(ctx);
+      DecodeJob j = c->job;
+      for (;;) {
+        j.row_begin = c->next.fetch_add(c->chunk, std::memory_order_relaxed);
+        if (j.row_begin >= c->rows) return;
+        j.row_end = std::min(c->rows, j.row_begin + c->chunk);
+        c->rollouts[part].decode(c->agents, j, c->dt, c->out);
+      }
     }
   };
   const AgentRuntime& ar = agents[job.agent_type];
   const bool table = job.kind == RowKind::mode && job.pruned;  // the kept-mode rows
-  Split split{rollouts, agents, job, dt, out, table ? ar.pruned_offset[count] : count * job.per_agent};
-  pool.run(&Split::run, &split);
+  const size_t rows = table ? ar.pruned_offset[count] : count * job.per_agent;
+  Claims claims{rollouts, agents, job, dt, out, rows, claim_rows(rows, rollouts.size(), rollouts[0].tile_rows()), {}};
+  pool.run(&Claims::run, &claims);
 }
 
 }  // namespace trajrt::detail

@@ -26,7 +26,7 @@ struct DecodeJob {
   size_t agent_type = 0;
   RowKind kind = RowKind::mode;
   size_t per_agent = 0;             // rows per agent
-  size_t row_begin = 0, row_end = 0;  // this part's rows of the job (agent-major; see decode_on_workers)
+  size_t row_begin = 0, row_end = 0;  // the rows of one claim (agent-major; see decode_on_workers)
   bool all_modes = false;           // rows are z = 0..K-1 (else the argmax z, for kind == mode)
   bool pruned = false;              // mode rows are the kept modes (AgentRuntime::pruned_*)
   const PredictRequest* request = nullptr;
@@ -39,6 +39,7 @@ class DecoderRollout {
   Status prepare(const std::vector<AgentRuntime>& agents, size_t tile_rows, int horizon,
                  const kernels::KernelTable& kernels);
   size_t arena_bytes() const { return arena_bytes_; }
+  size_t tile_rows() const { return tile_; }
   void bind(unsigned char* arena);
 
   void decode(const std::vector<AgentRuntime>& agents, const DecodeJob& job, float dt, Prediction& out);
@@ -77,9 +78,10 @@ class DecoderRollout {
 
 class WorkerPool;
 
-// Runs `job` for its type's `count` batch entries, their rows split evenly between the
-// pool's threads (one rollout per thread; part p decodes rows [R·p/P, R·(p+1)/P) of the R
-// rows): rows, not agents, so that a lone agent's modes also use both cores.
+// Runs `job` for its type's `count` batch entries. The pool's threads (one rollout each)
+// claim the job's rows in chunks from a shared counter until none is left: rows, not
+// agents, so that a lone agent's modes also use both cores, and claimed, not split in
+// advance, so that a thread the scheduler has not run yet leaves its share to the others.
 void decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool, const std::vector<AgentRuntime>& agents,
                        const DecodeJob& job, size_t count, float dt, Prediction& out);
 

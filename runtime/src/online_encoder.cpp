@@ -196,15 +196,15 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
   e.nbr_index_.assign(max_rows, 0);
   e.nbr_scaling_.assign(max_rows, 0.f);
 
-  if (options.threads < 1 || options.threads > 64)
-    return Status::InvalidArgument("threads = " + std::to_string(options.threads) + " (1..64)");
+  auto pool = WorkerPool::create(options.threads, options.spin_us);
+  if (!pool.ok()) return pool.status();
+  e.pool_ = std::move(*pool);
   e.rollouts_.resize(static_cast<size_t>(options.threads));
   for (DecoderRollout& r : e.rollouts_) {
     TRAJRT_RETURN_IF_ERROR(r.prepare(e.agents_, options.decoder_tile_rows, h.prediction_horizon, *e.k_));
     offsets.push_back(total);
     total += (r.arena_bytes() + 63) / 64 * 64;
   }
-  e.pool_ = std::make_unique<WorkerPool>(static_cast<size_t>(options.threads));
   e.arena_ = static_cast<unsigned char*>(std::aligned_alloc(64, std::max<size_t>(total, 64)));
   if (!e.arena_) return Status::Internal("cannot allocate the online encoder's arena");
   std::memset(e.arena_, 0, total);

@@ -180,6 +180,7 @@ OnlinePredictor::OnlinePredictor(std::shared_ptr<const Model> model, const Onlin
     po.max_neighbors = options.max_neighbors;
     po.max_samples = options.max_samples;
     po.threads = options.threads;
+    po.spin_us = options.spin_us;
     po.decoder_tile_rows = options.decoder_tile_rows;
     po.kernel_path = options.kernel_path;
     auto p = Predictor::create(model_, po);

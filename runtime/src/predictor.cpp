@@ -104,8 +104,6 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
   if (options.max_agents == 0) return Status::InvalidArgument("max_agents must be at least 1");
   if (options.max_samples < 0) return Status::InvalidArgument("max_samples must not be negative");
   if (options.decoder_tile_rows == 0) return Status::InvalidArgument("decoder_tile_rows must be at least 1");
-  if (options.threads < 1 || options.threads > 64)
-    return Status::InvalidArgument("threads = " + std::to_string(options.threads) + " (1..64)");
   const Hyperparameters& h = model->hyperparameters;
   if (h.prediction_horizon < 1 || h.prediction_horizon > kMaxHorizon)
     return Status::Unsupported("prediction_horizon = " + std::to_string(h.prediction_horizon) + " (1.." +
@@ -222,6 +220,9 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
   }
 
   // One decoder per worker thread, each with its own region of the arena.
+  auto pool = WorkerPool::create(options.threads, options.spin_us);
+  if (!pool.ok()) return pool.status();
+  im.pool = std::move(*pool);
   im.rollouts.resize(static_cast<size_t>(options.threads));
   for (DecoderRollout& r : im.rollouts) {
     TRAJRT_RETURN_IF_ERROR(r.prepare(im.agents, options.decoder_tile_rows, PH, *im.k));
@@ -240,7 +241,6 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
   im.selected.assign(max_agents, 0);
   im.neighbor_scratch.resize(std::max<size_t>(max_nbr_dim, 1));
   im.order.resize(static_cast<size_t>(h.latent_n * h.latent_k));
-  im.pool = std::make_unique<WorkerPool>(static_cast<size_t>(options.threads));
   return p;
 }
 

@@ -1,5 +1,8 @@
 #include "worker_pool.h"
 
+#include <exception>
+#include <string>
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #define TRAJRT_CPU_RELAX() _mm_pause()
@@ -12,8 +15,8 @@ namespace {
 
 // Spins until done() or the window passes; true when done() became true.
 template <class Done>
-bool spin_until(Done done) {
-  const auto deadline = std::chrono::steady_clock::now() + WorkerPool::kSpin;
+bool spin_until(std::chrono::microseconds window, Done done) {
+  const auto deadline = std::chrono::steady_clock::now() + window;
   for (;;) {
     for (int i = 0; i < 64; ++i) {
       if (done()) return true;
@@ -23,10 +26,24 @@ bool spin_until(Done done) {
   }
 }
 
+uint32_t generation_of(uint64_t state) { return static_cast<uint32_t>(state >> 32); }
+
 }  // namespace
 
-WorkerPool::WorkerPool(size_t threads) {
+WorkerPool::WorkerPool(size_t threads, std::chrono::microseconds spin, BeforeJoin before_join)
+    : spin_(spin), before_join_(before_join) {
   for (size_t part = 1; part < threads; ++part) helpers_.emplace_back([this, part] { helper_loop(part); });
+}
+
+Result<std::unique_ptr<WorkerPool>> WorkerPool::create(int threads, int spin_us) {
+  if (threads < 1 || threads > 64) return Status::InvalidArgument("threads = " + std::to_string(threads) + " (1..64)");
+  if (spin_us < 0 || spin_us > 1000000)
+    return Status::InvalidArgument("spin_us = " + std::to_string(spin_us) + " (0..1000000)");
+  try {
+    return std::make_unique<WorkerPool>(static_cast<size_t>(threads), std::chrono::microseconds(spin_us));
+  } catch (const std::exception& e) {  // std::system_error from std::thread, std::bad_alloc
+    return Status::Internal(std::string("cannot start the decoder threads: ") + e.what());
+  }
 }
 
 WorkerPool::~WorkerPool() {
@@ -44,38 +61,48 @@ void WorkerPool::run(void (*fn)(void*, size_t), void* ctx) {
     return;
   }
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(mutex_);  // a parking helper cannot miss the new job
     fn_ = fn;
     ctx_ = ctx;
-    pending_.store(helpers_.size());
-    generation_.fetch_add(1);
+    finished_.store(0, std::memory_order_relaxed);
+    if (++generation_ == 0) generation_ = 1;  // 0 is "no job yet"
+    state_.store((uint64_t{generation_} << 32) | kOpen, std::memory_order_release);
   }
   start_.notify_all();
   fn(ctx, 0);
-  if (spin_until([this] { return pending_.load() == 0; })) return;
+  // Close the job: from here no helper joins, so `joined` is final.
+  const size_t joined = state_.fetch_and(~kOpen, std::memory_order_acq_rel) & kJoinedMask;
+  auto all_done = [&] { return finished_.load(std::memory_order_acquire) == joined; };
+  if (spin_until(spin_, all_done)) return;
   std::unique_lock<std::mutex> lock(mutex_);
-  done_.wait(lock, [this] { return pending_.load() == 0; });
+  done_.wait(lock, all_done);
+}
+
+bool WorkerPool::try_join(uint32_t generation) {
+  uint64_t s = state_.load(std::memory_order_acquire);
+  while (generation_of(s) == generation && (s & kOpen))
+    if (state_.compare_exchange_weak(s, s + 1, std::memory_order_acq_rel, std::memory_order_acquire)) return true;
+  return false;
 }
 
 void WorkerPool::helper_loop(size_t part) {
-  size_t seen = 0;
+  uint32_t seen = 0;
+  auto new_job = [&] {
+    return stop_.load(std::memory_order_acquire) || generation_of(state_.load(std::memory_order_acquire)) != seen;
+  };
   for (;;) {
-    spin_until([&] { return stop_.load() || generation_.load() != seen; });
-    void (*fn)(void*, size_t);
-    void* ctx;
-    {
+    if (!spin_until(spin_, new_job)) {
       std::unique_lock<std::mutex> lock(mutex_);
-      start_.wait(lock, [&] { return stop_.load() || generation_.load() != seen; });
-      if (stop_.load()) return;
-      seen = generation_.load();
-      fn = fn_;
-      ctx = ctx_;
+      start_.wait(lock, new_job);
     }
-    fn(ctx, part);
-    if (pending_.fetch_sub(1) == 1) {
-      std::lock_guard<std::mutex> lock(mutex_);  // the caller may be about to wait: no lost wake-up
-      done_.notify_one();
-    }
+    if (stop_.load(std::memory_order_acquire)) return;
+    seen = generation_of(state_.load(std::memory_order_acquire));
+    if (before_join_) before_join_(part);
+    if (!try_join(seen)) continue;  // the caller finished the job alone
+    fn_(ctx_, part);
+    finished_.fetch_add(1, std::memory_order_acq_rel);
+    std::lock_guard<std::mutex> lock(mutex_);  // the caller may be about to wait: no lost wake-up
+    done_.notify_one();
   }
 }
 

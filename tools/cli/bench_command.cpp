@@ -166,7 +166,7 @@ long minor_faults() {
 
 void print_help(std::ostream& os) {
   os << "usage: trajrt bench --model M.trajrt --agents N --output ml|modes|samples [--samples S]\n"
-        "                    [--threads T] [--iterations K] [--data FILE --t T] [--kernels P]\n"
+        "                    [--threads T] [--spin-us U] [--iterations K] [--data FILE --t T] [--kernels P]\n"
         "                    [--prune-mass EPS] [--prune-topk K] [--json] [--dump-inputs FILE]\n"
         "\n"
         "Times predict() end to end (scene graph, encoders, decoder rollout, dynamics) on a\n"
@@ -180,13 +180,15 @@ void print_help(std::ostream& os) {
         "  --output O      ml (most likely only), modes (all 25 latent modes), samples\n"
         "  --samples S     samples per agent with --output samples (default 20)\n"
         "  --threads T     decoder worker threads (default 1)\n"
+        "  --spin-us U     how long an idle decoder thread spins before parking (default 300)\n"
         "  --iterations K  timed calls (default 200; warm-up is a tenth of that, at least 5)\n"
         "  --kernels P     force a kernel path (avx512, avx2, scalar)\n"
         "  --prune-mass E  (modes) decode only the latent modes holding 1 - E of p(z|x)\n"
         "  --prune-topk K  (modes) decode at most the K most probable latent modes\n"
         "  --json          last line: {\"median_us\", \"p99_us\", \"median_us_per_agent\", \"agents\",\n"
         "                  \"threads\", \"kernel_path\", \"output\", \"iterations\", \"prune_mass\", \"prune_topk\"}\n"
-        "                  (and \"page_faults\" of the timed calls; \"kept_modes_mean\" when pruning)\n"
+        "                  (and \"page_faults\" of the timed calls, \"spin_us\"; \"kept_modes_mean\" when\n"
+        "                  pruning)\n"
         "  --dump-inputs F also write the encoder inputs of every predicted agent (as predict()\n"
         "                  builds them) and trajrt's p(z|x), mode paths and GMMs for them to F\n"
         "                  (a JSON header line, then raw tensors; for bench/side_by_side.sh)\n"
@@ -195,7 +197,7 @@ void print_help(std::ostream& os) {
 
 int run(int argc, char** argv) {
   std::string model_path, output = "modes", data_path, kernels, dump_path;
-  long agents = 10, samples = 20, threads = 1, iterations = 200, t = -1, prune_topk = 0;
+  long agents = 10, samples = 20, threads = 1, iterations = 200, t = -1, prune_topk = 0, spin_us = 300;
   double prune_mass = 0;
   bool json = false;
   for (int i = 1; i < argc; ++i) {
@@ -230,6 +232,7 @@ int run(int argc, char** argv) {
     else if (arg == "--agents") { if (!number(agents, 1, 100000)) return kExitUsage; }
     else if (arg == "--samples") { if (!number(samples, 1, 100000)) return kExitUsage; }
     else if (arg == "--threads") { if (!number(threads, 1, 64)) return kExitUsage; }
+    else if (arg == "--spin-us") { if (!number(spin_us, 0, 1000000)) return kExitUsage; }
     else if (arg == "--iterations") { if (!number(iterations, 1, 10000000)) return kExitUsage; }
     else if (arg == "--t") { if (!number(t, 0, 100000000)) return kExitUsage; }
     else if (arg == "--prune-topk") { if (!number(prune_topk, 0, 1000)) return kExitUsage; }
@@ -274,6 +277,7 @@ int run(int argc, char** argv) {
   o.max_neighbors = o.max_agents;
   o.max_samples = static_cast<int>(samples);
   o.threads = static_cast<int>(threads);
+  o.spin_us = static_cast<int>(spin_us);
   o.kernel_path = kernels.empty() ? nullptr : kernels.c_str();
   auto predictor = Predictor::create(*model, o);
   if (!predictor.ok()) {
@@ -326,6 +330,7 @@ int run(int argc, char** argv) {
                              {"prune_mass", prune_mass},
                              {"prune_topk", prune_topk}};
     j["page_faults"] = page_faults;
+    j["spin_us"] = spin_us;
     if (prune_mass > 0 || prune_topk > 0) {  // what the pruned calls decoded (last call)
       double kept = 0;
       for (size_t a = 0; a < out.num_agents(); ++a) kept += out.num_kept_modes(a);

@@ -42,8 +42,12 @@ struct PredictorOptions {
   size_t max_agents = 256;     // agents in a scene (all types, neighbours included)
   size_t max_neighbors = 64;   // neighbours of one agent across its edge types
   int max_samples = 2000;      // PredictRequest::num_samples limit
-  int threads = 1;             // decoder worker threads (1 for now; see docs/performance.md)
+  int threads = 1;             // decoder threads, the caller included (see docs/performance.md)
   size_t decoder_tile_rows = 256;  // rows (agent x mode/sample) one decoder pass holds
+  // How long an idle decoder thread spins before it parks (microseconds). Spinning hands
+  // back-to-back calls over without a wake-up; 0 parks at once, for callers that care more
+  // about CPU use than about that latency.
+  int spin_us = 300;
   // Kernel path: nullptr picks the fastest this CPU runs ("avx512", "avx2", "scalar");
   // naming one forces it (refused when the CPU lacks it). Every path matches the goldens.
   const char* kernel_path = nullptr;

@@ -1,0 +1,100 @@
+// WorkerPool: every claim of a job is done exactly once whoever does it, and the caller
+// never waits for a helper that has not joined (a helper held back before it joins, as a
+// busy machine's scheduler may hold it, leaves the whole job to the caller).
+#include "worker_pool.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <mutex>
+#include <vector>
+
+namespace trajrt::detail {
+namespace {
+
+// A job of `items` unit claims; each participant records what it claimed.
+struct CountingJob {
+  explicit CountingJob(size_t items, size_t parts) : done(items), by_part(parts) {
+    for (auto& d : done) d.store(0);
+  }
+  std::vector<std::atomic<int>> done;
+  std::vector<std::atomic<size_t>> by_part;
+  std::atomic<size_t> next{0};
+  static void run(void* ctx, size_t part) {
+    auto* job = static_cast<CountingJob*>(ctx);
+    for (size_t i; (i = job->next.fetch_add(1)) < job->done.size();) {
+      job->done[i].fetch_add(1);
+      job->by_part[part].fetch_add(1);
+    }
+  }
+  bool each_once() const {
+    for (const auto& d : done)
+      if (d.load() != 1) return false;
+    return true;
+  }
+};
+
+TEST(WorkerPool, EveryClaimRunsExactlyOnce) {
+  for (size_t threads : {1, 2, 4})
+    for (int spin_us : {0, 300}) {
+      WorkerPool pool(threads, std::chrono::microseconds(spin_us));
+      for (int call = 0; call < 200; ++call) {
+        CountingJob job(1 + static_cast<size_t>(call) % 37, threads);
+        pool.run(&CountingJob::run, &job);
+        ASSERT_TRUE(job.each_once()) << threads << " threads, spin " << spin_us << ", call " << call;
+      }
+    }
+}
+
+// Holds helpers before they join until the test lets them go.
+struct Gate {
+  std::mutex m;
+  std::condition_variable cv;
+  bool open = false;
+  std::atomic<int> waiting{0};
+  void hold() {
+    std::unique_lock<std::mutex> lock(m);
+    waiting.fetch_add(1);
+    cv.wait(lock, [&] { return open; });
+  }
+  void release() {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      open = true;
+    }
+    cv.notify_all();
+  }
+};
+Gate* gate = nullptr;
+
+TEST(WorkerPool, CallerFinishesAloneWhenHelpersHaveNotJoined) {
+  Gate g;
+  gate = &g;
+  WorkerPool pool(2, std::chrono::microseconds(0), [](size_t) { gate->hold(); });
+  CountingJob first(50, 2);
+  pool.run(&CountingJob::run, &first);  // returns although the helper is held
+  EXPECT_TRUE(first.each_once());
+  EXPECT_EQ(first.by_part[0].load(), 50u);
+  EXPECT_EQ(first.by_part[1].load(), 0u);
+  g.release();  // the helper now finds the job closed and must not touch it
+  for (int call = 0; call < 100; ++call) {
+    CountingJob job(64, 2);
+    pool.run(&CountingJob::run, &job);
+    ASSERT_TRUE(job.each_once()) << "call " << call;
+  }
+  EXPECT_EQ(first.by_part[1].load(), 0u);
+  gate = nullptr;
+}
+
+TEST(WorkerPool, CreateRefusesBadOptions) {
+  EXPECT_FALSE(WorkerPool::create(0, 300).ok());
+  EXPECT_FALSE(WorkerPool::create(65, 300).ok());
+  EXPECT_FALSE(WorkerPool::create(2, -1).ok());
+  auto pool = WorkerPool::create(2, 0);
+  ASSERT_TRUE(pool.ok()) << pool.status().message();
+  EXPECT_EQ((*pool)->threads(), 2u);
+}
+
+}  // namespace
+}  // namespace trajrt::detail
