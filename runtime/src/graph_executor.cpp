@@ -220,6 +220,7 @@ void GraphExecutor::bind(unsigned char* arena) {
     h.group_sum = reinterpret_cast<float*>(arena + planner_.offset(h.group_out));
   }
   for (Fusion& f : fusions_) f.data = reinterpret_cast<float*>(arena + planner_.offset(f.buffer));
+  planner_.poison_red_zones(arena);  // sanitizer builds: a write past a buffer is reported
 }
 
 void GraphExecutor::carry_lstm_state(size_t op_index, float* h, float* c) {
