@@ -285,6 +285,9 @@ target_include_directories(graph_rewrites_test PRIVATE ${PROJECT_SOURCE_DIR}/run
 target_include_directories(stack_birnn_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 trajrt_runtime_gtest(map_patch_test runtime/map_patch_test.cpp)
 target_include_directories(map_patch_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+trajrt_gtest(worker_pool_test SOURCES runtime/worker_pool_test.cpp)
+target_link_libraries(worker_pool_test PRIVATE trajrt_runtime)
+target_include_directories(worker_pool_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 
 # ---------------------------------------------------------------- online
 # Streaming prediction: incremental mode against the original's online goldens, window
