@@ -316,7 +316,8 @@ add_test(NAME cli.predict_online_incremental
          COMMAND trajrt predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                  --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --json --online incremental)
 set_tests_properties(cli.predict_online_incremental PROPERTIES FIXTURES_REQUIRED convert_models
-                     PASS_REGULAR_EXPRESSION "^\\{\"agents\":\\[\\{\"id\":\"")
+                     PASS_REGULAR_EXPRESSION "^\\{\"agents\":\\[\\{\"id\":\""
+                     FAIL_REGULAR_EXPRESSION "\"traj\":null")  # every mode has a trajectory
 trajrt_cli_exit2_test(predict_online_bad_mode predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                       --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --online sometimes)
 

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "prediction_access.h"
+#include "prediction_writer.h"
 #include "trajrt/scene_inputs.h"
 
 namespace trajrt::detail {
@@ -171,10 +172,7 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
       if (ar.ii_x < 0 || ar.ii_phi < 0 || ar.io_correction < 0)
         return Status::CorruptModel(who + "the Unicycle initializer graph does not read [x, heading]");
     }
-    ar.start.assign(max_rows, UnicycleState{});
-    ar.scene_index.assign(max_rows, 0);
-    ar.fhi.assign(max_rows, 0);
-    ar.out_slot.assign(max_rows, 0);
+    reserve_batch(ar, max_rows);
 
     // Standardization of the one-step inputs.
     const NodeTypeDef* nt = model.find_node_type(def.node_type);
@@ -205,6 +203,7 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
   auto pool = WorkerPool::create(options.threads, options.spin_us);
   if (!pool.ok()) return pool.status();
   e.pool_ = std::move(*pool);
+  e.mode_order_.assign(static_cast<size_t>(h.joint_modes()), 0);
   e.rollouts_.resize(static_cast<size_t>(options.threads));
   for (DecoderRollout& r : e.rollouts_) {
     TRAJRT_RETURN_IF_ERROR(r.prepare(e.agents_, options.decoder_tile_rows, h.prediction_horizon, *e.k_));
@@ -366,12 +365,9 @@ Status OnlineEncoder::predict(const PredictRequest& request, Prediction& out) {
   using PA = PredictionAccess;
   PA::set_counts(out, 0, 0);
   const Hyperparameters& h = model_->hyperparameters;
-  const int K = h.joint_modes();  // joint modes
   if (out.capacity() < options_.max_agents || !PA::fits(out, h) || PA::max_samples(out) < options_.max_samples)
     return Status::InvalidArgument("the Prediction was not made by this predictor's make_prediction()");
-  if (request.num_samples < 0 || request.num_samples > options_.max_samples)
-    return Status::CapacityExceeded("num_samples = " + std::to_string(request.num_samples) +
-                                    " exceeds max_samples = " + std::to_string(options_.max_samples));
+  TRAJRT_RETURN_IF_ERROR(check_request(request, options_.max_samples));
   if (request.only_agents)
     return Status::InvalidArgument("the incremental online mode predicts every present agent (no only_agents)");
   if (!encoded_) return Status::InvalidArgument("predict() before the first step()");
@@ -380,39 +376,16 @@ Status OnlineEncoder::predict(const PredictRequest& request, Prediction& out) {
     const AgentRuntime& ar = agents_[ai];
     for (size_t b = 0; b < ar.count; ++b) {
       const size_t slot = static_cast<size_t>(ar.out_slot[b]);
-      float* pz = PA::pz(out, slot);
       AgentPrediction& ap = PA::agent(out, slot);
       ap = AgentPrediction{};
       ap.scene_index = ar.scene_index[b];
       ap.agent_type = static_cast<int>(ai);
-      ap.most_likely_z = latent_distribution(ar.encoder.value(ar.out_logits) + b * static_cast<size_t>(ar.K),
-                                             ar.latent_n, ar.latent_k, PA::latent_pz(out, slot), pz);
-      PA::set_distribution_in_position(out, slot, ar.def->dynamics.distribution);
-      if (request.keep_condition && ar.X <= PA::max_condition(out))
-        std::memcpy(PA::condition(out, slot), ar.encoder.value(ar.out_condition) + b * static_cast<size_t>(ar.X),
-                    static_cast<size_t>(ar.X) * sizeof(float));
+      if (ar.unicycle) ap.initial_heading = ar.start[b].phi;  // as the offline Predictor reports it
       ++slots;
     }
   }
-  const bool all_modes = request.all_modes || request.full_distribution;
-  const bool need_ml = request.most_likely || request.most_likely_distribution;
-  for (size_t ai = 0; ai < agents_.size(); ++ai) {
-    const AgentRuntime& ar = agents_[ai];
-    if (ar.count == 0) continue;
-    for (RowKind kind : {RowKind::mode, RowKind::sample}) {
-      DecodeJob job;
-      job.agent_type = ai;
-      job.kind = kind;
-      job.per_agent = kind == RowKind::mode ? (all_modes ? static_cast<size_t>(K) : need_ml ? 1 : 0)
-                                            : static_cast<size_t>(request.num_samples);
-      if (job.per_agent == 0) continue;
-      job.all_modes = all_modes;
-      job.request = &request;
-      job.scene = &last_scene_;
-      job.t = last_t_;
-      decode_on_workers(rollouts_, *pool_, agents_, job, ar.count, model_->environment.dt, out);
-    }
-  }
+  DecodeContext ctx{rollouts_, *pool_, last_scene_, last_t_, model_->environment.dt, mode_order_.data()};
+  finish_prediction(agents_, request, ctx, out);
   PA::set_counts(out, slots, request.num_samples);
   return Status::Ok();
 }

@@ -81,6 +81,7 @@ class OnlineEncoder {
   std::vector<TypePlan> plans_;
   std::vector<DecoderRollout> rollouts_;  // one per decoder thread
   std::unique_ptr<WorkerPool> pool_;
+  std::vector<int> mode_order_;             // [K^N] scratch for mode selection
   unsigned char* arena_ = nullptr;
   size_t state_floats_ = 0;                 // per slot
   std::vector<float> state_;                // [max_agents][state_floats_]

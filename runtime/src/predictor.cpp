@@ -10,7 +10,7 @@
 
 #include "agent_runtime.h"
 #include "decoder_rollout.h"
-#include "mode_pruning.h"
+#include "prediction_writer.h"
 #include "prediction_access.h"
 #include "trajrt/scene_inputs.h"
 #include "worker_pool.h"
@@ -218,13 +218,7 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
           ar.initializer.size(ar.io_correction) != 1)
         return Status::CorruptModel(def.node_type + ": the Unicycle initializer graph does not read [x, heading]");
     }
-    ar.start.assign(max_agents, UnicycleState{});
-    ar.pruned_offset.assign(max_agents + 1, 0);
-    ar.pruned_agent.assign(max_agents * static_cast<size_t>(ar.modes), 0);
-    ar.pruned_z.assign(max_agents * static_cast<size_t>(ar.modes), 0);
-    ar.scene_index.assign(max_agents, 0);
-    ar.fhi.assign(max_agents, 0);
-    ar.out_slot.assign(max_agents, 0);
+    detail::reserve_batch(ar, max_agents);
   }
 
   // One decoder per worker thread, each with its own region of the arena.
@@ -259,15 +253,11 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
   out.num_agents_ = 0;
   out.num_samples_ = 0;
   const Hyperparameters& h = model_->hyperparameters;
-  const int K = h.joint_modes(), PH = h.prediction_horizon;  // K: joint modes here
+  const int PH = h.prediction_horizon;
   if (out.capacity() < options_.max_agents || !detail::PredictionAccess::fits(out, h) ||
       out.max_samples_ < options_.max_samples)
     return Status::InvalidArgument("the Prediction was not made by this predictor's make_prediction()");
-  if (!(request.prune_mass >= 0.0 && request.prune_mass < 1.0) || request.prune_topk < 0)
-    return Status::InvalidArgument("prune_mass must be in [0, 1) and prune_topk >= 0");
-  if (request.num_samples < 0 || request.num_samples > options_.max_samples)
-    return Status::CapacityExceeded("num_samples = " + std::to_string(request.num_samples) +
-                                    " exceeds max_samples = " + std::to_string(options_.max_samples));
+  TRAJRT_RETURN_IF_ERROR(detail::check_request(request, options_.max_samples));
   int robot = -1;
   TRAJRT_RETURN_IF_ERROR(im.inputs.resolve(scene, options_, t, im.type_of.data(), robot));
 
@@ -374,87 +364,10 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
         out.agents_[static_cast<size_t>(ar.out_slot[b])].initial_heading = ar.start[b].phi;
       }
     }
-    for (size_t b = 0; b < ar.count; ++b) {
-      const size_t slot = static_cast<size_t>(ar.out_slot[b]);
-      float* pz = &out.pz_[slot * static_cast<size_t>(K)];
-      out.agents_[slot].most_likely_z =
-          detail::latent_distribution(ar.encoder.value(ar.out_logits) + b * static_cast<size_t>(ar.K), ar.latent_n,
-                                      ar.latent_k, detail::PredictionAccess::latent_pz(out, slot), pz);
-      std::memcpy(&out.pz_full_[slot * static_cast<size_t>(K)], pz, static_cast<size_t>(K) * sizeof(float));
-      out.dist_in_position_[slot] = ar.def->dynamics.distribution ? 1 : 0;
-      if (request.keep_condition)
-        std::memcpy(&out.condition_[slot * static_cast<size_t>(out.max_condition_)],
-                    ar.encoder.value(ar.out_condition) + b * static_cast<size_t>(ar.X),
-                    static_cast<size_t>(ar.X) * sizeof(float));
-    }
   }
 
-  // Latent-mode pruning: which modes each agent decodes (mode_pruning.h).
-  // The kept set is needed for the mode outputs, and for samples when they draw from it
-  // (prune_sampling), also in a samples-only request.
-  const bool all_modes = request.all_modes || request.full_distribution;
-  const bool pruned = (all_modes || (request.prune_sampling && request.num_samples > 0)) &&
-                      (request.prune_mass > 0.0 || request.prune_topk > 0);
-  for (AgentRuntime& ar : im.agents) {
-    size_t rows = 0;
-    for (size_t b = 0; b < ar.count; ++b) {
-      const size_t slot = static_cast<size_t>(ar.out_slot[b]);
-      unsigned char* kept = &out.kept_[slot * static_cast<size_t>(K)];
-      float* pz = &out.pz_[slot * static_cast<size_t>(K)];
-      if (!pruned) {
-        std::fill(kept, kept + K, static_cast<unsigned char>(1));
-        out.num_kept_[slot] = K;
-        out.dropped_mass_[slot] = 0.f;
-        continue;
-      }
-      out.num_kept_[slot] = detail::select_modes(pz, K, request.prune_mass, request.prune_topk, kept, im.order.data());
-      double mass = 0.0;
-      for (int k = 0; k < K; ++k) mass += kept[k] ? static_cast<double>(pz[k]) : 0.0;
-      out.dropped_mass_[slot] = static_cast<float>(std::max(0.0, 1.0 - mass));
-      ar.pruned_offset[b] = rows;
-      for (int k = 0; k < K; ++k) {
-        if (kept[k]) {
-          pz[k] = static_cast<float>(static_cast<double>(pz[k]) / mass);
-          ar.pruned_agent[rows] = b;
-          ar.pruned_z[rows++] = k;
-          continue;
-        }
-        // Pruned modes: NaN paths and zero-weight mixture components.
-        pz[k] = 0.f;
-        float* path = &out.modes_[(slot * static_cast<size_t>(K) + static_cast<size_t>(k)) * static_cast<size_t>(PH) * 2];
-        std::fill(path, path + PH * 2, std::numeric_limits<float>::quiet_NaN());
-        for (int s = 0; s < PH; ++s) {
-          MixtureComponent& c = out.full_dist_[(slot * static_cast<size_t>(PH) + static_cast<size_t>(s)) *
-                                                   static_cast<size_t>(K) + static_cast<size_t>(k)];
-          c.log_weight = -std::numeric_limits<float>::infinity();
-          c.gaussian = Gaussian2{{0.f, 0.f}, {0.f, 0.f, 0.f, 0.f}};
-        }
-      }
-    }
-    if (pruned) ar.pruned_offset[ar.count] = rows;
-  }
-
-  // Decoders: rows = agents x modes (GMM mode fed back) or agents x samples, the agents
-  // of each type split evenly between the worker threads.
-  const bool need_ml = request.most_likely || request.most_likely_distribution;
-  for (size_t ai = 0; ai < im.agents.size(); ++ai) {
-    const AgentRuntime& ar = im.agents[ai];
-    if (ar.count == 0) continue;
-    for (RowKind kind : {RowKind::mode, RowKind::sample}) {
-      DecodeJob job;
-      job.agent_type = ai;
-      job.kind = kind;
-      job.per_agent = kind == RowKind::mode ? (all_modes ? static_cast<size_t>(K) : need_ml ? 1 : 0)
-                                            : static_cast<size_t>(request.num_samples);
-      job.all_modes = all_modes;
-      job.pruned = pruned && all_modes;  // mode rows come from the kept table only for the all-modes output
-      job.request = &request;
-      job.scene = &scene;
-      job.t = t;
-      if (job.per_agent == 0) continue;
-      detail::decode_on_workers(im.rollouts, *im.pool, im.agents, job, ar.count, model_->environment.dt, out);
-    }
-  }
+  detail::DecodeContext ctx{im.rollouts, *im.pool, scene, t, model_->environment.dt, im.order.data()};
+  detail::finish_prediction(im.agents, request, ctx, out);
   out.num_agents_ = slots;
   out.num_samples_ = request.num_samples;
   return Status::Ok();

@@ -299,6 +299,64 @@ TEST(OnlineIncremental, EdgeVariants) {
   EXPECT_NE(online.status().message().find("bi-rnn"), std::string::npos) << online.status();
 }
 
+// The incremental mode returns every output kind the offline Predictor does, through the
+// same output path (runtime/src/prediction_writer.h): a trajectory for every mode, the most
+// likely path equal to its mode's, p(z|x) before pruning (what samples draw from), samples,
+// GMMs, and pruning honoured. Before the shared path, every mode was "not kept" (null in
+// `predict --json`), pz_unpruned stayed zero (every sample drew z = 0) and prune_topk was
+// ignored.
+TEST(OnlineIncremental, EveryOutputKind) {
+  auto owned = data::read_eth_ucy(testing::raw_eth_path(), data::Derivative::central, 0.4);
+  ASSERT_TRUE(owned.ok());
+  const Scene scene = owned->scene();
+  auto model = Model::load(testing::model_path("eth_vel"));
+  ASSERT_TRUE(model.ok()) << model.status();
+  OnlineOptions oo;
+  oo.max_agents = 64;
+  oo.max_samples = 20;
+  oo.encoder = OnlineEncoder::incremental;
+  OnlinePredictor online(*model, oo);
+  ASSERT_TRUE(online.status().ok()) << online.status();
+  Prediction on = online.make_prediction();
+  std::vector<FrameAgent> frame;
+  for (int t = 0; t <= 137; ++t) {
+    testing::frame_at(scene, t, false, frame);
+    ASSERT_TRUE(online.step(t, Frame{frame.data(), frame.size()}).ok()) << "t=" << t;
+  }
+  PredictRequest request;
+  request.all_modes = true;
+  request.most_likely_distribution = true;
+  request.full_distribution = true;
+  request.num_samples = 20;
+  ASSERT_TRUE(online.predict(request, on).ok());
+  ASSERT_GT(on.num_agents(), 0u);
+  const int K = on.num_modes(), PH = on.horizon();
+  for (size_t a = 0; a < on.num_agents(); ++a) {
+    double mass = 0;
+    for (int k = 0; k < K; ++k) {
+      ASSERT_TRUE(on.mode_kept(a, k)) << a << " mode " << k;
+      for (int s = 0; s < PH * 2; ++s) ASSERT_TRUE(std::isfinite(on.mode(a, k)[s])) << a << " mode " << k;
+      EXPECT_EQ(on.pz_unpruned(a)[k], on.pz(a)[k]);
+      mass += on.pz_unpruned(a)[k];
+    }
+    EXPECT_NEAR(mass, 1.0, 1e-5) << a;
+    EXPECT_EQ(std::memcmp(on.most_likely(a), on.mode(a, on.agent(a).most_likely_z), sizeof(float) * PH * 2), 0) << a;
+    for (int s = 0; s < PH; ++s) EXPECT_TRUE(std::isfinite(on.most_likely_distribution(a)[s].cov[0])) << a;
+    EXPECT_EQ(on.num_samples(), 20);
+    EXPECT_NE(std::memcmp(on.sample(a, 0), on.sample(a, 1), sizeof(float) * PH * 2), 0) << a;
+  }
+  request.prune_topk = 3;
+  ASSERT_TRUE(online.predict(request, on).ok());
+  for (size_t a = 0; a < on.num_agents(); ++a) {
+    EXPECT_EQ(on.num_kept_modes(a), 3) << a;
+    EXPECT_TRUE(on.mode_kept(a, on.agent(a).most_likely_z)) << a;
+    int nan_modes = 0;
+    for (int k = 0; k < K; ++k) nan_modes += std::isnan(on.mode(a, k)[0]) ? 1 : 0;
+    EXPECT_EQ(nan_modes, K - 3) << a;
+    EXPECT_GT(on.dropped_mass(a), 0.f) << a;
+  }
+}
+
 // Two decoder threads give the same bits as one, in both encoder modes (streamed ETH, all
 // modes plus seeded samples).
 TEST(OnlinePredictor, TwoThreadsEqualOne) {
