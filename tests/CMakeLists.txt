@@ -96,6 +96,7 @@ trajrt_runtime_gtest(no_allocation_test runtime/no_allocation_test.cpp)
 trajrt_runtime_gtest(predictor_input_errors_test runtime/predictor_input_errors_test.cpp)
 trajrt_runtime_gtest(prediction_outputs_test runtime/prediction_outputs_test.cpp)
 trajrt_runtime_gtest(eth_ucy_reader_test data/eth_ucy_reader_test.cpp)
+trajrt_runtime_gtest(trajectron_pickle_reader_test data/trajectron_pickle_reader_test.cpp)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/golden_suite.cmake)
 
@@ -137,6 +138,9 @@ trajrt_runtime_gtest(eth_ucy_ml_test eval/eth_ucy_ml_test.cpp)
 target_link_libraries(gmm_mode_test PRIVATE trajrt_eval)
 target_link_libraries(kde_test PRIVATE trajrt_eval)
 target_link_libraries(eth_ucy_ml_test PRIVATE trajrt_eval)
+# The evaluation from Trajectron++'s processed .pkl environments against the raw files.
+trajrt_runtime_gtest(pickle_vs_raw_eval_test eval/pickle_vs_raw_eval_test.cpp)
+target_link_libraries(pickle_vs_raw_eval_test PRIVATE trajrt_eval)
 add_test(NAME cli.eval_json_hotel_ml
          COMMAND trajrt eval --model ${TRAJRT_TEST_MODELS_DIR}/hotel_vel.trajrt
                  --data ${TRAJRT_SHARED_DIR}/trajectron/raw/hotel/test --derivative central --metrics ml --json)

@@ -1,4 +1,4 @@
-// trajrt eval --model M.trajrt --data DIR_OR_FILE --derivative central|causal
+// trajrt eval --model M.trajrt --data DIR_OR_FILE [--derivative central|causal]
 //             [--metrics ml,bo20,kde] [--seed S] [--csv FILE] [--json]
 // The ETH/UCY evaluation of Trajectron++ (tools/eval/evaluation.h). Others script
 // against the --json output: keep it stable.
@@ -20,6 +20,7 @@
 #include "commands.h"
 #include "eth_ucy_reader.h"
 #include "evaluation.h"
+#include "trajectron_pickle_reader.h"
 
 namespace trajrt::cli {
 namespace {
@@ -30,11 +31,11 @@ std::atomic<bool> g_stop{false};
 void on_interrupt(int) { g_stop = true; }
 
 void print_help(std::ostream& os) {
-  os << "usage: trajrt eval --model M.trajrt --data DIR_OR_FILE --derivative central|causal\n"
+  os << "usage: trajrt eval --model M.trajrt --data DIR_OR_FILE [--derivative central|causal]\n"
         "                   [--metrics ml,bo20,kde] [--seed S] [--csv FILE] [--prune-mass EPS]\n"
         "                   [--prune-topk K] [--json]\n"
         "\n"
-        "Evaluates a model on raw ETH/UCY test data as Trajectron++'s evaluate.py does: every\n"
+        "Evaluates a model on ETH/UCY test data as Trajectron++'s evaluate.py does: every\n"
         "node-timestep with >= 7 history and >= 12 future steps; ML ADE/FDE from the grid-search\n"
         "mode of the 25-component mixture (and mlz: the argmax-z path), best-of-20 ADE/FDE, and\n"
         "KDE NLL from 2000 samples. Prints a Markdown table with standard errors.\n"
@@ -42,8 +43,11 @@ void print_help(std::ostream& os) {
         "  --model M        the model; with several data sets, '{dataset}' in M is replaced by\n"
         "                   each one's name (e.g. build/models/{dataset}_attention_radius_3.trajrt)\n"
         "  --data D         a raw tracker file, a folder of them (e.g. raw/univ/test), or the raw\n"
-        "                   root holding eth, hotel, univ, zara1, zara2 (all five and their average)\n"
-        "  --derivative D   central (what the released weights expect) or causal\n"
+        "                   root holding eth, hotel, univ, zara1, zara2 (all five and their average);\n"
+        "                   or Trajectron++'s processed environment X_test.pkl (all its scenes), or\n"
+        "                   a folder holding eth_test.pkl ... zara2_test.pkl\n"
+        "  --derivative D   raw files (required for them): central (what the released weights\n"
+        "                   expect) or causal; a .pkl carries its velocities and accelerations\n"
         "  --metrics LIST   any of ml,bo20,kde (default all three)\n"
         "  --seed S         sampling seed (default 0); results are reproducible per seed\n"
         "  --csv FILE       also write the table as CSV\n"
@@ -61,10 +65,23 @@ void print_help(std::ostream& os) {
 
 struct Dataset {
   std::string name;
-  std::vector<std::string> files;
+  std::vector<std::string> files;  // raw tracker files, or one Trajectron++ pickle
+  bool pickle = false;
 };
 
-// The data sets --data names: a file, a folder of .txt files, or a root of data set folders.
+// "eth_test.pkl" -> "eth": the data set a processed environment holds.
+std::string pickle_dataset_name(const fs::path& file) {
+  std::string stem = file.stem().string();
+  for (const char* split : {"_test", "_val", "_train"}) {
+    const std::string s = split;
+    if (stem.size() > s.size() && stem.compare(stem.size() - s.size(), s.size(), s) == 0)
+      return stem.substr(0, stem.size() - s.size());
+  }
+  return stem;
+}
+
+// The data sets --data names: a file (raw or .pkl), a folder of .txt files, or a root
+// of data set folders (raw/) or of X_test.pkl environments (processed/).
 std::vector<Dataset> find_datasets(const std::string& path, std::string& error) {
   std::error_code ec;
   auto txt_files = [&](const fs::path& dir) {
@@ -79,7 +96,10 @@ std::vector<Dataset> find_datasets(const std::string& path, std::string& error) 
                                                              : dir.filename().string();
   };
   const fs::path p(path);
-  if (fs::is_regular_file(p, ec)) return {{name_of(p.parent_path()), {p.string()}}};
+  if (fs::is_regular_file(p, ec)) {
+    if (data::is_trajectron_pickle_path(p.string())) return {{pickle_dataset_name(p), {p.string()}, true}};
+    return {{name_of(p.parent_path()), {p.string()}}};
+  }
   if (!fs::is_directory(p, ec)) {
     error = "no such file or folder: " + path;
     return {};
@@ -88,11 +108,32 @@ std::vector<Dataset> find_datasets(const std::string& path, std::string& error) 
   std::vector<Dataset> out;
   for (const char* d : {"eth", "hotel", "univ", "zara1", "zara2"}) {
     const fs::path test = p / d / "test";
-    if (fs::is_directory(test, ec))
+    const fs::path pkl = p / (std::string(d) + "_test.pkl");
+    if (fs::is_directory(test, ec)) {
       if (auto files = txt_files(test); !files.empty()) out.push_back({d, files});
+    } else if (fs::is_regular_file(pkl, ec)) {
+      out.push_back({d, {pkl.string()}, true});
+    }
   }
-  if (out.empty()) error = path + " holds no .txt tracker files nor eth/hotel/univ/zara1/zara2 test folders";
+  if (out.empty())
+    error = path + " holds no .txt tracker files, eth/hotel/univ/zara1/zara2 test folders nor X_test.pkl files";
   return out;
+}
+
+// The scenes of one data set: every scene of its pickle, or one per raw file.
+Status read_scenes(const Dataset& ds, data::Derivative derivative, double dt, std::vector<data::OwnedScene>& out) {
+  for (const std::string& f : ds.files) {
+    if (ds.pickle) {
+      auto s = data::read_trajectron_pickle(f);
+      if (!s.ok()) return s.status();
+      for (data::OwnedScene& scene : *s) out.push_back(std::move(scene));
+    } else {
+      auto s = data::read_eth_ucy(f, derivative, dt);
+      if (!s.ok()) return s.status();
+      out.push_back(std::move(s).value());
+    }
+  }
+  return Status::Ok();
 }
 
 struct Columns {
@@ -192,13 +233,8 @@ int run(int argc, char** argv) {
       return kExitUsage;
     }
   }
-  if (model_arg.empty() || data_arg.empty() || derivative_arg.empty()) {
-    std::cerr << "trajrt eval: --model, --data and --derivative are required\n";
-    return kExitUsage;
-  }
-  data::Derivative derivative;
-  if (!data::parse_derivative(derivative_arg, derivative)) {
-    std::cerr << "trajrt eval: --derivative must be central or causal\n";
+  if (model_arg.empty() || data_arg.empty()) {
+    std::cerr << "trajrt eval: --model and --data are required\n";
     return kExitUsage;
   }
   eval::EvalOptions options;
@@ -226,6 +262,22 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt eval: " << error << "\n";
     return kExitUsage;
   }
+  // Raw files need the derivative; a pickle holds the one process_data.py computed.
+  const bool any_raw = std::any_of(datasets.begin(), datasets.end(), [](const Dataset& d) { return !d.pickle; });
+  if (!any_raw && !derivative_arg.empty()) {
+    std::cerr << "trajrt eval: --derivative applies to raw ETH/UCY files; a Trajectron++ pickle carries its "
+                 "velocities and accelerations\n";
+    return kExitUsage;
+  }
+  if (any_raw && derivative_arg.empty()) {
+    std::cerr << "trajrt eval: --derivative is required for raw ETH/UCY files\n";
+    return kExitUsage;
+  }
+  data::Derivative derivative = data::Derivative::central;
+  if (any_raw && !data::parse_derivative(derivative_arg, derivative)) {
+    std::cerr << "trajrt eval: --derivative must be central or causal\n";
+    return kExitUsage;
+  }
 
   std::signal(SIGINT, on_interrupt);
   std::vector<eval::EvalResult> results;
@@ -238,16 +290,14 @@ int run(int argc, char** argv) {
       return kExitUsage;
     }
     std::vector<data::OwnedScene> scenes;
+    if (Status s = read_scenes(ds, derivative, (*model)->environment.dt, scenes); !s.ok()) {
+      std::cerr << "trajrt eval: " << s << "\n";
+      return kExitUsage;
+    }
     size_t total_steps = 0, max_agents = 1;
-    for (const std::string& f : ds.files) {
-      auto s = data::read_eth_ucy(f, derivative, (*model)->environment.dt);
-      if (!s.ok()) {
-        std::cerr << "trajrt eval: " << s.status() << "\n";
-        return kExitUsage;
-      }
-      total_steps += static_cast<size_t>(s->timesteps);
-      max_agents = std::max(max_agents, s->agents.size());
-      scenes.push_back(std::move(s).value());
+    for (const data::OwnedScene& s : scenes) {
+      total_steps += static_cast<size_t>(s.timesteps);
+      max_agents = std::max(max_agents, s.agents.size());
     }
     PredictorOptions po;
     po.max_agents = max_agents;

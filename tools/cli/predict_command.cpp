@@ -1,7 +1,8 @@
 // trajrt predict --model M.trajrt --data FILE --t T [--derivative central|causal] [--top N] [--json]
-// Predicts every agent present at step T of a raw ETH/UCY scene or of a JSON
-// scene (docs/scene_format.md, chosen by the .json extension). Others script
-// against the --json output: keep it stable.
+// Predicts every agent present at step T of a raw ETH/UCY scene, of a JSON scene
+// (docs/scene_format.md, chosen by the .json extension) or of a scene of a
+// Trajectron++ processed environment (.pkl). Others script against the --json
+// output: keep it stable.
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
@@ -14,6 +15,7 @@
 #include "eth_ucy_reader.h"
 #include "json_scene_reader.h"
 #include "online_predict.h"
+#include "trajectron_pickle_reader.h"
 #include "trajrt/predictor.h"
 
 namespace trajrt::cli {
@@ -21,19 +23,22 @@ namespace {
 
 void print_help(std::ostream& os) {
   os << "usage: trajrt predict --model M.trajrt --data FILE --t T [--derivative central|causal] [--top N]\n"
-        "                      [--json]\n"
+        "                      [--scene I] [--json]\n"
         "\n"
         "Reads a scene and predicts every agent present at step T with at least the model's\n"
         "minimum history: the most likely path (argmax z, GMM mode) and one path per latent\n"
         "mode with its probability p(z|x), in the scene's world frame (metres). FILE is\n"
         "either a JSON scene (name ending in .json; dt, agents with their states, optional\n"
         "map; see docs/scene_format.md) or a raw ETH/UCY tracker file (frame id, track id,\n"
-        "x, y; every 10th frame is one step; positions centred on the scene mean).\n"
+        "x, y; every 10th frame is one step; positions centred on the scene mean), or a\n"
+        "Trajectron++ processed environment (name ending in .pkl, as process_data.py writes\n"
+        "it; read by a restricted pickle reader, states as stored there).\n"
         "\n"
         "  --model M          the converted model\n"
-        "  --data FILE        FILE.json scene, or raw ETH/UCY tracker file\n"
+        "  --data FILE        FILE.json scene, FILE.pkl environment, or raw ETH/UCY tracker file\n"
+        "  --scene I          .pkl only: the environment's scene to predict (default 0)\n"
         "  --t T              scene timestep to predict from\n"
-        "  --derivative D     raw ETH/UCY files only: central (np.gradient, what the released\n"
+        "  --derivative D     raw ETH/UCY files only (JSON and .pkl carry their states): central (np.gradient, what the released\n"
         "                     weights expect; default) or causal (backward differences, the\n"
         "                     only one possible online)\n"
         "  --online MODE      stream the steps up to T through the online predictor: window\n"
@@ -46,6 +51,27 @@ void print_help(std::ostream& os) {
         "  --json             last line: {\"t\": T, \"agents\": [{\"id\", \"type\", \"ml\": [[x, y], ...],\n"
         "                     \"modes\": [{\"p\", \"traj\"}, ...]}, ...]} (modes in latent order)\n"
         "  --help             show this help\n";
+}
+
+enum class DataKind { raw, json, pickle };
+
+DataKind data_kind(const std::string& path) {
+  if (data::is_trajectron_pickle_path(path)) return DataKind::pickle;
+  const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
+  return json ? DataKind::json : DataKind::raw;
+}
+
+// The scene --data names: scene `scene_index` of a pickle, or the JSON or raw file.
+Result<data::OwnedScene> read_scene(const std::string& path, DataKind kind, data::Derivative derivative, double dt,
+                                    long scene_index) {
+  if (kind == DataKind::json) return data::read_json_scene(path);
+  if (kind == DataKind::raw) return data::read_eth_ucy(path, derivative, dt);
+  auto scenes = data::read_trajectron_pickle(path);
+  if (!scenes.ok()) return scenes.status();
+  if (scene_index >= static_cast<long>(scenes->size()))
+    return Status::InvalidArgument(path + " holds " + std::to_string(scenes->size()) + " scenes; --scene " +
+                                   std::to_string(scene_index) + " is not one of them");
+  return std::move((*scenes)[static_cast<size_t>(scene_index)]);
 }
 
 void print_path(const float* p, int horizon) {
@@ -70,11 +96,11 @@ void print_agent_text(const AgentTrack& track, const Prediction& out, size_t a, 
 
 int run(int argc, char** argv) {
   std::string model_path, data_path, derivative_arg = "central", online_arg;
-  long t = -1;
+  long t = -1, scene_index = 0;
   int top = 3;
   double prune_mass = 0;
   long prune_topk = 0;
-  bool json = false, have_t = false, have_derivative = false;
+  bool json = false, have_t = false, have_derivative = false, have_scene = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
@@ -84,7 +110,7 @@ int run(int argc, char** argv) {
     } else if (arg == "--json") {
       json = true;
     } else if (arg == "--model" || arg == "--data" || arg == "--derivative" || arg == "--t" || arg == "--top" ||
-               arg == "--online" || arg == "--prune-mass" || arg == "--prune-topk") {
+               arg == "--online" || arg == "--prune-mass" || arg == "--prune-topk" || arg == "--scene") {
       const char* v = next();
       if (!v) {
         std::cerr << "trajrt predict: " << arg << " needs a value\n";
@@ -110,6 +136,7 @@ int run(int argc, char** argv) {
         }
         if (arg == "--t") t = value, have_t = true;
         else if (arg == "--prune-topk") prune_topk = value;
+        else if (arg == "--scene") scene_index = value, have_scene = true;
         else top = static_cast<int>(value);
       }
     } else {
@@ -137,13 +164,17 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt predict: " << model.status() << "\n";
     return kExitUsage;
   }
-  const bool is_json = data_path.size() >= 5 && data_path.compare(data_path.size() - 5, 5, ".json") == 0;
-  if (is_json && have_derivative) {
-    std::cerr << "trajrt predict: --derivative applies to raw ETH/UCY files; a JSON scene carries its states\n";
+  const DataKind kind = data_kind(data_path);
+  if (kind != DataKind::raw && have_derivative) {
+    std::cerr << "trajrt predict: --derivative applies to raw ETH/UCY files; a "
+              << (kind == DataKind::json ? "JSON scene" : "Trajectron++ pickle") << " carries its states\n";
     return kExitUsage;
   }
-  auto scene = is_json ? data::read_json_scene(data_path)
-                       : data::read_eth_ucy(data_path, derivative, (*model)->environment.dt);
+  if (kind != DataKind::pickle && have_scene) {
+    std::cerr << "trajrt predict: --scene picks a scene of a .pkl environment\n";
+    return kExitUsage;
+  }
+  auto scene = read_scene(data_path, kind, derivative, (*model)->environment.dt, scene_index);
   if (!scene.ok()) {
     std::cerr << "trajrt predict: " << scene.status() << "\n";
     return kExitUsage;
@@ -171,7 +202,7 @@ int run(int argc, char** argv) {
   std::unique_ptr<OnlinePredictor> online;  // --online: its scene view names the predicted agents
   Status s = online_arg.empty() ? (*predictor)->predict(view, static_cast<int>(t), request, out)
                                 : cli::stream_and_predict(*model, view, static_cast<int>(t), online_mode,
-                                                          !is_json && derivative == data::Derivative::causal,
+                                                          kind == DataKind::raw && derivative == data::Derivative::causal,
                                                           request, online, out);
   if (s.ok() && online) view = online->scene_view();
   if (!s.ok()) {
@@ -206,7 +237,7 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-const Command kPredictCommand{"predict", "predict every agent of a scene (JSON or raw ETH/UCY) at one step", run,
+const Command kPredictCommand{"predict", "predict every agent of a scene (JSON, raw ETH/UCY or .pkl) at one step", run,
                               print_help};
 
 }  // namespace trajrt::cli

@@ -1,8 +1,11 @@
-# trajrt_data: scenes read from files (raw ETH/UCY tracker files).
+# trajrt_data: scenes read from files (raw ETH/UCY tracker files, Trajectron++'s
+# processed .pkl environments through a restricted pickle reader).
 add_library(trajrt_data STATIC
   owned_scene.cpp
   eth_ucy_reader.cpp
-  synthetic_scene.cpp)
+  synthetic_scene.cpp
+  pickle_vm.cpp
+  trajectron_pickle_reader.cpp)
 target_include_directories(trajrt_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trajrt_data PUBLIC trajrt_runtime)
 trajrt_enable_warnings(trajrt_data)

@@ -1,0 +1,122 @@
+// The ETH/UCY evaluation from Trajectron++'s processed environments (.pkl, read by
+// tools/data/trajectron_pickle_reader.h) against the same evaluation from the raw
+// text files (central derivative), on all five test sets with both released models.
+//
+// Why the two are not equal to the last bit, and what the test does about it:
+//   * Agent order: the pickle keeps process_data.py's node order (pandas' quicksort
+//     of the rows by frame, not reproducible), the raw reader orders by first
+//     timestep then file order. The order picks the sampling streams (best-of-20)
+//     and the order of neighbour sums, so the test puts the pickle's agents in the
+//     raw reader's order first (agents matched by id).
+//   * Centring: process_data.py subtracts pandas' mean, a pairwise float64 sum over
+//     the rows in that quicksorted order; the raw reader sums in file order. The
+//     positions differ by a constant < 1e-13 m per scene and the derivatives by its
+//     rounding (trajectron_pickle_reader_test), which reaches the float32 network
+//     inputs as at most an ulp here and there.
+// So ML and best-of-20 ADE/FDE agree within float rounding: 1e-6 m on means of
+// 0.1-1.7 m (a float32 ulp of a 10 m coordinate is ~1e-6).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "../graph/test_files.h"
+#include "eth_ucy_reader.h"
+#include "evaluation.h"
+#include "trajectron_pickle_reader.h"
+
+namespace trajrt::eval {
+namespace {
+
+constexpr double kRounding = 1e-6;
+
+struct Case {
+  const char* set;
+  const char* model_kind;
+};
+
+std::string shared(const std::string& rest) { return std::string(TRAJRT_SHARED_DIR) + "/trajectron/" + rest; }
+
+// The raw scenes of a set, in the environment's scene order (sorted file names).
+std::vector<data::OwnedScene> raw_scenes(const std::string& set) {
+  const std::map<std::string, std::vector<std::string>> files = {
+      {"eth", {"biwi_eth.txt"}},
+      {"hotel", {"biwi_hotel.txt"}},
+      {"univ", {"students001.txt", "students003.txt"}},
+      {"zara1", {"crowds_zara01.txt"}},
+      {"zara2", {"crowds_zara02.txt"}}};
+  std::vector<data::OwnedScene> out;
+  for (const std::string& f : files.at(set)) {
+    auto s = data::read_eth_ucy(shared("raw/" + set + "/test/" + f), data::Derivative::central);
+    EXPECT_TRUE(s.ok()) << s.status();
+    if (s.ok()) out.push_back(std::move(s).value());
+  }
+  return out;
+}
+
+// Puts `scene`'s agents in `order`'s agent order (the same ids).
+void reorder_like(data::OwnedScene& scene, const data::OwnedScene& order) {
+  std::map<std::string, size_t> at;
+  for (size_t i = 0; i < scene.agents.size(); ++i) at[scene.agents[i].id] = i;
+  ASSERT_EQ(at.size(), order.agents.size());
+  std::vector<data::OwnedAgent> agents;
+  for (const data::OwnedAgent& a : order.agents) {
+    ASSERT_TRUE(at.count(a.id)) << a.id;
+    agents.push_back(std::move(scene.agents[at[a.id]]));
+  }
+  scene.agents = std::move(agents);
+  scene.rebuild_tracks();
+}
+
+EvalResult evaluate(const std::shared_ptr<const Model>& model, const std::vector<data::OwnedScene>& scenes) {
+  size_t max_agents = 1;
+  for (const auto& s : scenes) max_agents = std::max(max_agents, s.agents.size());
+  PredictorOptions o;
+  o.max_agents = o.max_neighbors = max_agents;
+  o.max_samples = 20;
+  auto predictor = Predictor::create(model, o);
+  EXPECT_TRUE(predictor.ok()) << predictor.status();
+  Prediction out = (*predictor)->make_prediction();
+  EvalOptions options;
+  options.kde = false;
+  EvalResult r;
+  for (size_t i = 0; i < scenes.size(); ++i)
+    EXPECT_TRUE(evaluate_scene(**predictor, out, scenes[i], i, options, r, nullptr, nullptr, 0, 0).ok());
+  return r;
+}
+
+class PickleVsRaw : public ::testing::TestWithParam<Case> {};
+
+TEST_P(PickleVsRaw, SameMlAndBestOf20) {
+  const Case& c = GetParam();
+  auto model = Model::load(testing::model_path(std::string(c.set) + "_" + c.model_kind));
+  ASSERT_TRUE(model.ok()) << model.status();
+  auto pickled = data::read_trajectron_pickle(shared("processed/" + std::string(c.set) + "_test.pkl"));
+  ASSERT_TRUE(pickled.ok()) << pickled.status();
+  std::vector<data::OwnedScene> raw = raw_scenes(c.set);
+  ASSERT_EQ(pickled->size(), raw.size());
+  for (size_t i = 0; i < raw.size(); ++i) reorder_like((*pickled)[i], raw[i]);
+
+  const EvalResult p = evaluate(*model, *pickled), r = evaluate(*model, raw);
+  ASSERT_EQ(p.n, r.n);
+  const std::pair<const char*, const MetricStats EvalResult::*> metrics[] = {
+      {"ML ADE", &EvalResult::ml_ade},     {"ML FDE", &EvalResult::ml_fde},
+      {"bo20 ADE", &EvalResult::bo20_ade}, {"bo20 FDE", &EvalResult::bo20_fde}};
+  for (const auto& [name, field] : metrics) {
+    const double a = (p.*field).mean(), b = (r.*field).mean();
+    std::printf("%s_%s %s: pickle %.17g raw %.17g (|diff| %.3g)\n", c.set, c.model_kind, name, a, b,
+                std::fabs(a - b));
+    EXPECT_NEAR(a, b, kRounding) << name;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllSets, PickleVsRaw,
+    ::testing::Values(Case{"eth", "vel"}, Case{"eth", "attention_radius_3"}, Case{"hotel", "vel"},
+                      Case{"hotel", "attention_radius_3"}, Case{"univ", "vel"}, Case{"univ", "attention_radius_3"},
+                      Case{"zara1", "vel"}, Case{"zara1", "attention_radius_3"}, Case{"zara2", "vel"},
+                      Case{"zara2", "attention_radius_3"}),
+    [](const ::testing::TestParamInfo<Case>& param) { return std::string(param.param.set) + "_" + param.param.model_kind; });
+
+}  // namespace
+}  // namespace trajrt::eval
