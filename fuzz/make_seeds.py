@@ -10,6 +10,11 @@
                     of the ETH test scene (window and incremental, positions only and
                     full rows) and a synthetic vehicle + pedestrian stream for int_ee
   OUT/json_maps/    small map data files for the JSON seeds' data_file
+  OUT/trajectron_pickle/  Trajectron++'s processed environments (../shared/trajectron/
+                    processed/*_test.pkl) cut to their first 4 nodes of at most 10 rows
+                    per scene and pickled again with the same globals (read with
+                    stand-in classes: no dill or Trajectron++ needed), and the first
+                    4 KiB of eth_test.pkl as it is
 """
 import glob
 import os
@@ -98,4 +103,59 @@ with open(os.path.join(d, "int_ee_window"), "wb") as f:
     f.write(stream(1, veh))
 with open(os.path.join(d, "int_ee_incremental"), "wb") as f:
     f.write(stream(3, veh))
+
+
+def trajectron_pickle_seeds(d):
+    """Reads each environment with stand-ins registered under Trajectron++'s module
+    names, cuts it down, and pickles it again: the stand-ins pickle as those globals."""
+    import collections
+    import pickle
+    import types
+    import numpy as np
+
+    package = sys.modules.setdefault("environment", types.ModuleType("environment"))
+    package.__path__ = []  # a package, so "environment.node" imports
+    classes = {}
+    for module, name, base in [("environment.environment", "Environment", object),
+                               ("environment.scene", "Scene", object), ("environment.node", "Node", object),
+                               ("environment.node_type", "NodeType", object),
+                               ("environment.node_type", "NodeTypeEnum", list),
+                               ("environment.data_structures", "DoubleHeaderNumpyArray", object)]:
+        mod = sys.modules.setdefault(module, types.ModuleType(module))
+        cls = type(name, (base,), {"__module__": module, "__qualname__": name})
+        setattr(mod, name, cls)
+        classes[(module, name)] = cls
+
+    def create_array(f, args, state, npdict=None):
+        a = f(*args)
+        a.__setstate__(state)
+        return a
+
+    allowed = dict(classes)
+    allowed.update({("collections", "OrderedDict"): collections.OrderedDict,
+                    ("dill._dill", "_create_array"): create_array,
+                    ("numpy.core.multiarray", "_reconstruct"): np.core.multiarray._reconstruct,
+                    ("numpy", "ndarray"): np.ndarray, ("numpy", "dtype"): np.dtype,
+                    ("numpy.core.multiarray", "scalar"): np.core.multiarray.scalar})
+
+    class Restricted(pickle.Unpickler):
+        def find_class(self, module, name):
+            return allowed[(module, name)]
+
+    for path in sorted(glob.glob(os.path.join(shared, "trajectron/processed/*.pkl"))):
+        with open(path, "rb") as f:
+            env = Restricted(f).load()
+        for scene in env.scenes:
+            scene.nodes = scene.nodes[:4]
+            for node in scene.nodes:
+                node.data.data = np.asfortranarray(node.data.data[:10])
+        with open(os.path.join(d, os.path.basename(path)), "wb") as f:
+            pickle.dump(env, f, protocol=4)
+    with open(os.path.join(shared, "trajectron/processed/eth_test.pkl"), "rb") as f:
+        head = f.read(4096)
+    with open(os.path.join(d, "eth_test_head4k.pkl"), "wb") as f:
+        f.write(head)
+
+
+trajectron_pickle_seeds(mk("trajectron_pickle"))
 print("make_seeds: corpora in", out)

@@ -11,10 +11,12 @@
 //   * Centring: process_data.py subtracts pandas' mean, a pairwise float64 sum over
 //     the rows in that quicksorted order; the raw reader sums in file order. The
 //     positions differ by a constant < 1e-13 m per scene and the derivatives by its
-//     rounding (trajectron_pickle_reader_test), which reaches the float32 network
-//     inputs as at most an ulp here and there.
-// So ML and best-of-20 ADE/FDE agree within float rounding: 1e-6 m on means of
-// 0.1-1.7 m (a float32 ulp of a 10 m coordinate is ~1e-6).
+//     rounding (trajectron_pickle_reader_test). That offset vanishes in the float32
+//     network inputs (relative positions and standardized states round alike: the
+//     predictions come out the same), but the ground truth the errors are measured
+//     against keeps it.
+// So, in the same agent order, ML and best-of-20 ADE/FDE agree to the ground truth's
+// offset (~1e-15 m measured; 1e-12 m allowed) rather than to the last bit.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -28,7 +30,7 @@
 namespace trajrt::eval {
 namespace {
 
-constexpr double kRounding = 1e-6;
+constexpr double kGroundTruthOffset = 1e-12;  // m, see the top of the file
 
 struct Case {
   const char* set;
@@ -106,8 +108,50 @@ TEST_P(PickleVsRaw, SameMlAndBestOf20) {
     const double a = (p.*field).mean(), b = (r.*field).mean();
     std::printf("%s_%s %s: pickle %.17g raw %.17g (|diff| %.3g)\n", c.set, c.model_kind, name, a, b,
                 std::fabs(a - b));
-    EXPECT_NEAR(a, b, kRounding) << name;
+    EXPECT_NEAR(a, b, kGroundTruthOffset) << name;
   }
+}
+
+// The predictions themselves (the most likely path and every latent mode's path) are
+// the same floats from both readers, every 10th timestep of every scene.
+TEST_P(PickleVsRaw, SamePredictions) {
+  const Case& c = GetParam();
+  auto model = Model::load(testing::model_path(std::string(c.set) + "_" + c.model_kind));
+  ASSERT_TRUE(model.ok()) << model.status();
+  auto pickled = data::read_trajectron_pickle(shared("processed/" + std::string(c.set) + "_test.pkl"));
+  ASSERT_TRUE(pickled.ok()) << pickled.status();
+  std::vector<data::OwnedScene> raw = raw_scenes(c.set);
+  ASSERT_EQ(pickled->size(), raw.size());
+  size_t values = 0, differ = 0;
+  for (size_t i = 0; i < raw.size(); ++i) {
+    reorder_like((*pickled)[i], raw[i]);
+    PredictorOptions o;
+    o.max_agents = o.max_neighbors = raw[i].agents.size();
+    auto predictor = Predictor::create(*model, o);
+    ASSERT_TRUE(predictor.ok()) << predictor.status();
+    Prediction a = (*predictor)->make_prediction(), b = (*predictor)->make_prediction();
+    PredictRequest request;
+    request.all_modes = true;
+    for (int t = 7; t < raw[i].timesteps; t += 10) {
+      ASSERT_TRUE((*predictor)->predict((*pickled)[i].scene(), t, request, a).ok());
+      ASSERT_TRUE((*predictor)->predict(raw[i].scene(), t, request, b).ok());
+      ASSERT_EQ(a.num_agents(), b.num_agents()) << "t " << t;
+      const size_t per_agent = static_cast<size_t>(a.horizon()) * 2 * static_cast<size_t>(a.latent_k() + 1);
+      for (size_t k = 0; k < a.num_agents(); ++k) {
+        std::vector<float> pa(a.most_likely(k), a.most_likely(k) + 2 * a.horizon());
+        std::vector<float> pb(b.most_likely(k), b.most_likely(k) + 2 * b.horizon());
+        for (int z = 0; z < a.latent_k(); ++z) {
+          pa.insert(pa.end(), a.mode(k, z), a.mode(k, z) + 2 * a.horizon());
+          pb.insert(pb.end(), b.mode(k, z), b.mode(k, z) + 2 * b.horizon());
+        }
+        values += per_agent;
+        for (size_t v = 0; v < pa.size(); ++v) differ += pa[v] != pb[v];
+      }
+    }
+  }
+  std::printf("%s_%s: %zu of %zu predicted coordinates differ\n", c.set, c.model_kind, differ, values);
+  EXPECT_GT(values, 0u);
+  EXPECT_EQ(differ, 0u);
 }
 
 INSTANTIATE_TEST_SUITE_P(
