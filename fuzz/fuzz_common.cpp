@@ -15,6 +15,15 @@ std::shared_ptr<const Model> load_model_or_die(const std::string& name) {
   return *m;
 }
 
+ModelRunner::ModelRunner(const char* name, size_t max_agents, size_t max_neighbors) : model(load_model_or_die(name)) {
+  PredictorOptions o;
+  o.max_agents = max_agents;
+  o.max_neighbors = max_neighbors;
+  o.max_samples = 2;
+  predictor = std::move(Predictor::create(model, o)).value();
+  out = predictor->make_prediction();
+}
+
 namespace {
 data::OwnedAgent walker(std::string id, const std::string& type, size_t state_dim, int first, int steps, double x0,
                         double y0) {

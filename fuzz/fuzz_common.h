@@ -10,6 +10,7 @@
 
 #include "owned_scene.h"
 #include "trajrt/model.h"
+#include "trajrt/predictor.h"
 
 namespace trajrt::fuzz {
 
@@ -21,6 +22,15 @@ inline std::string models_dir() {
 
 // Loads models_dir()/name.trajrt or aborts (a fuzz run without its model is misconfigured).
 std::shared_ptr<const Model> load_model_or_die(const std::string& name);
+
+// A model with a predictor sized for small fuzzed scenes and its output, made once per
+// process (as a static) by the targets that predict what they read.
+struct ModelRunner {
+  std::shared_ptr<const Model> model;
+  std::unique_ptr<Predictor> predictor;
+  Prediction out;
+  ModelRunner(const char* name, size_t max_agents, size_t max_neighbors);
+};
 
 // A few agents of every node type the model predicts, walking in a line for `steps`
 // steps (state rows of each type's layout), plus the robot when the model has one

@@ -17,19 +17,10 @@
 namespace {
 struct State {
   std::string path;
-  std::shared_ptr<const trajrt::Model> model;
-  std::unique_ptr<trajrt::Predictor> predictor;
-  trajrt::Prediction out;
+  trajrt::fuzz::ModelRunner ped{"eth_vel", 64, 32};
   State() {
     const char* tmp = std::getenv("TMPDIR");
     path = std::string(tmp && *tmp ? tmp : "/tmp") + "/trajrt_fuzz_eth_ucy." + std::to_string(getpid()) + ".txt";
-    model = trajrt::fuzz::load_model_or_die("eth_vel");
-    trajrt::PredictorOptions o;
-    o.max_agents = 64;
-    o.max_neighbors = 32;
-    o.max_samples = 2;
-    predictor = std::move(trajrt::Predictor::create(model, o)).value();
-    out = predictor->make_prediction();
   }
   ~State() { std::remove(path.c_str()); }
 };
@@ -56,7 +47,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     trajrt::PredictRequest req;
     req.num_samples = d == trajrt::data::Derivative::central ? 2 : 0;
     const trajrt::AgentTrack& a = view.agents[0];
-    (void)s.predictor->predict(view, a.first_timestep + a.num_steps - 1, req, s.out);
+    (void)s.ped.predictor->predict(view, a.first_timestep + a.num_steps - 1, req, s.ped.out);
   }
   return 0;
 }

@@ -15,23 +15,10 @@
 #include "trajrt/predictor.h"
 
 namespace {
-struct Runner {
-  std::shared_ptr<const trajrt::Model> model;
-  std::unique_ptr<trajrt::Predictor> predictor;
-  trajrt::Prediction out;
-  explicit Runner(const char* name) {
-    model = trajrt::fuzz::load_model_or_die(name);
-    trajrt::PredictorOptions o;
-    o.max_agents = 32;
-    o.max_neighbors = 16;
-    o.max_samples = 2;
-    predictor = std::move(trajrt::Predictor::create(model, o)).value();
-    out = predictor->make_prediction();
-  }
-};
+using trajrt::fuzz::ModelRunner;
 struct State {
   std::string base_dir;
-  Runner ped{"eth_vel"}, nus{"int_ee_me"};
+  ModelRunner ped{"eth_vel", 32, 16}, nus{"int_ee_me", 32, 16};
   State() {
     const char* dir = std::getenv("TRAJRT_FUZZ_JSON_DIR");
     base_dir = dir && *dir ? dir : "/nonexistent-trajrt-fuzz";
@@ -57,7 +44,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       std::abort();
     }
   }
-  Runner& r = scene->has_map ? s.nus : s.ped;
+  ModelRunner& r = scene->has_map ? s.nus : s.ped;
   trajrt::PredictRequest req;
   req.all_modes = true;
   req.num_samples = 1;

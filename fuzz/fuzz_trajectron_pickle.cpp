@@ -9,31 +9,9 @@
 
 #include "fuzz_common.h"
 #include "trajectron_pickle_reader.h"
-#include "trajrt/predictor.h"
-
-namespace {
-struct State {
-  std::shared_ptr<const trajrt::Model> model;
-  std::unique_ptr<trajrt::Predictor> predictor;
-  trajrt::Prediction out;
-  State() {
-    model = trajrt::fuzz::load_model_or_die("eth_vel");
-    trajrt::PredictorOptions o;
-    o.max_agents = 64;
-    o.max_neighbors = 32;
-    o.max_samples = 2;
-    predictor = std::move(trajrt::Predictor::create(model, o)).value();
-    out = predictor->make_prediction();
-  }
-};
-State& state() {
-  static State s;
-  return s;
-}
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  State& s = state();
+  static trajrt::fuzz::ModelRunner s("eth_vel", 64, 32);
   auto scenes = trajrt::data::read_trajectron_pickle_bytes(data, size, "fuzz.pkl");
   if (!scenes.ok() || scenes->empty()) return 0;
   const trajrt::Scene view = (*scenes)[0].scene();

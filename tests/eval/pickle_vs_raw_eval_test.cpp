@@ -17,9 +17,14 @@
 //     against keeps it.
 // So, in the same agent order, ML and best-of-20 ADE/FDE agree to the ground truth's
 // offset (~1e-15 m measured; 1e-12 m allowed) rather than to the last bit.
+//
+// eth, hotel and zara1 are compared whole; univ (25 k predictions) and zara2 (6 k) on
+// a window of their timesteps (Case::window) to keep the suite short, whole with
+// TRAJRT_PICKLE_FULL=1 in the environment.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <map>
 
 #include "../graph/test_files.h"
@@ -35,6 +40,7 @@ constexpr double kGroundTruthOffset = 1e-12;  // m, see the top of the file
 struct Case {
   const char* set;
   const char* model_kind;
+  int window_begin = 0, window_end = 0;  // timesteps [begin, end) of every scene; 0, 0: whole
 };
 
 std::string shared(const std::string& rest) { return std::string(TRAJRT_SHARED_DIR) + "/trajectron/" + rest; }
@@ -55,6 +61,25 @@ std::vector<data::OwnedScene> raw_scenes(const std::string& set) {
   }
   return out;
 }
+
+// Cuts `scene` to its timesteps [begin, end), rebased to 0 (agents outside dropped).
+void cut_to_window(data::OwnedScene& scene, int begin, int end) {
+  std::vector<data::OwnedAgent> kept;
+  for (data::OwnedAgent& a : scene.agents) {
+    const int from = std::max(begin, a.first_timestep), to = std::min(end, a.last_timestep() + 1);
+    if (from >= to) continue;
+    const auto row = [&](int t) { return a.states.begin() + static_cast<long>(t - a.first_timestep) * a.state_dim; };
+    a.states = std::vector<double>(row(from), row(to));
+    a.first_timestep = from - begin;
+    kept.push_back(std::move(a));
+  }
+  scene.agents = std::move(kept);
+  scene.rebuild_tracks();
+}
+
+// Both readers' scenes of a case, the pickle's agents in the raw reader's order,
+// cut to the case's window unless TRAJRT_PICKLE_FULL is set.
+void read_both(const Case& c, std::vector<data::OwnedScene>& pickled, std::vector<data::OwnedScene>& raw);
 
 // Puts `scene`'s agents in `order`'s agent order (the same ids).
 void reorder_like(data::OwnedScene& scene, const data::OwnedScene& order) {
@@ -87,26 +112,48 @@ EvalResult evaluate(const std::shared_ptr<const Model>& model, const std::vector
   return r;
 }
 
-class PickleVsRaw : public ::testing::TestWithParam<Case> {};
+void read_both(const Case& c, std::vector<data::OwnedScene>& pickled, std::vector<data::OwnedScene>& raw) {
+  auto p = data::read_trajectron_pickle(shared("processed/" + std::string(c.set) + "_test.pkl"));
+  ASSERT_TRUE(p.ok()) << p.status();
+  pickled = std::move(p).value();
+  raw = raw_scenes(c.set);
+  ASSERT_EQ(pickled.size(), raw.size());
+  const char* full = std::getenv("TRAJRT_PICKLE_FULL");
+  const bool cut = c.window_end > 0 && !(full && *full && std::string(full) != "0");
+  for (size_t i = 0; i < raw.size(); ++i) {
+    reorder_like(pickled[i], raw[i]);
+    if (cut) {
+      cut_to_window(pickled[i], c.window_begin, c.window_end);
+      cut_to_window(raw[i], c.window_begin, c.window_end);
+    }
+  }
+}
+
+// Each case's model and both readers' scenes.
+class PickleVsRaw : public ::testing::TestWithParam<Case> {
+ protected:
+  void SetUp() override {
+    const Case& c = GetParam();
+    auto m = Model::load(testing::model_path(std::string(c.set) + "_" + c.model_kind));
+    ASSERT_TRUE(m.ok()) << m.status();
+    model = *m;
+    read_both(c, pickled, raw);
+  }
+  std::shared_ptr<const Model> model;
+  std::vector<data::OwnedScene> pickled, raw;
+};
 
 TEST_P(PickleVsRaw, SameMlAndBestOf20) {
   const Case& c = GetParam();
-  auto model = Model::load(testing::model_path(std::string(c.set) + "_" + c.model_kind));
-  ASSERT_TRUE(model.ok()) << model.status();
-  auto pickled = data::read_trajectron_pickle(shared("processed/" + std::string(c.set) + "_test.pkl"));
-  ASSERT_TRUE(pickled.ok()) << pickled.status();
-  std::vector<data::OwnedScene> raw = raw_scenes(c.set);
-  ASSERT_EQ(pickled->size(), raw.size());
-  for (size_t i = 0; i < raw.size(); ++i) reorder_like((*pickled)[i], raw[i]);
-
-  const EvalResult p = evaluate(*model, *pickled), r = evaluate(*model, raw);
+  const EvalResult p = evaluate(model, pickled), r = evaluate(model, raw);
   ASSERT_EQ(p.n, r.n);
+  EXPECT_GT(p.n, 300u);
   const std::pair<const char*, const MetricStats EvalResult::*> metrics[] = {
       {"ML ADE", &EvalResult::ml_ade},     {"ML FDE", &EvalResult::ml_fde},
       {"bo20 ADE", &EvalResult::bo20_ade}, {"bo20 FDE", &EvalResult::bo20_fde}};
   for (const auto& [name, field] : metrics) {
     const double a = (p.*field).mean(), b = (r.*field).mean();
-    std::printf("%s_%s %s: pickle %.17g raw %.17g (|diff| %.3g)\n", c.set, c.model_kind, name, a, b,
+    std::printf("%s_%s n %zu %s: pickle %.17g raw %.17g (|diff| %.3g)\n", c.set, c.model_kind, p.n, name, a, b,
                 std::fabs(a - b));
     EXPECT_NEAR(a, b, kGroundTruthOffset) << name;
   }
@@ -116,24 +163,17 @@ TEST_P(PickleVsRaw, SameMlAndBestOf20) {
 // the same floats from both readers, every 10th timestep of every scene.
 TEST_P(PickleVsRaw, SamePredictions) {
   const Case& c = GetParam();
-  auto model = Model::load(testing::model_path(std::string(c.set) + "_" + c.model_kind));
-  ASSERT_TRUE(model.ok()) << model.status();
-  auto pickled = data::read_trajectron_pickle(shared("processed/" + std::string(c.set) + "_test.pkl"));
-  ASSERT_TRUE(pickled.ok()) << pickled.status();
-  std::vector<data::OwnedScene> raw = raw_scenes(c.set);
-  ASSERT_EQ(pickled->size(), raw.size());
   size_t values = 0, differ = 0;
   for (size_t i = 0; i < raw.size(); ++i) {
-    reorder_like((*pickled)[i], raw[i]);
     PredictorOptions o;
     o.max_agents = o.max_neighbors = raw[i].agents.size();
-    auto predictor = Predictor::create(*model, o);
+    auto predictor = Predictor::create(model, o);
     ASSERT_TRUE(predictor.ok()) << predictor.status();
     Prediction a = (*predictor)->make_prediction(), b = (*predictor)->make_prediction();
     PredictRequest request;
     request.all_modes = true;
     for (int t = 7; t < raw[i].timesteps; t += 10) {
-      ASSERT_TRUE((*predictor)->predict((*pickled)[i].scene(), t, request, a).ok());
+      ASSERT_TRUE((*predictor)->predict(pickled[i].scene(), t, request, a).ok());
       ASSERT_TRUE((*predictor)->predict(raw[i].scene(), t, request, b).ok());
       ASSERT_EQ(a.num_agents(), b.num_agents()) << "t " << t;
       const size_t per_agent = static_cast<size_t>(a.horizon()) * 2 * static_cast<size_t>(a.latent_k() + 1);
@@ -157,9 +197,10 @@ TEST_P(PickleVsRaw, SamePredictions) {
 INSTANTIATE_TEST_SUITE_P(
     AllSets, PickleVsRaw,
     ::testing::Values(Case{"eth", "vel"}, Case{"eth", "attention_radius_3"}, Case{"hotel", "vel"},
-                      Case{"hotel", "attention_radius_3"}, Case{"univ", "vel"}, Case{"univ", "attention_radius_3"},
-                      Case{"zara1", "vel"}, Case{"zara1", "attention_radius_3"}, Case{"zara2", "vel"},
-                      Case{"zara2", "attention_radius_3"}),
+                      Case{"hotel", "attention_radius_3"}, Case{"univ", "vel", 200, 240},
+                      Case{"univ", "attention_radius_3", 200, 240}, Case{"zara1", "vel"},
+                      Case{"zara1", "attention_radius_3"}, Case{"zara2", "vel", 300, 500},
+                      Case{"zara2", "attention_radius_3", 300, 500}),
     [](const ::testing::TestParamInfo<Case>& param) { return std::string(param.param.set) + "_" + param.param.model_kind; });
 
 }  // namespace

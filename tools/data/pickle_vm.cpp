@@ -64,29 +64,25 @@ uint64_t read_le(const uint8_t* p, size_t n) {
   return v;
 }
 
+// One little-endian element of an integer dtype.
+int64_t decode_integer(const uint8_t* p, DType d) {
+  return d == DType::i8 ? static_cast<int64_t>(read_le(p, 8)) : static_cast<int16_t>(static_cast<uint16_t>(read_le(p, 2)));
+}
+
 // One little-endian element of `d` as a double.
 double decode_element(const uint8_t* p, DType d) {
-  switch (d) {
-    case DType::f8: {
-      const uint64_t bits = read_le(p, 8);
-      double x;
-      std::memcpy(&x, &bits, sizeof x);
-      return x;
-    }
-    case DType::i8:
-      return static_cast<double>(static_cast<int64_t>(read_le(p, 8)));
-    case DType::i2:
-      return static_cast<double>(static_cast<int16_t>(static_cast<uint16_t>(read_le(p, 2))));
-  }
-  return 0;
+  if (d != DType::f8) return static_cast<double>(decode_integer(p, d));
+  const uint64_t bits = read_le(p, 8);
+  double x;
+  std::memcpy(&x, &bits, sizeof x);
+  return x;
 }
 
 }  // namespace
 
-const char* global_name(Global g) {
-  static thread_local std::string name;
+std::string global_name(Global g) {
   for (const GlobalEntry& e : kGlobals)
-    if (e.global == g) return (name = std::string(e.module) + "." + e.name).c_str();
+    if (e.global == g) return std::string(e.module) + "." + e.name;
   return "?";
 }
 
@@ -258,10 +254,10 @@ Status Machine::new_object() {
   TRAJRT_RETURN_IF_ERROR(pop(args));
   TRAJRT_RETURN_IF_ERROR(pop(cls));
   if (cls->kind != Kind::global || !is_class(cls->global))
-    return error("NEWOBJ of a " + std::string(cls->kind == Kind::global ? global_name(cls->global) : kind_name(cls->kind)) +
+    return error("NEWOBJ of a " + (cls->kind == Kind::global ? global_name(cls->global) : kind_name(cls->kind)) +
                  ", not of a Trajectron++ environment class");
   if (args->kind != Kind::tuple || !args->items.empty())
-    return error(std::string("NEWOBJ of ") + global_name(cls->global) + " with arguments");
+    return error("NEWOBJ of " + global_name(cls->global) + " with arguments");
   Value* obj = nullptr;
   TRAJRT_RETURN_IF_ERROR(push_new(Kind::object, obj));
   obj->global = cls->global;
@@ -304,8 +300,7 @@ Status Machine::make_scalar(const std::vector<Value*>& args, Value*& out) {
     out->floating = decode_element(b, dt.dtype);
   } else {
     TRAJRT_RETURN_IF_ERROR(push_new(Kind::integer, out));
-    out->integer = dt.dtype == DType::i8 ? static_cast<int64_t>(read_le(b, 8))
-                                         : static_cast<int16_t>(static_cast<uint16_t>(read_le(b, 2)));
+    out->integer = decode_integer(b, dt.dtype);
   }
   return Status::Ok();
 }
@@ -379,7 +374,7 @@ Status Machine::reduce() {
       return set_array_state(*out, *a[2]);
     }
     default:
-      return error(std::string("global '") + global_name(fn->global) + "' cannot be called");
+      return error("global '" + global_name(fn->global) + "' cannot be called");
   }
 }
 
@@ -393,11 +388,11 @@ Status Machine::build() {
     case Kind::array:
       return set_array_state(*target, *state);
     case Kind::object:
-      if (state->kind != Kind::dict) return error(std::string("BUILD of a ") + global_name(target->global) +
-                                                  " with a " + kind_name(state->kind) + " state");
+      if (state->kind != Kind::dict)
+        return error("BUILD of a " + global_name(target->global) + " with a " + kind_name(state->kind) + " state");
       // Each object is built once: a second BUILD (object.__dict__.update) could
       // otherwise copy a large dict again and again for 3 bytes of input.
-      if (target->state) return error(std::string("BUILD of a ") + global_name(target->global) + " twice");
+      if (target->state) return error("BUILD of a " + global_name(target->global) + " twice");
       target->state = state;
       return Status::Ok();
     default:

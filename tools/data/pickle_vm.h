@@ -43,7 +43,7 @@ enum class Global {
   numpy_dtype,             // numpy.dtype
   numpy_scalar,            // numpy.core.multiarray.scalar
 };
-const char* global_name(Global g);
+std::string global_name(Global g);  // "module.name"
 
 // The numpy dtypes these files use; others are refused.
 enum class DType { f8, i8, i2 };
