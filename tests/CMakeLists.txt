@@ -146,6 +146,24 @@ add_test(NAME cli.eval_json_hotel_ml
                  --data ${TRAJRT_SHARED_DIR}/trajectron/raw/hotel/test --derivative central --metrics ml --json)
 set_tests_properties(cli.eval_json_hotel_ml PROPERTIES FIXTURES_REQUIRED convert_models
                      PASS_REGULAR_EXPRESSION "\\{\"ml_ade\":0\\.21[0-9]*,\"ml_ade_se\":[^}]*\"n\":1197\\}")
+# Trajectron++'s processed environment: the published eth ML numbers (0.7082, 1.6596)
+# from the .pkl with no --derivative; --derivative with a .pkl, or a --scene it lacks, is a usage error.
+add_test(NAME cli.eval_pickle_eth_ml
+         COMMAND trajrt eval --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                 --data ${TRAJRT_SHARED_DIR}/trajectron/processed/eth_test.pkl --metrics ml --json)
+set_tests_properties(cli.eval_pickle_eth_ml PROPERTIES FIXTURES_REQUIRED convert_models
+                     PASS_REGULAR_EXPRESSION "\\{\"ml_ade\":0\\.708(1[5-9]|2[0-4])[0-9]*,\"ml_ade_se\":[0-9.e-]+,\"ml_fde\":1\\.659(5[5-9]|6[0-4])[0-9]*,[^}]*\"n\":364\\}")
+add_test(NAME cli.predict_pickle_json
+         COMMAND trajrt predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                 --data ${TRAJRT_SHARED_DIR}/trajectron/processed/eth_test.pkl --t 137 --json)
+set_tests_properties(cli.predict_pickle_json PROPERTIES FIXTURES_REQUIRED convert_models
+                     PASS_REGULAR_EXPRESSION "^\\{\"agents\":\\[\\{\"id\":\"41\"")
+trajrt_cli_exit2_test(eval_pickle_derivative eval --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                      --data ${TRAJRT_SHARED_DIR}/trajectron/processed/eth_test.pkl --derivative central)
+trajrt_cli_exit2_test(predict_pickle_derivative predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                      --data ${TRAJRT_SHARED_DIR}/trajectron/processed/eth_test.pkl --t 137 --derivative central)
+trajrt_cli_exit2_test(predict_pickle_no_such_scene predict --model ${TRAJRT_TEST_MODELS_DIR}/univ_vel.trajrt
+                      --data ${TRAJRT_SHARED_DIR}/trajectron/processed/univ_test.pkl --t 137 --scene 2)
 trajrt_cli_exit2_test(eval_bad_metric eval --model ${TRAJRT_TEST_MODELS_DIR}/hotel_vel.trajrt
                       --data ${TRAJRT_SHARED_DIR}/trajectron/raw/hotel/test --derivative central --metrics xyz)
 
