@@ -49,6 +49,44 @@ set_tests_properties(cli.inspect_rewrites PROPERTIES
 add_test(NAME cli.inspect_json COMMAND trajrt inspect --json ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt)
 set_tests_properties(cli.inspect_json PROPERTIES
   FIXTURES_REQUIRED convert_models PASS_REGULAR_EXPRESSION "\"prediction_horizon\": 12")
+# The model's options in words (graph/src/inspect.cpp describe_*_options) on the released
+# models: each listed line must appear, in this order (tests/cli/expect_lines.sh).
+function(trajrt_cli_lines_test name)
+  add_test(NAME cli.${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_lines.sh ${ARGN})
+  set_tests_properties(cli.${name} PROPERTIES FIXTURES_REQUIRED convert_models)
+endfunction()
+trajrt_cli_lines_test(inspect_options_robot
+  "options" "  agent types: VEHICLE predicted (PEDESTRIAN a neighbour only)"
+  "  latent: N=1 x K=25 (25 joint modes)" "  history: up to 8 steps before t (4 s), at least 1"
+  "  horizon: 6 steps (3 s)" "  edge encoding: yes" "  edge state combine: sum" "  edge influence: attention"
+  "  dynamic edges: yes (addition filter [0.25, 0.5, 0.75, 1], removal filter [1, 0])" "  p(z|x): MLP, hidden 32"
+  "  decoder: GRU, hidden 128, GMM of 1 component"
+  "  robot future: the VEHICLE robot's next 6 steps (VEHICLE: bidirectional LSTM, hidden 32, each step fed to the decoder)"
+  "agent VEHICLE" "  dynamics: Unicycle (distribution true), limits max_a 4"
+  "  map encoder: 3x100x100 patch around the agent, turned by its heading (state 6), 4 convolutions (channels [10, 20, 10, 1], kernels [5, 5, 5, 3], strides [2, 2, 1, 1]) to 32"
+  "graph encoder 'VEHICLE/encoder'" "graph decoder_step 'VEHICLE/decoder_step'"
+  -- $<TARGET_FILE:trajrt> inspect ${TRAJRT_TEST_MODELS_DIR}/robot.trajrt)
+trajrt_cli_lines_test(inspect_options_int_ee_me
+  "  agent types: VEHICLE, PEDESTRIAN predicted" "  robot future: none"
+  "agent VEHICLE" "  dynamics: Unicycle (distribution true)" "  map encoder: 3x100x100 patch"
+  "graph encoder 'VEHICLE/encoder'" "graph dynamics initializer 'VEHICLE/unicycle_initializer'"
+  "agent PEDESTRIAN" "  dynamics: SingleIntegrator (distribution true)" "  map encoder: none"
+  "graph encoder 'PEDESTRIAN/encoder'" "graph decoder_initial 'PEDESTRIAN/decoder_initial'"
+  "graph decoder_step 'PEDESTRIAN/decoder_step'"
+  -- $<TARGET_FILE:trajrt> inspect ${TRAJRT_TEST_MODELS_DIR}/int_ee_me.trajrt)
+trajrt_cli_lines_test(inspect_options_eth_vel
+  "  agent types: PEDESTRIAN predicted" "  latent: N=1 x K=25 (25 joint modes)"
+  "  history: up to 7 steps before t (2.8 s), at least 1" "  horizon: 12 steps (4.8 s)"
+  "  edge state combine: sum" "  edge influence: attention" "  p(z|x): MLP, hidden 32" "  robot future: none"
+  "agent PEDESTRIAN" "  dynamics: SingleIntegrator (distribution false)" "  map encoder: none"
+  -- $<TARGET_FILE:trajrt> inspect ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt)
+trajrt_cli_lines_test(inspect_options_json
+  "\"options\": {" "\"agent types\": \"VEHICLE predicted (PEDESTRIAN a neighbour only)\","
+  "\"latent\": \"N=1 x K=25 (25 joint modes)\"," "\"edge influence\": \"attention\","
+  "\"robot future\": \"the VEHICLE robot's next 6 steps (VEHICLE: bidirectional LSTM" "\"joint_latent_modes\": 25,"
+  "\"node_type\": \"VEHICLE\"" "\"options\": {" "\"dynamics\": \"Unicycle (distribution true)"
+  "\"map encoder\": \"3x100x100 patch"
+  -- $<TARGET_FILE:trajrt> inspect --json ${TRAJRT_TEST_MODELS_DIR}/robot.trajrt)
 # Exit code 2 (not 1, not a crash) for a missing file, a non-model file, an unknown command.
 function(trajrt_cli_exit2_test name)
   add_test(NAME cli.exit2_${name} COMMAND sh -c "\"$0\" \"$@\"; test $? -eq 2" $<TARGET_FILE:trajrt> ${ARGN})
@@ -95,6 +133,7 @@ trajrt_runtime_gtest(golden_test runtime/golden_test.cpp)
 trajrt_runtime_gtest(no_allocation_test runtime/no_allocation_test.cpp)
 trajrt_runtime_gtest(predictor_input_errors_test runtime/predictor_input_errors_test.cpp)
 trajrt_runtime_gtest(prediction_outputs_test runtime/prediction_outputs_test.cpp)
+trajrt_runtime_gtest(edge_combine_test runtime/edge_combine_test.cpp)
 trajrt_runtime_gtest(eth_ucy_reader_test data/eth_ucy_reader_test.cpp)
 trajrt_runtime_gtest(trajectron_pickle_reader_test data/trajectron_pickle_reader_test.cpp)
 
@@ -114,6 +153,15 @@ add_test(NAME cli.check_golden_wrong_model
                  --model ${TRAJRT_TEST_MODELS_DIR}/hotel_vel.trajrt
                  --golden ${TRAJRT_SHARED_DIR}/trajectron/goldens/eth_vel/eth_test_biwi_eth.json)
 set_tests_properties(cli.check_golden_wrong_model PROPERTIES FIXTURES_REQUIRED convert_models)
+# A Unicycle golden without its float64 twins is unusable input (exit 2), offline and online.
+foreach(golden goldens/int_ee/synA_curve goldens_online/int_ee/synA_intersection)
+  string(REPLACE "/" "_" name ${golden})
+  add_test(NAME cli.check_golden_without_f64_${name}
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_golden_without_f64.sh ${TRAJRT_PYTHON}
+                   $<TARGET_FILE:trajrt> ${TRAJRT_TEST_MODELS_DIR}/int_ee.trajrt
+                   ${TRAJRT_SHARED_DIR}/trajectron/${golden}.json)
+  set_tests_properties(cli.check_golden_without_f64_${name} PROPERTIES FIXTURES_REQUIRED convert_models)
+endforeach()
 add_test(NAME cli.predict_json
          COMMAND trajrt predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                  --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --json)
@@ -175,6 +223,35 @@ add_test(NAME cli.plot_svg
                  $<TARGET_FILE:trajrt> ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                  ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt ${CMAKE_CURRENT_BINARY_DIR}/eth_137.svg)
 set_tests_properties(cli.plot_svg PROPERTIES FIXTURES_REQUIRED convert_models)
+# The example vehicle scene (examples/vehicle_scene): made by its script, predicted by the
+# robot model (`trajrt predict --json`: the three other cars, not the ego) and drawn by
+# `trajrt plot` with the three map layers under the vehicle boxes and the ego; then the
+# figure the README shows must be what run.sh draws now (same_figure.py: equal up to 0.05 px).
+add_test(NAME examples.vehicle_scene
+         COMMAND sh -c "\"$0\" \"$1\" \"$2\" && p=\"$1/vehicle_scene/prediction.json\" &&
+                        grep -q '\"id\":\"car-west\"' \"$p\" && grep -q '\"id\":\"car-brakes\"' \"$p\" &&
+                        grep -q '\"id\":\"car-turns\"' \"$p\" && ! grep -q '\"id\":\"ego\"' \"$p\" &&
+                        grep -q '<path id=\"map-layer-2\" fill=\"[^\"]*\" fill-opacity=\"0.45\" d=\"M' \"$2\" &&
+                        test $(grep -c '<polygon' \"$2\") -eq 4 && grep -q '>ego</text>' \"$2\" &&
+                        grep -q '>lane divider</text>' \"$2\""
+                 ${CMAKE_SOURCE_DIR}/examples/vehicle_scene/run.sh ${CMAKE_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/vehicle_scene_t8.svg)
+set_tests_properties(examples.vehicle_scene PROPERTIES FIXTURES_REQUIRED convert_models
+                     FIXTURES_SETUP vehicle_scene_figure)
+add_test(NAME examples.vehicle_scene_figure_current
+         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/examples/vehicle_scene/same_figure.py
+                 ${CMAKE_SOURCE_DIR}/docs/results/vehicle_scene_t8.svg ${CMAKE_CURRENT_BINARY_DIR}/vehicle_scene_t8.svg)
+set_tests_properties(examples.vehicle_scene_figure_current PROPERTIES FIXTURES_REQUIRED vehicle_scene_figure)
+# A JSON scene without a map (the ETH test scene): the same drawing as the raw file, no map layers.
+add_test(NAME cli.plot_json_scene
+         COMMAND sh -c "\"$0\" plot --model \"$1\" --data \"$2\" --t 7 -o \"$3\" && grep -q '<polyline' \"$3\" &&
+                        ! grep -q 'map-layer' \"$3\""
+                 $<TARGET_FILE:trajrt> ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/eth_t137_scene.json ${CMAKE_CURRENT_BINARY_DIR}/eth_t137_json.svg)
+set_tests_properties(cli.plot_json_scene PROPERTIES FIXTURES_REQUIRED convert_models)
+trajrt_cli_exit2_test(plot_json_derivative plot --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
+                      --data ${CMAKE_CURRENT_SOURCE_DIR}/data/eth_t137_scene.json --t 7 -o ${CMAKE_CURRENT_BINARY_DIR}/plot_json_derivative.svg
+                      --derivative causal)
 add_test(NAME cli.bench_json
          COMMAND trajrt bench --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt --agents 4 --output modes
                  --iterations 5 --threads 2 --json)
@@ -221,8 +298,12 @@ set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^trajrt ${P
 trajrt_runtime_gtest(nuscenes_golden_test runtime/nuscenes_golden_test.cpp)
 trajrt_runtime_gtest(mode_pruning_test runtime/mode_pruning_test.cpp)
 trajrt_runtime_gtest(graph_rewrites_test runtime/graph_rewrites_test.cpp)
-# The rewrite test drives GraphExecutor, an internal of the runtime.
+trajrt_runtime_gtest(stack_birnn_test runtime/stack_birnn_test.cpp)
+# These tests drive GraphExecutor, an internal of the runtime.
 target_include_directories(graph_rewrites_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+target_include_directories(stack_birnn_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+trajrt_runtime_gtest(map_patch_test runtime/map_patch_test.cpp)
+target_include_directories(map_patch_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 
 # ---------------------------------------------------------------- online
 # Streaming prediction: incremental mode against the original's online goldens, window

@@ -13,9 +13,8 @@
 
 #include "commands.h"
 #include "eth_ucy_reader.h"
-#include "json_scene_reader.h"
+#include "scene_file.h"
 #include "online_predict.h"
-#include "trajectron_pickle_reader.h"
 #include "trajrt/predictor.h"
 
 namespace trajrt::cli {
@@ -51,27 +50,6 @@ void print_help(std::ostream& os) {
         "  --json             last line: {\"t\": T, \"agents\": [{\"id\", \"type\", \"ml\": [[x, y], ...],\n"
         "                     \"modes\": [{\"p\", \"traj\"}, ...]}, ...]} (modes in latent order)\n"
         "  --help             show this help\n";
-}
-
-enum class DataKind { raw, json, pickle };
-
-DataKind data_kind(const std::string& path) {
-  if (data::is_trajectron_pickle_path(path)) return DataKind::pickle;
-  const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
-  return json ? DataKind::json : DataKind::raw;
-}
-
-// The scene --data names: scene `scene_index` of a pickle, or the JSON or raw file.
-Result<data::OwnedScene> read_scene(const std::string& path, DataKind kind, data::Derivative derivative, double dt,
-                                    long scene_index) {
-  if (kind == DataKind::json) return data::read_json_scene(path);
-  if (kind == DataKind::raw) return data::read_eth_ucy(path, derivative, dt);
-  auto scenes = data::read_trajectron_pickle(path);
-  if (!scenes.ok()) return scenes.status();
-  if (scene_index >= static_cast<long>(scenes->size()))
-    return Status::InvalidArgument(path + " holds " + std::to_string(scenes->size()) + " scenes; --scene " +
-                                   std::to_string(scene_index) + " is not one of them");
-  return std::move((*scenes)[static_cast<size_t>(scene_index)]);
 }
 
 void print_path(const float* p, int horizon) {
@@ -164,17 +142,17 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt predict: " << model.status() << "\n";
     return kExitUsage;
   }
-  const DataKind kind = data_kind(data_path);
-  if (kind != DataKind::raw && have_derivative) {
+  const data::SceneFileKind kind = data::scene_file_kind(data_path);
+  if (kind != data::SceneFileKind::raw && have_derivative) {
     std::cerr << "trajrt predict: --derivative applies to raw ETH/UCY files; a "
-              << (kind == DataKind::json ? "JSON scene" : "Trajectron++ pickle") << " carries its states\n";
+              << (kind == data::SceneFileKind::json ? "JSON scene" : "Trajectron++ pickle") << " carries its states\n";
     return kExitUsage;
   }
-  if (kind != DataKind::pickle && have_scene) {
+  if (kind != data::SceneFileKind::pickle && have_scene) {
     std::cerr << "trajrt predict: --scene picks a scene of a .pkl environment\n";
     return kExitUsage;
   }
-  auto scene = read_scene(data_path, kind, derivative, (*model)->environment.dt, scene_index);
+  auto scene = data::read_scene_file(data_path, derivative, (*model)->environment.dt, static_cast<size_t>(scene_index));
   if (!scene.ok()) {
     std::cerr << "trajrt predict: " << scene.status() << "\n";
     return kExitUsage;
@@ -202,7 +180,7 @@ int run(int argc, char** argv) {
   std::unique_ptr<OnlinePredictor> online;  // --online: its scene view names the predicted agents
   Status s = online_arg.empty() ? (*predictor)->predict(view, static_cast<int>(t), request, out)
                                 : cli::stream_and_predict(*model, view, static_cast<int>(t), online_mode,
-                                                          kind == DataKind::raw && derivative == data::Derivative::causal,
+                                                          kind == data::SceneFileKind::raw && derivative == data::Derivative::causal,
                                                           request, online, out);
   if (s.ok() && online) view = online->scene_view();
   if (!s.ok()) {
