@@ -398,8 +398,8 @@ int parse_args(int argc, char** argv, PlotArgs& a) {
     std::cerr << "trajrt plot: --model, --data, --t and -o are required (--derivative central|causal)\n";
     return kExitUsage;
   }
-  if (a.have_derivative && data::is_json_scene_path(a.data_path)) {
-    std::cerr << "trajrt plot: --derivative applies to raw ETH/UCY files; a JSON scene carries its states\n";
+  if (a.have_derivative && data::scene_file_kind(a.data_path) != data::SceneFileKind::raw) {
+    std::cerr << "trajrt plot: --derivative applies to raw ETH/UCY files; a JSON scene or .pkl carries its states\n";
     return kExitUsage;
   }
   return -1;
