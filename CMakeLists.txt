@@ -39,6 +39,7 @@ add_subdirectory(tools/cli)
 add_subdirectory(bench)
 include(TrajrtPackage)     # libtrajrt.{so,a}, install rules, CMake + pkg-config package
 add_subdirectory(tests)
+add_subdirectory(python)   # the Python package trajrt (option TRAJRT_PYTHON_PACKAGE)
 if(TRAJRT_FUZZ)
   add_subdirectory(fuzz)   # libFuzzer targets (cmake/TrajrtFuzz.cmake)
 endif()

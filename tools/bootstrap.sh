@@ -10,6 +10,7 @@ packages=(
   libflatbuffers-dev flatbuffers-compiler
   libbenchmark-dev libgtest-dev
   python3-torch python3-flatbuffers python3-numpy
+  python3-dev pybind11-dev python3-pytest python3-distributed
   nlohmann-json3-dev
   clang libclang-rt-14-dev
 )

@@ -218,6 +218,14 @@ Result<std::shared_ptr<const Model>> Model::from_file(std::unique_ptr<ModelFile>
   }
 }
 
+int condition_size(const AgentModel& agent) {
+  const int v = agent.encoder.find_output(ValueRole::Condition);
+  if (v < 0) return -1;
+  int size = 1;
+  for (int d : agent.encoder.values[static_cast<size_t>(v)].shape) size *= d;
+  return size;
+}
+
 const AgentModel* Model::find_agent(std::string_view node_type) const {
   for (const AgentModel& a : agents) {
     if (a.node_type == node_type) return &a;

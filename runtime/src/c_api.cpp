@@ -199,15 +199,8 @@ trajrt_status trajrt_predictor_create(const trajrt_model* model, const trajrt_pr
     p->last_request.most_likely = false;  // nothing predicted yet
     p->tracks.resize(po.max_agents);
     p->only_agents.resize(po.max_agents);
-    for (const trajrt::AgentModel& agent : p->model->agents) {
-      int size = -1;
-      const int v = agent.encoder.find_output(trajrt::ValueRole::Condition);
-      if (v >= 0) {
-        size = 1;
-        for (int d : agent.encoder.values[static_cast<size_t>(v)].shape) size *= d;
-      }
-      p->condition_size.push_back(size);
-    }
+    for (const trajrt::AgentModel& agent : p->model->agents)
+      p->condition_size.push_back(trajrt::condition_size(agent));
     p->last_error.reserve(256);
     *out = p.release();
     return {};

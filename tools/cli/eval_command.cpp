@@ -9,7 +9,6 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -18,13 +17,13 @@
 #include <vector>
 
 #include "commands.h"
+#include "datasets.h"
 #include "eth_ucy_reader.h"
+#include "eval_json.h"
 #include "evaluation.h"
 
 namespace trajrt::cli {
 namespace {
-
-namespace fs = std::filesystem;
 
 std::atomic<bool> g_stop{false};
 void on_interrupt(int) { g_stop = true; }
@@ -57,74 +56,6 @@ void print_help(std::ostream& os) {
         "\n"
         "A progress bar goes to stderr when it is a terminal. Ctrl-C stops after the current\n"
         "timestep and reports what was evaluated (exit status 130).\n";
-}
-
-struct Dataset {
-  std::string name;
-  std::vector<std::string> files;
-};
-
-// The data sets --data names: a file, a folder of .txt files, or a root of data set folders.
-std::vector<Dataset> find_datasets(const std::string& path, std::string& error) {
-  std::error_code ec;
-  auto txt_files = [&](const fs::path& dir) {
-    std::vector<std::string> out;
-    for (const auto& e : fs::directory_iterator(dir, ec))
-      if (e.is_regular_file() && e.path().extension() == ".txt") out.push_back(e.path().string());
-    std::sort(out.begin(), out.end());
-    return out;
-  };
-  auto name_of = [](const fs::path& dir) {
-    return dir.filename() == "test" && dir.has_parent_path() ? dir.parent_path().filename().string()
-                                                             : dir.filename().string();
-  };
-  const fs::path p(path);
-  if (fs::is_regular_file(p, ec)) return {{name_of(p.parent_path()), {p.string()}}};
-  if (!fs::is_directory(p, ec)) {
-    error = "no such file or folder: " + path;
-    return {};
-  }
-  if (auto files = txt_files(p); !files.empty()) return {{name_of(p), files}};
-  std::vector<Dataset> out;
-  for (const char* d : {"eth", "hotel", "univ", "zara1", "zara2"}) {
-    const fs::path test = p / d / "test";
-    if (fs::is_directory(test, ec))
-      if (auto files = txt_files(test); !files.empty()) out.push_back({d, files});
-  }
-  if (out.empty()) error = path + " holds no .txt tracker files nor eth/hotel/univ/zara1/zara2 test folders";
-  return out;
-}
-
-struct Columns {
-  bool ml, bo20, kde, pruned;
-};
-
-double kept_mean(const eval::EvalResult& r) {
-  double sum = 0, n = 0;
-  for (size_t k = 0; k < r.kept_modes_histogram.size(); ++k)
-    sum += static_cast<double>(k * r.kept_modes_histogram[k]), n += static_cast<double>(r.kept_modes_histogram[k]);
-  return n > 0 ? sum / n : 0.0;
-}
-
-nlohmann::ordered_json to_json(const eval::EvalResult& r, const Columns& c) {
-  nlohmann::ordered_json j;
-  auto put = [&](const char* key, const eval::MetricStats& m) {
-    j[key] = m.mean();
-    j[std::string(key) + "_se"] = m.standard_error();
-  };
-  if (c.ml) put("ml_ade", r.ml_ade), put("ml_fde", r.ml_fde), put("mlz_ade", r.mlz_ade), put("mlz_fde", r.mlz_fde);
-  if (c.bo20) put("bo20_ade", r.bo20_ade), put("bo20_fde", r.bo20_fde);
-  if (c.kde) put("kde_nll", r.kde_nll);
-  if (c.pruned && c.ml) {
-    j["kept_modes_mean"] = kept_mean(r);
-    size_t last = 0;
-    for (size_t k = 0; k < r.kept_modes_histogram.size(); ++k)
-      if (r.kept_modes_histogram[k]) last = k;
-    j["kept_modes_histogram"] = std::vector<size_t>(r.kept_modes_histogram.begin(),
-                                                    r.kept_modes_histogram.begin() + static_cast<long>(last) + 1);
-  }
-  j["n"] = r.n;
-  return j;
 }
 
 std::string fmt(double v, int prec = 4) {
@@ -219,9 +150,9 @@ int run(int argc, char** argv) {
       }
     }
   }
-  const Columns columns{options.ml, options.bo20, options.kde, prune_mass > 0 || prune_topk > 0};
+  const eval::Columns columns = eval::columns_of(options);
   std::string error;
-  const std::vector<Dataset> datasets = find_datasets(data_arg, error);
+  const std::vector<eval::Dataset> datasets = eval::find_datasets(data_arg, error);
   if (datasets.empty()) {
     std::cerr << "trajrt eval: " << error << "\n";
     return kExitUsage;
@@ -229,7 +160,7 @@ int run(int argc, char** argv) {
 
   std::signal(SIGINT, on_interrupt);
   std::vector<eval::EvalResult> results;
-  for (const Dataset& ds : datasets) {
+  for (const eval::Dataset& ds : datasets) {
     std::string model_path = model_arg;
     if (auto at = model_path.find("{dataset}"); at != std::string::npos) model_path.replace(at, 9, ds.name);
     auto model = Model::load(model_path);
@@ -330,10 +261,10 @@ int run(int argc, char** argv) {
   if (json) {
     nlohmann::ordered_json j;
     if (!several) {
-      j = to_json(results[0], columns);
+      j = eval::to_json(results[0], columns);
     } else {
       nlohmann::ordered_json per;
-      for (const auto& r : results) per[r.name] = to_json(r, columns);
+      for (const auto& r : results) per[r.name] = eval::to_json(r, columns);
       j = nlohmann::ordered_json::object();
       // Averages of the per-data-set means (as the paper's table); their standard errors combine.
       for (auto it = per[results[0].name].begin(); it != per[results[0].name].end(); ++it) {

@@ -2,7 +2,10 @@
 add_library(trajrt_eval STATIC
   gmm_mode.cpp
   kde.cpp
-  evaluation.cpp)
+  evaluation.cpp
+  datasets.cpp
+  eval_json.cpp)
 target_include_directories(trajrt_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trajrt_eval PUBLIC trajrt_runtime trajrt_data)
 trajrt_enable_warnings(trajrt_eval)
+target_link_libraries(trajrt_eval PUBLIC nlohmann_json::nlohmann_json)

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -60,6 +61,26 @@ struct EvalResult {
   std::vector<size_t> kept_modes_histogram = std::vector<size_t>(65, 0);
   void merge(const EvalResult& o);
 };
+
+// One node-timestep's metric values, the unit EvalResult's sums are built from. Metrics the
+// options did not ask for are NaN (kept_modes -1).
+struct NodeMetrics {
+  size_t scene_index = 0;  // the agent's index in the scene
+  double ml_ade = NAN, ml_fde = NAN, mlz_ade = NAN, mlz_fde = NAN;
+  double bo20_ade = NAN, bo20_fde = NAN, kde_nll = NAN;
+  int kept_modes = -1;     // latent modes kept (ML pass)
+};
+
+// Evaluates every eligible node at timestep t of one scene into `nodes` (cleared first; in
+// the order evaluate_scene adds them). The sampled passes are seeded from (options.seed,
+// scene_index, t) alone, so any subset of timesteps, evaluated anywhere in any order,
+// reproduces the single-process values bit for bit.
+Status evaluate_timestep(Predictor& predictor, Prediction& out, const data::OwnedScene& scene, size_t scene_index,
+                         int t, const EvalOptions& options, std::vector<NodeMetrics>& nodes);
+
+// Adds one node-timestep to `result` (the metrics the options ask for). Adding the nodes of
+// every timestep in scene, timestep, node order gives exactly evaluate_scene's sums.
+void accumulate(const NodeMetrics& node, const EvalOptions& options, EvalResult& result);
 
 // Progress: (timesteps done, timesteps in all scenes of this call).
 using Progress = std::function<void(size_t, size_t)>;

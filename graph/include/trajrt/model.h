@@ -144,6 +144,10 @@ struct AgentModel {
   std::optional<MapEncoderDef> map_encoder;
 };
 
+// Size of the condition vector x the agent's encoder outputs (what
+// PredictRequest::keep_condition copies), -1 when its encoder has none.
+int condition_size(const AgentModel& agent);
+
 struct NodeTypeDef {
   std::string name;
   std::vector<StateDim> state;
