@@ -7,7 +7,8 @@
 #                                  (Debian's python finds it there for P = /usr)
 #
 # Built with Debian's /usr/bin/python3 (TRAJRT_PYTHON) and pybind11-dev; ON by
-# default when both are found.
+# default when both are found, OFF by default in sanitizer and fuzz builds (an
+# instrumented extension cannot load into an uninstrumented python).
 set(Python_EXECUTABLE ${TRAJRT_PYTHON})
 find_package(Python 3 COMPONENTS Interpreter Development.Module)
 set(PYBIND11_FINDPYTHON ON)
@@ -18,7 +19,11 @@ set(_trajrt_python_found OFF)
 if(Python_FOUND AND pybind11_FOUND)
   set(_trajrt_python_found ON)
 endif()
-option(TRAJRT_PYTHON_PACKAGE "Build the Python package trajrt (pybind11)" ${_trajrt_python_found})
+set(_trajrt_python_default ${_trajrt_python_found})
+if(TRAJRT_SANITIZE OR TRAJRT_SANITIZE_THREAD OR TRAJRT_FUZZ)
+  set(_trajrt_python_default OFF)
+endif()
+option(TRAJRT_PYTHON_PACKAGE "Build the Python package trajrt (pybind11)" ${_trajrt_python_default})
 if(NOT TRAJRT_PYTHON_PACKAGE)
   message(STATUS "trajrt: Python package off (pybind11 found: ${pybind11_FOUND}, Python dev: ${Python_FOUND})")
   return()

@@ -48,6 +48,18 @@ cc -std=c99 -o "$prefix/c_consumer_pc" examples/c_consumer/main.c $flags -lm
 LD_LIBRARY_PATH="$prefix/lib" "$prefix/c_consumer_pc" build/models/eth_vel.trajrt >/dev/null
 "$prefix/bin/trajrt" --help >/dev/null
 "$prefix/bin/trajrt-convert" --help >/dev/null
+# The Python package from the prefix (P/lib/python3/dist-packages), with its converter.
+PYTHONPATH="$prefix/lib/python3/dist-packages" /usr/bin/python3 - build/models/eth_vel.trajrt "$prefix" <<'PY'
+import os, sys
+import trajrt
+assert trajrt.__file__.startswith(sys.argv[2]), trajrt.__file__
+model = trajrt.Model.load(sys.argv[1])
+track = [[0.1 * i, 0.0, 0.25, 0.0, 0.0, 0.0] for i in range(8)]
+out = trajrt.Predictor(model).predict([("ped", "PEDESTRIAN", 0, track)], 7, all_modes=True, dt=model.dt)
+assert out.ml.shape == (1, 12, 2) and out.modes.shape[:2] == (1, out.num_modes)
+assert any(os.path.isdir(os.path.join(p, "trajrt_convert")) for p in trajrt._converter_pythonpath())
+print("python: trajrt from", os.path.dirname(trajrt.__file__))
+PY
 
 step "sanitizer build (build-asan/)"
 cmake -S . -B build-asan -DTRAJRT_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
