@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <mutex>
 #include <numeric>
 #include <string>
 #include <utility>
@@ -75,6 +76,7 @@ class Evaluator {
     Status s;
     {
       py::gil_scoped_release release;
+      std::lock_guard<std::mutex> lock(mutex_);  // one call at a time (one predictor)
       s = evaluate_into(timesteps, rows);
     }
     check(std::move(s));
@@ -102,6 +104,7 @@ class Evaluator {
   std::vector<data::OwnedScene> scenes_;
   std::unique_ptr<Predictor> predictor_;
   Prediction out_;
+  std::mutex mutex_;
 };
 
 // Records (rows of any shards, any order of timesteps) -> `trajrt eval --json`'s object as text.

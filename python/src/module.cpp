@@ -7,6 +7,7 @@
 #include <pybind11/stl.h>
 
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -69,18 +70,25 @@ RequestArgs make_request(bool most_likely, bool all_modes, bool most_likely_dist
   py::arg("keep_condition") = false, py::arg("prune_mass") = 0.0, py::arg("prune_topk") = 0,                \
   py::arg("prune_sampling") = false, py::arg("only_agents") = py::none()
 
+// The fields PredictorOptions and OnlineOptions share; kernel_path points into the caller's string.
+template <typename Options>
+void set_common_options(Options& o, size_t max_agents, size_t max_neighbors, int max_samples, int threads,
+                        size_t decoder_tile_rows, const std::optional<std::string>& kernel_path) {
+  o.max_agents = max_agents;
+  o.max_neighbors = max_neighbors;
+  o.max_samples = max_samples;
+  o.threads = threads;
+  o.decoder_tile_rows = decoder_tile_rows;
+  o.kernel_path = kernel_path ? kernel_path->c_str() : nullptr;
+}
+
 class PyPredictor {
  public:
   PyPredictor(PyModelPtr model, size_t max_agents, size_t max_neighbors, int max_samples, int threads,
               size_t decoder_tile_rows, std::optional<std::string> kernel_path)
       : model_(std::move(model)), kernel_path_(std::move(kernel_path)) {
     PredictorOptions o;
-    o.max_agents = max_agents;
-    o.max_neighbors = max_neighbors;
-    o.max_samples = max_samples;
-    o.threads = threads;
-    o.decoder_tile_rows = decoder_tile_rows;
-    o.kernel_path = kernel_path_ ? kernel_path_->c_str() : nullptr;
+    set_common_options(o, max_agents, max_neighbors, max_samples, threads, decoder_tile_rows, kernel_path_);
     predictor_ = take(Predictor::create(model_, o));
     out_ = predictor_->make_prediction();
   }
@@ -88,8 +96,12 @@ class PyPredictor {
   py::dict predict(const PyScene& scene, int t, const RequestArgs& args) {
     const Scene view = scene.owned.scene();
     Status s;
+    // One call at a time (the predictor owns its arena and out_), taken without the GIL;
+    // held until out_ is copied.
+    std::unique_lock<std::mutex> lock(mutex_, std::defer_lock);
     {
       py::gil_scoped_release release;
+      lock.lock();
       s = predictor_->predict(view, t, args.request, out_);
     }
     check(std::move(s));
@@ -105,6 +117,7 @@ class PyPredictor {
   std::optional<std::string> kernel_path_;  // PredictorOptions::kernel_path points into it
   std::unique_ptr<Predictor> predictor_;
   Prediction out_;
+  std::mutex mutex_;
 };
 
 class PyOnlinePredictor {
@@ -115,13 +128,8 @@ class PyOnlinePredictor {
       : model_(std::move(model)), kernel_path_(std::move(kernel_path)) {
     OnlineOptions o;
     if (!parse_online_encoder(encoder, o.encoder)) invalid("encoder must be 'window' or 'incremental', not '" + encoder + "'");
-    o.max_agents = max_agents;
-    o.max_neighbors = max_neighbors;
-    o.max_samples = max_samples;
-    o.decoder_tile_rows = decoder_tile_rows;
-    o.threads = threads;
+    set_common_options(o, max_agents, max_neighbors, max_samples, threads, decoder_tile_rows, kernel_path_);
     o.max_id_length = max_id_length;
-    o.kernel_path = kernel_path_ ? kernel_path_->c_str() : nullptr;
     online_ = take(OnlinePredictor::create(model_, o));
     out_ = online_->make_prediction();
   }
@@ -131,6 +139,7 @@ class PyOnlinePredictor {
     Status s;
     {
       py::gil_scoped_release release;
+      std::lock_guard<std::mutex> lock(mutex_);
       s = online_->step(t, frame.frame());
     }
     check(std::move(s));
@@ -138,14 +147,22 @@ class PyOnlinePredictor {
 
   py::dict predict(const RequestArgs& args) {
     Status s;
+    std::unique_lock<std::mutex> lock(mutex_, std::defer_lock);  // as PyPredictor::predict
     {
       py::gil_scoped_release release;
+      lock.lock();
       s = online_->predict(args.request, out_);
     }
     check(std::move(s));
     std::vector<std::string> ids;
     for (size_t a = 0; a < out_.num_agents(); ++a) ids.emplace_back(online_->agent_id(out_.agent(a).scene_index));
     return prediction_to_dict(*model_, out_, args.request, ids);
+  }
+
+  void reset() {
+    py::gil_scoped_release release;
+    std::lock_guard<std::mutex> lock(mutex_);
+    online_->reset();
   }
 
   OnlinePredictor& online() { return *online_; }
@@ -155,6 +172,7 @@ class PyOnlinePredictor {
   std::optional<std::string> kernel_path_;
   std::unique_ptr<OnlinePredictor> online_;
   Prediction out_;
+  std::mutex mutex_;  // one call at a time, as PyPredictor
 };
 
 void bind_model(py::module_& m) {
@@ -235,7 +253,7 @@ void bind_predictors(py::module_& m) {
                          double pm, int pk, bool ps, const std::optional<std::vector<size_t>>& only) {
         return p.predict(make_request(ml, modes, mld, full, ns, seed, cond, pm, pk, ps, only));
       }, TRAJRT_REQUEST_ARGS)
-      .def("reset", [](PyOnlinePredictor& p) { p.online().reset(); })
+      .def("reset", &PyOnlinePredictor::reset)
       .def_property_readonly("num_tracked", [](PyOnlinePredictor& p) { return p.online().num_tracked(); })
       .def_property_readonly("last_t", [](PyOnlinePredictor& p) { return p.online().last_t(); });
 }

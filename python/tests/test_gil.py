@@ -2,6 +2,8 @@
 import threading
 import time
 
+import numpy as np
+
 import trajrt
 
 
@@ -31,3 +33,20 @@ def test_second_thread_progresses_during_predict(predictor, eth_scene):
     # could tick only between them (about once per round). Released, it ticks every
     # millisecond or so throughout.
     assert len(ticks) >= 5 * rounds + 20, (len(ticks), rounds, one, elapsed)
+
+
+def test_threads_sharing_a_predictor_take_turns(predictor, eth_scene):
+    ref = predictor.predict(eth_scene, 960, all_modes=True, num_samples=50, seed=4)
+    results = [None] * 4
+
+    def run(i):
+        results[i] = predictor.predict(eth_scene, 960, all_modes=True, num_samples=50, seed=4)
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(4)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    for out in results:
+        np.testing.assert_array_equal(out.modes, ref.modes)
+        np.testing.assert_array_equal(out.samples, ref.samples)

@@ -78,6 +78,13 @@ class Prediction:
         return f"<trajrt.Prediction {len(self)} agents, {', '.join(shown)}>"
 
 
+def _error(code, message):
+    """A trajrt.Error as the binding raises them (code, message, "code: message")."""
+    err = Error(f"{code}: {message}")
+    err.code, err.message = code, message
+    return err
+
+
 def as_scene(scene, dt=None, base_dir="."):
     """A trajrt.Scene from what the caller has.
 
@@ -93,7 +100,7 @@ def as_scene(scene, dt=None, base_dir="."):
     if isinstance(scene, dict):
         return Scene.from_json(json.dumps(scene, default=_json_default), base_dir, "<dict>")
     if dt is None:
-        raise Error("invalid_argument: a list of agents needs dt")
+        raise _error("invalid_argument", "a scene given as a list of agents needs dt")
     return Scene.from_agents(list(scene), float(dt))
 
 
@@ -266,7 +273,5 @@ def convert(checkpoint, config, env, out, *, dump_tensors=None, python=None):
     proc = subprocess.run(cmd, env=env_vars, capture_output=True, text=True)
     if proc.returncode != 0:
         message = (proc.stderr.strip() or proc.stdout.strip() or f"exit code {proc.returncode}").splitlines()[-1]
-        err = Error(f"invalid_argument: {message}")
-        err.code, err.message = "invalid_argument", message
-        raise err
+        raise _error("invalid_argument", message)
     return os.fspath(out)

@@ -132,12 +132,16 @@ Status evaluate_timestep(Predictor& predictor, Prediction& out, const data::Owne
       path_errors(out.most_likely(a), gt.data(), ph, rec.mlz_ade, rec.mlz_fde);
     }
   }
-  if (options.bo20) {
+  // A sampled pass: n samples seeded from (seed, scene, t, pass) alone.
+  auto predict_samples = [&](int n, uint64_t pass) {
     request.most_likely = false;
     request.all_modes = false;
-    request.num_samples = options.best_of;
-    request.seed = mix_seed(options.seed, scene_index, static_cast<uint64_t>(t), 1);
-    TRAJRT_RETURN_IF_ERROR(predictor.predict(view, t, request, out));
+    request.num_samples = n;
+    request.seed = mix_seed(options.seed, scene_index, static_cast<uint64_t>(t), pass);
+    return predictor.predict(view, t, request, out);
+  };
+  if (options.bo20) {
+    TRAJRT_RETURN_IF_ERROR(predict_samples(options.best_of, 1));
     for (size_t a = 0; a < out.num_agents(); ++a) {
       ground_truth(out.agent(a).scene_index);
       double best_ade = INFINITY, best_fde = INFINITY;
@@ -152,11 +156,7 @@ Status evaluate_timestep(Predictor& predictor, Prediction& out, const data::Owne
     }
   }
   if (options.kde) {
-    request.most_likely = false;
-    request.all_modes = false;
-    request.num_samples = options.kde_samples;
-    request.seed = mix_seed(options.seed, scene_index, static_cast<uint64_t>(t), 2);
-    TRAJRT_RETURN_IF_ERROR(predictor.predict(view, t, request, out));
+    TRAJRT_RETURN_IF_ERROR(predict_samples(options.kde_samples, 2));
     step_points.resize(static_cast<size_t>(out.num_samples()) * 2);
     for (size_t a = 0; a < out.num_agents(); ++a) {
       ground_truth(out.agent(a).scene_index);
