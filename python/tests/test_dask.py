@@ -1,7 +1,5 @@
 """trajrt.dask.evaluate on a 2-process LocalCluster equals `trajrt eval --json` exactly."""
-import pytest
-
-distributed = pytest.importorskip("distributed")  # python3-distributed (tools/bootstrap.sh)
+import distributed  # python3-distributed (tools/bootstrap.sh): missing fails, never skips
 
 import trajrt.dask
 
