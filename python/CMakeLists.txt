@@ -72,5 +72,8 @@ add_test(NAME python.pytest
                  PYTHONPATH=${CMAKE_BINARY_DIR}/python-package
                  TRAJRT_BUILD_DIR=${CMAKE_BINARY_DIR}
                  TRAJRT_SHARED_DIR=${TRAJRT_SHARED_DIR}
-                 ${TRAJRT_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+                 ${TRAJRT_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
+         # `python -m` puts the working folder first on sys.path: not build/python, whose
+         # `trajrt` is the converter's generated FlatBuffers package (trajrt.fb).
+         WORKING_DIRECTORY ${CMAKE_BINARY_DIR}/python-package)
 set_tests_properties(python.pytest PROPERTIES FIXTURES_REQUIRED convert_models LABELS python TIMEOUT 900)

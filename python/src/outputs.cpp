@@ -19,7 +19,7 @@ py::array_t<T> empty(std::vector<py::ssize_t> shape) {
   return py::array_t<T>(shape);
 }
 
-// One array of shape `shape` copied from `count` contiguous floats at `src`.
+// One array of shape `shape` copied from as many contiguous floats at `src`.
 py::array_t<float> copy_floats(const float* src, std::vector<py::ssize_t> shape) {
   py::array_t<float> a = empty<float>(std::move(shape));
   if (a.size() > 0) std::memcpy(a.mutable_data(), src, static_cast<size_t>(a.size()) * sizeof(float));

@@ -11,9 +11,12 @@ from conftest import BUILD_DIR, SHARED_DIR
 SRC = os.path.join(SHARED_DIR, "trajectron", "models", "eth_vel")
 
 
-def test_convert_matches_convert_all(tmp_path):
+def test_convert_matches_convert_all(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # a relative output path names the caller's folder
+    written = trajrt.convert(os.path.join(SRC, "model_registrar-100.pt"), os.path.join(SRC, "config.json"), "eth_ucy",
+                             "eth_vel.trajrt")
     out = tmp_path / "eth_vel.trajrt"
-    trajrt.convert(os.path.join(SRC, "model_registrar-100.pt"), os.path.join(SRC, "config.json"), "eth_ucy", str(out))
+    assert written == str(out)
     assert out.read_bytes() == open(os.path.join(BUILD_DIR, "models", "eth_vel.trajrt"), "rb").read()
     model = trajrt.Model.load(str(out))
     assert model.agent_types == ["PEDESTRIAN"]

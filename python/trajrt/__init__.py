@@ -264,14 +264,19 @@ def convert(checkpoint, config, env, out, *, dump_tensors=None, python=None):
     """
     if python is None:
         python = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
-    cmd = [python, "-m", "trajrt_convert", os.fspath(checkpoint), os.fspath(config), "--env", os.fspath(env),
-           "-o", os.fspath(out), "-q"]
+    path = lambda p: os.path.abspath(os.fspath(p))  # the child runs in another folder
+    cmd = [python, "-m", "trajrt_convert", path(checkpoint), path(config), "--env",
+           path(env) if os.path.exists(os.fspath(env)) else os.fspath(env), "-o", path(out), "-q"]
     if dump_tensors is not None:
-        cmd += ["--dump-tensors", os.fspath(dump_tensors)]
+        cmd += ["--dump-tensors", path(dump_tensors)]
+    converter = _converter_pythonpath()
     env_vars = dict(os.environ)
-    env_vars["PYTHONPATH"] = os.pathsep.join(_converter_pythonpath() + [p for p in [os.environ.get("PYTHONPATH")] if p])
-    proc = subprocess.run(cmd, env=env_vars, capture_output=True, text=True)
+    env_vars["PYTHONPATH"] = os.pathsep.join(converter + [p for p in [os.environ.get("PYTHONPATH")] if p])
+    # `python -m` puts its working folder first on sys.path, where a folder named trajrt (this
+    # package's, beside the caller) would hide the converter's generated trajrt.fb: run it in
+    # the folder that holds trajrt.fb.
+    proc = subprocess.run(cmd, env=env_vars, cwd=converter[-1], capture_output=True, text=True)
     if proc.returncode != 0:
         message = (proc.stderr.strip() or proc.stdout.strip() or f"exit code {proc.returncode}").splitlines()[-1]
         raise _error("invalid_argument", message)
-    return os.fspath(out)
+    return path(out)
