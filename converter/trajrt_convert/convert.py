@@ -1,13 +1,14 @@
 """Conversion pipeline: read config + environment + checkpoint, check, build graphs, write."""
 import hashlib
 import json
+import math
 import os
 import struct
 
 from . import CONVERTER_VERSION
 from .checkpoint import CheckpointError, load_registrar
 from .environments import EnvironmentError_, load_environment, standardization
-from .graph_builder import AgentBuilder, EDGE_INFLUENCE_COMBINE, EDGE_STATE_COMBINE, state_layout
+from .graph_builder import AgentBuilder, refuse_unrunnable, state_layout
 from .params import ConversionError, ParamStore
 from .writer import write_model
 
@@ -21,6 +22,10 @@ REQUIRED_CONFIG_KEYS = ("state", "pred_state", "dynamic", "prediction_horizon", 
                         "edge_removal_filter", "incl_robot_node", "use_map_encoding")
 
 
+# K^N joint latent modes at most (the loader's limit, graph/src/validate_model.cpp).
+MAX_JOINT_MODES = 1024
+
+
 def _sha256(path):
     h = hashlib.sha256()
     with open(path, "rb") as f:
@@ -29,20 +34,56 @@ def _sha256(path):
     return h.hexdigest()
 
 
+# How the model file records the combine methods. Only some of them run (see _refuse_unrunnable).
+STATE_COMBINE_ENUM = {"sum": "Sum", "mean": "Mean", "max": "Max"}
+INFLUENCE_COMBINE_ENUM = {"attention": "Attention", "sum": "Sum", "mean": "Mean", "max": "Max", "bi-rnn": "BiRnn"}
+
+
 def _check_config(c):
     missing = [k for k in REQUIRED_CONFIG_KEYS if k not in c]
     if missing:
         raise ConversionError(f"config.json lacks {', '.join(missing)}")
     if c["dynamic_edges"] not in ("yes", "no"):
         raise ConversionError(f"dynamic_edges '{c['dynamic_edges']}' is not 'yes' or 'no'")
-    if c["edge_influence_combine_method"] not in EDGE_INFLUENCE_COMBINE:
+    if c["edge_influence_combine_method"] not in INFLUENCE_COMBINE_ENUM:
         raise ConversionError(f"unknown edge_influence_combine_method '{c['edge_influence_combine_method']}'")
-    if c["edge_state_combine_method"] not in EDGE_STATE_COMBINE:
-        raise ConversionError(f"unknown edge_state_combine_method '{c['edge_state_combine_method']}'")
-    if c.get("override_attention_radius"):
-        raise ConversionError("override_attention_radius is set: give the radii in an --env JSON file instead")
-    if int(c["N"]) != 1:
-        raise ConversionError(f"N = {c['N']}: trajrt supports one categorical latent (N = 1)")
+    refuse_unrunnable(c)
+    if c["edge_state_combine_method"] not in STATE_COMBINE_ENUM:
+        raise ConversionError(f"edge_state_combine_method '{c['edge_state_combine_method']}' has no value in "
+                              f"the trajrt model file (one of: {', '.join(STATE_COMBINE_ENUM)})")
+    if int(c["N"]) < 1 or int(c["K"]) < 1:
+        raise ConversionError(f"N = {c['N']}, K = {c['K']}: the latent needs N >= 1 and K >= 1")
+    if int(c["K"]) ** int(c["N"]) > MAX_JOINT_MODES:
+        raise ConversionError(f"K^N = {c['K']}^{c['N']} joint latent modes: trajrt decodes at most {MAX_JOINT_MODES}")
+
+
+def _override_attention_radii(env, overrides):
+    """What the original's train.py and evaluate.py do with config["override_attention_radius"]
+    before building the scene graphs: each "SRC DST RADIUS" entry sets
+    env.attention_radius[(SRC, DST)] = float(RADIUS). Returns a copy of env with them applied."""
+    if not overrides:
+        return env
+    if not isinstance(overrides, list):
+        raise ConversionError(f"override_attention_radius must be a list of \"SRC DST RADIUS\" strings, "
+                              f"found {overrides!r}")
+    radii = dict(env["attention_radius"])
+    for entry in overrides:
+        parts = entry.split(" ") if isinstance(entry, str) else []
+        if len(parts) != 3:
+            raise ConversionError(f"override_attention_radius entry {entry!r} is not \"SRC DST RADIUS\"")
+        src, dst, radius = parts
+        for t in (src, dst):
+            if t not in env["node_types"]:
+                raise ConversionError(f"override_attention_radius entry {entry!r}: environment {env['name']} "
+                                      f"has no node type {t}")
+        try:
+            value = float(radius)
+        except ValueError:
+            raise ConversionError(f"override_attention_radius entry {entry!r}: radius is not a number")
+        if not math.isfinite(value) or value <= 0:
+            raise ConversionError(f"override_attention_radius entry {entry!r}: radius must be finite and > 0")
+        radii[f"{src}->{dst}"] = value
+    return dict(env, attention_radius=radii)
 
 
 def _hyperparameters(c):
@@ -59,8 +100,8 @@ def _hyperparameters(c):
         "enc_rnn_dim_future": int(c["enc_rnn_dim_future"]),
         "p_z_x_mlp_dims": int(c["p_z_x_MLP_dims"]) if c.get("p_z_x_MLP_dims") is not None else 0,
         "edge_encoding": bool(c["edge_encoding"]),
-        "edge_state_combine": EDGE_STATE_COMBINE[c["edge_state_combine_method"]],
-        "edge_influence_combine": EDGE_INFLUENCE_COMBINE[c["edge_influence_combine_method"]],
+        "edge_state_combine": STATE_COMBINE_ENUM[c["edge_state_combine_method"]],
+        "edge_influence_combine": INFLUENCE_COMBINE_ENUM[c["edge_influence_combine_method"]],
         "dynamic_edges": c["dynamic_edges"] == "yes",
         "edge_addition_filter": [float(v) for v in c["edge_addition_filter"]],
         "edge_removal_filter": [float(v) for v in c["edge_removal_filter"]],
@@ -96,6 +137,7 @@ def convert(ckpt_path, config_path, env_spec, out_path, seed=None, dump_path=Non
         env = load_environment(env_spec)
     except EnvironmentError_ as e:
         raise ConversionError(str(e))
+    env = _override_attention_radii(env, config.get("override_attention_radius"))
 
     if ckpt_path is None:
         store = ParamStore(None, seed=seed)

@@ -52,7 +52,7 @@ class Evaluator {
     if (!data::parse_derivative(derivative, d)) invalid("derivative must be 'central' or 'causal'");
     size_t max_agents = 1;
     for (const std::string& f : files) {
-      scenes_.push_back(take(data::read_eth_ucy(f, d, model_->environment.dt)));
+      scenes_.push_back(take(data::read_eth_ucy(f, d, model_->environment.dt, data::pedestrian_state(*model_))));
       max_agents = std::max(max_agents, scenes_.back().agents.size());
     }
     // The predictor `trajrt eval` builds (its capacities change no value).

@@ -212,11 +212,14 @@ void bind_scene(py::module_& m) {
       .def_static("read_json", [](const std::string& path) {
         return std::make_shared<PyScene>(PyScene{take(data::read_json_scene(path))});
       }, py::arg("path"))
-      .def_static("read_eth_ucy", [](const std::string& path, const std::string& derivative, double dt) {
+      .def_static("read_eth_ucy", [](const std::string& path, const std::string& derivative, double dt,
+                                     const PyModelPtr& model) {
         data::Derivative d;
         if (!data::parse_derivative(derivative, d)) invalid("derivative must be 'central' or 'causal'");
-        return std::make_shared<PyScene>(PyScene{take(data::read_eth_ucy(path, d, dt))});
-      }, py::arg("path"), py::arg("derivative") = "central", py::arg("dt") = 0.4)
+        // The model's PEDESTRIAN state layout (the released one without a model).
+        const auto& layout = model ? data::pedestrian_state(*model) : data::released_pedestrian_state();
+        return std::make_shared<PyScene>(PyScene{take(data::read_eth_ucy(path, d, dt, layout))});
+      }, py::arg("path"), py::arg("derivative") = "central", py::arg("dt") = 0.4, py::arg("model") = py::none())
       .def_static("from_agents", [](const py::sequence& agents, double dt, const py::object& map) {
         return std::make_shared<PyScene>(PyScene{scene_from_agents(agents, dt, map)});
       }, py::arg("agents"), py::arg("dt"), py::arg("map") = py::none())

@@ -36,11 +36,13 @@ py::array_t<float> gather_floats(size_t A, size_t per_agent, std::vector<py::ssi
 }
 
 void add_modes(py::dict& d, const Prediction& out, size_t A) {
-  const auto M = static_cast<py::ssize_t>(out.latent_k()), PH = static_cast<py::ssize_t>(out.horizon());
+  const auto M = static_cast<py::ssize_t>(out.num_modes()), PH = static_cast<py::ssize_t>(out.horizon());
   const auto n = static_cast<py::ssize_t>(A);
   const size_t m = static_cast<size_t>(M);
   d["pz"] = gather_floats(A, m, {n, M}, [&](size_t a) { return out.pz(a); });
   d["pz_unpruned"] = gather_floats(A, m, {n, M}, [&](size_t a) { return out.pz_unpruned(a); });
+  const auto N = static_cast<py::ssize_t>(out.latent_n()), K = static_cast<py::ssize_t>(out.latent_k());
+  d["latent_pz"] = gather_floats(A, static_cast<size_t>(N * K), {n, N, K}, [&](size_t a) { return out.latent_pz(a); });
   d["modes"] = gather_floats(A, m * static_cast<size_t>(PH) * 2, {n, M, PH, 2}, [&](size_t a) { return out.mode(a, 0); });
   d["mode_controls"] = gather_floats(A, m * static_cast<size_t>(PH) * 5, {n, M, PH, 5},
                                      [&](size_t a) { return &out.mode_controls(a, 0)->mu[0]; });
@@ -48,7 +50,7 @@ void add_modes(py::dict& d, const Prediction& out, size_t A) {
   py::array_t<int> num_kept = empty<int>({n});
   py::array_t<float> dropped = empty<float>({n});
   for (size_t a = 0; a < A; ++a) {
-    for (int k = 0; k < out.latent_k(); ++k) kept.mutable_data()[a * m + static_cast<size_t>(k)] = out.mode_kept(a, k);
+    for (int k = 0; k < out.num_modes(); ++k) kept.mutable_data()[a * m + static_cast<size_t>(k)] = out.mode_kept(a, k);
     num_kept.mutable_data()[a] = out.num_kept_modes(a);
     dropped.mutable_data()[a] = out.dropped_mass(a);
   }
@@ -58,7 +60,7 @@ void add_modes(py::dict& d, const Prediction& out, size_t A) {
 }
 
 void add_full_distribution(py::dict& d, const Prediction& out, size_t A) {
-  const auto M = static_cast<py::ssize_t>(out.latent_k()), PH = static_cast<py::ssize_t>(out.horizon());
+  const auto M = static_cast<py::ssize_t>(out.num_modes()), PH = static_cast<py::ssize_t>(out.horizon());
   const auto n = static_cast<py::ssize_t>(A);
   const size_t rows = static_cast<size_t>(PH * M);
   py::array_t<float> w = empty<float>({n, PH, M}), mus = empty<float>({n, PH, M, 2}), covs = empty<float>({n, PH, M, 2, 2});
@@ -120,7 +122,7 @@ py::dict prediction_to_dict(const Model& model, const Prediction& out, const Pre
   d["scene_index"] = scene_index;
   d["most_likely_z"] = z;
   d["initial_heading"] = heading;
-  d["num_modes"] = out.latent_k();
+  d["num_modes"] = out.num_modes();
   d["horizon"] = out.horizon();
   if (request.most_likely || request.most_likely_distribution) {
     d["ml"] = A ? copy_floats(out.most_likely(0), {n, PH, 2}) : empty<float>({0, PH, 2});

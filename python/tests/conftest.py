@@ -29,7 +29,7 @@ def model():
 @pytest.fixture(scope="session")
 def eth_scene(model):
     # The model's dt (float32 0.4), as `trajrt predict` and `trajrt eval` read the file.
-    return trajrt.Scene.read_eth_ucy(ETH_SCENE, "central", model.dt)
+    return trajrt.Scene.read_eth_ucy(ETH_SCENE, "central", model.dt, model)
 
 
 @pytest.fixture(scope="session")

@@ -25,7 +25,7 @@ _REQUEST_DOC = """
         most_likely (bool, default True): the most likely path, `ml` [A, PH, 2]: argmax z
             with the GMM mode fed back at every step.
         all_modes (bool, default False): one path per latent value, `modes` [A, M, PH, 2],
-            with p(z|x) `pz` [A, M] (and `pz_unpruned`, `mode_kept`, `num_kept_modes`,
+            with p(z|x) `pz` [A, M] (and `pz_unpruned`, `latent_pz` [A, N, K], `mode_kept`, `num_kept_modes`,
             `dropped_mass`, the per-step decoder Gaussians `mode_controls` [A, M, PH, 5]:
             mu_x, mu_y, log_sigma_x, log_sigma_y, corr). M is the model's mode count
             (K^N for N latent variables), read from the Prediction.
@@ -61,7 +61,7 @@ class Prediction:
 
     _FIELDS = ("ml", "modes", "pz", "pz_unpruned", "mode_kept", "num_kept_modes", "dropped_mass",
                "mode_controls", "samples", "ml_mus", "ml_covs", "ml_controls", "full_log_weights",
-               "full_mus", "full_covs", "full_in_position_space", "condition")
+               "full_mus", "full_covs", "full_in_position_space", "condition", "latent_pz")
 
     def __init__(self, outputs):
         for name in self._FIELDS:

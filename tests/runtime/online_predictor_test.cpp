@@ -46,6 +46,28 @@ TEST_P(OnlineGoldens, IncrementalMatchesTheOriginalOnlineMode) {
   EXPECT_GT(result->cases, 100u);
 }
 
+// A vehicle record without its float64 twins cannot be judged: bad input, not a pass.
+TEST(OnlineGoldenInput, UnicycleRecordWithoutFloat64TwinsIsRefused) {
+  auto model = Model::load(testing::model_path("int_ee"));
+  ASSERT_TRUE(model.ok()) << model.status();
+  for (bool strip_modes : {false, true}) {
+    auto golden = golden::OnlineGoldenFile::load(golden_path("int_ee/synA_intersection.json"));
+    ASSERT_TRUE(golden.ok()) << golden.status();
+    size_t vehicles = 0;
+    for (golden::OnlineStep& step : golden->steps)
+      for (golden::OnlineRecord& r : step.nodes)
+        if (!r.ml_f64.empty()) {
+          ++vehicles;
+          (strip_modes ? r.modes_f64 : r.ml_f64) = {};
+        }
+    ASSERT_GT(vehicles, 0u);
+    auto result = golden::check_online_golden(*model, *golden);
+    ASSERT_FALSE(result.ok()) << (strip_modes ? "modes_f64" : "ml_f64") << " stripped";
+    EXPECT_EQ(result.status().code(), StatusCode::invalid_argument);
+    EXPECT_NE(result.status().message().find("float64 twins"), std::string::npos) << result.status();
+  }
+}
+
 // Largest |a - b| per field, split by dynamics.
 struct MaxErr {
   std::map<std::string, double> err;
@@ -94,7 +116,7 @@ TEST_P(OnlineGoldens, WindowEqualsOfflineAtEveryStep) {
     ASSERT_TRUE((*online)->predict(request, on).ok());
     ASSERT_TRUE((*offline)->predict(scene, t, request, off).ok());
     ASSERT_EQ(on.num_agents(), off.num_agents()) << "t=" << t;
-    const int K = on.latent_k(), PH = on.horizon();
+    const int K = on.num_modes(), PH = on.horizon();
     for (size_t a = 0; a < on.num_agents(); ++a) {
       const std::string id(tracks[off.agent(a).scene_index].id);
       size_t b = on.num_agents();
@@ -113,12 +135,16 @@ TEST_P(OnlineGoldens, WindowEqualsOfflineAtEveryStep) {
       for (const golden::OnlineRecord& r : step.nodes) {
         if (r.id != id || r.offline_pz.empty()) continue;
         ++golden_records;
+        // Vehicles against the float64 twins (tools/golden/golden_check.h).
+        const golden::Array& ml = uni ? r.offline_ml_f64 : r.offline_ml;
+        const golden::Array& modes = uni ? r.offline_modes_f64 : r.offline_modes;
+        ASSERT_EQ(ml.data.size(), static_cast<size_t>(PH * 2)) << "t=" << t << " " << id;
+        ASSERT_EQ(modes.data.size(), static_cast<size_t>(K * PH * 2)) << "t=" << t << " " << id;
         for (int k = 0; k < K; ++k) vs_golden.add("pz" + sfx, on.pz(b)[k], r.offline_pz.data[static_cast<size_t>(k)]);
-        for (int k = 0; k < PH * 2; ++k)
-          vs_golden.add("ml" + sfx, on.most_likely(b)[k], r.offline_ml.data[static_cast<size_t>(k)]);
+        for (int k = 0; k < PH * 2; ++k) vs_golden.add("ml" + sfx, on.most_likely(b)[k], ml.data[static_cast<size_t>(k)]);
         for (int z = 0; z < K; ++z)
           for (int k = 0; k < PH * 2; ++k)
-            vs_golden.add("modes" + sfx, on.mode(b, z)[k], r.offline_modes.data[static_cast<size_t>(z * PH * 2 + k)]);
+            vs_golden.add("modes" + sfx, on.mode(b, z)[k], modes.data[static_cast<size_t>(z * PH * 2 + k)]);
       }
     }
   }
@@ -131,28 +157,35 @@ TEST_P(OnlineGoldens, WindowEqualsOfflineAtEveryStep) {
   // Same scene, step and derivative: the same computation (up to neighbour summation order).
   for (const char* f : {"pz", "pz_unicycle"}) EXPECT_LE(vs_offline[f], 1e-5) << f;
   for (const char* f : {"ml", "modes", "ml_unicycle", "modes_unicycle"}) EXPECT_LE(vs_offline[f], 1e-4) << f;
-  // Against the original's offline predictions: the offline goldens' tolerances (vehicle
-  // positions carry the original's float32 unicycle rounding, reported above).
+  // Against the original's offline predictions: the offline goldens' contract (vehicle
+  // positions against offline_ml_f64 / offline_modes_f64).
   EXPECT_LE(vs_golden["pz"], 1e-5);
   EXPECT_LE(vs_golden["pz_unicycle"], 1e-5);
   EXPECT_LE(vs_golden["ml"], 1e-4);
   EXPECT_LE(vs_golden["modes"], 1e-4);
-  EXPECT_LE(vs_golden["ml_unicycle"], 5e-3);
-  EXPECT_LE(vs_golden["modes_unicycle"], 5e-3);
+  EXPECT_LE(vs_golden["ml_unicycle"], golden::kUnicycleTolerance);
+  EXPECT_LE(vs_golden["modes_unicycle"], golden::kUnicycleTolerance);
 }
 
 INSTANTIATE_TEST_SUITE_P(Files, OnlineGoldens, ::testing::ValuesIn(kGoldens),
                          [](const ::testing::TestParamInfo<GoldenCase>& p) { return std::string(p.param.model); });
 
 // Window mode on the whole ETH test scene (agents come and go, long histories), with
-// full central states and with positions only (causal derivatives).
-TEST(OnlineWindow, WholeEthSceneEqualsOffline) {
-  auto model = Model::load(testing::model_path("eth_vel"));
+// full central states and with positions only (causal derivatives): the released model,
+// one with N = 2 latents (25 joint modes), one with a position + velocity state and
+// Linear dynamics, and the edge variants of goldens_config (mean state combine, bi-rnn
+// influence, no edge encoding): the window mode and the offline Predictor share one scene
+// front end.
+class OnlineWindow : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(OnlineWindow, WholeEthSceneEqualsOffline) {
+  auto model = Model::load(testing::model_path(GetParam()));
   ASSERT_TRUE(model.ok()) << model.status();
   const double dt = static_cast<double>((*model)->environment.dt);
   for (bool positions_only : {false, true}) {
     auto owned = data::read_eth_ucy(testing::raw_eth_path(),
-                                    positions_only ? data::Derivative::causal : data::Derivative::central, dt);
+                                    positions_only ? data::Derivative::causal : data::Derivative::central, dt,
+                                    data::pedestrian_state(**model));
     ASSERT_TRUE(owned.ok());
     const Scene scene = owned->scene();
     OnlineOptions oo;
@@ -170,7 +203,7 @@ TEST(OnlineWindow, WholeEthSceneEqualsOffline) {
     request.all_modes = true;
     std::vector<FrameAgent> frame;
     double err = 0, state_err = 0;
-    size_t compared = 0, skipped_steps = 0;
+    size_t compared = 0, skipped_steps = 0, ml_same = 0;
     const int end = testing::scene_end(scene);
     for (int t = 0; t < end; ++t) {
       testing::frame_at(scene, t, positions_only, frame);
@@ -188,9 +221,9 @@ TEST(OnlineWindow, WholeEthSceneEqualsOffline) {
           if (b.id != a.id) continue;
           for (int s = std::max(a.first_timestep, b.first_timestep + (positions_only ? 1 : 0));
                s < a.first_timestep + a.num_steps; ++s)
-            for (int d = 0; d < 6; ++d)
-              state_err = std::max(state_err, std::fabs(a.states[(s - a.first_timestep) * 6 + d] -
-                                                        b.states[(s - b.first_timestep) * 6 + d]));
+            for (int d = 0; d < a.state_dim; ++d)
+              state_err = std::max(state_err, std::fabs(a.states[(s - a.first_timestep) * a.state_dim + d] -
+                                                        b.states[(s - b.first_timestep) * b.state_dim + d]));
         }
       }
       if (positions_only && someone_starts) {
@@ -205,19 +238,65 @@ TEST(OnlineWindow, WholeEthSceneEqualsOffline) {
         for (size_t b = 0; b < on.num_agents(); ++b) {
           if (online.agent_id(on.agent(b).scene_index) != id) continue;
           ++compared;
-          for (int k = 0; k < on.latent_k(); ++k) err = std::max(err, double(std::fabs(on.pz(b)[k] - off.pz(a)[k])) * 10);
-          for (int z = 0; z < on.latent_k(); ++z)
+          for (int k = 0; k < on.latent_n() * on.latent_k(); ++k)
+            err = std::max(err, double(std::fabs(on.latent_pz(b)[k] - off.latent_pz(a)[k])) * 10);
+          for (int k = 0; k < on.num_modes(); ++k) err = std::max(err, double(std::fabs(on.pz(b)[k] - off.pz(a)[k])) * 10);
+          for (int k = 0; k < on.horizon() * 2; ++k)
+            err = std::max(err, double(std::fabs(on.most_likely(b)[k] - off.most_likely(a)[k])));
+          ml_same += on.agent(b).most_likely_z == off.agent(a).most_likely_z;
+          for (int z = 0; z < on.num_modes(); ++z)
             for (int k = 0; k < on.horizon() * 2; ++k) err = std::max(err, double(std::fabs(on.mode(b, z)[k] - off.mode(a, z)[k])));
         }
       }
     }
-    std::printf("ETH %s: %zu agent-steps, max |modes| or 10|pz| error %.3e, max state error %.3e, %zu steps skipped\n",
-                positions_only ? "positions only (causal)" : "full central states", compared, err, state_err,
-                skipped_steps);
+    std::printf("%s, ETH %s: %zu agent-steps, max |modes|, |ml| or 10|pz| error %.3e, max state error %.3e, "
+                "%zu steps skipped\n",
+                GetParam(), positions_only ? "positions only (causal)" : "full central states", compared, err,
+                state_err, skipped_steps);
     EXPECT_GT(compared, 1000u);
+    EXPECT_EQ(ml_same, compared);
     EXPECT_LE(err, 1e-4);
     EXPECT_LE(state_err, 1e-9);
   }
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, OnlineWindow, ::testing::Values("eth_vel", "ped_n2k5", "ped_pv_linear", "ped_mean", "ped_birnn",
+                                                                "ped_noedge_h8"),
+                         [](const ::testing::TestParamInfo<const char*>& p) { return std::string(p.param); });
+
+// The incremental mode runs the mean and no-edge variants on the ETH stream with finite
+// outputs (no online golden exists for them), and refuses the bi-rnn influence by name.
+TEST(OnlineIncremental, EdgeVariants) {
+  auto owned = data::read_eth_ucy(testing::raw_eth_path(), data::Derivative::central, 0.4);
+  ASSERT_TRUE(owned.ok());
+  const Scene scene = owned->scene();
+  OnlineOptions oo;
+  oo.max_agents = 64;
+  oo.max_samples = 0;
+  oo.encoder = OnlineEncoder::incremental;
+  for (const char* name : {"ped_mean", "ped_noedge_h8"}) {
+    auto model = Model::load(testing::model_path(name));
+    ASSERT_TRUE(model.ok()) << model.status();
+    OnlinePredictor online(*model, oo);
+    ASSERT_TRUE(online.status().ok()) << name << ": " << online.status();
+    Prediction on = online.make_prediction();
+    PredictRequest request;
+    std::vector<FrameAgent> frame;
+    size_t predicted = 0;
+    for (int t = 0; t < testing::scene_end(scene); ++t) {
+      testing::frame_at(scene, t, false, frame);
+      ASSERT_TRUE(online.step(t, Frame{frame.data(), frame.size()}).ok()) << name << " t=" << t;
+      ASSERT_TRUE(online.predict(request, on).ok()) << name << " t=" << t;
+      for (size_t b = 0; b < on.num_agents(); ++b, ++predicted)
+        for (int k = 0; k < on.horizon() * 2; ++k) ASSERT_TRUE(std::isfinite(on.most_likely(b)[k])) << name << " t=" << t;
+    }
+    EXPECT_GT(predicted, 1000u) << name;
+  }
+  auto birnn = Model::load(testing::model_path("ped_birnn"));
+  ASSERT_TRUE(birnn.ok()) << birnn.status();
+  OnlinePredictor online(*birnn, oo);
+  EXPECT_EQ(online.status().code(), StatusCode::unsupported);
+  EXPECT_NE(online.status().message().find("bi-rnn"), std::string::npos) << online.status();
 }
 
 // Two decoder threads give the same bits as one, in both encoder modes (streamed ETH, all
@@ -254,7 +333,7 @@ TEST(OnlinePredictor, TwoThreadsEqualOne) {
       ASSERT_TRUE(two.predict(request, b).ok());
       ASSERT_EQ(a.num_agents(), b.num_agents());
       for (size_t i = 0; i < a.num_agents(); ++i, ++compared) {
-        ASSERT_EQ(std::memcmp(a.mode(i, 0), b.mode(i, 0), sizeof(float) * size_t(a.latent_k() * a.horizon() * 2)), 0)
+        ASSERT_EQ(std::memcmp(a.mode(i, 0), b.mode(i, 0), sizeof(float) * size_t(a.num_modes() * a.horizon() * 2)), 0)
             << "t=" << t;
         ASSERT_EQ(std::memcmp(a.sample(i, 0), b.sample(i, 0), sizeof(float) * size_t(5 * a.horizon() * 2)), 0)
             << "t=" << t;
@@ -308,7 +387,7 @@ TEST(OnlinePredictor, BadFramesLeaveEveryAgentIntact) {
       ASSERT_EQ(a.num_agents(), b.num_agents());
       for (size_t k = 0; k < a.num_agents(); ++k) {
         ASSERT_EQ(clean.agent_id(a.agent(k).scene_index), dirty.agent_id(b.agent(k).scene_index));
-        for (int m = 0; m < a.latent_k(); ++m) ASSERT_EQ(a.pz(k)[m], b.pz(k)[m]);
+        for (int m = 0; m < a.num_modes(); ++m) ASSERT_EQ(a.pz(k)[m], b.pz(k)[m]);
         for (int m = 0; m < a.horizon() * 2; ++m) ASSERT_EQ(a.mode(k, 3)[m], b.mode(k, 3)[m]);
       }
     }

@@ -12,7 +12,7 @@
 
 #include "commands.h"
 #include "eth_ucy_reader.h"
-#include "json_scene_reader.h"
+#include "scene_file.h"
 #include "online_predict.h"
 #include "trajrt/predictor.h"
 
@@ -29,6 +29,10 @@ void print_help(std::ostream& os) {
         "either a JSON scene (name ending in .json; dt, agents with their states, optional\n"
         "map; see docs/scene_format.md) or a raw ETH/UCY tracker file (frame id, track id,\n"
         "x, y; every 10th frame is one step; positions centred on the scene mean).\n"
+        "With N > 1 latents the modes are the K^N joint ones, p their product of the\n"
+        "per-latent p(z|x) (\"latent_pz\", [N][K], in --json). A model with Linear dynamics\n"
+        "predicts velocities (m/s, world axes), not positions: its paths are velocities\n"
+        "(\"paths\": \"velocity\" in --json, \"position\" otherwise).\n"
         "\n"
         "  --model M          the converted model\n"
         "  --data FILE        FILE.json scene, or raw ETH/UCY tracker file\n"
@@ -53,11 +57,12 @@ void print_path(const float* p, int horizon) {
   std::printf("\n");
 }
 
-void print_agent_text(const AgentTrack& track, const Prediction& out, size_t a, int top) {
-  const int K = out.latent_k(), PH = out.horizon();
+void print_agent_text(const AgentTrack& track, const Prediction& out, size_t a, int top, bool velocities) {
+  const int K = out.num_modes(), PH = out.horizon();
   const int z = out.agent(a).most_likely_z;
-  std::printf("agent %s (%.*s)\n  most likely  z=%-2d p=%.3f:", std::string(track.id).c_str(),
-              static_cast<int>(track.type.size()), track.type.data(), z, out.pz(a)[z]);
+  std::printf("agent %s (%.*s)%s\n  most likely  z=%-2d p=%.3f:", std::string(track.id).c_str(),
+              static_cast<int>(track.type.size()), track.type.data(),
+              velocities ? ", paths are velocities (m/s): Linear dynamics" : "", z, out.pz(a)[z]);
   print_path(out.most_likely(a), PH);
   std::vector<int> order(static_cast<size_t>(K));
   std::iota(order.begin(), order.end(), 0);
@@ -137,13 +142,12 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt predict: " << model.status() << "\n";
     return kExitUsage;
   }
-  const bool is_json = data_path.size() >= 5 && data_path.compare(data_path.size() - 5, 5, ".json") == 0;
+  const bool is_json = data::is_json_scene_path(data_path);
   if (is_json && have_derivative) {
     std::cerr << "trajrt predict: --derivative applies to raw ETH/UCY files; a JSON scene carries its states\n";
     return kExitUsage;
   }
-  auto scene = is_json ? data::read_json_scene(data_path)
-                       : data::read_eth_ucy(data_path, derivative, (*model)->environment.dt);
+  auto scene = data::read_scene_file(data_path, derivative, (*model)->environment.dt, data::pedestrian_state(**model));
   if (!scene.ok()) {
     std::cerr << "trajrt predict: " << scene.status() << "\n";
     return kExitUsage;
@@ -179,7 +183,7 @@ int run(int argc, char** argv) {
     return kExitUsage;
   }
 
-  const int K = out.latent_k(), PH = out.horizon();
+  const int K = out.num_modes(), PH = out.horizon();
   auto path = [&](const float* p) {
     nlohmann::json j = nlohmann::json::array();
     for (int k = 0; k < PH; ++k) j.push_back({p[2 * k], p[2 * k + 1]});
@@ -188,8 +192,18 @@ int run(int argc, char** argv) {
   nlohmann::json result = {{"t", t}, {"agents", nlohmann::json::array()}};
   for (size_t a = 0; a < out.num_agents(); ++a) {
     const AgentTrack& track = view.agents[out.agent(a).scene_index];
+    const AgentModel& am = (*model)->agents[static_cast<size_t>(out.agent(a).agent_type)];
+    // A Linear model's decoder output is the prediction itself: its paths are velocities.
+    const bool velocities = am.dynamics.kind == DynamicsKind::Linear;
     nlohmann::json agent = {{"id", std::string(track.id)}, {"type", std::string(track.type)},
-                            {"ml", path(out.most_likely(a))}, {"modes", nlohmann::json::array()}};
+                            {"ml", path(out.most_likely(a))}, {"modes", nlohmann::json::array()},
+                            {"paths", velocities ? "velocity" : "position"}};
+    // p(z|x) per latent [N][K]; each mode's "p" is its joint probability prod_n pz[n][k_n].
+    nlohmann::json latent_pz = nlohmann::json::array();
+    for (int n = 0; n < out.latent_n(); ++n)
+      latent_pz.push_back(std::vector<float>(out.latent_pz(a) + n * out.latent_k(),
+                                             out.latent_pz(a) + (n + 1) * out.latent_k()));
+    agent["latent_pz"] = latent_pz;
     for (int k = 0; k < K; ++k)
       agent["modes"].push_back({{"p", out.pz(a)[k]},
                                 {"traj", out.mode_kept(a, k) ? path(out.mode(a, k)) : nlohmann::json(nullptr)}});
@@ -198,7 +212,7 @@ int run(int argc, char** argv) {
       agent["dropped_mass"] = out.dropped_mass(a);
     }
     result["agents"].push_back(agent);
-    if (!json) print_agent_text(track, out, a, top);
+    if (!json) print_agent_text(track, out, a, top, velocities);
   }
   if (json) std::cout << result.dump() << "\n";
   return kExitOk;

@@ -32,7 +32,64 @@ void derivative_of(const double* x, size_t n, double dt, Derivative d, double* o
   }
 }
 
-Result<OwnedScene> read_eth_ucy(const std::string& path, Derivative derivative, double dt) {
+const std::vector<StateDim>& released_pedestrian_state() {
+  static const std::vector<StateDim> layout = {{"position", "x"},     {"position", "y"},    {"velocity", "x"},
+                                               {"velocity", "y"},     {"acceleration", "x"}, {"acceleration", "y"}};
+  return layout;
+}
+
+const std::vector<StateDim>& pedestrian_state(const Model& model) {
+  const NodeTypeDef* t = model.find_node_type("PEDESTRIAN");
+  return t ? t->state : released_pedestrian_state();
+}
+
+namespace {
+
+// The quantities a track's positions give, in the order pedestrian_rows derives them.
+enum Column { kPx, kPy, kVx, kVy, kAx, kAy, kColumns };
+
+Status state_columns(const std::vector<StateDim>& state, std::vector<int>& columns) {
+  columns.clear();
+  for (const StateDim& d : state) {
+    const int axis = d.axis == "x" ? 0 : d.axis == "y" ? 1 : -1;
+    const int base = d.quantity == "position" ? kPx : d.quantity == "velocity" ? kVx : d.quantity == "acceleration" ? kAx : -1;
+    if (axis < 0 || base < 0)
+      return Status::InvalidArgument("the model's pedestrian state names " + d.quantity + "/" + d.axis +
+                                     ", which positions alone cannot give");
+    columns.push_back(base + axis);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status pedestrian_rows(const std::vector<double>& px, const std::vector<double>& py, double dt, Derivative derivative,
+                       const std::vector<StateDim>& state, OwnedAgent& agent) {
+  std::vector<int> columns;
+  TRAJRT_RETURN_IF_ERROR(state_columns(state, columns));
+  const size_t n = std::min(px.size(), py.size());
+  std::vector<double> q[kColumns];  // per quantity: the track's values
+  q[kPx].assign(px.begin(), px.begin() + static_cast<long>(n));
+  q[kPy].assign(py.begin(), py.begin() + static_cast<long>(n));
+  for (int c = kVx; c < kColumns; ++c) q[c].resize(n);
+  derivative_of(q[kPx].data(), n, dt, derivative, q[kVx].data());
+  derivative_of(q[kPy].data(), n, dt, derivative, q[kVy].data());
+  if (std::any_of(columns.begin(), columns.end(), [](int c) { return c == kAx || c == kAy; })) {
+    derivative_of(q[kVx].data(), n, dt, derivative, q[kAx].data());
+    derivative_of(q[kVy].data(), n, dt, derivative, q[kAy].data());
+  }
+  agent.state_dim = static_cast<int>(columns.size());
+  agent.states.clear();
+  agent.states.reserve(n * columns.size());
+  for (size_t i = 0; i < n; ++i)
+    for (int c : columns) agent.states.push_back(q[c][i]);
+  return Status::Ok();
+}
+
+Result<OwnedScene> read_eth_ucy(const std::string& path, Derivative derivative, double dt,
+                                const std::vector<StateDim>& state) {
+  std::vector<int> columns;
+  TRAJRT_RETURN_IF_ERROR(state_columns(state, columns));  // refuse a layout before reading the file
   std::ifstream in(path);
   if (!in) return Status::IoError("cannot open " + path);
   struct Row { long frame; long track; double x, y; size_t order; };
@@ -84,26 +141,20 @@ Result<OwnedScene> read_eth_ucy(const std::string& path, Derivative derivative, 
   scene.dt = dt;
   const std::string file = path.substr(path.find_last_of('/') + 1);
   scene.name = file.substr(0, file.find_last_of('.'));
-  std::vector<double> px, py, vx, vy, ax, ay;
+  std::vector<double> px, py;
   for (const Track& t : tracks) {
     const size_t n = t.rows.size();
-    px.resize(n); py.resize(n); vx.resize(n); vy.resize(n); ax.resize(n); ay.resize(n);
+    px.resize(n);
+    py.resize(n);
     for (size_t i = 0; i < n; ++i) {
       px[i] = t.rows[i]->x - mx;
       py[i] = t.rows[i]->y - my;
     }
-    derivative_of(px.data(), n, dt, derivative, vx.data());
-    derivative_of(py.data(), n, dt, derivative, vy.data());
-    derivative_of(vx.data(), n, dt, derivative, ax.data());
-    derivative_of(vy.data(), n, dt, derivative, ay.data());
     OwnedAgent a;
     a.id = std::to_string(t.id);
     a.type = "PEDESTRIAN";
     a.first_timestep = static_cast<int>(t.first);
-    a.state_dim = 6;
-    a.states.reserve(n * 6);
-    for (size_t i = 0; i < n; ++i)
-      for (double v : {px[i], py[i], vx[i], vy[i], ax[i], ay[i]}) a.states.push_back(v);
+    TRAJRT_RETURN_IF_ERROR(pedestrian_rows(px, py, dt, derivative, state, a));
     scene.agents.push_back(std::move(a));
   }
   scene.rebuild_tracks();

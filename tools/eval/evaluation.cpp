@@ -54,6 +54,13 @@ uint64_t mix_seed(uint64_t seed, uint64_t scene, uint64_t t, uint64_t pass) {
 Status evaluate_timestep(Predictor& predictor, Prediction& out, const data::OwnedScene& scene, size_t scene_index,
                          int t, const EvalOptions& options, std::vector<NodeMetrics>& nodes) {
   nodes.clear();
+  // The metrics compare positions; a Linear model's paths are velocities (dynamics.h).
+  for (const AgentModel& am : predictor.model().agents)
+    if (am.dynamics.kind == DynamicsKind::Linear)
+      return Status::Unsupported(am.node_type + " has Linear dynamics: its paths are velocities, and the "
+                                 "evaluation's ADE/FDE/NLL are position metrics");
+  // For N > 1 latents, the mixtures weight the K^N joint modes by prod_n p(z_n|x)
+  // (Prediction::pz): the original's full_dist cannot run with N > 1.
   const Scene view = scene.scene();
   const int ph = predictor.model().hyperparameters.prediction_horizon;
   const float dt = predictor.model().environment.dt;
@@ -97,7 +104,7 @@ Status evaluate_timestep(Predictor& predictor, Prediction& out, const data::Owne
     request.all_modes = true;
     request.num_samples = 0;
     TRAJRT_RETURN_IF_ERROR(predictor.predict(view, t, request, out));
-    const int K = out.latent_k();
+    const int K = out.num_modes();
     for (size_t a = 0; a < out.num_agents(); ++a) {
       ground_truth(out.agent(a).scene_index);
       NodeMetrics& rec = node(a);
