@@ -9,7 +9,6 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -23,8 +22,6 @@
 
 namespace trajrt::cli {
 namespace {
-
-namespace fs = std::filesystem;
 
 std::atomic<bool> g_stop{false};
 void on_interrupt(int) { g_stop = true; }
@@ -57,42 +54,6 @@ void print_help(std::ostream& os) {
         "\n"
         "A progress bar goes to stderr when it is a terminal. Ctrl-C stops after the current\n"
         "timestep and reports what was evaluated (exit status 130).\n";
-}
-
-struct Dataset {
-  std::string name;
-  std::vector<std::string> files;
-};
-
-// The data sets --data names: a file, a folder of .txt files, or a root of data set folders.
-std::vector<Dataset> find_datasets(const std::string& path, std::string& error) {
-  std::error_code ec;
-  auto txt_files = [&](const fs::path& dir) {
-    std::vector<std::string> out;
-    for (const auto& e : fs::directory_iterator(dir, ec))
-      if (e.is_regular_file() && e.path().extension() == ".txt") out.push_back(e.path().string());
-    std::sort(out.begin(), out.end());
-    return out;
-  };
-  auto name_of = [](const fs::path& dir) {
-    return dir.filename() == "test" && dir.has_parent_path() ? dir.parent_path().filename().string()
-                                                             : dir.filename().string();
-  };
-  const fs::path p(path);
-  if (fs::is_regular_file(p, ec)) return {{name_of(p.parent_path()), {p.string()}}};
-  if (!fs::is_directory(p, ec)) {
-    error = "no such file or folder: " + path;
-    return {};
-  }
-  if (auto files = txt_files(p); !files.empty()) return {{name_of(p), files}};
-  std::vector<Dataset> out;
-  for (const char* d : {"eth", "hotel", "univ", "zara1", "zara2"}) {
-    const fs::path test = p / d / "test";
-    if (fs::is_directory(test, ec))
-      if (auto files = txt_files(test); !files.empty()) out.push_back({d, files});
-  }
-  if (out.empty()) error = path + " holds no .txt tracker files nor eth/hotel/univ/zara1/zara2 test folders";
-  return out;
 }
 
 struct Columns {
@@ -221,7 +182,7 @@ int run(int argc, char** argv) {
   }
   const Columns columns{options.ml, options.bo20, options.kde, prune_mass > 0 || prune_topk > 0};
   std::string error;
-  const std::vector<Dataset> datasets = find_datasets(data_arg, error);
+  const std::vector<data::EthUcyDataset> datasets = data::find_eth_ucy_datasets(data_arg, error);
   if (datasets.empty()) {
     std::cerr << "trajrt eval: " << error << "\n";
     return kExitUsage;
@@ -229,7 +190,7 @@ int run(int argc, char** argv) {
 
   std::signal(SIGINT, on_interrupt);
   std::vector<eval::EvalResult> results;
-  for (const Dataset& ds : datasets) {
+  for (const data::EthUcyDataset& ds : datasets) {
     std::string model_path = model_arg;
     if (auto at = model_path.find("{dataset}"); at != std::string::npos) model_path.replace(at, 9, ds.name);
     auto model = Model::load(model_path);
@@ -237,39 +198,10 @@ int run(int argc, char** argv) {
       std::cerr << "trajrt eval: " << model.status() << "\n";
       return kExitUsage;
     }
-    std::vector<data::OwnedScene> scenes;
-    size_t total_steps = 0, max_agents = 1;
-    for (const std::string& f : ds.files) {
-      auto s = data::read_eth_ucy(f, derivative, (*model)->environment.dt);
-      if (!s.ok()) {
-        std::cerr << "trajrt eval: " << s.status() << "\n";
-        return kExitUsage;
-      }
-      total_steps += static_cast<size_t>(s->timesteps);
-      max_agents = std::max(max_agents, s->agents.size());
-      scenes.push_back(std::move(s).value());
-    }
-    PredictorOptions po;
-    po.max_agents = max_agents;
-    po.max_neighbors = max_agents;
-    po.max_samples = options.kde ? options.kde_samples : options.best_of;
-    auto predictor = Predictor::create(*model, po);
-    if (!predictor.ok()) {
-      std::cerr << "trajrt eval: " << predictor.status() << "\n";
-      return kExitUsage;
-    }
-    Prediction out = (*predictor)->make_prediction();
     eval::EvalResult result;
-    result.name = ds.name;
-    size_t offset = 0;
-    for (size_t si = 0; si < scenes.size(); ++si) {
-      Status s = eval::evaluate_scene(**predictor, out, scenes[si], si, options, result, progress_bar, &g_stop,
-                                      offset, total_steps);
-      if (!s.ok()) {
-        std::cerr << "\ntrajrt eval: " << ds.name << ": " << s << "\n";
-        return kExitUsage;
-      }
-      offset += static_cast<size_t>(scenes[si].timesteps);
+    if (Status s = eval::evaluate_dataset(*model, ds, derivative, options, result, progress_bar, &g_stop); !s.ok()) {
+      std::cerr << "\ntrajrt eval: " << ds.name << ": " << s << "\n";
+      return kExitUsage;
     }
     if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\r%*s\r", 60, "");
     results.push_back(std::move(result));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -108,6 +109,45 @@ Result<OwnedScene> read_eth_ucy(const std::string& path, Derivative derivative, 
   }
   scene.rebuild_tracks();
   return scene;
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> tracker_files(const fs::path& dir) {
+  std::error_code ec;
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_regular_file() && e.path().extension() == ".txt") out.push_back(e.path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string dataset_name(const fs::path& dir) {
+  return dir.filename() == "test" && dir.has_parent_path() ? dir.parent_path().filename().string()
+                                                           : dir.filename().string();
+}
+
+}  // namespace
+
+std::vector<EthUcyDataset> find_eth_ucy_datasets(const std::string& path, std::string& error) {
+  std::error_code ec;
+  const fs::path p(path);
+  if (fs::is_regular_file(p, ec)) return {{dataset_name(p.parent_path()), {p.string()}}};
+  if (!fs::is_directory(p, ec)) {
+    error = "no such file or folder: " + path;
+    return {};
+  }
+  if (auto files = tracker_files(p); !files.empty()) return {{dataset_name(p), files}};
+  std::vector<EthUcyDataset> out;
+  for (const char* d : {"eth", "hotel", "univ", "zara1", "zara2"}) {
+    const fs::path test = p / d / "test";
+    if (fs::is_directory(test, ec))
+      if (auto files = tracker_files(test); !files.empty()) out.push_back({d, files});
+  }
+  if (out.empty()) error = path + " holds no .txt tracker files nor eth/hotel/univ/zara1/zara2 test folders";
+  return out;
 }
 
 }  // namespace trajrt::data

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "owned_scene.h"
 #include "trajrt/status.h"
@@ -29,5 +30,17 @@ const char* derivative_name(Derivative d);
 void derivative_of(const double* x, size_t n, double dt, Derivative d, double* out);
 
 Result<OwnedScene> read_eth_ucy(const std::string& path, Derivative derivative, double dt = 0.4);
+
+// One ETH/UCY data set's test split: its name (eth, hotel, univ, zara1, zara2) and its
+// tracker files, sorted (univ has two; each is a scene).
+struct EthUcyDataset {
+  std::string name;
+  std::vector<std::string> files;
+};
+
+// The data sets a path names: a tracker file, a folder of .txt files (named after the
+// folder, or its parent when it is `test`), or a raw root holding <set>/test for the five
+// sets (those present, in the published table's order). Empty, with `error` set, when none.
+std::vector<EthUcyDataset> find_eth_ucy_datasets(const std::string& path, std::string& error);
 
 }  // namespace trajrt::data

@@ -184,4 +184,35 @@ Status evaluate_scene(Predictor& predictor, Prediction& out, const data::OwnedSc
   return Status::Ok();
 }
 
+Status evaluate_dataset(const std::shared_ptr<const Model>& model, const data::EthUcyDataset& dataset,
+                        data::Derivative derivative, const EvalOptions& options, EvalResult& result,
+                        const Progress& progress, const std::atomic<bool>* stop) {
+  std::vector<data::OwnedScene> scenes;
+  size_t total_steps = 0, max_agents = 1;
+  for (const std::string& file : dataset.files) {
+    auto scene = data::read_eth_ucy(file, derivative, model->environment.dt);
+    if (!scene.ok()) return scene.status();
+    total_steps += static_cast<size_t>(scene->timesteps);
+    max_agents = std::max(max_agents, scene->agents.size());
+    scenes.push_back(std::move(scene).value());
+  }
+  PredictorOptions po;
+  po.max_agents = max_agents;
+  po.max_neighbors = max_agents;
+  po.max_samples = options.kde ? options.kde_samples : options.bo20 ? options.best_of : 0;
+  auto predictor = Predictor::create(model, po);
+  if (!predictor.ok()) return predictor.status();
+  Prediction out = (*predictor)->make_prediction();
+  result.name = dataset.name;
+  size_t offset = 0;
+  for (size_t si = 0; si < scenes.size(); ++si) {
+    if (Status s = evaluate_scene(**predictor, out, scenes[si], si, options, result, progress, stop, offset,
+                                  total_steps);
+        !s.ok())
+      return s;
+    offset += static_cast<size_t>(scenes[si].timesteps);
+  }
+  return Status::Ok();
+}
+
 }  // namespace trajrt::eval

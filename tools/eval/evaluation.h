@@ -13,9 +13,11 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "eth_ucy_reader.h"
 #include "owned_scene.h"
 #include "trajrt/predictor.h"
 
@@ -69,5 +71,13 @@ using Progress = std::function<void(size_t, size_t)>;
 Status evaluate_scene(Predictor& predictor, Prediction& out, const data::OwnedScene& scene, size_t scene_index,
                       const EvalOptions& options, EvalResult& result, const Progress& progress,
                       const std::atomic<bool>* stop, size_t progress_offset, size_t progress_total);
+
+// Evaluates one ETH/UCY data set: each of its tracker files read as a scene with
+// `derivative` (at the model's dt), all evaluated by one predictor sized for the largest
+// one; `result` gets the data set's name and every scene's node-timesteps. Progress
+// counts timesteps over all its scenes. An unreadable file is an error naming it.
+Status evaluate_dataset(const std::shared_ptr<const Model>& model, const data::EthUcyDataset& dataset,
+                        data::Derivative derivative, const EvalOptions& options, EvalResult& result,
+                        const Progress& progress, const std::atomic<bool>* stop);
 
 }  // namespace trajrt::eval
