@@ -8,20 +8,31 @@ add_test(NAME convert_models
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/convert_all.sh ${CMAKE_BINARY_DIR} ${TRAJRT_SHARED_DIR})
 set_tests_properties(convert_models PROPERTIES FIXTURES_SETUP convert_models TIMEOUT 900 LABELS converter)
 
-# trajrt_gtest(name SOURCES... [MODELS]): one GoogleTest executable; MODELS
-# makes each of its tests require the convert_models fixture.
+# trajrt_gtest(name SOURCES... [MODELS] [LONG_TESTS FILTER]): one GoogleTest
+# executable; MODELS makes each of its tests require the convert_models fixture.
+# LONG_TESTS (a --gtest_filter pattern) names the tests that take minutes under the
+# sanitizers: their label is `unit_long` (still selected by `ctest -L unit`, a regex),
+# which the sanitizer stage of tools/test.sh leaves out with `-LE long` (the Release
+# stage runs every test). One label: a list does not survive gtest_discover_tests.
 function(trajrt_gtest name)
-  cmake_parse_arguments(ARG "MODELS" "" "SOURCES" ${ARGN})
+  cmake_parse_arguments(ARG "MODELS" "LONG_TESTS" "SOURCES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE trajrt_graph GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE TRAJRT_TEST_MODELS_DIR="${TRAJRT_TEST_MODELS_DIR}")
   trajrt_enable_warnings(${name})
-  set(props LABELS unit)
+  set(fixtures)
   if(ARG_MODELS)
-    list(APPEND props FIXTURES_REQUIRED convert_models)
+    set(fixtures FIXTURES_REQUIRED convert_models)
   endif()
   # PRE_TEST: list the tests when ctest runs, so building never runs test code.
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES ${props})
+  if(ARG_LONG_TESTS)
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST TEST_FILTER "-${ARG_LONG_TESTS}"
+                         PROPERTIES LABELS unit ${fixtures})
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST TEST_FILTER "${ARG_LONG_TESTS}"
+                         PROPERTIES LABELS unit_long ${fixtures})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit ${fixtures})
+  endif()
 endfunction()
 
 trajrt_gtest(status_test SOURCES graph/status_test.cpp)
@@ -130,10 +141,11 @@ trajrt_cli_exit2_test(predict_bad_derivative predict --model ${TRAJRT_TEST_MODEL
 trajrt_cli_exit2_test(predict_missing_data predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                       --data /nonexistent.txt --t 3)
 
-# Evaluation: grid mode, KDE, and the published ML numbers on eth and hotel.
+# Evaluation: grid mode, KDE, and the published ML numbers of the 10 released models.
+# univ holds 70 % of the node-timesteps: its two models are the long ones.
 trajrt_runtime_gtest(gmm_mode_test eval/gmm_mode_test.cpp)
 trajrt_runtime_gtest(kde_test eval/kde_test.cpp)
-trajrt_runtime_gtest(eth_ucy_ml_test eval/eth_ucy_ml_test.cpp)
+trajrt_runtime_gtest(eth_ucy_ml_test eval/eth_ucy_ml_test.cpp LONG_TESTS "*/univ_*")
 target_link_libraries(gmm_mode_test PRIVATE trajrt_eval)
 target_link_libraries(kde_test PRIVATE trajrt_eval)
 target_link_libraries(eth_ucy_ml_test PRIVATE trajrt_eval)
