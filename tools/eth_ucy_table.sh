@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# The full ETH/UCY table (docs/results/eth_ucy.md): the 10 released pedestrian models on
-# their five test sets, ML / best-of-20 / KDE NLL, with the central derivative (what the
-# weights expect) and the causal one, next to the published numbers.
-#   tools/eth_ucy_table.sh [--metrics ml,bo20,kde] [--causal-metrics ml]
-# Takes long (the KDE NLL decodes 2000 samples per node-timestep: ~70M decoder rows per
-# model family); runs the two model families in parallel, one per core. Results are kept
-# in build/eth_ucy/ and reused when present (delete them to rerun).
+# Writes docs/results/eth_ucy.md, all of it: the 10 released pedestrian models on their
+# five test sets, ML / best-of-20 / KDE NLL, with the central derivative (what the weights
+# expect, next to the published numbers) and the causal one (what an online system has).
+#   tools/eth_ucy_table.sh [--metrics ml,bo20,kde] [--causal-metrics ml,bo20,kde]
+# Each (derivative, family, data set, metric) is one `trajrt eval` run whose JSON is kept
+# in build/eth_ucy/ and reused when present (delete it to rerun); a run cut short leaves
+# nothing, so the script can be stopped and restarted. The two model families run in
+# parallel, one per core; within a family the cheap runs come first and the KDE NLL
+# (2000 decoded samples per node-timestep; univ is 70 % of the node-timesteps) last.
+# What has not been run shows as "not run" on the page.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 metrics=ml,bo20,kde
@@ -25,19 +28,42 @@ tests/convert_all.sh build "$shared"
 out=build/eth_ucy
 mkdir -p "$out"
 
-run() {  # derivative family metrics
-  local json="$out/$1_$2.json"
-  [[ -s "$json" ]] && return 0
-  build/bin/trajrt eval --model "build/models/{dataset}_$2.trajrt" --data "$shared/trajectron/raw" \
-    --derivative "$1" --metrics "$3" --seed 0 --csv "$out/$1_$2.csv" --json > "$out/$1_$2.txt"
-  tail -n 1 "$out/$1_$2.txt" > "$json"
+wanted() {  # derivative metric: is the metric asked for with this derivative?
+  local list=$metrics
+  [[ $1 == causal ]] && list=$causal_metrics
+  [[ ",$list," == *",$2,"* ]]
 }
-for d in central causal; do
-  m=$metrics
-  [[ $d == causal ]] && m=$causal_metrics
-  run "$d" attention_radius_3 "$m" &
-  run "$d" vel "$m" &
-  wait
-done
+
+run() {  # derivative family dataset metric
+  local name="$1_$2_$3_$4" json="$out/$1_$2_$3_$4.json"
+  wanted "$1" "$4" || return 0
+  [[ -s "$json" ]] && return 0
+  local start=$SECONDS
+  build/bin/trajrt eval --model "build/models/$3_$2.trajrt" --data "$shared/trajectron/raw/$3/test" \
+    --derivative "$1" --metrics "$4" --seed 0 --json > "$out/$name.txt"
+  tail -n 1 "$out/$name.txt" > "$json.tmp"
+  [[ $(head -c 1 "$json.tmp") == "{" ]] || { echo "eth_ucy_table: $name: no JSON" >&2; return 1; }
+  mv "$json.tmp" "$json"
+  echo "eth_ucy_table: $name: $((SECONDS - start)) s"
+}
+
+family_runs() {  # family: every run of one model family, cheapest first
+  local f=$1 d m ds
+  for m in ml bo20; do
+    for d in central causal; do
+      for ds in eth hotel univ zara1 zara2; do run "$d" "$f" "$ds" "$m"; done
+    done
+  done
+  for ds in eth hotel zara1 zara2 univ; do
+    for d in central causal; do run "$d" "$f" "$ds" kde; done
+  done
+}
+
+family_runs attention_radius_3 &
+attention=$!
+family_runs vel &
+vel=$!
+wait "$attention"
+wait "$vel"
 /usr/bin/python3 tools/render_eth_ucy.py "$out" "$shared/docs/published.md" > docs/results/eth_ucy.md
 echo "wrote docs/results/eth_ucy.md"

@@ -20,9 +20,10 @@
 namespace trajrt::eval {
 namespace {
 
+// Half a unit of the fourth printed digit plus 1e-5 for float32 (zara1_vel's FDE,
+// 0.7924489 against 0.7925, is the closest call). The ETH argmax-z path is printed to
+// four digits too and held the same way.
 constexpr double kPrintedDigitTolerance = 0.5e-4 + 1e-5;
-// The argmax-z path is given to four digits in prose; it is a cross-check, not the table.
-constexpr double kArgmaxZTolerance = 0.5e-4 + 1e-5;
 
 std::string shared_dir() { return TRAJRT_SHARED_DIR; }
 std::string published_md() { return shared_dir() + "/docs/published.md"; }
@@ -144,8 +145,8 @@ TEST_P(PublishedMl, EqualsThePublishedFourDigits) {
     std::ifstream in(published_md());
     const auto argmax_z = parse_eth_argmax_z(in);
     ASSERT_TRUE(argmax_z.count(family)) << published_md() << " gives no ETH argmax-z path for " << family;
-    EXPECT_NEAR(r.mlz_ade.mean(), argmax_z.at(family).first, kArgmaxZTolerance);
-    EXPECT_NEAR(r.mlz_fde.mean(), argmax_z.at(family).second, kArgmaxZTolerance);
+    EXPECT_NEAR(r.mlz_ade.mean(), argmax_z.at(family).first, kPrintedDigitTolerance);
+    EXPECT_NEAR(r.mlz_fde.mean(), argmax_z.at(family).second, kPrintedDigitTolerance);
   }
 }
 
