@@ -4,7 +4,7 @@
 #   2. Release build in build/ and its full ctest
 #   3. install into a temporary prefix; build and run examples/cpp_consumer and
 #      examples/c_consumer against it; check pkg-config trajrt
-#   4. AddressSanitizer + UBSan build in build-asan/ and its ctest
+#   4. AddressSanitizer + UBSan build in build-asan/ and its ctest (without the `long` label)
 #   5. ThreadSanitizer build of the threaded tests in build-tsan/ (only those targets)
 #   6. libFuzzer targets (clang, build-fuzz/), each run TRAJRT_FUZZ_SECONDS (default 30 s);
 #      any crash, leak or sanitizer report fails (tools/fuzz.sh, docs/robustness.md)
@@ -54,9 +54,11 @@ cmake -S . -B build-asan -DTRAJRT_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build build-asan -j"$jobs"
 step "sanitizer tests"
 # Leak checking stays on; abort on the first report so ctest records a failure.
+# -LE long: the tests labelled unit_long (the univ ML table checks, minutes each under
+# ASan, the same code as the eth/hotel/zara ones it does run) run in the Release stage only.
 ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1} \
 UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
-  ctest --test-dir build-asan --output-on-failure -j"$jobs"
+  ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE long
 
 step "ThreadSanitizer build of the threaded tests (build-tsan/)"
 cmake -S . -B build-tsan -DTRAJRT_SANITIZE_THREAD=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
