@@ -178,8 +178,8 @@ def original_causal_check(runs, original, verdicts):
         print("(`../shared/docs/published.md` gives no causal run of the original to compare with.)\n")
         return
     print("The original's own run of eth_attention_radius_3 with causal inputs (`../shared/docs/published.md`), "
-          "next to trajrt's; the original's numbers are printed to fewer digits, so the ML target here is its "
-          "last printed digit and the KDE NLL target 2 standard errors plus that rounding:\n")
+          "next to trajrt's. The original's numbers are printed to fewer digits: the ML target here is half a unit "
+          "of its last printed digit (plus 1e-5), the KDE NLL target 2 standard errors more:\n")
     print("| metric | original central → causal | trajrt central → causal | |")
     print("|---|---|---|---|")
     for key, (central, causal, digits) in original.items():
