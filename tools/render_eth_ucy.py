@@ -121,8 +121,9 @@ def intro():
           "(`../shared/docs/published.md`). Metres; KDE NLL in nats. Each value is the mean over node-timesteps "
           "± its standard error; the average column is the mean of the five data sets (as the paper's table), "
           "its standard error combined from theirs.\n")
+    tolerance = f"{ML_TOLERANCE:.0e}".replace("e-0", "e-")  # 6e-5, not 6e-05
     print(f"Targets: ML ADE/FDE are deterministic and must equal the published four digits (within "
-          f"{ML_TOLERANCE:.0e} m: half a unit of the last printed digit plus 1e-5 for float32 arithmetic; "
+          f"{tolerance} m: half a unit of the last printed digit plus 1e-5 for float32 arithmetic; "
           "`tests/eval/eth_ucy_ml_test.cpp` holds all 10 models to it in CI); best-of-20 and KDE NLL are "
           "sampled and must lie within 2 standard errors of the published value.\n")
 
