@@ -142,10 +142,11 @@ trajrt_cli_exit2_test(predict_missing_data predict --model ${TRAJRT_TEST_MODELS_
                       --data /nonexistent.txt --t 3)
 
 # Evaluation: grid mode, KDE, and the published ML numbers of the 10 released models.
-# univ holds 70 % of the node-timesteps: its two models are the long ones.
+# univ and zara2 hold 88 % of the node-timesteps: their four models are the long ones
+# (ASan + UBSan runs this test 13x slower than Release: ~42 CPU-minutes for those four).
 trajrt_runtime_gtest(gmm_mode_test eval/gmm_mode_test.cpp)
 trajrt_runtime_gtest(kde_test eval/kde_test.cpp)
-trajrt_runtime_gtest(eth_ucy_ml_test eval/eth_ucy_ml_test.cpp LONG_TESTS "*/univ_*")
+trajrt_runtime_gtest(eth_ucy_ml_test eval/eth_ucy_ml_test.cpp LONG_TESTS "*/univ_*:*/zara2_*")
 target_link_libraries(gmm_mode_test PRIVATE trajrt_eval)
 target_link_libraries(kde_test PRIVATE trajrt_eval)
 target_link_libraries(eth_ucy_ml_test PRIVATE trajrt_eval)

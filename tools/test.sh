@@ -54,8 +54,8 @@ cmake -S . -B build-asan -DTRAJRT_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build build-asan -j"$jobs"
 step "sanitizer tests"
 # Leak checking stays on; abort on the first report so ctest records a failure.
-# -LE long: the tests labelled unit_long (the univ ML table checks, minutes each under
-# ASan, the same code as the eth/hotel/zara ones it does run) run in the Release stage only.
+# -LE long: the tests labelled unit_long (the univ and zara2 ML table checks, ~42 CPU-minutes
+# under ASan, the same code as the eth/hotel/zara1 ones it does run) run in the Release stage only.
 ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1} \
 UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
   ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE long
