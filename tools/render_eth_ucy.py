@@ -193,9 +193,13 @@ def original_causal_check(runs, original, verdicts):
             verdict = "not run"
         else:
             slack = rounding + 1e-5 + (0 if key.startswith("ml_") else 2 * se)
-            verdict = "ok" if abs(ours - causal) <= slack else "**off**"
-            if verdict != "ok":
+            ok = abs(ours - causal) <= slack
+            verdicts.compared += 1
+            if not ok:
                 verdicts.misses.append(f"causal eth_attention_radius_3 {label}: {ours:.4f}, the original {causal}")
+            verdict = "ok" if ok else "**off**"
+            if not key.startswith("ml_"):
+                verdict += f" ({abs(ours - causal) / se:.2f} standard errors apart)"
         print(f"| {label} | {central:.{digits}f} → {causal:.{digits}f} | "
               f"{fmt(c.get(key), digits)} → {fmt(ours, digits)} | {verdict} |")
     print()
