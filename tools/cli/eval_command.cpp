@@ -183,37 +183,10 @@ int run(int argc, char** argv) {
       std::cerr << "trajrt eval: " << model.status() << "\n";
       return kExitUsage;
     }
-    std::vector<data::OwnedScene> scenes;
-    if (Status s = eval::read_scenes(ds, derivative, (*model)->environment.dt, data::pedestrian_state(**model), scenes); !s.ok()) {
-      std::cerr << "trajrt eval: " << s << "\n";
-      return kExitUsage;
-    }
-    size_t total_steps = 0, max_agents = 1;
-    for (const data::OwnedScene& s : scenes) {
-      total_steps += static_cast<size_t>(s.timesteps);
-      max_agents = std::max(max_agents, s.agents.size());
-    }
-    PredictorOptions po;
-    po.max_agents = max_agents;
-    po.max_neighbors = max_agents;
-    po.max_samples = options.kde ? options.kde_samples : options.best_of;
-    auto predictor = Predictor::create(*model, po);
-    if (!predictor.ok()) {
-      std::cerr << "trajrt eval: " << predictor.status() << "\n";
-      return kExitUsage;
-    }
-    Prediction out = (*predictor)->make_prediction();
     eval::EvalResult result;
-    result.name = ds.name;
-    size_t offset = 0;
-    for (size_t si = 0; si < scenes.size(); ++si) {
-      Status s = eval::evaluate_scene(**predictor, out, scenes[si], si, options, result, progress_bar, &g_stop,
-                                      offset, total_steps);
-      if (!s.ok()) {
-        std::cerr << "\ntrajrt eval: " << ds.name << ": " << s << "\n";
-        return kExitUsage;
-      }
-      offset += static_cast<size_t>(scenes[si].timesteps);
+    if (Status s = eval::evaluate_dataset(*model, ds, derivative, options, result, progress_bar, &g_stop); !s.ok()) {
+      std::cerr << "\ntrajrt eval: " << ds.name << ": " << s << "\n";
+      return kExitUsage;
     }
     if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\r%*s\r", 60, "");
     results.push_back(std::move(result));

@@ -213,4 +213,33 @@ Status evaluate_scene(Predictor& predictor, Prediction& out, const data::OwnedSc
   return Status::Ok();
 }
 
+Status evaluate_dataset(const std::shared_ptr<const Model>& model, const Dataset& dataset,
+                        data::Derivative derivative, const EvalOptions& options, EvalResult& result,
+                        const Progress& progress, const std::atomic<bool>* stop) {
+  std::vector<data::OwnedScene> scenes;
+  TRAJRT_RETURN_IF_ERROR(read_scenes(dataset, derivative, model->environment.dt, data::pedestrian_state(*model), scenes));
+  size_t total_steps = 0, max_agents = 1;
+  for (const data::OwnedScene& scene : scenes) {
+    total_steps += static_cast<size_t>(scene.timesteps);
+    max_agents = std::max(max_agents, scene.agents.size());
+  }
+  PredictorOptions po;
+  po.max_agents = max_agents;
+  po.max_neighbors = max_agents;
+  po.max_samples = options.kde ? options.kde_samples : options.bo20 ? options.best_of : 0;
+  auto predictor = Predictor::create(model, po);
+  if (!predictor.ok()) return predictor.status();
+  Prediction out = (*predictor)->make_prediction();
+  result.name = dataset.name;
+  size_t offset = 0;
+  for (size_t si = 0; si < scenes.size(); ++si) {
+    if (Status s = evaluate_scene(**predictor, out, scenes[si], si, options, result, progress, stop, offset,
+                                  total_steps);
+        !s.ok())
+      return s;
+    offset += static_cast<size_t>(scenes[si].timesteps);
+  }
+  return Status::Ok();
+}
+
 }  // namespace trajrt::eval
