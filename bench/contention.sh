@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # bench/contention.sh [--model M.trajrt] [--agents "1 10 50"] [--iterations K] [--baseline OLD_TRAJRT]
-#                     [--build DIR] [--json FILE]
+#                     [--baseline-model OLD.trajrt] [--build DIR] [--json FILE]
 # Two decoder threads against one, on an idle machine and with one CPU hog (a busy loop that
 # this script starts and stops itself): `trajrt bench --output modes` at each agent count on
 # 1 and 2 threads, with the ratio 2 threads / 1 thread. On a machine of two cores the hog
 # takes one of them, which is the normal case on a robot's computer. With --baseline, the
-# idle two-thread latency of another trajrt binary (e.g. the previous commit's) is measured
-# in the same run, interleaved, for an old/new comparison. The conditions are interleaved
+# two-thread latency of another trajrt binary (e.g. the previous commit's), idle and busy, is
+# measured in the same run, interleaved, for an old/new comparison (--baseline-model: the same model
+# converted for that binary, when its schema differs). The conditions are interleaved
 # round by round (3 rounds; the median of the rounds is reported) so that a change in the
 # machine's background load affects them alike; the load average is printed with the table.
 set -euo pipefail
@@ -16,6 +17,7 @@ model=""
 agents="1 10 50"
 iterations=300
 baseline=""
+baseline_model=""
 json=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -23,9 +25,10 @@ while [[ $# -gt 0 ]]; do
     --agents) agents=$2; shift 2 ;;
     --iterations) iterations=$2; shift 2 ;;
     --baseline) baseline=$(realpath "$2"); shift 2 ;;
+    --baseline-model) baseline_model=$(realpath "$2"); shift 2 ;;
     --build) build=$(realpath -m "$2"); shift 2 ;;
     --json) json=$2; shift 2 ;;
-    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "contention.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -38,14 +41,21 @@ if [[ -z $model ]]; then
   [[ -f $model ]] || tests/convert_all.sh "$build" "${TRAJRT_SHARED_DIR:-../shared}" >/dev/null
 fi
 json=${json:-$build/contention.json}
+baseline_model=${baseline_model:-$model}
 
 hog_pid=""
 start_hog() { (while :; do :; done) & hog_pid=$!; sleep 0.5; }
-stop_hog() { [[ -n $hog_pid ]] && kill "$hog_pid" 2>/dev/null && wait "$hog_pid" 2>/dev/null; hog_pid=""; }
+stop_hog() {
+  if [[ -n $hog_pid ]]; then
+    kill "$hog_pid" 2>/dev/null || true
+    wait "$hog_pid" 2>/dev/null || true  # killed: non-zero by design
+  fi
+  hog_pid=""
+}
 trap stop_hog EXIT
 
-bench() {  # binary agents threads -> median us
-  "$1" bench --model "$model" --agents "$2" --output modes --threads "$3" --iterations "$iterations" --json |
+bench() {  # binary model agents threads -> median us
+  "$1" bench --model "$2" --agents "$3" --output modes --threads "$4" --iterations "$iterations" --json |
     tail -n 1 | /usr/bin/python3 -c 'import json,sys; print(json.load(sys.stdin)["median_us"])'
 }
 
@@ -54,11 +64,16 @@ echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)" >&2
 for round in 1 2 3; do
   for n in $agents; do
     for t in 1 2; do
-      echo "idle $n $t $(bench "$build/bin/trajrt" "$n" "$t")" >> "$results"
-      [[ -n $baseline && $t == 2 ]] && echo "baseline $n $t $(bench "$baseline" "$n" "$t")" >> "$results"
+      echo "idle $n $t $(bench "$build/bin/trajrt" "$model" "$n" "$t")" >> "$results"
+      if [[ -n $baseline && $t == 2 ]]; then
+        echo "baseline $n $t $(bench "$baseline" "$baseline_model" "$n" "$t")" >> "$results"
+      fi
     done
     start_hog
-    for t in 1 2; do echo "hog $n $t $(bench "$build/bin/trajrt" "$n" "$t")" >> "$results"; done
+    for t in 1 2; do echo "hog $n $t $(bench "$build/bin/trajrt" "$model" "$n" "$t")" >> "$results"; done
+    if [[ -n $baseline ]]; then
+      echo "baselinehog $n 2 $(bench "$baseline" "$baseline_model" "$n" 2)" >> "$results"
+    fi
     stop_hog
   done
 done
@@ -76,8 +91,8 @@ has_base = any(c == "baseline" for c, _, _ in med)
 head = "| agents | idle 1 thread | idle 2 threads | idle 2/1 | busy 1 thread | busy 2 threads | busy 2/1 |"
 sep = "|---|---|---|---|---|---|---|"
 if has_base:
-    head += " baseline idle 2 threads | new/baseline |"
-    sep += "---|---|"
+    head += " baseline idle 2 threads | new/baseline idle | baseline busy 2 threads | new/baseline busy |"
+    sep += "---|---|---|---|"
 print("25-mode `trajrt bench`, median of 3 interleaved rounds, us per call; busy = one CPU hog running")
 print(head)
 print(sep)
@@ -88,9 +103,9 @@ for n in agents:
     rec = {"agents": n, "idle_1": i1, "idle_2": i2, "busy_1": h1, "busy_2": h2,
            "idle_ratio": i2 / i1, "busy_ratio": h2 / h1}
     if has_base:
-        b = med[("baseline", n, 2)]
-        line += f" {b:.0f} | {i2 / b:.2f} |"
-        rec.update(baseline_idle_2=b, new_over_baseline=i2 / b)
+        b, bh = med[("baseline", n, 2)], med[("baselinehog", n, 2)]
+        line += f" {b:.0f} | {i2 / b:.2f} | {bh:.0f} | {h2 / bh:.2f} |"
+        rec.update(baseline_idle_2=b, new_over_baseline=i2 / b, baseline_busy_2=bh, new_over_baseline_busy=h2 / bh)
     print(line)
     out.append(rec)
 json.dump({"rows": out, "load_after": sys.argv[3]}, open(sys.argv[2], "w"), indent=1)

@@ -329,14 +329,16 @@ void decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool, 
     Prediction& out;
     size_t rows, chunk;
     std::atomic<size_t> next{0};
-    static void run(void* ctx, size_t part) {
+    static size_t run(void* ctx, size_t part) {  // returns the rows this part decoded
       auto* c = static_cast<Claims*>(ctx);
       DecodeJob j = c->job;
+      size_t done = 0;
       for (;;) {
         j.row_begin = c->next.fetch_add(c->chunk, std::memory_order_relaxed);
-        if (j.row_begin >= c->rows) return;
+        if (j.row_begin >= c->rows) return done;
         j.row_end = std::min(c->rows, j.row_begin + c->chunk);
         c->rollouts[part].decode(c->agents, j, c->dt, c->out);
+        done += j.row_end - j.row_begin;
       }
     }
   };
@@ -344,7 +346,7 @@ void decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool, 
   const bool table = job.kind == RowKind::mode && job.pruned;  // the kept-mode rows
   const size_t rows = table ? ar.pruned_offset[count] : count * job.per_agent;
   Claims claims{rollouts, agents, job, dt, out, rows, claim_rows(rows, rollouts.size(), rollouts[0].tile_rows()), {}};
-  pool.run(&Claims::run, &claims);
+  pool.run(&Claims::run, &claims, rows);
 }
 
 }  // namespace trajrt::detail

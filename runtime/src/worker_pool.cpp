@@ -1,5 +1,6 @@
 #include "worker_pool.h"
 
+#include <algorithm>
 #include <exception>
 #include <string>
 
@@ -55,11 +56,16 @@ WorkerPool::~WorkerPool() {
   for (std::thread& t : helpers_) t.join();
 }
 
-void WorkerPool::run(void (*fn)(void*, size_t), void* ctx) {
-  if (helpers_.empty()) {
+void WorkerPool::run(Job fn, void* ctx, size_t total_units) {
+  if (helpers_.empty() || skip_ > 0) {
+    if (skip_ > 0) --skip_;
     fn(ctx, 0);
     return;
   }
+  run_with_helpers(fn, ctx, total_units);
+}
+
+void WorkerPool::run_with_helpers(Job fn, void* ctx, size_t total_units) {
   {
     std::lock_guard<std::mutex> lock(mutex_);  // a parking helper cannot miss the new job
     fn_ = fn;
@@ -69,13 +75,26 @@ void WorkerPool::run(void (*fn)(void*, size_t), void* ctx) {
     state_.store((uint64_t{generation_} << 32) | kOpen, std::memory_order_release);
   }
   start_.notify_all();
-  fn(ctx, 0);
+  const auto begin = std::chrono::steady_clock::now();
+  const size_t own_units = fn(ctx, 0);
+  const auto own_done = std::chrono::steady_clock::now();
   // Close the job: from here no helper joins, so `joined` is final.
   const size_t joined = state_.fetch_and(~kOpen, std::memory_order_acq_rel) & kJoinedMask;
   auto all_done = [&] { return finished_.load(std::memory_order_acquire) == joined; };
-  if (spin_until(spin_, all_done)) return;
-  std::unique_lock<std::mutex> lock(mutex_);
-  done_.wait(lock, all_done);
+  if (!spin_until(spin_, all_done)) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, all_done);
+  }
+  // What the caller alone would have taken at its own pace; the helpers did all of the
+  // job when the caller did nothing, which paid.
+  const auto took = std::chrono::steady_clock::now() - begin;
+  const auto alone = (own_done - begin) * static_cast<double>(total_units) / static_cast<double>(std::max<size_t>(own_units, 1));
+  if (own_units > 0 && took > alone + std::chrono::microseconds(5)) {
+    backoff_ = std::min(kMaxBackoff, std::max<uint32_t>(1, backoff_ * 2));
+    skip_ = backoff_;
+  } else {
+    backoff_ /= 2;
+  }
 }
 
 bool WorkerPool::try_join(uint32_t generation) {

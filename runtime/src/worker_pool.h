@@ -9,6 +9,16 @@
 // may not run a woken helper for milliseconds, the caller does the whole job itself and a
 // call on two threads costs what it costs on one, not the helper's scheduling delay.
 //
+// A joined helper can still stall a call: the scheduler may preempt it in the middle of a
+// claim for a whole time slice while another process holds its core. The caller cannot
+// take that claim over (the helper is still reading the caller's inputs), so instead the
+// pool notices such calls and backs off. A job reports how much of it each part did; from
+// the caller's own pace the pool estimates what the whole job would have cost the caller
+// alone, and when the call took longer than that, the helpers did not pay: the next calls
+// run on the caller alone, 1, 2, 4 ... up to kMaxBackoff of them. A call where the helpers
+// paid halves the backoff. On an idle machine they always pay and every call uses every
+// thread; with a busy core the calls degrade towards one thread's cost.
+//
 // Waiting: an idle helper spins for `spin` before it parks on a condition variable, and so
 // does run() for a joined helper's last claim. Back-to-back calls (a perception loop, a
 // bench) then hand work over without a wake-up. spin = 0 parks at once, for callers that
@@ -35,6 +45,7 @@ namespace trajrt::detail {
 class WorkerPool {
  public:
   static constexpr std::chrono::microseconds kDefaultSpin{300};
+  static constexpr uint32_t kMaxBackoff = 64;  // calls on the caller alone after repeated stalls
   // Test hook: called by a helper that saw a new job, before it tries to join it.
   using BeforeJoin = void (*)(size_t part);
 
@@ -49,10 +60,15 @@ class WorkerPool {
   WorkerPool& operator=(const WorkerPool&) = delete;
 
   size_t threads() const { return helpers_.size() + 1; }
+  // Calls left that run on the caller alone (the stall backoff above); for tests.
+  uint32_t calls_without_helpers() const { return skip_; }
+
+  // A job: claims its work from ctx and returns how many of the job's units it did.
+  using Job = size_t (*)(void* ctx, size_t part);
 
   // Calls fn(ctx, 0) on this thread and fn(ctx, part) on each helper that joins in time;
-  // returns when every call has returned. fn must claim its work from ctx.
-  void run(void (*fn)(void* ctx, size_t part), void* ctx);
+  // returns when every call has returned. `total_units` is the job's size in fn's units.
+  void run(Job fn, void* ctx, size_t total_units);
 
  private:
   // state_: [63:32] job generation, bit 31 open, [30:0] helpers joined.
@@ -60,6 +76,7 @@ class WorkerPool {
   static constexpr uint64_t kJoinedMask = kOpen - 1;
 
   void helper_loop(size_t part);
+  void run_with_helpers(Job fn, void* ctx, size_t total_units);
   bool try_join(uint32_t generation);
 
   std::vector<std::thread> helpers_;
@@ -69,12 +86,13 @@ class WorkerPool {
   std::condition_variable start_, done_;
   // Written before state_ opens a job (release) and read by a helper after it joined
   // (acquire); run() does not change them until every joined helper has finished.
-  void (*fn_)(void*, size_t) = nullptr;
+  Job fn_ = nullptr;
   void* ctx_ = nullptr;
   uint32_t generation_ = 0;  // the caller's count of jobs
   std::atomic<uint64_t> state_{0};
   std::atomic<size_t> finished_{0};  // joined helpers done with this job
   std::atomic<bool> stop_{false};
+  uint32_t skip_ = 0, backoff_ = 0;  // caller-only state of the stall backoff
 };
 
 }  // namespace trajrt::detail

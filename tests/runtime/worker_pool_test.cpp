@@ -1,6 +1,7 @@
-// WorkerPool: every claim of a job is done exactly once whoever does it, and the caller
-// never waits for a helper that has not joined (a helper held back before it joins, as a
-// busy machine's scheduler may hold it, leaves the whole job to the caller).
+// WorkerPool: every claim of a job is done exactly once whoever does it, the caller never
+// waits for a helper that has not joined (a helper held back before it joins, as a busy
+// machine's scheduler may hold it, leaves the whole job to the caller), and a call that
+// stalled on a joined helper makes the next calls run on the caller alone for a while.
 #include "worker_pool.h"
 
 #include <gtest/gtest.h>
@@ -8,6 +9,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
+#include <thread>
 #include <vector>
 
 namespace trajrt::detail {
@@ -21,12 +23,14 @@ struct CountingJob {
   std::vector<std::atomic<int>> done;
   std::vector<std::atomic<size_t>> by_part;
   std::atomic<size_t> next{0};
-  static void run(void* ctx, size_t part) {
+  static size_t run(void* ctx, size_t part) {
     auto* job = static_cast<CountingJob*>(ctx);
-    for (size_t i; (i = job->next.fetch_add(1)) < job->done.size();) {
+    size_t mine = 0;
+    for (size_t i; (i = job->next.fetch_add(1)) < job->done.size(); ++mine) {
       job->done[i].fetch_add(1);
       job->by_part[part].fetch_add(1);
     }
+    return mine;
   }
   bool each_once() const {
     for (const auto& d : done)
@@ -41,7 +45,7 @@ TEST(WorkerPool, EveryClaimRunsExactlyOnce) {
       WorkerPool pool(threads, std::chrono::microseconds(spin_us));
       for (int call = 0; call < 200; ++call) {
         CountingJob job(1 + static_cast<size_t>(call) % 37, threads);
-        pool.run(&CountingJob::run, &job);
+        pool.run(&CountingJob::run, &job, job.done.size());
         ASSERT_TRUE(job.each_once()) << threads << " threads, spin " << spin_us << ", call " << call;
       }
     }
@@ -73,18 +77,66 @@ TEST(WorkerPool, CallerFinishesAloneWhenHelpersHaveNotJoined) {
   gate = &g;
   WorkerPool pool(2, std::chrono::microseconds(0), [](size_t) { gate->hold(); });
   CountingJob first(50, 2);
-  pool.run(&CountingJob::run, &first);  // returns although the helper is held
+  pool.run(&CountingJob::run, &first, first.done.size());  // returns although the helper is held
   EXPECT_TRUE(first.each_once());
   EXPECT_EQ(first.by_part[0].load(), 50u);
   EXPECT_EQ(first.by_part[1].load(), 0u);
   g.release();  // the helper now finds the job closed and must not touch it
   for (int call = 0; call < 100; ++call) {
     CountingJob job(64, 2);
-    pool.run(&CountingJob::run, &job);
+    pool.run(&CountingJob::run, &job, job.done.size());
     ASSERT_TRUE(job.each_once()) << "call " << call;
   }
   EXPECT_EQ(first.by_part[1].load(), 0u);
   gate = nullptr;
+}
+
+// A job whose helper holds its claim for 50 ms (as a helper preempted by another process
+// would) while the caller waits for it to join first.
+struct StallingJob {
+  std::atomic<bool> helper_claimed{false};
+  std::atomic<size_t> by_helper{0};
+  static constexpr size_t kUnits = 2;  // one for the caller, one for the helper
+  static size_t run(void* ctx, size_t part) {
+    auto* job = static_cast<StallingJob*>(ctx);
+    if (part != 0) {
+      job->by_helper.fetch_add(1);
+      job->helper_claimed.store(true);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      return 1;
+    }
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+    while (!job->helper_claimed.load() && std::chrono::steady_clock::now() < give_up) std::this_thread::yield();
+    return 1;
+  }
+};
+
+TEST(WorkerPool, StalledCallsBackOffToTheCallerAlone) {
+  WorkerPool pool(2, std::chrono::microseconds(300));
+  StallingJob first;
+  pool.run(&StallingJob::run, &first, StallingJob::kUnits);
+  ASSERT_EQ(first.by_helper.load(), 1u) << "the helper did not join in 2 s";
+  EXPECT_EQ(pool.calls_without_helpers(), 1u);  // the stall was noticed
+  StallingJob alone;
+  pool.run(&StallingJob::run, &alone, StallingJob::kUnits);  // runs on the caller only (it gives up waiting after 2 s)
+  EXPECT_EQ(alone.by_helper.load(), 0u);
+  EXPECT_EQ(pool.calls_without_helpers(), 0u);
+  StallingJob second;
+  pool.run(&StallingJob::run, &second, StallingJob::kUnits);
+  ASSERT_EQ(second.by_helper.load(), 1u);
+  EXPECT_EQ(pool.calls_without_helpers(), 2u);  // backoff doubles on a repeated stall
+  for (int i = 0; i < 2; ++i) {
+    CountingJob job(64, 2);
+    pool.run(&CountingJob::run, &job, job.done.size());
+    EXPECT_TRUE(job.each_once());
+    EXPECT_EQ(job.by_part[1].load(), 0u);
+  }
+  EXPECT_EQ(pool.calls_without_helpers(), 0u);
+  for (int call = 0; call < 5; ++call) {  // helpers in use again, results complete
+    CountingJob job(64, 2);
+    pool.run(&CountingJob::run, &job, job.done.size());
+    ASSERT_TRUE(job.each_once());
+  }
 }
 
 TEST(WorkerPool, CreateRefusesBadOptions) {
