@@ -91,6 +91,15 @@ trajrt_cli_lines_test(inspect_options_eth_vel
   "  edge state combine: sum" "  edge influence: attention" "  p(z|x): MLP, hidden 32" "  robot future: none"
   "agent PEDESTRIAN" "  dynamics: SingleIntegrator (distribution false)" "  map encoder: none"
   -- $<TARGET_FILE:trajrt> inspect ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt)
+# The config variants' options in words (goldens_config, converted by convert_all.sh).
+trajrt_cli_lines_test(inspect_options_ped_n2k5 "  latent: N=2 x K=5 (25 joint modes)"
+  -- $<TARGET_FILE:trajrt> inspect ${TRAJRT_TEST_MODELS_DIR}/ped_n2k5.trajrt)
+trajrt_cli_lines_test(inspect_options_ped_birnn "  edge influence: bi-rnn"
+  -- $<TARGET_FILE:trajrt> inspect ${TRAJRT_TEST_MODELS_DIR}/ped_birnn.trajrt)
+trajrt_cli_lines_test(inspect_options_ped_pv_linear "  dynamics: Linear (distribution true)"
+  -- $<TARGET_FILE:trajrt> inspect ${TRAJRT_TEST_MODELS_DIR}/ped_pv_linear.trajrt)
+trajrt_cli_lines_test(inspect_options_ped_k12_pzxnull "  latent: N=1 x K=12 (12 joint modes)" "  p(z|x): linear in x"
+  -- $<TARGET_FILE:trajrt> inspect ${TRAJRT_TEST_MODELS_DIR}/ped_k12_pzxnull.trajrt)
 trajrt_cli_lines_test(inspect_options_json
   "\"options\": {" "\"agent types\": \"VEHICLE predicted (PEDESTRIAN a neighbour only)\","
   "\"latent\": \"N=1 x K=25 (25 joint modes)\"," "\"edge influence\": \"attention\","
