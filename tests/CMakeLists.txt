@@ -209,7 +209,8 @@ target_link_libraries(gmm_mode_test PRIVATE trajrt_eval)
 target_link_libraries(kde_test PRIVATE trajrt_eval)
 target_link_libraries(eth_ucy_ml_test PRIVATE trajrt_eval)
 # The evaluation from Trajectron++'s processed .pkl environments against the raw files.
-trajrt_runtime_gtest(pickle_vs_raw_eval_test eval/pickle_vs_raw_eval_test.cpp)
+trajrt_runtime_gtest(pickle_vs_raw_eval_test eval/pickle_vs_raw_eval_test.cpp
+                     LONG_TESTS "*/hotel_*:*/univ_*:*/zara1_*:*/zara2_*")  # 3 min each under ASan
 target_link_libraries(pickle_vs_raw_eval_test PRIVATE trajrt_eval)
 add_test(NAME cli.eval_json_hotel_ml
          COMMAND trajrt eval --model ${TRAJRT_TEST_MODELS_DIR}/hotel_vel.trajrt
