@@ -337,7 +337,9 @@ target_include_directories(worker_pool_test PRIVATE ${PROJECT_SOURCE_DIR}/runtim
 # ---------------------------------------------------------------- online
 # Streaming prediction: incremental mode against the original's online goldens, window
 # mode equal to offline at every step, bad frames, zero allocations per step.
-trajrt_runtime_gtest(online_predictor_test runtime/online_predictor_test.cpp)
+# The whole-scene window test of the config variants takes 7 min each under ASan: unit_long.
+trajrt_runtime_gtest(online_predictor_test runtime/online_predictor_test.cpp
+                     LONG_TESTS "Models/OnlineWindow.WholeEthSceneEqualsOffline/ped_*")
 trajrt_runtime_gtest(online_no_allocation_test runtime/online_no_allocation_test.cpp)
 # check-golden on the four online golden files (format tpp-online-golden-1).
 foreach(case eth_vel:eth_test_biwi_eth zara1_attention_radius_3:zara1_test_crowds_zara01
