@@ -75,19 +75,21 @@ Gate* gate = nullptr;
 TEST(WorkerPool, CallerFinishesAloneWhenHelpersHaveNotJoined) {
   Gate g;
   gate = &g;
-  WorkerPool pool(2, std::chrono::microseconds(0), [](size_t) { gate->hold(); });
-  CountingJob first(50, 2);
-  pool.run(&CountingJob::run, &first, first.done.size());  // returns although the helper is held
-  EXPECT_TRUE(first.each_once());
-  EXPECT_EQ(first.by_part[0].load(), 50u);
-  EXPECT_EQ(first.by_part[1].load(), 0u);
-  g.release();  // the helper now finds the job closed and must not touch it
-  for (int call = 0; call < 100; ++call) {
-    CountingJob job(64, 2);
-    pool.run(&CountingJob::run, &job, job.done.size());
-    ASSERT_TRUE(job.each_once()) << "call " << call;
+  {  // the pool (its helper reads `gate` before every join) ends before `gate` is reset
+    WorkerPool pool(2, std::chrono::microseconds(0), [](size_t) { gate->hold(); });
+    CountingJob first(50, 2);
+    pool.run(&CountingJob::run, &first, first.done.size());  // returns although the helper is held
+    EXPECT_TRUE(first.each_once());
+    EXPECT_EQ(first.by_part[0].load(), 50u);
+    EXPECT_EQ(first.by_part[1].load(), 0u);
+    g.release();  // the helper now finds the job closed and must not touch it
+    for (int call = 0; call < 100; ++call) {
+      CountingJob job(64, 2);
+      pool.run(&CountingJob::run, &job, job.done.size());
+      ASSERT_TRUE(job.each_once()) << "call " << call;
+    }
+    EXPECT_EQ(first.by_part[1].load(), 0u);
   }
-  EXPECT_EQ(first.by_part[1].load(), 0u);
   gate = nullptr;
 }
 
