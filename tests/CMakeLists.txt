@@ -204,7 +204,7 @@ trajrt_cli_exit2_test(predict_missing_data predict --model ${TRAJRT_TEST_MODELS_
 # (ASan + UBSan runs this test 13x slower than Release: ~42 CPU-minutes for those four).
 trajrt_runtime_gtest(gmm_mode_test eval/gmm_mode_test.cpp)
 trajrt_runtime_gtest(kde_test eval/kde_test.cpp)
-trajrt_runtime_gtest(eth_ucy_ml_test eval/eth_ucy_ml_test.cpp LONG_TESTS "*/univ_*:*/zara2_*")
+trajrt_runtime_gtest(eth_ucy_ml_test eval/eth_ucy_ml_test.cpp LONG_TESTS "*/univ_*:*/zara1_*:*/zara2_*")
 target_link_libraries(gmm_mode_test PRIVATE trajrt_eval)
 target_link_libraries(kde_test PRIVATE trajrt_eval)
 target_link_libraries(eth_ucy_ml_test PRIVATE trajrt_eval)
