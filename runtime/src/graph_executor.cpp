@@ -83,11 +83,6 @@ Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kern
         return Status::Unsupported("graph '" + graph.name + "': op '" + op.name + "' of kind " +
                                    kind_name(op.kind) + " is not implemented by this runtime");
     }
-    if (op.kind == OpKind::LSTM) {
-      const auto& a = std::get<LstmAttrs>(op.attrs);
-      if (a.start == LstmStart::FirstHistoryIndex && a.bidirectional)
-        return Status::Unsupported("op '" + op.name + "': a bidirectional LSTM from first_history_index");
-    }
     if (floats) scratch_buffer_[i] = planner_.add_buffer(floats * sizeof(float), static_cast<int>(i) + 1,
                                                          static_cast<int>(i) + 1);
   }
@@ -276,8 +271,8 @@ void GraphExecutor::begin_loop(size_t rows, const LoopRows& shared) {
   }
 }
 
-void GraphExecutor::run(size_t rows, const int* first_history_index) {
-  for (size_t i = 0; i < graph_->ops.size(); ++i) {
+void GraphExecutor::run_ops(size_t rows, const int* first_history_index, size_t begin, size_t end) {
+  for (size_t i = begin; i < std::min(end, graph_->ops.size()); ++i) {
     if (skip_op_[i]) continue;
     if (fusion_of_op_[i] >= 0) run_fusion(fusions_[static_cast<size_t>(fusion_of_op_[i])], rows);
     else run_op(graph_->ops[i], i, rows, first_history_index);

@@ -65,8 +65,12 @@ class GraphExecutor {
   int output(ValueRole role) const { return graph_->find_output(role); }
 
   // Runs every op on rows [0, rows). `first_history_index[r]` is row r's first valid
-  // sequence row (for LSTMs that start there); may be null when no op needs it.
-  void run(size_t rows, const int* first_history_index);
+  // sequence row (for LSTMs that start there: a packed sequence of rows fhi..T-1, which a
+  // bidirectional LSTM reads backward from T-1 down to fhi); may be null when no op needs it.
+  void run(size_t rows, const int* first_history_index) { run_ops(rows, first_history_index, 0, graph_->ops.size()); }
+  // Runs only ops [begin, end) in order: a caller that computes one op's output itself
+  // (the online encoder's per-row ordered Stack) runs the ops before it and those after.
+  void run_ops(size_t rows, const int* first_history_index, size_t begin, size_t end);
 
   // Recomputes the hoisted loop-invariant products for rows [0, rows); call after
   // filling the loop-invariant inputs and before the run()s that use them. With `shared`
