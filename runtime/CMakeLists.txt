@@ -19,7 +19,7 @@ trajrt_enable_warnings(trajrt_runtime)
 
 # Online (streaming) prediction: window and incremental encoder modes.
 target_sources(trajrt_runtime PRIVATE src/online_predictor.cpp)
-target_sources(trajrt_runtime PRIVATE src/online_encoder.cpp)
+target_sources(trajrt_runtime PRIVATE src/online_encoder.cpp src/online_birnn.cpp)
 
 # The C API (trajrt/trajrt.h) over the C++ one.
 target_sources(trajrt_runtime PRIVATE src/c_api.cpp)

@@ -46,6 +46,25 @@ Lineage lineage(const GraphDef& g, int v) {
   return l;
 }
 
+// The bi-rnn influence: LSTM `lstm_op` of the one-step graph g reads a Stack of the
+// edge-type encodings (the converter's encode_total_edge_influence 'bi-rnn').
+Status plan_birnn(const GraphDef& original, GraphDef& g, size_t lstm_op, size_t n_edges, size_t max_rows,
+                  OnlineBiRnn& birnn, std::vector<int>& edge_encoding) {
+  const int seq = g.ops[lstm_op].inputs.empty() ? -1 : g.ops[lstm_op].inputs[0];
+  size_t stack = lstm_op;
+  for (size_t j = 0; j < lstm_op; ++j)
+    if (g.ops[j].kind == OpKind::Stack && !g.ops[j].outputs.empty() && g.ops[j].outputs[0] == seq) stack = j;
+  if (stack == lstm_op)
+    return Status::Unsupported("LSTM '" + g.ops[lstm_op].name + "' is bidirectional and reads neither the "
+                               "history nor a Stack of edge-type encodings");
+  std::vector<int> stack_edge;
+  for (int v : g.ops[stack].inputs) stack_edge.push_back(lineage(original, v).edge);
+  TRAJRT_RETURN_IF_ERROR(birnn.prepare(g, stack, lstm_op, stack_edge, n_edges, max_rows, max_rows));
+  for (size_t k = 0; k < stack_edge.size(); ++k)
+    edge_encoding[static_cast<size_t>(stack_edge[k])] = g.ops[stack].inputs[k];
+  return Status::Ok();
+}
+
 }  // namespace
 
 OnlineEncoder::~OnlineEncoder() { std::free(arena_); }
@@ -61,10 +80,6 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
     return Status::Unsupported(std::string("kernel path '") + options.kernel_path + "' is not available on this CPU");
   const Hyperparameters& h = model.hyperparameters;
   if (h.gmm_components != 1) return Status::Unsupported("GMM_components != 1");
-  if (h.edge_encoding && h.edge_influence_combine == EdgeInfluenceCombine::BiRnn)
-    return Status::Unsupported("the incremental online mode does not run the bi-rnn edge influence (the original's "
-                               "online model runs it over the edge types present at each step, with no reference "
-                               "here); use the window mode");
   if (h.prediction_horizon < 1 || h.prediction_horizon > kMaxHorizon) return Status::Unsupported("prediction_horizon");
   const size_t max_rows = options.max_agents;
   const int T = h.maximum_history_length + 1;
@@ -101,9 +116,16 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
       const ValueRole r = g.values[static_cast<size_t>(v)].role;
       if (r == ValueRole::NodeHistory || r == ValueRole::EdgeNeighbors) TRAJRT_RETURN_IF_ERROR(shorten(v));
     }
+    plan.edge_encoding.assign(def.edge_types.size(), -1);
     for (size_t i = 0; i < g.ops.size(); ++i) {
       OpNode& op = g.ops[i];
       const bool reads_seq = std::any_of(op.inputs.begin(), op.inputs.end(), [&](int v) { return seq[static_cast<size_t>(v)] != 0; });
+      if (op.kind == OpKind::LSTM && !reads_seq && std::get<LstmAttrs>(op.attrs).bidirectional) {
+        if (Status s = plan_birnn(def.encoder, g, i, def.edge_types.size(), max_rows, plan.birnn, plan.edge_encoding);
+            !s.ok())
+          return Status(s.code(), who + s.message());
+        continue;
+      }
       if (op.kind == OpKind::LSTM) {
         auto& a = std::get<LstmAttrs>(op.attrs);
         if (!reads_seq) return Status::Unsupported(who + "LSTM '" + op.name + "' does not read the history");
@@ -111,6 +133,7 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
           return Status::Unsupported(who + "LSTM '" + op.name + "' is bidirectional or returns its states");
         const Lineage l = lineage(def.encoder, op.inputs[0]);
         if (l.other) return Status::Unsupported(who + "LSTM '" + op.name + "' reads more than the histories");
+        a.start = LstmStart::Zero;  // one step from the carried state; the run's first indices are the bi-rnn's
         LstmCarry c;
         c.op = i;
         c.edge = l.edge;
@@ -129,11 +152,15 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
           const Lineage l = lineage(def.encoder, op.inputs[k]);
           if (l.edge < 0) return Status::Unsupported(who + "attention key of '" + op.name + "' is not an edge encoding");
           m.key_edge.push_back(l.edge);
+          plan.edge_encoding[static_cast<size_t>(l.edge)] = op.inputs[k];
         }
         m.present.assign(max_rows * m.key_edge.size(), 0);
         plan.attention.push_back(std::move(m));
       }
     }
+    // The influence's inputs outlive the run (edge_encoding(), for checks).
+    for (int v : plan.edge_encoding)
+      if (v >= 0 && std::find(g.outputs.begin(), g.outputs.end(), v) == g.outputs.end()) g.outputs.push_back(v);
     TRAJRT_RETURN_IF_ERROR(ar.encoder.prepare(g, max_rows, *e.k_));
     ar.unicycle = def.dynamics.kind == DynamicsKind::Unicycle;
     ar.linear = def.dynamics.kind == DynamicsKind::Linear;
@@ -238,6 +265,124 @@ int OnlineEncoder::edge_steps(size_t slot, size_t edge) const {
   return edge < kMaxEdgeTypes ? edge_steps_[slot * kMaxEdgeTypes + edge] : -1;
 }
 
+const float* OnlineEncoder::edge_encoding(size_t agent, size_t view, size_t edge) const {
+  if (agent >= plans_.size() || edge >= plans_[agent].edge_encoding.size()) return nullptr;
+  const TypePlan& plan = plans_[agent];
+  const int v = plan.edge_encoding[edge];
+  for (size_t b = 0; b < plan.rows && v >= 0; ++b)
+    if (plan.rows_view[b] == view) return agents_[agent].encoder.value(v) + b * agents_[agent].encoder.size(v);
+  return nullptr;
+}
+
+// Row `row` of agent type `agent`'s batch: the node's one-step inputs, which edge types have
+// neighbours now, and its carried LSTM states.
+void OnlineEncoder::fill_row(size_t agent, size_t row, const Scene& scene, const int* type_of,
+                             const OnlineNode* nodes, int t) {
+  AgentRuntime& ar = agents_[agent];
+  TypePlan& plan = plans_[agent];
+  const size_t D = static_cast<size_t>(ar.D);
+  const size_t v = plan.rows_view[row];
+  const OnlineNode& node = nodes[v];
+  float* block = &state_[node.slot * std::max<size_t>(state_floats_, 1)];
+  if (node.fresh) {
+    std::fill(block, block + state_floats_, 0.f);
+    hist_steps_[node.slot] = 0;
+    std::fill(&edge_steps_[node.slot * kMaxEdgeTypes], &edge_steps_[node.slot * kMaxEdgeTypes] + kMaxEdgeTypes, 0);
+    if (plan.birnn.active()) plan.birnn.reset(node.slot);
+  }
+  const AgentTrack& track = scene.agents[v];
+  const double* s = SceneInputs::state_at(track, t);
+  // The node's input: (s_t - [x_t, y_t, 0, ...]) / std, positions 0, NaN -> 0.
+  float* in = ar.encoder.value(ar.in_history) + row * D;
+  for (size_t d = 0; d < D; ++d) {
+    const float x = d < 2 ? 0.f : static_cast<float>(s[d]) / plan.input_std[d];
+    in[d] = std::isnan(x) ? 0.f : x;
+  }
+  unsigned char* present = &plan.edge_present[row * kMaxEdgeTypes];
+  for (size_t e = 0; e < ar.in_edges.size(); ++e) {
+    present[e] = 0;
+    if (ar.in_edges[e] < 0) continue;
+    const size_t Dn = plan.edge_std[e].size();
+    float* out = ar.encoder.value(ar.in_edges[e]) + row * Dn;
+    std::fill(out, out + Dn, 0.f);
+    if (!node.present) continue;
+    const size_t n = inputs_->neighbors(scene, type_of, v, static_cast<int>(agent), static_cast<int>(e), t,
+                                        nbr_index_.data(), nbr_scaling_.data(), nbr_index_.size());
+    const size_t shared = std::min(Dn, static_cast<size_t>(track.state_dim));
+    for (size_t k = 0; k < n; ++k) {
+      const double* nb = SceneInputs::state_at(scene.agents[nbr_index_[k]], t);
+      for (size_t d = 0; d < Dn; ++d) {
+        const float rel = d < shared ? static_cast<float>(s[d]) : 0.f;
+        out[d] += (static_cast<float>(nb[d]) - rel) / plan.edge_std[e][d];
+      }
+    }
+    inputs_->finish_neighbor_combine(n, out, Dn);
+    present[e] = n > 0 ? 1 : 0;
+  }
+  if (ar.in_mask >= 0)
+    ar.encoder.value(ar.in_mask)[row] = node.present ? inputs_->edge_mask(scene, type_of, v, t) : 0.f;
+  if (ar.in_map >= 0) {
+    float* m = ar.encoder.value(ar.in_map) + row * ar.encoder.size(ar.in_map);
+    if (node.present && scene.map) inputs_->map_input(*scene.map, track, static_cast<int>(agent), t, m);
+    else std::fill(m, m + ar.encoder.size(ar.in_map), 0.f);
+  }
+  for (AttentionMask& am : plan.attention)
+    for (size_t k = 0; k < am.key_edge.size(); ++k)
+      am.present[row * am.key_edge.size() + k] = present[static_cast<size_t>(am.key_edge[k])];
+  if (plan.birnn.active()) plan.birnn.update(node.slot, row, present);
+  for (LstmCarry& c : plan.lstms) {
+    std::memcpy(&c.h[row * c.hidden], block + c.offset, c.hidden * sizeof(float));
+    std::memcpy(&c.c[row * c.hidden], block + c.offset + c.hidden, c.hidden * sizeof(float));
+  }
+}
+
+// Runs the one-step graph on the filled rows and keeps the new LSTM states.
+void OnlineEncoder::run_encoder(AgentRuntime& ar, TypePlan& plan, const OnlineNode* nodes) {
+  const size_t rows = plan.rows;
+  for (LstmCarry& c : plan.lstms) ar.encoder.carry_lstm_state(c.op, c.h.data(), c.c.data());
+  for (AttentionMask& am : plan.attention) ar.encoder.mask_attention_keys(am.op, am.present.data());
+  if (plan.birnn.active()) {  // the Stack is this step's ordered sequence (OnlineBiRnn)
+    const size_t stack = plan.birnn.stack_op();
+    ar.encoder.run_ops(rows, nullptr, 0, stack);
+    plan.birnn.gather(ar.encoder, rows);
+    ar.encoder.run_ops(rows, plan.birnn.first_index(), stack + 1, plan.graph->ops.size());
+  } else {
+    ar.encoder.run(rows, nullptr);
+  }
+  // Keep the new states: the history LSTM always, an edge-type LSTM only when it ran
+  // (its type had neighbours); otherwise its stale state stays.
+  for (size_t b = 0; b < rows; ++b) {
+    const OnlineNode& node = nodes[plan.rows_view[b]];
+    float* block = &state_[node.slot * std::max<size_t>(state_floats_, 1)];
+    const unsigned char* present = &plan.edge_present[b * kMaxEdgeTypes];
+    for (LstmCarry& c : plan.lstms) {
+      if (c.edge >= 0 && !present[c.edge]) continue;
+      std::memcpy(block + c.offset, &c.h[b * c.hidden], c.hidden * sizeof(float));
+      std::memcpy(block + c.offset + c.hidden, &c.c[b * c.hidden], c.hidden * sizeof(float));
+    }
+    ++hist_steps_[node.slot];
+    for (size_t e = 0; e < ar.in_edges.size(); ++e) edge_steps_[node.slot * kMaxEdgeTypes + e] += present[e];
+  }
+}
+
+// The Unicycle dynamics' start state of the predicted rows (the learned heading correction).
+void OnlineEncoder::start_unicycle(AgentRuntime& ar, const Scene& scene, int t) {
+  for (size_t b = 0; b < ar.count; ++b) {
+    const double* cur = SceneInputs::state_at(scene.agents[ar.scene_index[b]], t);
+    std::memcpy(ar.initializer.value(ar.ii_x) + b * static_cast<size_t>(ar.X),
+                ar.encoder.value(ar.out_condition) + b * static_cast<size_t>(ar.X),
+                static_cast<size_t>(ar.X) * sizeof(float));
+    ar.initializer.value(ar.ii_phi)[b] = std::atan2(static_cast<float>(cur[3]), static_cast<float>(cur[2]));
+  }
+  ar.initializer.run(ar.count, nullptr);
+  for (size_t b = 0; b < ar.count; ++b) {
+    const double* cur = SceneInputs::state_at(scene.agents[ar.scene_index[b]], t);
+    const float p0[2] = {static_cast<float>(cur[0]), static_cast<float>(cur[1])};
+    const float v0[2] = {static_cast<float>(cur[2]), static_cast<float>(cur[3])};
+    ar.start[b] = unicycle_initial_state(p0, v0, ar.initializer.value(ar.io_correction)[b]);
+  }
+}
+
 void OnlineEncoder::encode(const Scene& scene, const int* type_of, const OnlineNode* nodes, int t) {
   for (size_t ai = 0; ai < agents_.size(); ++ai) {
     AgentRuntime& ar = agents_[ai];
@@ -251,99 +396,15 @@ void OnlineEncoder::encode(const Scene& scene, const int* type_of, const OnlineN
         if (n.agent != static_cast<int>(ai) || n.robot || n.present != (pass == 0)) continue;
         plan.rows_view[rows++] = v;
       }
+    plan.rows = rows;
     size_t predicted = 0;
     for (size_t b = 0; b < rows; ++b) predicted += nodes[plan.rows_view[b]].present ? 1 : 0;
     ar.count = predicted;
     if (rows == 0) continue;
-    const size_t D = static_cast<size_t>(ar.D);
-    const size_t n_edges = ar.in_edges.size();
-    for (size_t b = 0; b < rows; ++b) {
-      const size_t v = plan.rows_view[b];
-      const OnlineNode& node = nodes[v];
-      float* block = &state_[node.slot * std::max<size_t>(state_floats_, 1)];
-      if (node.fresh) {
-        std::fill(block, block + state_floats_, 0.f);
-        hist_steps_[node.slot] = 0;
-        std::fill(&edge_steps_[node.slot * kMaxEdgeTypes], &edge_steps_[node.slot * kMaxEdgeTypes] + kMaxEdgeTypes, 0);
-      }
-      const AgentTrack& track = scene.agents[v];
-      const double* s = SceneInputs::state_at(track, t);
-      // The node's input: (s_t - [x_t, y_t, 0, ...]) / std, positions 0, NaN -> 0.
-      float* in = ar.encoder.value(ar.in_history) + b * D;
-      for (size_t d = 0; d < D; ++d) {
-        const float x = d < 2 ? 0.f : static_cast<float>(s[d]) / plan.input_std[d];
-        in[d] = std::isnan(x) ? 0.f : x;
-      }
-      unsigned char* present = &plan.edge_present[b * kMaxEdgeTypes];
-      for (size_t e = 0; e < n_edges; ++e) {
-        present[e] = 0;
-        if (ar.in_edges[e] < 0) continue;
-        const size_t Dn = plan.edge_std[e].size();
-        float* out = ar.encoder.value(ar.in_edges[e]) + b * Dn;
-        std::fill(out, out + Dn, 0.f);
-        if (!node.present) continue;
-        const size_t n = inputs_->neighbors(scene, type_of, v, static_cast<int>(ai), static_cast<int>(e), t,
-                                            nbr_index_.data(), nbr_scaling_.data(), nbr_index_.size());
-        const size_t shared = std::min(Dn, static_cast<size_t>(track.state_dim));
-        for (size_t k = 0; k < n; ++k) {
-          const double* nb = SceneInputs::state_at(scene.agents[nbr_index_[k]], t);
-          for (size_t d = 0; d < Dn; ++d) {
-            const float rel = d < shared ? static_cast<float>(s[d]) : 0.f;
-            out[d] += (static_cast<float>(nb[d]) - rel) / plan.edge_std[e][d];
-          }
-        }
-        inputs_->finish_neighbor_combine(n, out, Dn);
-        present[e] = n > 0 ? 1 : 0;
-      }
-      if (ar.in_mask >= 0)
-        ar.encoder.value(ar.in_mask)[b] = node.present ? inputs_->edge_mask(scene, type_of, v, t) : 0.f;
-      if (ar.in_map >= 0) {
-        float* m = ar.encoder.value(ar.in_map) + b * ar.encoder.size(ar.in_map);
-        if (node.present && scene.map) inputs_->map_input(*scene.map, track, static_cast<int>(ai), t, m);
-        else std::fill(m, m + ar.encoder.size(ar.in_map), 0.f);
-      }
-      for (AttentionMask& am : plan.attention)
-        for (size_t k = 0; k < am.key_edge.size(); ++k)
-          am.present[b * am.key_edge.size() + k] = present[static_cast<size_t>(am.key_edge[k])];
-      for (LstmCarry& c : plan.lstms) {
-        std::memcpy(&c.h[b * c.hidden], block + c.offset, c.hidden * sizeof(float));
-        std::memcpy(&c.c[b * c.hidden], block + c.offset + c.hidden, c.hidden * sizeof(float));
-      }
-    }
-    for (LstmCarry& c : plan.lstms) ar.encoder.carry_lstm_state(c.op, c.h.data(), c.c.data());
-    for (AttentionMask& am : plan.attention) ar.encoder.mask_attention_keys(am.op, am.present.data());
-    ar.encoder.run(rows, nullptr);
-    // Keep the new states: the history LSTM always, an edge-type LSTM only when it ran
-    // (its type had neighbours); otherwise its stale state stays.
-    for (size_t b = 0; b < rows; ++b) {
-      const OnlineNode& node = nodes[plan.rows_view[b]];
-      float* block = &state_[node.slot * std::max<size_t>(state_floats_, 1)];
-      const unsigned char* present = &plan.edge_present[b * kMaxEdgeTypes];
-      for (LstmCarry& c : plan.lstms) {
-        if (c.edge >= 0 && !present[c.edge]) continue;
-        std::memcpy(block + c.offset, &c.h[b * c.hidden], c.hidden * sizeof(float));
-        std::memcpy(block + c.offset + c.hidden, &c.c[b * c.hidden], c.hidden * sizeof(float));
-      }
-      ++hist_steps_[node.slot];
-      for (size_t e = 0; e < n_edges; ++e) edge_steps_[node.slot * kMaxEdgeTypes + e] += present[e];
-    }
+    for (size_t b = 0; b < rows; ++b) fill_row(ai, b, scene, type_of, nodes, t);
+    run_encoder(ar, plan, nodes);
     for (size_t b = 0; b < ar.count; ++b) ar.scene_index[b] = plan.rows_view[b];
-    if (ar.unicycle && ar.count > 0) {
-      for (size_t b = 0; b < ar.count; ++b) {
-        const double* cur = SceneInputs::state_at(scene.agents[ar.scene_index[b]], t);
-        std::memcpy(ar.initializer.value(ar.ii_x) + b * static_cast<size_t>(ar.X),
-                    ar.encoder.value(ar.out_condition) + b * static_cast<size_t>(ar.X),
-                    static_cast<size_t>(ar.X) * sizeof(float));
-        ar.initializer.value(ar.ii_phi)[b] = std::atan2(static_cast<float>(cur[3]), static_cast<float>(cur[2]));
-      }
-      ar.initializer.run(ar.count, nullptr);
-      for (size_t b = 0; b < ar.count; ++b) {
-        const double* cur = SceneInputs::state_at(scene.agents[ar.scene_index[b]], t);
-        const float p0[2] = {static_cast<float>(cur[0]), static_cast<float>(cur[1])};
-        const float v0[2] = {static_cast<float>(cur[2]), static_cast<float>(cur[3])};
-        ar.start[b] = unicycle_initial_state(p0, v0, ar.initializer.value(ar.io_correction)[b]);
-      }
-    }
+    if (ar.unicycle && ar.count > 0) start_unicycle(ar, scene, t);
   }
   // Prediction slots: by agent type, then scene order (as the offline Predictor).
   int slot = 0;

@@ -7,8 +7,10 @@
 // concatenated from them) get one row, and every LSTM over them runs one step from a
 // carried state (GraphExecutor::carry_lstm_state): the node's history LSTM state and
 // one state per (node, edge type), kept per tracked agent. The attention over edge
-// types only sees the types with neighbours at this step (mask_attention_keys). The
-// decoder is the offline one (DecoderRollout) reading this graph's condition output.
+// types only sees the types with neighbours at this step (mask_attention_keys); the
+// bi-rnn influence runs over the same types in the order the original's Counter keeps them
+// (OnlineBiRnn). The decoder is the offline one (DecoderRollout) reading this graph's
+// condition output.
 //
 // Allocation: create() only.
 #pragma once
@@ -18,6 +20,7 @@
 
 #include "agent_runtime.h"
 #include "decoder_rollout.h"
+#include "online_birnn.h"
 #include "worker_pool.h"
 #include "trajrt/online_predictor.h"
 #include "trajrt/scene_inputs.h"
@@ -49,6 +52,11 @@ class OnlineEncoder {
 
   int history_steps(size_t slot) const { return hist_steps_[slot]; }
   int edge_steps(size_t slot, size_t edge) const;
+  // For checks: the encoding of edge type `edge` (its LSTM output times the edge mask) that
+  // the edge influence of the node with view index `view` (agent type `agent`) read at the
+  // last encode(), [enc_rnn_dim_edge]; nullptr when the node was not encoded or has no such
+  // edge type.
+  const float* edge_encoding(size_t agent, size_t view, size_t edge) const;
 
  private:
   OnlineEncoder() = default;
@@ -70,9 +78,15 @@ class OnlineEncoder {
     std::vector<AttentionMask> attention;
     std::vector<float> input_std;         // D: standardization std (positions unused: 0 input)
     std::vector<std::vector<float>> edge_std;  // per edge type, D_nbr (positions: the radius)
+    OnlineBiRnn birnn;                    // the bi-rnn influence (inactive for attention)
+    std::vector<int> edge_encoding;       // per edge type: the encoding value the influence reads, -1: none
     std::vector<size_t> rows_view;        // batch row -> view index
+    size_t rows = 0;                      // rows at the last encode()
     std::vector<unsigned char> edge_present;  // [max_rows][edge types]
   };
+  void fill_row(size_t agent, size_t row, const Scene& scene, const int* type_of, const OnlineNode* nodes, int t);
+  void run_encoder(AgentRuntime& ar, TypePlan& plan, const OnlineNode* nodes);
+  void start_unicycle(AgentRuntime& ar, const Scene& scene, int t);
 
   const Model* model_ = nullptr;
   OnlineOptions options_;

@@ -449,4 +449,12 @@ int OnlinePredictor::edge_lstm_steps(size_t scene_index, size_t edge_type) const
   return im.encoder->edge_steps(s, edge_type);
 }
 
+const float* OnlinePredictor::edge_encoding(size_t scene_index, size_t edge_type) const {
+  const Impl& im = *impl_;
+  if (!im.encoder || scene_index >= im.num_order) return nullptr;
+  const Impl::Slot& slot = im.slots[im.view_slot[scene_index]];
+  if (slot.agent < 0 || slot.is_robot) return nullptr;
+  return im.encoder->edge_encoding(static_cast<size_t>(slot.agent), scene_index, edge_type);
+}
+
 }  // namespace trajrt

@@ -21,8 +21,11 @@
 //    from their stored state and never truncated to the window; the node input is the
 //    standardized newest row with the position part 0; an edge type's stale LSTM state
 //    is kept while it has no neighbours and resumed when it reappears; attention is only
-//    over the edge types with neighbours now; every present node of a predicted type is
-//    predicted from its first step (the original has no minimum history online); an agent
+//    over the edge types with neighbours now, and the bi-rnn influence over the same types
+//    in the order the original's online model keeps them (the order in which they last
+//    got a neighbour; zeros with none; from its source: no golden exists); every present
+//    node of a predicted type is predicted from its first step (the original has no
+//    minimum history online); an agent
 //    that vanished lives len(removal filter) - 1 more steps (all-zero input, not predicted)
 //    and its state is dropped after that. Robot-conditioned models are refused (the
 //    original's online scene runs without a robot). Its predictions differ from offline
@@ -132,6 +135,11 @@ class OnlinePredictor {
   // scene index i has consumed (-1 when it has no node model or no such edge type).
   int history_lstm_steps(size_t scene_index) const;
   int edge_lstm_steps(size_t scene_index, size_t edge_type) const;
+  // Incremental mode, for checks: the encoding of edge type `edge_type` (its LSTM output
+  // times the edge mask, enc_rnn_dim_edge floats) that the edge influence of agent i read at
+  // the last step; nullptr when agent i has no node model or no such edge type. Valid until
+  // the next step().
+  const float* edge_encoding(size_t scene_index, size_t edge_type) const;
 
   const Model& model() const { return *model_; }
   const OnlineOptions& options() const { return options_; }
