@@ -341,6 +341,10 @@ target_include_directories(worker_pool_test PRIVATE ${PROJECT_SOURCE_DIR}/runtim
 trajrt_runtime_gtest(online_predictor_test runtime/online_predictor_test.cpp
                      LONG_TESTS "Models/OnlineWindow.WholeEthSceneEqualsOffline/ped_*")
 trajrt_runtime_gtest(online_no_allocation_test runtime/online_no_allocation_test.cpp)
+# The incremental bi-rnn influence against the model's bi-rnn op run offline over the
+# edge types in the original's Counter order (ped_birnn; two edge types on a synthetic model).
+trajrt_runtime_gtest(online_birnn_test runtime/online_birnn_test.cpp)
+target_include_directories(online_birnn_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 # check-golden on the four online golden files (format tpp-online-golden-1).
 foreach(case eth_vel:eth_test_biwi_eth zara1_attention_radius_3:zara1_test_crowds_zara01
              int_ee:synA_intersection int_ee_me:synA_intersection)
@@ -365,6 +369,13 @@ add_test(NAME cli.predict_online_incremental
 set_tests_properties(cli.predict_online_incremental PROPERTIES FIXTURES_REQUIRED convert_models
                      PASS_REGULAR_EXPRESSION "^\\{\"agents\":\\[\\{\"id\":\""
                      FAIL_REGULAR_EXPRESSION "\"traj\":null")  # every mode has a trajectory
+# The bi-rnn influence runs incrementally too (tests/runtime/online_birnn_test.cpp checks its x).
+add_test(NAME cli.predict_online_incremental_birnn
+         COMMAND trajrt predict --model ${TRAJRT_TEST_MODELS_DIR}/ped_birnn.trajrt
+                 --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --json --online incremental)
+set_tests_properties(cli.predict_online_incremental_birnn PROPERTIES FIXTURES_REQUIRED convert_models
+                     PASS_REGULAR_EXPRESSION "^\\{\"agents\":\\[\\{\"id\":\""
+                     FAIL_REGULAR_EXPRESSION "\"traj\":null")
 trajrt_cli_exit2_test(predict_online_bad_mode predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                       --data ${TRAJRT_SHARED_DIR}/trajectron/raw/eth/test/biwi_eth.txt --t 137 --online sometimes)
 

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # convert_all.sh BUILD_DIR SHARED_DIR
 # Converts the 14 released Trajectron++ models into BUILD_DIR/models/<name>.trajrt
-# (+ <name>.dump, every tensor, for the bit-exactness test), and every model of
+# (+ <name>.dump, every tensor, for the bit-exactness test), every model of
 # SHARED_DIR/trajectron/goldens_config into BUILD_DIR/models/<variant>.trajrt (except
-# those tests/golden_pending.txt lists). The CTest fixture
+# those tests/golden_pending.txt lists), and the synthetic configs of tests/data. The CTest fixture
 # `convert_models` runs this before every test that reads a model.
 # A model is reconverted only when its output is older than its checkpoint,
 # config, the schema or any converter source, so repeated ctest runs are quick.
@@ -78,5 +78,23 @@ for dir in "$config_src"/*/; do
   env=eth_ucy
   [[ "$name" == veh_* ]] && env=nuscenes
   convert_one "$name" "$env" model_registrar-0.pt "$config_src" || { echo "convert_all: $name FAILED" >&2; failed=1; }
+done
+# Synthetic models (seeded random weights) for what no released or golden model has:
+# tests/data/<name>/config.json + env.json. birnn_two_edge_types: a bi-rnn influence over
+# two edge types (the incremental online mode's edge-type order, online_birnn_test).
+for name in birnn_two_edge_types; do
+  src="$repo_dir/tests/data/$name" out="$out_dir/$name.trajrt"
+  if [[ -f "$out" && "$out" -nt "$src/config.json" && "$out" -nt "$src/env.json" &&
+        "$(stat -c '%Y' "$out")" -gt "${newest_tool%.*}" ]]; then
+    echo "convert_all: $name up to date"
+    continue
+  fi
+  if "$convert" "$src/config.json" --env "$src/env.json" --random-init --seed 7 -o "$out.tmp" -q; then
+    mv "$out.tmp" "$out"
+    echo "convert_all: $name converted"
+  else
+    echo "convert_all: $name FAILED" >&2
+    failed=1
+  fi
 done
 exit $failed

@@ -264,8 +264,8 @@ INSTANTIATE_TEST_SUITE_P(Models, OnlineWindow, ::testing::Values("eth_vel", "ped
                                                                 "ped_noedge_h8"),
                          [](const ::testing::TestParamInfo<const char*>& p) { return std::string(p.param); });
 
-// The incremental mode runs the mean and no-edge variants on the ETH stream with finite
-// outputs (no online golden exists for them), and refuses the bi-rnn influence by name.
+// The incremental mode runs the mean, bi-rnn and no-edge variants on the ETH stream with
+// finite outputs (no online golden exists for them; online_birnn_test checks the bi-rnn's x).
 TEST(OnlineIncremental, EdgeVariants) {
   auto owned = data::read_eth_ucy(testing::raw_eth_path(), data::Derivative::central, 0.4);
   ASSERT_TRUE(owned.ok());
@@ -274,7 +274,7 @@ TEST(OnlineIncremental, EdgeVariants) {
   oo.max_agents = 64;
   oo.max_samples = 0;
   oo.encoder = OnlineEncoder::incremental;
-  for (const char* name : {"ped_mean", "ped_noedge_h8"}) {
+  for (const char* name : {"ped_mean", "ped_birnn", "ped_noedge_h8"}) {
     auto model = Model::load(testing::model_path(name));
     ASSERT_TRUE(model.ok()) << model.status();
     OnlinePredictor online(*model, oo);
@@ -292,11 +292,6 @@ TEST(OnlineIncremental, EdgeVariants) {
     }
     EXPECT_GT(predicted, 1000u) << name;
   }
-  auto birnn = Model::load(testing::model_path("ped_birnn"));
-  ASSERT_TRUE(birnn.ok()) << birnn.status();
-  OnlinePredictor online(*birnn, oo);
-  EXPECT_EQ(online.status().code(), StatusCode::unsupported);
-  EXPECT_NE(online.status().message().find("bi-rnn"), std::string::npos) << online.status();
 }
 
 // The incremental mode returns every output kind the offline Predictor does, through the
