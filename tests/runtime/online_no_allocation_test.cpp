@@ -1,6 +1,7 @@
 // OnlinePredictor::step() and predict() perform zero heap allocations in both encoder
 // modes, with full states and with positions only, while agents come and go (every
-// operator new in this binary is counted, as in no_allocation_test.cpp).
+// operator new in this binary is counted, as in no_allocation_test.cpp); ped_birnn for the
+// incremental bi-rnn influence.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,7 +21,7 @@ namespace trajrt {
 namespace {
 
 TEST(OnlineNoAllocation, StepAndPredictAllocateNothing) {
-  for (const char* name : {"eth_vel", "eth_attention_radius_3"}) {
+  for (const char* name : {"eth_vel", "eth_attention_radius_3", "ped_birnn"}) {
     auto model = Model::load(testing::model_path(name));
     ASSERT_TRUE(model.ok()) << model.status();
     auto scene = testing::eth_scene();
