@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <tuple>
+
+#include "trajrt/scene_inputs.h"
 
 namespace trajrt::detail {
 
@@ -103,6 +106,22 @@ int latent_distribution(const float* logits, int n, int k, float* latent_pz, flo
     joint_pz[c] = p;
   }
   return ml;
+}
+
+void start_unicycle(AgentRuntime& ar, const Scene& scene, int t) {
+  const size_t X = static_cast<size_t>(ar.X);
+  for (size_t b = 0; b < ar.count; ++b) {
+    const double* cur = SceneInputs::state_at(scene.agents[ar.scene_index[b]], t);
+    std::memcpy(ar.initializer.value(ar.ii_x) + b * X, ar.encoder.value(ar.out_condition) + b * X, X * sizeof(float));
+    ar.initializer.value(ar.ii_phi)[b] = std::atan2(static_cast<float>(cur[3]), static_cast<float>(cur[2]));
+  }
+  ar.initializer.run(ar.count, nullptr);
+  for (size_t b = 0; b < ar.count; ++b) {
+    const double* cur = SceneInputs::state_at(scene.agents[ar.scene_index[b]], t);
+    const float p0[2] = {static_cast<float>(cur[0]), static_cast<float>(cur[1])};
+    const float v0[2] = {static_cast<float>(cur[2]), static_cast<float>(cur[3])};
+    ar.start[b] = unicycle_initial_state(p0, v0, ar.initializer.value(ar.io_correction)[b]);
+  }
 }
 
 }  // namespace trajrt::detail

@@ -9,6 +9,7 @@
 #include "dynamics.h"
 #include "graph_executor.h"
 #include "trajrt/model.h"
+#include "trajrt/scene.h"
 #include "trajrt/status.h"
 
 namespace trajrt::detail {
@@ -65,6 +66,12 @@ Status bind_decoder(AgentRuntime& ar, const AgentModel& def);
 // Sets the latent shape (latent_n, latent_k, modes) from the hyperparameters once K (the
 // LatentLogits size) is known, refusing a graph whose logits are not N * K values.
 Status bind_latents(AgentRuntime& ar, const Hyperparameters& h, const std::string& graph_name);
+
+// Unicycle dynamics: the start state ar.start[b] of rows [0, ar.count) at t, from the
+// agents' states (ar.scene_index) and the initializer graph's heading correction on the
+// encoder's x (the velocity heading plus the learned correction), as Predictor and the
+// online encoder both need.
+void start_unicycle(AgentRuntime& ar, const Scene& scene, int t);
 
 // p(z|x) from the latent logits as Trajectron's DiscreteLatent computes it: the mean of
 // the logits subtracted before the softmax.

@@ -365,24 +365,6 @@ void OnlineEncoder::run_encoder(AgentRuntime& ar, TypePlan& plan, const OnlineNo
   }
 }
 
-// The Unicycle dynamics' start state of the predicted rows (the learned heading correction).
-void OnlineEncoder::start_unicycle(AgentRuntime& ar, const Scene& scene, int t) {
-  for (size_t b = 0; b < ar.count; ++b) {
-    const double* cur = SceneInputs::state_at(scene.agents[ar.scene_index[b]], t);
-    std::memcpy(ar.initializer.value(ar.ii_x) + b * static_cast<size_t>(ar.X),
-                ar.encoder.value(ar.out_condition) + b * static_cast<size_t>(ar.X),
-                static_cast<size_t>(ar.X) * sizeof(float));
-    ar.initializer.value(ar.ii_phi)[b] = std::atan2(static_cast<float>(cur[3]), static_cast<float>(cur[2]));
-  }
-  ar.initializer.run(ar.count, nullptr);
-  for (size_t b = 0; b < ar.count; ++b) {
-    const double* cur = SceneInputs::state_at(scene.agents[ar.scene_index[b]], t);
-    const float p0[2] = {static_cast<float>(cur[0]), static_cast<float>(cur[1])};
-    const float v0[2] = {static_cast<float>(cur[2]), static_cast<float>(cur[3])};
-    ar.start[b] = unicycle_initial_state(p0, v0, ar.initializer.value(ar.io_correction)[b]);
-  }
-}
-
 void OnlineEncoder::encode(const Scene& scene, const int* type_of, const OnlineNode* nodes, int t) {
   for (size_t ai = 0; ai < agents_.size(); ++ai) {
     AgentRuntime& ar = agents_[ai];

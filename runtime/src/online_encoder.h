@@ -86,7 +86,6 @@ class OnlineEncoder {
   };
   void fill_row(size_t agent, size_t row, const Scene& scene, const int* type_of, const OnlineNode* nodes, int t);
   void run_encoder(AgentRuntime& ar, TypePlan& plan, const OnlineNode* nodes);
-  void start_unicycle(AgentRuntime& ar, const Scene& scene, int t);
 
   const Model* model_ = nullptr;
   OnlineOptions options_;

@@ -347,22 +347,9 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
     }
     ar.encoder.run(ar.count, ar.fhi.data());
     if (ar.unicycle) {
-      // The initial heading: velocity direction plus the learned correction.
-      for (size_t b = 0; b < ar.count; ++b) {
-        const double* cur = SceneInputs::state_at(scene.agents[ar.scene_index[b]], t);
-        const float v0[2] = {static_cast<float>(cur[2]), static_cast<float>(cur[3])};
-        std::memcpy(ar.initializer.value(ar.ii_x) + b * ar.X, ar.encoder.value(ar.out_condition) + b * ar.X,
-                    static_cast<size_t>(ar.X) * sizeof(float));
-        ar.initializer.value(ar.ii_phi)[b] = std::atan2(v0[1], v0[0]);
-      }
-      ar.initializer.run(ar.count, nullptr);
-      for (size_t b = 0; b < ar.count; ++b) {
-        const double* cur = SceneInputs::state_at(scene.agents[ar.scene_index[b]], t);
-        const float p0[2] = {static_cast<float>(cur[0]), static_cast<float>(cur[1])};
-        const float v0[2] = {static_cast<float>(cur[2]), static_cast<float>(cur[3])};
-        ar.start[b] = unicycle_initial_state(p0, v0, ar.initializer.value(ar.io_correction)[b]);
+      detail::start_unicycle(ar, scene, t);  // the initial heading: velocity direction plus the learned correction
+      for (size_t b = 0; b < ar.count; ++b)
         out.agents_[static_cast<size_t>(ar.out_slot[b])].initial_heading = ar.start[b].phi;
-      }
     }
   }
 

@@ -166,38 +166,53 @@ void check_step(const OnlinePredictor& online, const Prediction& out, int t, BiR
   }
 }
 
-OnlineOptions incremental_options() {
-  OnlineOptions oo;
-  oo.encoder = OnlineEncoder::incremental;
-  oo.max_agents = 64;
-  oo.max_samples = 0;
-  return oo;
-}
+// An incremental OnlinePredictor on a bi-rnn model whose every step's x is checked.
+struct CheckedStream {
+  std::shared_ptr<const Model> model;
+  std::unique_ptr<BiRnnReference> ref;
+  std::unique_ptr<OnlinePredictor> online;
+  Prediction out;
+  PredictRequest request;
+  CounterOrder counter;
+  StreamCheck check;
+
+  void open(const char* name) {
+    auto m = Model::load(testing::model_path(name));
+    ASSERT_TRUE(m.ok()) << m.status();
+    model = *m;
+    ref = std::make_unique<BiRnnReference>(model->agents[0]);
+    ASSERT_TRUE(ref->ok());
+    OnlineOptions oo;
+    oo.encoder = OnlineEncoder::incremental;
+    oo.max_agents = 64;
+    oo.max_samples = 0;
+    online = std::make_unique<OnlinePredictor>(model, oo);
+    ASSERT_TRUE(online->status().ok()) << online->status();
+    out = online->make_prediction();
+    request.keep_condition = true;
+  }
+  void step(int t, const std::vector<FrameAgent>& frame) {
+    ASSERT_TRUE(online->step(t, Frame{frame.data(), frame.size()}).ok()) << t;
+    ASSERT_TRUE(online->predict(request, out).ok()) << t;
+    check_step(*online, out, t, *ref, counter, check);
+  }
+};
 
 // (a) ped_birnn (one edge type) on the ETH test stream.
 TEST(OnlineBiRnn, EthStreamEqualsTheBiRnnOpOverThisStepsEdgeTypes) {
-  auto model = Model::load(testing::model_path("ped_birnn"));
-  ASSERT_TRUE(model.ok()) << model.status();
-  BiRnnReference ref((*model)->agents[0]);
-  ASSERT_TRUE(ref.ok());
+  CheckedStream s;
+  s.open("ped_birnn");
+  if (HasFatalFailure()) return;
   auto owned = data::read_eth_ucy(testing::raw_eth_path(), data::Derivative::central, 0.4);
   ASSERT_TRUE(owned.ok());
   const Scene scene = owned->scene();
-  OnlinePredictor online(*model, incremental_options());
-  ASSERT_TRUE(online.status().ok()) << online.status();
-  Prediction out = online.make_prediction();
-  PredictRequest request;
-  request.keep_condition = true;
-  CounterOrder counter;
-  StreamCheck check;
   std::vector<FrameAgent> frame;
   for (int t = 0; t < testing::scene_end(scene); ++t) {
     testing::frame_at(scene, t, false, frame);
-    ASSERT_TRUE(online.step(t, Frame{frame.data(), frame.size()}).ok()) << t;
-    ASSERT_TRUE(online.predict(request, out).ok()) << t;
-    check_step(online, out, t, ref, counter, check);
+    s.step(t, frame);
     if (HasFatalFailure()) return;
   }
+  const StreamCheck& check = s.check;
   std::printf("ped_birnn incremental: %zu agent-steps (%zu without neighbours), max |x_influence - reference| %.3e\n",
               check.compared, check.rows_by_count[0], check.max_err);
   EXPECT_GT(check.rows_by_count[0], 100u);  // both the zero influence and the LSTM path are seen
@@ -225,50 +240,40 @@ std::vector<Scripted> scripted_frame(int t) {
 }
 
 TEST(OnlineBiRnn, TwoEdgeTypesRunInTheCountersOrder) {
-  auto model = Model::load(testing::model_path("birnn_two_edge_types"));
-  ASSERT_TRUE(model.ok()) << model.status();
-  const AgentModel& ped = (*model)->agents[0];
+  CheckedStream s;
+  s.open("birnn_two_edge_types");
+  if (HasFatalFailure()) return;
+  const AgentModel& ped = s.model->agents[0];
   ASSERT_EQ(ped.edge_types.size(), 2u);
   ASSERT_EQ(ped.edge_types[0].name, "PEDESTRIAN->PEDESTRIAN");
   ASSERT_EQ(ped.edge_types[1].name, "PEDESTRIAN->CYCLIST");
-  BiRnnReference ref(ped);
-  ASSERT_TRUE(ref.ok());
-  OnlinePredictor online(*model, incremental_options());
-  ASSERT_TRUE(online.status().ok()) << online.status();
-  Prediction out = online.make_prediction();
-  PredictRequest request;
-  request.keep_condition = true;
-  CounterOrder counter;
-  StreamCheck check;
   const std::map<std::pair<int, std::string>, std::vector<int>> expected = {
       {{1, "p0"}, {1}}, {{4, "p0"}, {1, 0}}, {{7, "p0"}, {0}}, {{9, "p0"}, {0, 1}}, {{10, "p2"}, {0, 1}}};
   size_t seen_expected = 0;
-  double model_order_gap = 0;  // |reference in model order - reference in Counter order| at t = 4
+  double model_order_gap = 0;  // |reference in model order - x| at t = 4, where the Counter has [1, 0]
   for (int t = 0; t < 12; ++t) {
     std::vector<Scripted> script = scripted_frame(t);
     std::vector<std::vector<double>> states;
     std::vector<FrameAgent> frame;
-    for (const Scripted& s : script) states.push_back({s.x, s.y, 0.25, 0, 0, 0});
+    for (const Scripted& a : script) states.push_back({a.x, a.y, 0.25, 0, 0, 0});
     for (size_t k = 0; k < script.size(); ++k)
       frame.push_back(FrameAgent{script[k].id, script[k].type, states[k].data(), 6});
-    ASSERT_TRUE(online.step(t, Frame{frame.data(), frame.size()}).ok()) << t;
-    ASSERT_TRUE(online.predict(request, out).ok()) << t;
-    check_step(online, out, t, ref, counter, check);
+    s.step(t, frame);
     if (HasFatalFailure()) return;
-    for (size_t b = 0; b < out.num_agents(); ++b) {
-      const size_t i = out.agent(b).scene_index;
-      const std::string id(online.agent_id(i));
+    for (size_t b = 0; b < s.out.num_agents(); ++b) {
+      const size_t i = s.out.agent(b).scene_index;
+      const std::string id(s.online->agent_id(i));
       auto it = expected.find({t, id});
       if (it == expected.end()) continue;
       ++seen_expected;
-      EXPECT_EQ(counter.order(id), it->second) << "t=" << t << " " << id;
-      if (t == 4) {
-        const std::vector<float> model_order = ref.run({online.edge_encoding(i, 0), online.edge_encoding(i, 1)});
-        for (size_t j = 0; j < model_order.size(); ++j)
-          model_order_gap = std::max(model_order_gap, double(std::fabs(model_order[j] - out.condition(b)[j])));
-      }
+      EXPECT_EQ(s.counter.order(id), it->second) << "t=" << t << " " << id;
+      if (t != 4) continue;
+      const std::vector<float> model_order = s.ref->run({s.online->edge_encoding(i, 0), s.online->edge_encoding(i, 1)});
+      for (size_t j = 0; j < model_order.size(); ++j)
+        model_order_gap = std::max(model_order_gap, double(std::fabs(model_order[j] - s.out.condition(b)[j])));
     }
   }
+  const StreamCheck& check = s.check;
   std::printf("two edge types: %zu agent-steps (%zu with both types), max error %.3e; the model order would be "
               "off by %.3e\n",
               check.compared, check.rows_by_count[2], check.max_err, model_order_gap);
