@@ -9,6 +9,7 @@ add_library(trajrt_runtime STATIC
   src/decoder_rollout.cpp
   src/worker_pool.cpp
   src/mode_pruning.cpp
+  src/deadline.cpp
   src/prediction_writer.cpp
   src/predictor.cpp)
 target_include_directories(trajrt_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -151,6 +151,7 @@ endfunction()
 trajrt_runtime_gtest(arena_planner_test graph/arena_planner_test.cpp)
 trajrt_runtime_gtest(golden_test runtime/golden_test.cpp)
 trajrt_runtime_gtest(no_allocation_test runtime/no_allocation_test.cpp)
+target_include_directories(no_allocation_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)  # the deadline's tick clock
 trajrt_runtime_gtest(predictor_input_errors_test runtime/predictor_input_errors_test.cpp)
 trajrt_runtime_gtest(prediction_outputs_test runtime/prediction_outputs_test.cpp)
 trajrt_runtime_gtest(edge_combine_test runtime/edge_combine_test.cpp)
@@ -320,6 +321,9 @@ add_test(NAME cli.version COMMAND trajrt --version)
 set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^trajrt ${PROJECT_VERSION}\n$")
 trajrt_runtime_gtest(nuscenes_golden_test runtime/nuscenes_golden_test.cpp)
 trajrt_runtime_gtest(mode_pruning_test runtime/mode_pruning_test.cpp)
+# PredictRequest::deadline_us: its tick clock and kDeadlineClaimRows are runtime internals.
+trajrt_runtime_gtest(deadline_test runtime/deadline_test.cpp)
+target_include_directories(deadline_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 # N > 1 latents: the joint-mode numbering and a two-latent model end to end.
 trajrt_runtime_gtest(latent_modes_test runtime/latent_modes_test.cpp)
 target_include_directories(latent_modes_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)

@@ -44,7 +44,8 @@ struct RequestArgs {
 
 RequestArgs make_request(bool most_likely, bool all_modes, bool most_likely_distribution, bool full_distribution,
                          int num_samples, uint64_t seed, bool keep_condition, double prune_mass, int prune_topk,
-                         bool prune_sampling, const std::optional<std::vector<size_t>>& only_agents) {
+                         bool prune_sampling, const std::optional<std::vector<size_t>>& only_agents,
+                         int64_t deadline_us) {
   RequestArgs r;
   r.request.most_likely = most_likely;
   r.request.all_modes = all_modes;
@@ -56,6 +57,7 @@ RequestArgs make_request(bool most_likely, bool all_modes, bool most_likely_dist
   r.request.prune_mass = prune_mass;
   r.request.prune_topk = prune_topk;
   r.request.prune_sampling = prune_sampling;
+  r.request.deadline_us = deadline_us;
   if (only_agents) {
     r.only_agents = *only_agents;
     r.request.only_agents = r.only_agents.data();
@@ -68,7 +70,7 @@ RequestArgs make_request(bool most_likely, bool all_modes, bool most_likely_dist
   py::arg("most_likely") = true, py::arg("all_modes") = false, py::arg("most_likely_distribution") = false, \
   py::arg("full_distribution") = false, py::arg("num_samples") = 0, py::arg("seed") = 0,                    \
   py::arg("keep_condition") = false, py::arg("prune_mass") = 0.0, py::arg("prune_topk") = 0,                \
-  py::arg("prune_sampling") = false, py::arg("only_agents") = py::none()
+  py::arg("prune_sampling") = false, py::arg("only_agents") = py::none(), py::arg("deadline_us") = 0
 
 // The fields PredictorOptions and OnlineOptions share; kernel_path points into the caller's string.
 template <typename Options>
@@ -240,8 +242,9 @@ void bind_predictors(py::module_& m) {
            py::arg("max_agents") = 256, py::arg("max_neighbors") = 64, py::arg("max_samples") = 2000,
            py::arg("threads") = 1, py::arg("decoder_tile_rows") = 256, py::arg("kernel_path") = py::none())
       .def("predict", [](PyPredictor& p, const PyScene& scene, int t, bool ml, bool modes, bool mld, bool full, int ns,
-                         uint64_t seed, bool cond, double pm, int pk, bool ps, const std::optional<std::vector<size_t>>& only) {
-        return p.predict(scene, t, make_request(ml, modes, mld, full, ns, seed, cond, pm, pk, ps, only));
+                         uint64_t seed, bool cond, double pm, int pk, bool ps, const std::optional<std::vector<size_t>>& only,
+                         int64_t deadline) {
+        return p.predict(scene, t, make_request(ml, modes, mld, full, ns, seed, cond, pm, pk, ps, only, deadline));
       }, py::arg("scene"), py::arg("t"), TRAJRT_REQUEST_ARGS)
       .def_property_readonly("kernel_path", [](const PyPredictor& p) { return std::string(p.predictor().kernel_path()); })
       .def_property_readonly("arena_bytes", [](const PyPredictor& p) { return p.predictor().arena_bytes(); });
@@ -253,8 +256,8 @@ void bind_predictors(py::module_& m) {
            py::arg("max_id_length") = 64, py::arg("kernel_path") = py::none())
       .def("step", &PyOnlinePredictor::step, py::arg("t"), py::arg("frame"))
       .def("predict", [](PyOnlinePredictor& p, bool ml, bool modes, bool mld, bool full, int ns, uint64_t seed, bool cond,
-                         double pm, int pk, bool ps, const std::optional<std::vector<size_t>>& only) {
-        return p.predict(make_request(ml, modes, mld, full, ns, seed, cond, pm, pk, ps, only));
+                         double pm, int pk, bool ps, const std::optional<std::vector<size_t>>& only, int64_t deadline) {
+        return p.predict(make_request(ml, modes, mld, full, ns, seed, cond, pm, pk, ps, only, deadline));
       }, TRAJRT_REQUEST_ARGS)
       .def("reset", &PyOnlinePredictor::reset)
       .def_property_readonly("num_tracked", [](PyOnlinePredictor& p) { return p.online().num_tracked(); })

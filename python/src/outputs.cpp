@@ -48,15 +48,17 @@ void add_modes(py::dict& d, const Prediction& out, size_t A) {
                                      [&](size_t a) { return &out.mode_controls(a, 0)->mu[0]; });
   py::array_t<bool> kept = empty<bool>({n, M});
   py::array_t<int> num_kept = empty<int>({n});
-  py::array_t<float> dropped = empty<float>({n});
+  py::array_t<float> dropped = empty<float>({n}), covered = empty<float>({n});
   for (size_t a = 0; a < A; ++a) {
     for (int k = 0; k < out.num_modes(); ++k) kept.mutable_data()[a * m + static_cast<size_t>(k)] = out.mode_kept(a, k);
     num_kept.mutable_data()[a] = out.num_kept_modes(a);
     dropped.mutable_data()[a] = out.dropped_mass(a);
+    covered.mutable_data()[a] = out.covered_mass(a);
   }
   d["mode_kept"] = kept;
   d["num_kept_modes"] = num_kept;
   d["dropped_mass"] = dropped;
+  d["covered_mass"] = covered;
 }
 
 void add_full_distribution(py::dict& d, const Prediction& out, size_t A) {

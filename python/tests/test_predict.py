@@ -67,6 +67,24 @@ def test_pruning_and_only_agents(predictor, eth_scene):
     np.testing.assert_array_equal(only.ml, full.ml[[1, 3]])
 
 
+def test_deadline(predictor, eth_scene):
+    # The budget itself is tested deterministically in C++ (tests/runtime/deadline_test.cpp);
+    # here: the keyword reaches the request, and what any budget returns is consistent.
+    full = predictor.predict(eth_scene, 960, all_modes=True)
+    budgeted = predictor.predict(eth_scene, 960, all_modes=True, deadline_us=1)
+    np.testing.assert_array_equal(budgeted.ml, full.ml)
+    assert budgeted.mode_kept[np.arange(len(full)), full.most_likely_z].all()
+    held = budgeted.mode_kept
+    np.testing.assert_array_equal(budgeted.modes[held], full.modes[held])
+    assert np.isnan(budgeted.modes[~held]).all()
+    np.testing.assert_allclose(budgeted.covered_mass, np.where(held, full.pz, 0).sum(axis=1), atol=1e-6)
+    huge = predictor.predict(eth_scene, 960, all_modes=True, deadline_us=10**9)
+    np.testing.assert_array_equal(huge.modes, full.modes)
+    assert (huge.covered_mass == 1).all()
+    with pytest.raises(trajrt.Error, match="deadline_us"):
+        predictor.predict(eth_scene, 960, deadline_us=-1)
+
+
 def test_scene_dict_and_numpy_paths(predictor, eth_scene):
     ref = predictor.predict(eth_scene, 960, all_modes=True)
     layout = json.loads(eth_scene.to_json())  # the JSON scene layout of docs/scene_format.md

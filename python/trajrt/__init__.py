@@ -26,7 +26,7 @@ _REQUEST_DOC = """
             with the GMM mode fed back at every step.
         all_modes (bool, default False): one path per latent value, `modes` [A, M, PH, 2],
             with p(z|x) `pz` [A, M] (and `pz_unpruned`, `latent_pz` [A, N, K], `mode_kept`, `num_kept_modes`,
-            `dropped_mass`, the per-step decoder Gaussians `mode_controls` [A, M, PH, 5]:
+            `dropped_mass`, `covered_mass`, the per-step decoder Gaussians `mode_controls` [A, M, PH, 5]:
             mu_x, mu_y, log_sigma_x, log_sigma_y, corr). M is the model's mode count
             (K^N for N latent variables), read from the Prediction.
         most_likely_distribution (bool, default False): position-space Gaussians of the
@@ -45,7 +45,11 @@ _REQUEST_DOC = """
         prune_topk (int, default 0 = off): decode at most this many latent values.
         prune_sampling (bool, default False): samples draw z from the pruned p(z|x) too.
         only_agents (list of int, default None = every eligible agent): scene indices of
-            the agents to predict."""
+            the agents to predict.
+        deadline_us (int, default 0 = none): a time budget in microseconds from the start
+            of the call. The most likely path is always computed; the modes are decoded in
+            order of p(z|x) until it is spent (the others look pruned) and `covered_mass` [A]
+            is the p(z|x) mass of the modes held (trajrt::PredictRequest::deadline_us)."""
 
 
 class Prediction:
@@ -54,12 +58,12 @@ class Prediction:
     Always: agent_ids (list of str), agent_types (list of str), scene_index [A] (index
     into the scene's agents), most_likely_z [A], initial_heading [A] (unicycle agents),
     num_modes (M), horizon (PH). Then what the request asked for (see Predictor.predict):
-    ml, modes, pz, pz_unpruned, mode_kept, num_kept_modes, dropped_mass, mode_controls,
+    ml, modes, pz, pz_unpruned, mode_kept, num_kept_modes, dropped_mass, covered_mass, mode_controls,
     samples, ml_mus, ml_covs, ml_controls, full_log_weights, full_mus, full_covs,
     full_in_position_space, condition. An output not requested is None.
     """
 
-    _FIELDS = ("ml", "modes", "pz", "pz_unpruned", "mode_kept", "num_kept_modes", "dropped_mass",
+    _FIELDS = ("ml", "modes", "pz", "pz_unpruned", "mode_kept", "num_kept_modes", "dropped_mass", "covered_mass",
                "mode_controls", "samples", "ml_mus", "ml_covs", "ml_controls", "full_log_weights",
                "full_mus", "full_covs", "full_in_position_space", "condition", "latent_pz")
 
@@ -149,13 +153,14 @@ class Predictor:
 
     def predict(self, scene, t, *, most_likely=True, all_modes=False, most_likely_distribution=False,
                 full_distribution=False, num_samples=0, seed=0, keep_condition=False, prune_mass=0.0,
-                prune_topk=0, prune_sampling=False, only_agents=None, dt=None):
+                prune_topk=0, prune_sampling=False, only_agents=None, deadline_us=0, dt=None):
         return Prediction(self._impl.predict(
             as_scene(scene, dt), int(t), most_likely=most_likely, all_modes=all_modes,
             most_likely_distribution=most_likely_distribution, full_distribution=full_distribution,
             num_samples=num_samples, seed=seed, keep_condition=keep_condition, prune_mass=prune_mass,
             prune_topk=prune_topk, prune_sampling=prune_sampling,
-            only_agents=None if only_agents is None else [int(i) for i in only_agents]))
+            only_agents=None if only_agents is None else [int(i) for i in only_agents],
+            deadline_us=int(deadline_us)))
 
     predict.__doc__ = """Predicts every agent of a predicted type present at scene timestep t.
 
@@ -211,13 +216,14 @@ class OnlinePredictor:
 
     def predict(self, *, most_likely=True, all_modes=False, most_likely_distribution=False,
                 full_distribution=False, num_samples=0, seed=0, keep_condition=False, prune_mass=0.0,
-                prune_topk=0, prune_sampling=False, only_agents=None):
+                prune_topk=0, prune_sampling=False, only_agents=None, deadline_us=0):
         return Prediction(self._impl.predict(
             most_likely=most_likely, all_modes=all_modes,
             most_likely_distribution=most_likely_distribution, full_distribution=full_distribution,
             num_samples=num_samples, seed=seed, keep_condition=keep_condition, prune_mass=prune_mass,
             prune_topk=prune_topk, prune_sampling=prune_sampling,
-            only_agents=None if only_agents is None else [int(i) for i in only_agents]))
+            only_agents=None if only_agents is None else [int(i) for i in only_agents],
+            deadline_us=int(deadline_us)))
 
     predict.__doc__ = """Predicts at the last step (window: every agent the offline Predictor
         would predict; incremental: every present agent of a predicted type but the robot).

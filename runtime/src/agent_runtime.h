@@ -48,11 +48,13 @@ struct AgentRuntime {
   std::vector<int> fhi;              // [max_agents]
   std::vector<int> out_slot;         // Prediction slot per batch entry
   std::vector<UnicycleState> start;  // Unicycle initial state per batch entry
-  // Mode rows when pruning: batch entry b's kept modes are rows pruned_offset[b] ..
-  // pruned_offset[b + 1] of (pruned_agent, pruned_z).
-  std::vector<size_t> pruned_offset;  // [max_agents + 1]
-  std::vector<size_t> pruned_agent;   // [max_agents * modes]
-  std::vector<int> pruned_z;          // [max_agents * modes]
+  // The mode rows of the all-modes output when pruning or under a deadline, in the order
+  // the decoder claims them (prediction_writer.cpp, build_mode_table): row r decodes joint
+  // mode table_z[r] of batch entry table_agent[r]. A deadline cannot stop the first
+  // table_required rows.
+  std::vector<size_t> table_agent;  // [max_agents * modes]
+  std::vector<int> table_z;         // [max_agents * modes]
+  size_t table_rows = 0, table_required = 0;
   size_t count = 0;
   bool needs_robot() const { return in_robot_future >= 0 || ds_robot >= 0; }
 };

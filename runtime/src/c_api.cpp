@@ -235,6 +235,7 @@ trajrt_predict_request trajrt_predict_request_default(void) {
   r.keep_condition = d.keep_condition;
   r.only_agents = nullptr;
   r.num_only_agents = 0;
+  r.deadline_us = d.deadline_us;
   return r;
 }
 
@@ -288,6 +289,7 @@ trajrt_status trajrt_predict(trajrt_predictor* p, const trajrt_scene* scene, int
       r.num_samples = request->num_samples;
       r.seed = request->seed;
       r.keep_condition = request->keep_condition != 0;
+      r.deadline_us = request->deadline_us;
       if (request->num_only_agents > 0) {
         if (!request->only_agents)
           return trajrt::Status::InvalidArgument("trajrt_predict: request.only_agents is NULL");
@@ -348,6 +350,15 @@ trajrt_status trajrt_predictor_get_latent_pz(trajrt_predictor* p, uint32_t a, fl
     const size_t n = static_cast<size_t>(p->out.latent_n() * p->out.latent_k());
     TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "latent_pz"));
     copy_out(out, p->out.latent_pz(a), n);
+    return {};
+  });
+}
+
+trajrt_status trajrt_predictor_get_covered_mass(trajrt_predictor* p, uint32_t a, float* out) {
+  return on_predictor(p, [&]() -> trajrt::Status {
+    TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
+    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? 1 : 0, 1, "covered_mass"));
+    *out = p->out.covered_mass(a);
     return {};
   });
 }

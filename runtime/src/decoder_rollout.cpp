@@ -144,7 +144,7 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
   const PredictRequest& request = *job.request;
   const int K = ar.K, PH = horizon_, N = ar.latent_n;  // K: the z width N * latent_k
   const size_t Ks = static_cast<size_t>(K), PHs = static_cast<size_t>(PH), Ns = static_cast<size_t>(N);
-  const bool table = job.kind == RowKind::mode && job.pruned;  // rows from the kept-mode table
+  const bool table = job.kind == RowKind::mode && job.table;
   const size_t first_row = job.row_begin, end_row = job.row_end;
   const size_t H = static_cast<size_t>(ar.H);
 
@@ -154,13 +154,13 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
     float* z = ar.di_z >= 0 ? init.value(ar.di_z) : nullptr;
     for (size_t r = 0; r < rows; ++r) {
       const size_t idx = first + r;
-      const size_t b = table ? ar.pruned_agent[idx] : idx / job.per_agent;
+      const size_t b = table ? ar.table_agent[idx] : idx / job.per_agent;
       const size_t j = table ? 0 : idx % job.per_agent;
       const size_t slot = static_cast<size_t>(ar.out_slot[b]);
       row_agent_[r] = b;
       row_sample_[r] = static_cast<int>(j);
       if (table) {
-        row_z_[r] = ar.pruned_z[idx];
+        row_z_[r] = ar.table_z[idx];
       } else if (job.kind == RowKind::mode) {
         row_z_[r] = job.all_modes ? static_cast<int>(j) : PA::agent(out, slot).most_likely_z;
       } else {
@@ -317,10 +317,12 @@ size_t claim_rows(size_t rows, size_t parts, size_t tile) {
   return std::min(tile, std::max<size_t>({(share + 3) / 4, 16}));
 }
 
-}  // namespace
-
-void decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool, const std::vector<AgentRuntime>& agents,
-                       const DecodeJob& job, size_t count, float dt, Prediction& out) {
+// Decodes rows [begin, end) of `job`, claimed by the pool's threads; under job.deadline no
+// claim starts once it has passed. Returns where the claims stopped: every claim made is
+// finished, so the rows decoded are [begin, returned).
+size_t claim_and_decode(std::vector<DecoderRollout>& rollouts, WorkerPool& pool,
+                        const std::vector<AgentRuntime>& agents, const DecodeJob& job, size_t begin, size_t end,
+                        float dt, Prediction& out) {
   struct Claims {
     std::vector<DecoderRollout>& rollouts;
     const std::vector<AgentRuntime>& agents;
@@ -328,12 +330,13 @@ void decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool, 
     float dt;
     Prediction& out;
     size_t rows, chunk;
-    std::atomic<size_t> next{0};
+    std::atomic<size_t> next;
     static size_t run(void* ctx, size_t part) {  // returns the rows this part decoded
       auto* c = static_cast<Claims*>(ctx);
       DecodeJob j = c->job;
       size_t done = 0;
       for (;;) {
+        if (j.deadline && j.deadline->passed()) return done;
         j.row_begin = c->next.fetch_add(c->chunk, std::memory_order_relaxed);
         if (j.row_begin >= c->rows) return done;
         j.row_end = std::min(c->rows, j.row_begin + c->chunk);
@@ -342,11 +345,29 @@ void decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool, 
       }
     }
   };
+  if (begin >= end) return end;
+  size_t chunk = claim_rows(end - begin, rollouts.size(), rollouts[0].tile_rows());
+  if (job.deadline) chunk = std::min(chunk, kDeadlineClaimRows);
+  Claims claims{rollouts, agents, job, dt, out, end, chunk, {begin}};
+  pool.run(&Claims::run, &claims, end - begin);
+  return std::min(end, claims.next.load(std::memory_order_relaxed));
+}
+
+}  // namespace
+
+size_t decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool,
+                         const std::vector<AgentRuntime>& agents, const DecodeJob& job, size_t count, float dt,
+                         Prediction& out) {
   const AgentRuntime& ar = agents[job.agent_type];
-  const bool table = job.kind == RowKind::mode && job.pruned;  // the kept-mode rows
-  const size_t rows = table ? ar.pruned_offset[count] : count * job.per_agent;
-  Claims claims{rollouts, agents, job, dt, out, rows, claim_rows(rows, rollouts.size(), rollouts[0].tile_rows()), {}};
-  pool.run(&Claims::run, &claims, rows);
+  const bool table = job.kind == RowKind::mode && job.table;
+  const size_t rows = table ? ar.table_rows : count * job.per_agent;
+  if (!job.deadline) return claim_and_decode(rollouts, pool, agents, job, 0, rows, dt, out);
+  // The rows a deadline cannot stop are a job of their own, so that no claim mixes them
+  // with rows it could: an expired budget decodes exactly the most likely modes.
+  DecodeJob required = job;
+  required.deadline = nullptr;
+  claim_and_decode(rollouts, pool, agents, required, 0, ar.table_required, dt, out);
+  return claim_and_decode(rollouts, pool, agents, job, ar.table_required, rows, dt, out);
 }
 
 }  // namespace trajrt::detail

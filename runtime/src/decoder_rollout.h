@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "agent_runtime.h"
+#include "deadline.h"
 #include "random.h"
 #include "trajrt/prediction.h"
 #include "trajrt/scene.h"
@@ -28,7 +29,10 @@ struct DecodeJob {
   size_t per_agent = 0;             // rows per agent
   size_t row_begin = 0, row_end = 0;  // the rows of one claim (agent-major; see decode_on_workers)
   bool all_modes = false;           // rows are the joint modes 0..K^N-1 (else the most likely, for kind == mode)
-  bool pruned = false;              // mode rows are the kept modes (AgentRuntime::pruned_*)
+  bool table = false;               // mode rows from the mode table (AgentRuntime::table_*)
+  // Under a deadline: no claim starts after it has passed, except of the table's
+  // required rows (the most likely modes).
+  const Deadline* deadline = nullptr;
   const PredictRequest* request = nullptr;
   const Scene* scene = nullptr;
   int t = 0;
@@ -79,11 +83,18 @@ class DecoderRollout {
 
 class WorkerPool;
 
+// Rows one claim takes at most under a deadline: the deadline is checked between claims,
+// so this bounds the overrun (about 16 rows' decoder time per thread), while keeping the
+// GEMM's row blocking.
+constexpr size_t kDeadlineClaimRows = 16;
+
 // Runs `job` for its type's `count` batch entries. The pool's threads (one rollout each)
 // claim the job's rows in chunks from a shared counter until none is left: rows, not
 // agents, so that a lone agent's modes also use both cores, and claimed, not split in
 // advance, so that a thread the scheduler has not run yet leaves its share to the others.
-void decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool, const std::vector<AgentRuntime>& agents,
+// Returns how many rows were decoded: all of them, or under job.deadline a prefix of the
+// mode table (claims are handed out in table order and every claim made is finished).
+size_t decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool, const std::vector<AgentRuntime>& agents,
                        const DecodeJob& job, size_t count, float dt, Prediction& out);
 
 }  // namespace trajrt::detail

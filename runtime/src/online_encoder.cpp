@@ -362,6 +362,7 @@ Prediction OnlineEncoder::make_prediction() const {
 }
 
 Status OnlineEncoder::predict(const PredictRequest& request, Prediction& out) {
+  const Deadline deadline = Deadline::start(request.deadline_us);  // step() encoded already: the decoder's budget
   using PA = PredictionAccess;
   PA::set_counts(out, 0, 0);
   const Hyperparameters& h = model_->hyperparameters;
@@ -384,7 +385,7 @@ Status OnlineEncoder::predict(const PredictRequest& request, Prediction& out) {
       ++slots;
     }
   }
-  DecodeContext ctx{rollouts_, *pool_, last_scene_, last_t_, model_->environment.dt, mode_order_.data()};
+  DecodeContext ctx{rollouts_, *pool_, last_scene_, last_t_, model_->environment.dt, mode_order_.data(), deadline};
   finish_prediction(agents_, request, ctx, out);
   PA::set_counts(out, slots, request.num_samples);
   return Status::Ok();

@@ -17,6 +17,7 @@ struct PredictionAccess {
   static unsigned char* kept(Prediction& p, size_t slot) { return &p.kept_[slot * static_cast<size_t>(p.num_modes_)]; }
   static int& num_kept(Prediction& p, size_t slot) { return p.num_kept_[slot]; }
   static float& dropped_mass(Prediction& p, size_t slot) { return p.dropped_mass_[slot]; }
+  static float& covered_mass(Prediction& p, size_t slot) { return p.covered_mass_[slot]; }
   static float* most_likely(Prediction& p, size_t slot) { return &p.ml_[slot * static_cast<size_t>(p.horizon_) * 2]; }
   static float* mode(Prediction& p, size_t slot, int k) {
     return &p.modes_[(slot * static_cast<size_t>(p.num_modes_) + static_cast<size_t>(k)) * static_cast<size_t>(p.horizon_) * 2];

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "agent_runtime.h"
+#include "deadline.h"
 #include "decoder_rollout.h"
 #include "trajrt/prediction.h"
 #include "trajrt/scene.h"
@@ -31,6 +32,7 @@ struct DecodeContext {
   int t = 0;
   float dt = 0.f;
   int* mode_order = nullptr;  // scratch for K^N ints (mode selection)
+  Deadline deadline;          // PredictRequest::deadline_us, started when predict() was entered
 };
 
 // For every agent of every type (AgentRuntime::count entries, slots in out_slot): writes

@@ -47,6 +47,7 @@ Prediction::Prediction(size_t max_agents, int latent_n, int latent_k, int horizo
   kept_.resize(max_agents * K);
   num_kept_.resize(max_agents);
   dropped_mass_.resize(max_agents);
+  covered_mass_.resize(max_agents);
   ml_.resize(max_agents * PH * 2);
   modes_.resize(max_agents * K * PH * 2);
   samples_.resize(max_agents * static_cast<size_t>(max_samples) * PH * 2);
@@ -249,6 +250,7 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
 // ------------------------------------------------------------------ predict
 
 Status Predictor::predict(const Scene& scene, int t, const PredictRequest& request, Prediction& out) {
+  const detail::Deadline deadline = detail::Deadline::start(request.deadline_us);  // the budget covers the call
   Impl& im = *impl_;
   out.num_agents_ = 0;
   out.num_samples_ = 0;
@@ -366,7 +368,7 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
     }
   }
 
-  detail::DecodeContext ctx{im.rollouts, *im.pool, scene, t, model_->environment.dt, im.order.data()};
+  detail::DecodeContext ctx{im.rollouts, *im.pool, scene, t, model_->environment.dt, im.order.data(), deadline};
   detail::finish_prediction(im.agents, request, ctx, out);
   out.num_agents_ = slots;
   out.num_samples_ = request.num_samples;

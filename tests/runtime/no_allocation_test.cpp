@@ -3,6 +3,7 @@
 // Error paths may allocate their message; successful calls never do.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -10,6 +11,7 @@
 #include "../graph/test_files.h"
 #include "allocation_counter.h"
 #include "test_scenes.h"
+#include "tick_clock.h"
 #include "trajrt/predictor.h"
 
 
@@ -66,6 +68,41 @@ TEST(NoAllocation, PredictAllocatesNothingAcrossVaryingScenes) {
     EXPECT_EQ(allocations, 0) << name << ": heap allocations inside predict() over " << calls << " calls";
     EXPECT_GT(max_agents_seen, min_agents_seen) << "the scenes should vary in agent count";
     EXPECT_GT(max_agents_seen, 3u);
+  }
+}
+
+TEST(NoAllocation, PredictUnderADeadlineAllocatesNothing) {
+  // A tick clock makes the budgets cover none, some and all of the modes, on both paths
+  // (pruned or not) and thread counts, whatever the machine's speed.
+  testing::TickClock clock;
+  auto model = Model::load(testing::model_path("eth_vel"));
+  ASSERT_TRUE(model.ok()) << model.status();
+  auto scene = testing::eth_scene();
+  const Scene view = scene.scene();
+  for (int threads : {1, 2}) {
+    PredictorOptions options;
+    options.max_agents = 512;
+    options.max_samples = 8;
+    options.threads = threads;
+    auto predictor = Predictor::create(*model, options);
+    ASSERT_TRUE(predictor.ok()) << predictor.status();
+    Prediction out = (*predictor)->make_prediction();
+    PredictRequest request;
+    request.all_modes = true;
+    request.full_distribution = true;
+    request.num_samples = 8;
+    long allocations = 0;
+    const std::array<int64_t, 4> budgets{testing::budget_for_claims(0), testing::budget_for_claims(1),
+                                         testing::budget_for_claims(4), 1'000'000};
+    for (int t = 5; t < 400; t += 13) {
+      request.deadline_us = budgets[static_cast<size_t>(t) % budgets.size()];
+      request.prune_mass = t % 3 == 0 ? 1e-3 : 0.0;
+      CountAllocations counter;
+      const Status s = (*predictor)->predict(view, t, request, out);
+      allocations += counter.count();
+      ASSERT_TRUE(s.ok()) << s;
+    }
+    EXPECT_EQ(allocations, 0) << threads << " threads";
   }
 }
 

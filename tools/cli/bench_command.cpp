@@ -1,6 +1,6 @@
 // trajrt bench --model M.trajrt --agents N --output ml|modes|samples [--samples 20]
 //              [--threads T] [--iterations K] [--data FILE --t T] [--kernels P] [--json]
-//              [--dump-inputs FILE]
+//              [--deadline-us D] [--dump-inputs FILE]
 // Latency of whole predict() calls (scene graph included). Others script against
 // the --json output: keep it stable.
 #include <sys/resource.h>
@@ -164,10 +164,19 @@ long minor_faults() {
   return u.ru_minflt + u.ru_majflt;
 }
 
+// The p(z|x) mass the held modes of one call cover, averaged over its agents (1 for none).
+double mean_covered_mass(const Prediction& out) {
+  if (out.num_agents() == 0) return 1.0;
+  double sum = 0;
+  for (size_t a = 0; a < out.num_agents(); ++a) sum += out.covered_mass(a);
+  return sum / static_cast<double>(out.num_agents());
+}
+
 void print_help(std::ostream& os) {
   os << "usage: trajrt bench --model M.trajrt --agents N --output ml|modes|samples [--samples S]\n"
         "                    [--threads T] [--spin-us U] [--iterations K] [--data FILE --t T] [--kernels P]\n"
-        "                    [--prune-mass EPS] [--prune-topk K] [--json] [--dump-inputs FILE]\n"
+        "                    [--prune-mass EPS] [--prune-topk K] [--deadline-us D] [--json]\n"
+        "                    [--dump-inputs FILE]\n"
         "\n"
         "Times predict() end to end (scene graph, encoders, decoder rollout, dynamics) on a\n"
         "deterministic synthetic scene of N pedestrians with neighbours, or on --data FILE at\n"
@@ -185,10 +194,13 @@ void print_help(std::ostream& os) {
         "  --kernels P     force a kernel path (avx512, avx2, scalar)\n"
         "  --prune-mass E  (modes) decode only the latent modes holding 1 - E of p(z|x)\n"
         "  --prune-topk K  (modes) decode at most the K most probable latent modes\n"
+        "  --deadline-us D each call's time budget (PredictRequest::deadline_us): the most-likely\n"
+        "                  path always, then modes by p(z|x) until D us after the call began\n"
         "  --json          last line: {\"median_us\", \"p99_us\", \"median_us_per_agent\", \"agents\",\n"
         "                  \"threads\", \"kernel_path\", \"output\", \"iterations\", \"prune_mass\", \"prune_topk\"}\n"
         "                  (and \"page_faults\" of the timed calls, \"spin_us\"; \"kept_modes_mean\" when\n"
-        "                  pruning)\n"
+        "                  pruning; \"deadline_us\" and \"covered_mass\", the mean over the timed calls\n"
+        "                  of the p(z|x) mass the held modes cover, with --deadline-us)\n"
         "  --dump-inputs F also write the encoder inputs of every predicted agent (as predict()\n"
         "                  builds them) and trajrt's p(z|x), mode paths and GMMs for them to F\n"
         "                  (a JSON header line, then raw tensors; for bench/side_by_side.sh)\n"
@@ -198,6 +210,7 @@ void print_help(std::ostream& os) {
 int run(int argc, char** argv) {
   std::string model_path, output = "modes", data_path, kernels, dump_path;
   long agents = 10, samples = 20, threads = 1, iterations = 200, t = -1, prune_topk = 0, spin_us = 300;
+  long deadline_us = 0;
   double prune_mass = 0;
   bool json = false;
   for (int i = 1; i < argc; ++i) {
@@ -236,6 +249,7 @@ int run(int argc, char** argv) {
     else if (arg == "--iterations") { if (!number(iterations, 1, 10000000)) return kExitUsage; }
     else if (arg == "--t") { if (!number(t, 0, 100000000)) return kExitUsage; }
     else if (arg == "--prune-topk") { if (!number(prune_topk, 0, 1000)) return kExitUsage; }
+    else if (arg == "--deadline-us") { if (!number(deadline_us, 0, 1000000000)) return kExitUsage; }
     else if (arg == "--prune-mass") {
       char* end = nullptr;
       prune_mass = std::strtod(v.c_str(), &end);
@@ -292,12 +306,14 @@ int run(int argc, char** argv) {
   request.num_samples = output == "samples" ? static_cast<int>(samples) : 0;
   request.prune_mass = prune_mass;
   request.prune_topk = static_cast<int>(prune_topk);
+  request.deadline_us = deadline_us;
   const Scene view = scene.scene();
   const long warmup = std::max(5L, iterations / 10);
   // Filled (not just reserved) before timing, so the bench's own first touches of it are
   // not counted as the predict path's page faults.
   std::vector<double> us(static_cast<size_t>(iterations), 0.0);
   long faults_before = 0;  // page faults of the timed calls (the arena is touched at warm-up)
+  double covered_sum = 0;  // over the timed calls: each call's mean covered_mass over its agents
   for (long i = 0; i < warmup + iterations; ++i) {
     if (i == warmup) faults_before = minor_faults();
     request.seed = static_cast<uint64_t>(i);
@@ -308,7 +324,9 @@ int run(int argc, char** argv) {
       std::cerr << "trajrt bench: " << s << "\n";
       return kExitUsage;
     }
-    if (i >= warmup) us[static_cast<size_t>(i - warmup)] = std::chrono::duration<double, std::micro>(b - a).count();
+    if (i < warmup) continue;
+    us[static_cast<size_t>(i - warmup)] = std::chrono::duration<double, std::micro>(b - a).count();
+    covered_sum += mean_covered_mass(out);
   }
   const long page_faults = minor_faults() - faults_before;
   std::sort(us.begin(), us.end());
@@ -336,6 +354,10 @@ int run(int argc, char** argv) {
       double kept = 0;
       for (size_t a = 0; a < out.num_agents(); ++a) kept += out.num_kept_modes(a);
       j["kept_modes_mean"] = kept / static_cast<double>(n);
+    }
+    if (deadline_us > 0) {
+      j["deadline_us"] = deadline_us;
+      j["covered_mass"] = covered_sum / static_cast<double>(us.size());
     }
     std::cout << j.dump() << "\n";
   }

@@ -22,7 +22,7 @@ namespace {
 
 void print_help(std::ostream& os) {
   os << "usage: trajrt predict --model M.trajrt --data FILE --t T [--derivative central|causal] [--top N]\n"
-        "                      [--scene I] [--json]\n"
+        "                      [--scene I] [--deadline-us D] [--json]\n"
         "\n"
         "Reads a scene and predicts every agent present at step T with at least the model's\n"
         "minimum history: the most likely path (argmax z, GMM mode) and one path per latent\n"
@@ -51,6 +51,9 @@ void print_help(std::ostream& os) {
         "  --prune-mass E     decode only the latent modes holding 1 - E of p(z|x); the others\n"
         "                     get p 0 and traj null, and each agent \"kept_modes\", \"dropped_mass\"\n"
         "  --prune-topk K     decode at most the K most probable latent modes (argmax z always)\n"
+        "  --deadline-us D    a time budget for the call: the most-likely path always, then modes\n"
+        "                     by p(z|x) until D us have passed; the others as pruned, and each agent\n"
+        "                     also \"covered_mass\", the p(z|x) mass of the modes held\n"
         "  --json             last line: {\"t\": T, \"agents\": [{\"id\", \"type\", \"ml\": [[x, y], ...],\n"
         "                     \"modes\": [{\"p\", \"traj\"}, ...]}, ...]} (modes in latent order)\n"
         "  --help             show this help\n";
@@ -82,7 +85,7 @@ int run(int argc, char** argv) {
   long t = -1, scene_index = 0;
   int top = 3;
   double prune_mass = 0;
-  long prune_topk = 0;
+  long prune_topk = 0, deadline_us = 0;
   bool json = false, have_t = false, have_derivative = false, have_scene = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -93,7 +96,8 @@ int run(int argc, char** argv) {
     } else if (arg == "--json") {
       json = true;
     } else if (arg == "--model" || arg == "--data" || arg == "--derivative" || arg == "--t" || arg == "--top" ||
-               arg == "--online" || arg == "--prune-mass" || arg == "--prune-topk" || arg == "--scene") {
+               arg == "--online" || arg == "--prune-mass" || arg == "--prune-topk" || arg == "--scene" ||
+               arg == "--deadline-us") {
       const char* v = next();
       if (!v) {
         std::cerr << "trajrt predict: " << arg << " needs a value\n";
@@ -119,6 +123,7 @@ int run(int argc, char** argv) {
         }
         if (arg == "--t") t = value, have_t = true;
         else if (arg == "--prune-topk") prune_topk = value;
+        else if (arg == "--deadline-us") deadline_us = value;
         else if (arg == "--scene") scene_index = value, have_scene = true;
         else top = static_cast<int>(value);
       }
@@ -181,7 +186,8 @@ int run(int argc, char** argv) {
   request.all_modes = true;
   request.prune_mass = prune_mass;
   request.prune_topk = static_cast<int>(std::min<long>(prune_topk, 1 << 20));
-  const bool pruning = prune_mass > 0 || prune_topk > 0;
+  request.deadline_us = deadline_us;
+  const bool pruning = prune_mass > 0 || prune_topk > 0 || deadline_us > 0;
   Scene view = scene->scene();
   std::unique_ptr<OnlinePredictor> online;  // --online: its scene view names the predicted agents
   Status s = online_arg.empty() ? (*predictor)->predict(view, static_cast<int>(t), request, out)
@@ -221,6 +227,7 @@ int run(int argc, char** argv) {
     if (pruning) {
       agent["kept_modes"] = out.num_kept_modes(a);
       agent["dropped_mass"] = out.dropped_mass(a);
+      if (deadline_us > 0) agent["covered_mass"] = out.covered_mass(a);
     }
     result["agents"].push_back(agent);
     if (!json) print_agent_text(track, out, a, top, velocities);

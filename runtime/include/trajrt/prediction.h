@@ -47,6 +47,22 @@ struct PredictRequest {
   double prune_mass = 0.0;
   int prune_topk = 0;
   bool prune_sampling = false;
+  // A time budget for real-time callers, in microseconds from the moment predict() is
+  // entered (0 = none): it covers the encoders as well as the decoder. The most-likely
+  // path is always computed. all_modes / full_distribution modes are then decoded in order
+  // of p(z|x) until the budget is spent: first every agent's most likely mode (always, so a
+  // budget already spent yields the most-likely outputs of every agent), then the other
+  // (agent, joint mode) pairs of an agent type by descending p(z|x) over all agents of the
+  // call, so each agent holds its most probable modes and the decoded set covers as much
+  // summed probability as any set of its size. With several agent types the types are
+  // decoded one after another, in the model's order. The deadline is checked between
+  // claims of at most kDeadlineClaimRows rows (decoder_rollout.h), so a call overruns it by
+  // at most one claim per thread. Modes not decoded look like pruned ones (NaN paths, -inf
+  // mixture weights, mode_kept() false) and pz() is renormalised over the held modes;
+  // covered_mass() is the p(z|x) mass the held modes cover. Samples and the most-likely
+  // distribution are always computed in full. Combines with pruning: the budget then
+  // decodes a prefix of the kept modes.
+  int64_t deadline_us = 0;
   // Predict only these agents (indices into Scene::agents); null: every eligible agent.
   // Agents listed but not eligible (absent at t, too little history) are skipped.
   const size_t* only_agents = nullptr;
@@ -108,16 +124,21 @@ class Prediction {
   bool full_distribution_in_position_space(size_t a) const { return dist_in_position_[a] != 0; }
 
   const AgentPrediction& agent(size_t a) const { return agents_[a]; }
-  // Joint mode probabilities [num_modes] (renormalised over the kept modes when pruning).
+  // Joint mode probabilities [num_modes] (renormalised over the held modes when pruning or a
+  // deadline dropped some).
   const float* pz(size_t a) const { return &pz_[a * num_modes_]; }
   // p(z|x) before pruning (equal to pz() when the request prunes nothing), [num_modes].
   const float* pz_unpruned(size_t a) const { return &pz_full_[a * num_modes_]; }
   // p(z|x) per latent, [N][K] (never pruned).
   const float* latent_pz(size_t a) const { return &latent_pz_[a * static_cast<size_t>(latent_n_ * latent_k_)]; }
-  // Latent-mode pruning: whether mode k was decoded, how many were, the mass dropped.
+  // Latent-mode pruning and the deadline: whether mode k was decoded, how many were, the
+  // mass dropped.
   bool mode_kept(size_t a, int k) const { return kept_[a * num_modes_ + static_cast<size_t>(k)] != 0; }
   int num_kept_modes(size_t a) const { return num_kept_[a]; }
   float dropped_mass(size_t a) const { return dropped_mass_[a]; }
+  // p(z|x) mass of the modes held (decoded, kept): 1 unless pruning or a deadline dropped
+  // modes; the sum of pz_unpruned() over the modes with mode_kept().
+  float covered_mass(size_t a) const { return covered_mass_[a]; }
   const float* most_likely(size_t a) const { return &ml_[a * horizon_ * 2]; }          // [PH][2]
   const float* mode(size_t a, int k) const { return &modes_[((a * num_modes_) + k) * horizon_ * 2]; }  // [PH][2]
   const float* sample(size_t a, int s) const {
@@ -144,7 +165,7 @@ class Prediction {
   int latent_n_ = 0, latent_k_ = 0, num_modes_ = 0;
   int horizon_ = 0, max_samples_ = 0, num_samples_ = 0, max_condition_ = 0;
   std::vector<AgentPrediction> agents_;
-  std::vector<float> pz_, pz_full_, latent_pz_, ml_, modes_, samples_, condition_, dropped_mass_;
+  std::vector<float> pz_, pz_full_, latent_pz_, ml_, modes_, samples_, condition_, dropped_mass_, covered_mass_;
   std::vector<unsigned char> kept_;
   std::vector<int> num_kept_;
   std::vector<Gaussian2> ml_dist_;

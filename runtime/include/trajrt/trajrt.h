@@ -185,6 +185,9 @@ typedef struct trajrt_predict_request {
   int32_t keep_condition;            /* copy each agent's condition vector x */
   const uint32_t* only_agents;       /* NULL: every eligible agent; else indices into scene.agents */
   uint32_t num_only_agents;
+  int64_t deadline_us;               /* time budget from the call's start, 0 = none: the most-likely path
+                                        always, then modes by p(z|x) until it is spent; modes not held
+                                        get pz 0 and NaN paths (trajrt_predictor_get_covered_mass) */
 } trajrt_predict_request;
 
 TRAJRT_API trajrt_predict_request trajrt_predict_request_default(void);
@@ -233,8 +236,11 @@ TRAJRT_API int32_t trajrt_predictor_num_samples(const trajrt_predictor* predicto
 TRAJRT_API trajrt_status trajrt_predictor_get_agent_info(trajrt_predictor* predictor, uint32_t a,
                                                          trajrt_agent_info* out);
 /* p(z|x) of the joint modes: K^N floats, prod_n p(z_n = k_n | x) (for N = 1 the K
- * values of p(z|x)); renormalised over the kept modes when pruning. */
+ * values of p(z|x)); renormalised over the modes held when a deadline left some out. */
 TRAJRT_API trajrt_status trajrt_predictor_get_pz(trajrt_predictor* predictor, uint32_t a, float* out, size_t capacity);
+/* The p(z|x) mass of the modes the last all-modes predict holds: 1 unless its deadline
+ * (trajrt_predict_request.deadline_us) left modes out. */
+TRAJRT_API trajrt_status trajrt_predictor_get_covered_mass(trajrt_predictor* predictor, uint32_t a, float* out);
 /* p(z|x) per latent: N x K floats, row n the distribution of latent n (never pruned). */
 TRAJRT_API trajrt_status trajrt_predictor_get_latent_pz(trajrt_predictor* predictor, uint32_t a, float* out,
                                                         size_t capacity);
