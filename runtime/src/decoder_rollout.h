@@ -86,7 +86,7 @@ class WorkerPool;
 // Rows one claim takes at most under a deadline: the deadline is checked between claims,
 // so this bounds the overrun (about 16 rows' decoder time per thread), while keeping the
 // GEMM's row blocking.
-constexpr size_t kDeadlineClaimRows = 16;
+constexpr size_t kDeadlineClaimRows = 8;
 
 // Runs `job` for its type's `count` batch entries. The pool's threads (one rollout each)
 // claim the job's rows in chunks from a shared counter until none is left: rows, not
