@@ -311,12 +311,12 @@ add_test(NAME cli.help_flags_main
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_help.sh $<TARGET_FILE:trajrt> -
                  inspect check-golden predict eval plot bench --help --version)
 trajrt_cli_help_test(inspect --json --help)
-trajrt_cli_help_test(predict --model --data --t --derivative --online --top --prune-mass --prune-topk --json --help)
+trajrt_cli_help_test(predict --model --data --t --derivative --online --top --prune-mass --prune-topk --deadline-us --json --help)
 trajrt_cli_help_test(check-golden --model --golden --kernels --json --help)
 trajrt_cli_help_test(eval --model --data --derivative --metrics --seed --csv --prune-mass --prune-topk --json --help)
 trajrt_cli_help_test(plot --model --data --t -o --output --derivative --help)
 trajrt_cli_help_test(bench --model --agents --output --samples --threads --iterations --data --t --kernels
-                     --prune-mass --prune-topk --json --help)
+                     --prune-mass --prune-topk --deadline-us --json --help)
 add_test(NAME cli.version COMMAND trajrt --version)
 set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^trajrt ${PROJECT_VERSION}\n$")
 trajrt_runtime_gtest(nuscenes_golden_test runtime/nuscenes_golden_test.cpp)

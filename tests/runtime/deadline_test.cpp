@@ -124,68 +124,66 @@ void expect_most_probable_held(const Prediction& got) {
   EXPECT_GE(least_held, most_dropped);
 }
 
-TEST(Deadline, AnExpiredBudgetHoldsOnlyTheMostLikelyModes) {
-  TickClock clock;
+// For 1 and 2 threads and every kTimes timestep: the unbudgeted call into `full`, then
+// check(full, budgeted, t, predict), where predict(deadline_us) makes the same call with a
+// budget into `budgeted`.
+template <class Check>
+void against_unbudgeted_calls(Check check) {
   auto scene = testing::eth_scene();
   for (int threads : {1, 2}) {
     Rig full = make_rig(threads), budgeted = make_rig(threads);
     for (int t : kTimes) {
-      PredictRequest request = everything();
-      ASSERT_TRUE(full.predictor->predict(scene.scene(), t, request, full.out).ok());
-      request.deadline_us = budget_for_claims(0);
-      ASSERT_TRUE(budgeted.predictor->predict(scene.scene(), t, request, budgeted.out).ok());
-      EXPECT_EQ(expect_held_modes_exact(budgeted.out, full.out), static_cast<int>(full.out.num_agents()));
-      for (size_t a = 0; a < budgeted.out.num_agents(); ++a) {
-        EXPECT_EQ(budgeted.out.num_kept_modes(a), 1);
-        EXPECT_EQ(budgeted.out.pz(a)[budgeted.out.agent(a).most_likely_z], 1.f);
-      }
+      ASSERT_TRUE(full.predictor->predict(scene.scene(), t, everything(), full.out).ok());
+      auto predict = [&](int64_t deadline_us) {
+        PredictRequest request = everything();
+        request.deadline_us = deadline_us;
+        ASSERT_TRUE(budgeted.predictor->predict(scene.scene(), t, request, budgeted.out).ok());
+      };
+      check(full.out, budgeted.out, t, predict);
     }
   }
+}
+
+TEST(Deadline, AnExpiredBudgetHoldsOnlyTheMostLikelyModes) {
+  TickClock clock;
+  against_unbudgeted_calls([](const Prediction& full, const Prediction& budgeted, int, auto predict) {
+    predict(budget_for_claims(0));
+    EXPECT_EQ(expect_held_modes_exact(budgeted, full), static_cast<int>(full.num_agents()));
+    for (size_t a = 0; a < budgeted.num_agents(); ++a) {
+      EXPECT_EQ(budgeted.num_kept_modes(a), 1);
+      EXPECT_EQ(budgeted.pz(a)[budgeted.agent(a).most_likely_z], 1.f);
+    }
+  });
 }
 
 TEST(Deadline, APartialBudgetHoldsTheMostProbableModesExactly) {
   TickClock clock;
-  auto scene = testing::eth_scene();
-  for (int threads : {1, 2}) {
-    Rig full = make_rig(threads), budgeted = make_rig(threads);
-    for (int t : kTimes) {
-      PredictRequest request = everything();
-      ASSERT_TRUE(full.predictor->predict(scene.scene(), t, request, full.out).ok());
-      const int agents = static_cast<int>(full.out.num_agents());
-      const int ranked = agents * (full.out.num_modes() - 1);
-      for (int claims : {1, 3}) {
-        request.deadline_us = budget_for_claims(claims);
-        ASSERT_TRUE(budgeted.predictor->predict(scene.scene(), t, request, budgeted.out).ok());
-        const int held = expect_held_modes_exact(budgeted.out, full.out);
-        EXPECT_EQ(held, agents + std::min(ranked, claims * static_cast<int>(kDeadlineClaimRows)))
-            << "t " << t << ", " << threads << " threads, " << claims << " claims";
-        EXPECT_LT(held, agents * full.out.num_modes()) << "the budget covered every mode: the test shows nothing";
-        expect_most_probable_held(budgeted.out);
-      }
+  against_unbudgeted_calls([](const Prediction& full, const Prediction& budgeted, int t, auto predict) {
+    const int agents = static_cast<int>(full.num_agents());
+    const int ranked = agents * (full.num_modes() - 1);
+    for (int claims : {1, 3}) {
+      predict(budget_for_claims(claims));
+      const int held = expect_held_modes_exact(budgeted, full);
+      EXPECT_EQ(held, agents + std::min(ranked, claims * static_cast<int>(kDeadlineClaimRows)))
+          << "t " << t << ", " << claims << " claims";
+      EXPECT_LT(held, agents * full.num_modes()) << "the budget covered every mode: the test shows nothing";
+      expect_most_probable_held(budgeted);
     }
-  }
+  });
 }
 
 TEST(Deadline, AHugeBudgetIsBitIdenticalToNone) {
-  auto scene = testing::eth_scene();
-  for (int threads : {1, 2}) {
-    Rig full = make_rig(threads), budgeted = make_rig(threads);
-    for (int t : kTimes) {
-      PredictRequest request = everything();
-      ASSERT_TRUE(full.predictor->predict(scene.scene(), t, request, full.out).ok());
-      request.deadline_us = 600'000'000;  // the real clock: ten minutes
-      ASSERT_TRUE(budgeted.predictor->predict(scene.scene(), t, request, budgeted.out).ok());
-      EXPECT_EQ(expect_held_modes_exact(budgeted.out, full.out),
-                static_cast<int>(full.out.num_agents()) * full.out.num_modes());
-      for (size_t a = 0; a < full.out.num_agents(); ++a) {
-        EXPECT_TRUE(same_bytes(budgeted.out.pz(a), full.out.pz(a), full.out.num_modes() * sizeof(float)));
-        EXPECT_EQ(budgeted.out.covered_mass(a), 1.f);
-        for (int s = 0; s < full.out.horizon(); ++s)
-          EXPECT_TRUE(same_bytes(budgeted.out.full_distribution(a, s), full.out.full_distribution(a, s),
-                                 full.out.num_modes() * sizeof(MixtureComponent)));
-      }
+  against_unbudgeted_calls([](const Prediction& full, const Prediction& budgeted, int, auto predict) {
+    predict(600'000'000);  // the real clock: ten minutes
+    EXPECT_EQ(expect_held_modes_exact(budgeted, full), static_cast<int>(full.num_agents()) * full.num_modes());
+    for (size_t a = 0; a < full.num_agents(); ++a) {
+      EXPECT_TRUE(same_bytes(budgeted.pz(a), full.pz(a), full.num_modes() * sizeof(float)));
+      EXPECT_EQ(budgeted.covered_mass(a), 1.f);
+      for (int s = 0; s < full.horizon(); ++s)
+        EXPECT_TRUE(same_bytes(budgeted.full_distribution(a, s), full.full_distribution(a, s),
+                               full.num_modes() * sizeof(MixtureComponent)));
     }
-  }
+  });
 }
 
 TEST(Deadline, TheRealClockKeepsTheSameContract) {

@@ -48,7 +48,8 @@ struct PredictRequest {
   int prune_topk = 0;
   bool prune_sampling = false;
   // A time budget for real-time callers, in microseconds from the moment predict() is
-  // entered (0 = none): it covers the encoders as well as the decoder. The most-likely
+  // entered (0 = none): it covers the encoders as well as the decoder (for the online
+  // predictor's incremental encoder, which encoded in step(), the decoder). The most-likely
   // path is always computed. all_modes / full_distribution modes are then decoded in order
   // of p(z|x) until the budget is spent: first every agent's most likely mode (always, so a
   // budget already spent yields the most-likely outputs of every agent), then the other
