@@ -55,9 +55,9 @@ struct PredictRequest {
   // budget already spent yields the most-likely outputs of every agent), then the other
   // (agent, joint mode) pairs of an agent type by descending p(z|x) over all agents of the
   // call, so each agent holds its most probable modes and the decoded set covers as much
-  // summed probability as any set of its size. With several agent types the types are
+  // summed probability as any set of its size that holds them. With several agent types the types are
   // decoded one after another, in the model's order. The deadline is checked between
-  // claims of at most kDeadlineClaimRows rows (decoder_rollout.h), so a call overruns it by
+  // claims of at most 8 rows (kDeadlineClaimRows, runtime/src), so a call overruns it by
   // at most one claim per thread. Modes not decoded look like pruned ones (NaN paths, -inf
   // mixture weights, mode_kept() false) and pz() is renormalised over the held modes;
   // covered_mass() is the p(z|x) mass the held modes cover. Samples and the most-likely
