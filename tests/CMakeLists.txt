@@ -316,6 +316,14 @@ trajrt_cli_help_test(eval --model --data --derivative --metrics --seed --csv --p
 trajrt_cli_help_test(plot --model --data --t -o --output --derivative --help)
 trajrt_cli_help_test(bench --model --agents --output --samples --threads --iterations --data --t --kernels
                      --prune-mass --prune-topk --json --help)
+# Every command's --help text and usage errors (unknown flag, missing value, bad
+# number), byte for byte with the exit status, as pinned in tests/cli/usage/<command>.txt
+# (tests/cli/check_usage.sh; its --update writes those files).
+foreach(command main inspect check-golden predict eval plot bench)
+  add_test(NAME cli.usage_${command}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_usage.sh $<TARGET_FILE:trajrt>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/cli/usage/${command}.txt)
+endforeach()
 add_test(NAME cli.version COMMAND trajrt --version)
 set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^trajrt ${PROJECT_VERSION}\n$")
 trajrt_runtime_gtest(nuscenes_golden_test runtime/nuscenes_golden_test.cpp)
