@@ -11,7 +11,7 @@ packages=(
   libbenchmark-dev libgtest-dev
   python3-torch python3-flatbuffers python3-numpy
   python3-dev pybind11-dev python3-pytest python3-distributed
-  nlohmann-json3-dev
+  nlohmann-json3-dev libcli11-dev
   clang libclang-rt-14-dev
 )
 

@@ -1,6 +1,7 @@
 # The `trajrt` command-line tool: one <name>_command.cpp per subcommand.
 add_executable(trajrt
   main.cpp
+  arg_parser.cpp
   inspect_command.cpp
   check_golden_command.cpp
   predict_command.cpp
@@ -8,5 +9,5 @@ add_executable(trajrt
   eval_command.cpp
   plot_command.cpp
   bench_command.cpp)
-target_link_libraries(trajrt PRIVATE trajrt_graph trajrt_golden trajrt_data trajrt_eval nlohmann_json::nlohmann_json)
+target_link_libraries(trajrt PRIVATE trajrt_graph trajrt_golden trajrt_data trajrt_eval nlohmann_json::nlohmann_json CLI11::CLI11)
 trajrt_enable_warnings(trajrt)

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "arg_parser.h"
 #include "commands.h"
 #include "eth_ucy_reader.h"
 #include "synthetic_scene.h"
@@ -195,60 +196,32 @@ void print_help(std::ostream& os) {
         "  --help          show this help\n";
 }
 
+// bench's words since before CLI11, which took every argument but --json for an option
+// with a value: an unknown last argument "needs a value".
+constexpr UsageErrors kUsageErrors{{"unknown option '{arg}'"}, {"{arg} needs a value"}, {}, {"{arg} needs a value"}};
+constexpr const char* kNotInRange = "{arg} needs an integer in {lo}..{hi}";
+
 int run(int argc, char** argv) {
   std::string model_path, output = "modes", data_path, kernels, dump_path;
   long agents = 10, samples = 20, threads = 1, iterations = 200, t = -1, prune_topk = 0, spin_us = 300;
   double prune_mass = 0;
   bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
-      print_help(std::cout);
-      return kExitOk;
-    }
-    if (arg == "--json") {
-      json = true;
-      continue;
-    }
-    if (i + 1 >= argc) {
-      std::cerr << "trajrt bench: " << arg << " needs a value\n";
-      return kExitUsage;
-    }
-    const std::string v = argv[++i];
-    auto number = [&](long& out, long lo, long hi) {
-      char* end = nullptr;
-      out = std::strtol(v.c_str(), &end, 10);
-      if (!end || *end || out < lo || out > hi) {
-        std::cerr << "trajrt bench: " << arg << " needs an integer in " << lo << ".." << hi << "\n";
-        return false;
-      }
-      return true;
-    };
-    if (arg == "--model") model_path = v;
-    else if (arg == "--output") output = v;
-    else if (arg == "--data") data_path = v;
-    else if (arg == "--kernels") kernels = v;
-    else if (arg == "--dump-inputs") dump_path = v;
-    else if (arg == "--agents") { if (!number(agents, 1, 100000)) return kExitUsage; }
-    else if (arg == "--samples") { if (!number(samples, 1, 100000)) return kExitUsage; }
-    else if (arg == "--threads") { if (!number(threads, 1, 64)) return kExitUsage; }
-    else if (arg == "--spin-us") { if (!number(spin_us, 0, 1000000)) return kExitUsage; }
-    else if (arg == "--iterations") { if (!number(iterations, 1, 10000000)) return kExitUsage; }
-    else if (arg == "--t") { if (!number(t, 0, 100000000)) return kExitUsage; }
-    else if (arg == "--prune-topk") { if (!number(prune_topk, 0, 1000)) return kExitUsage; }
-    else if (arg == "--prune-mass") {
-      char* end = nullptr;
-      prune_mass = std::strtod(v.c_str(), &end);
-      if (!end || *end || prune_mass < 0 || prune_mass >= 1) {
-        std::cerr << "trajrt bench: --prune-mass needs a number in [0, 1)\n";
-        return kExitUsage;
-      }
-    }
-    else {
-      std::cerr << "trajrt bench: unknown option '" << arg << "'\n";
-      return kExitUsage;
-    }
-  }
+  ArgParser args("bench", print_help, kUsageErrors);
+  args.flag("--json", json);
+  args.text("--model", model_path);
+  args.text("--output", output);
+  args.text("--data", data_path);
+  args.text("--kernels", kernels);
+  args.text("--dump-inputs", dump_path);
+  args.integer("--agents", agents, 1, 100000, kNotInRange);
+  args.integer("--samples", samples, 1, 100000, kNotInRange);
+  args.integer("--threads", threads, 1, 64, kNotInRange);
+  args.integer("--spin-us", spin_us, 0, 1000000, kNotInRange);
+  args.integer("--iterations", iterations, 1, 10000000, kNotInRange);
+  args.integer("--t", t, 0, 100000000, kNotInRange);
+  args.integer("--prune-topk", prune_topk, 0, 1000, kNotInRange);
+  args.fraction("--prune-mass", prune_mass, "{arg} needs a number in [0, 1)");
+  if (auto exit = args.parse(argc, argv)) return *exit;
   if (model_path.empty() || (output != "ml" && output != "modes" && output != "samples") ||
       (!data_path.empty() && t < 0)) {
     std::cerr << "trajrt bench: --model is required, --output is ml|modes|samples, --data needs --t\n";

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <string>
 
+#include "arg_parser.h"
 #include "commands.h"
 #include "golden_check.h"
 #include "online_golden_check.h"
@@ -35,24 +36,18 @@ void print_help(std::ostream& os) {
         "exit status: 0 all fields within tolerance, 1 some field is not, 2 unusable input\n";
 }
 
+constexpr UsageMessage kUnexpected{"unexpected argument '{arg}'", true};
+constexpr UsageErrors kUsageErrors{kUnexpected, {}, {}, kUnexpected};
+
 int run(int argc, char** argv) {
   std::string model_path, golden_path, kernels;
   bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
-      print_help(std::cout);
-      return kExitOk;
-    } else if (arg == "--json") {
-      json = true;
-    } else if ((arg == "--model" || arg == "--golden" || arg == "--kernels") && i + 1 < argc) {
-      (arg == "--model" ? model_path : arg == "--golden" ? golden_path : kernels) = argv[++i];
-    } else {
-      std::cerr << "trajrt check-golden: unexpected argument '" << arg << "'\n";
-      print_help(std::cerr);
-      return kExitUsage;
-    }
-  }
+  ArgParser args("check-golden", print_help, kUsageErrors);
+  args.flag("--json", json);
+  args.text("--model", model_path);
+  args.text("--golden", golden_path);
+  args.text("--kernels", kernels);
+  if (auto exit = args.parse(argc, argv)) return *exit;
   if (model_path.empty() || golden_path.empty()) {
     std::cerr << "trajrt check-golden: --model and --golden are required\n";
     return kExitUsage;

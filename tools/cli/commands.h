@@ -1,6 +1,7 @@
 // The `trajrt` subcommands. To add one: write <name>_command.cpp defining a
-// Command, declare it here, list it in kCommands (main.cpp) and in
-// CMakeLists.txt.
+// Command whose run() reads its arguments with an ArgParser (arg_parser.h: one
+// line per option), declare it here, list it in kCommands (main.cpp) and in
+// CMakeLists.txt, and pin its --help and usage errors in tests/cli/usage/.
 //
 // Exit codes every command follows: 0 success, 1 the command ran but its
 // check failed (e.g. a golden mismatch), 2 unusable input (bad arguments,

@@ -11,11 +11,13 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "arg_parser.h"
 #include "commands.h"
 #include "datasets.h"
 #include "eth_ucy_reader.h"
@@ -77,56 +79,25 @@ void progress_bar(size_t done, size_t total) {
   std::fflush(stderr);
 }
 
+constexpr UsageErrors kUsageErrors{{"unexpected argument '{arg}'", true}, {}, {}, {"{arg} needs a value"}};
+
 int run(int argc, char** argv) {
   std::string model_arg, data_arg, derivative_arg, metrics_arg = "ml,bo20,kde", csv_path;
   uint64_t seed = 0;
   double prune_mass = 0;
   long prune_topk = 0;
   bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-    if (arg == "--help" || arg == "-h") {
-      print_help(std::cout);
-      return kExitOk;
-    } else if (arg == "--json") {
-      json = true;
-    } else if (arg == "--model" || arg == "--data" || arg == "--derivative" || arg == "--metrics" ||
-               arg == "--seed" || arg == "--csv" || arg == "--prune-mass" || arg == "--prune-topk") {
-      const char* v = value();
-      if (!v) {
-        std::cerr << "trajrt eval: " << arg << " needs a value\n";
-        return kExitUsage;
-      }
-      if (arg == "--model") model_arg = v;
-      else if (arg == "--data") data_arg = v;
-      else if (arg == "--derivative") derivative_arg = v;
-      else if (arg == "--metrics") metrics_arg = v;
-      else if (arg == "--csv") csv_path = v;
-      else if (arg == "--prune-mass" || arg == "--prune-topk") {
-        char* end = nullptr;
-        const double x = std::strtod(v, &end);
-        const bool mass = arg == "--prune-mass";
-        if (!end || *end || end == v || x < 0 || (mass ? x >= 1 : x != std::floor(x))) {
-          std::cerr << "trajrt eval: " << arg << (mass ? " needs a number in [0, 1)\n" : " needs a count\n");
-          return kExitUsage;
-        }
-        if (mass) prune_mass = x;
-        else prune_topk = static_cast<long>(x);
-      } else {
-        char* end = nullptr;
-        seed = std::strtoull(v, &end, 10);
-        if (!end || *end || end == v) {
-          std::cerr << "trajrt eval: --seed needs a non-negative integer\n";
-          return kExitUsage;
-        }
-      }
-    } else {
-      std::cerr << "trajrt eval: unexpected argument '" << arg << "'\n";
-      print_help(std::cerr);
-      return kExitUsage;
-    }
-  }
+  ArgParser args("eval", print_help, kUsageErrors);
+  args.flag("--json", json);
+  args.text("--model", model_arg);
+  args.text("--data", data_arg);
+  args.text("--derivative", derivative_arg);
+  args.text("--metrics", metrics_arg);
+  args.text("--csv", csv_path);
+  args.unsigned_integer("--seed", seed, "{arg} needs a non-negative integer");
+  args.fraction("--prune-mass", prune_mass, "{arg} needs a number in [0, 1)");
+  args.integer("--prune-topk", prune_topk, 0, std::numeric_limits<int>::max(), "{arg} needs a count");
+  if (auto exit = args.parse(argc, argv)) return *exit;
   if (model_arg.empty() || data_arg.empty()) {
     std::cerr << "trajrt eval: --model and --data are required\n";
     return kExitUsage;

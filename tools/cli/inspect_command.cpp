@@ -3,6 +3,7 @@
 #include <iostream>
 #include <string>
 
+#include "arg_parser.h"
 #include "commands.h"
 #include "trajrt/inspect.h"
 #include "trajrt/model.h"
@@ -23,32 +24,16 @@ void print_help(std::ostream& os) {
         "  --help    show this help\n";
 }
 
+constexpr UsageErrors kUsageErrors{{"unknown option '{arg}'", true}, {}, {"more than one FILE given"}, {}};
+
 int run(int argc, char** argv) {
   std::string path;
   bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
-      print_help(std::cout);
-      return kExitOk;
-    } else if (arg == "--json") {
-      json = true;
-    } else if (!arg.empty() && arg[0] == '-') {
-      std::cerr << "trajrt inspect: unknown option '" << arg << "'\n";
-      print_help(std::cerr);
-      return kExitUsage;
-    } else if (path.empty()) {
-      path = arg;
-    } else {
-      std::cerr << "trajrt inspect: more than one FILE given\n";
-      return kExitUsage;
-    }
-  }
-  if (path.empty()) {
-    std::cerr << "trajrt inspect: missing FILE\n";
-    print_help(std::cerr);
-    return kExitUsage;
-  }
+  ArgParser args("inspect", print_help, kUsageErrors);
+  args.flag("--json", json);
+  args.positional("FILE", path);
+  if (auto exit = args.parse(argc, argv)) return *exit;
+  if (path.empty()) return args.fail({"missing FILE", true}, "");
   auto model = Model::load(path);
   if (!model.ok()) {
     std::cerr << "trajrt inspect: " << model.status() << "\n";

@@ -3,7 +3,10 @@
 #include <cstring>
 #include <exception>
 #include <iostream>
+#include <string>
+#include <vector>
 
+#include "arg_parser.h"
 #include "commands.h"
 #include "trajrt/version.h"
 
@@ -33,26 +36,34 @@ void print_usage(std::ostream& os) {
         "  --version     print the trajrt version\n";
 }
 
+// An unknown command gets the list of the known ones.
+constexpr UsageMessage kUnknownCommand{"unknown command '{arg}'\n", true};
+
 int dispatch(int argc, char** argv) {
-  if (argc < 2) {
+  ArgParser args("", print_usage, {kUnknownCommand, {}, {}, {}});
+  args.ending_flag("--version", [] {
+    std::cout << "trajrt " << TRAJRT_VERSION_STRING << "\n";
+    return kExitOk;
+  });
+  args.stop_at_first_word();
+  if (auto exit = args.parse(argc, argv)) return *exit;
+  std::vector<std::string> words = args.rest();
+  if (words.empty()) {
     print_usage(std::cerr);
     return kExitUsage;
   }
-  const char* name = argv[1];
-  if (std::strcmp(name, "--help") == 0 || std::strcmp(name, "-h") == 0 || std::strcmp(name, "help") == 0) {
+  if (words[0] == "help") {
     print_usage(std::cout);
     return kExitOk;
   }
-  if (std::strcmp(name, "--version") == 0) {
-    std::cout << "trajrt " << TRAJRT_VERSION_STRING << "\n";
-    return kExitOk;
-  }
   for (const Command* c : kCommands) {
-    if (std::strcmp(name, c->name) == 0) return c->run(argc - 1, argv + 1);
+    if (words[0] != c->name) continue;
+    std::vector<char*> command_argv;  // the command's argv: its name, then its arguments
+    for (std::string& w : words) command_argv.push_back(w.data());
+    command_argv.push_back(nullptr);
+    return c->run(static_cast<int>(words.size()), command_argv.data());
   }
-  std::cerr << "trajrt: unknown command '" << name << "'\n\n";
-  print_usage(std::cerr);
-  return kExitUsage;
+  return args.fail(kUnknownCommand, words[0]);
 }
 
 }  // namespace

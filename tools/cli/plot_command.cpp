@@ -8,10 +8,12 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "arg_parser.h"
 #include "commands.h"
 #include "scene_file.h"
 #include "trajrt/predictor.h"
@@ -365,35 +367,19 @@ struct PlotArgs {
   long t = -1;
 };
 
+// plot's words since before CLI11, which took every argument for an option with a value.
+constexpr UsageMessage kIncomplete{"unexpected or incomplete argument '{arg}'"};
+constexpr UsageErrors kUsageErrors{{"unknown option '{arg}'"}, kIncomplete, {}, kIncomplete};
+
 // Fills `a`; returns -1 to go on, else the exit code.
 int parse_args(int argc, char** argv, PlotArgs& a) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
-      print_help(std::cout);
-      return kExitOk;
-    }
-    if (i + 1 >= argc) {
-      std::cerr << "trajrt plot: unexpected or incomplete argument '" << arg << "'\n";
-      return kExitUsage;
-    }
-    const std::string v = argv[++i];
-    if (arg == "--model") a.model_path = v;
-    else if (arg == "--data") a.data_path = v;
-    else if (arg == "-o" || arg == "--output") a.out_path = v;
-    else if (arg == "--derivative") a.derivative_arg = v, a.have_derivative = true;
-    else if (arg == "--t") {
-      char* end = nullptr;
-      a.t = std::strtol(v.c_str(), &end, 10);
-      if (!end || *end || a.t < 0) {
-        std::cerr << "trajrt plot: --t needs a non-negative integer\n";
-        return kExitUsage;
-      }
-    } else {
-      std::cerr << "trajrt plot: unknown option '" << arg << "'\n";
-      return kExitUsage;
-    }
-  }
+  ArgParser args("plot", print_help, kUsageErrors);
+  args.text("--model", a.model_path);
+  args.text("--data", a.data_path);
+  args.text("-o,--output", a.out_path);
+  args.text("--derivative", a.derivative_arg, &a.have_derivative);
+  args.integer("--t", a.t, 0, std::numeric_limits<int>::max(), "{arg} needs a non-negative integer");
+  if (auto exit = args.parse(argc, argv)) return *exit;
   if (a.model_path.empty() || a.data_path.empty() || a.out_path.empty() || a.t < 0) {
     std::cerr << "trajrt plot: --model, --data, --t and -o are required (--derivative central|causal)\n";
     return kExitUsage;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "arg_parser.h"
 #include "commands.h"
 #include "eth_ucy_reader.h"
 #include "scene_file.h"
@@ -77,57 +78,27 @@ void print_agent_text(const AgentTrack& track, const Prediction& out, size_t a, 
   }
 }
 
+constexpr UsageErrors kUsageErrors{{"unexpected argument '{arg}'", true}, {}, {}, {"{arg} needs a value"}};
+constexpr const char* kNotCount = "{arg} needs a non-negative integer, got '{value}'";
+constexpr long kMaxCount = 100000000;
+
 int run(int argc, char** argv) {
   std::string model_path, data_path, derivative_arg = "central", online_arg;
-  long t = -1, scene_index = 0;
-  int top = 3;
+  long t = -1, scene_index = 0, top = 3, prune_topk = 0;
   double prune_mass = 0;
-  long prune_topk = 0;
   bool json = false, have_t = false, have_derivative = false, have_scene = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto next = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-    if (arg == "--help" || arg == "-h") {
-      print_help(std::cout);
-      return kExitOk;
-    } else if (arg == "--json") {
-      json = true;
-    } else if (arg == "--model" || arg == "--data" || arg == "--derivative" || arg == "--t" || arg == "--top" ||
-               arg == "--online" || arg == "--prune-mass" || arg == "--prune-topk" || arg == "--scene") {
-      const char* v = next();
-      if (!v) {
-        std::cerr << "trajrt predict: " << arg << " needs a value\n";
-        return kExitUsage;
-      }
-      if (arg == "--model") model_path = v;
-      else if (arg == "--data") data_path = v;
-      else if (arg == "--derivative") derivative_arg = v, have_derivative = true;
-      else if (arg == "--online") online_arg = v;
-      else if (arg == "--prune-mass") {
-        char* end = nullptr;
-        prune_mass = std::strtod(v, &end);
-        if (!end || *end || end == v || !(prune_mass >= 0.0 && prune_mass < 1.0)) {
-          std::cerr << "trajrt predict: --prune-mass needs a number in [0, 1), got '" << v << "'\n";
-          return kExitUsage;
-        }
-      } else {
-        char* end = nullptr;
-        const long value = std::strtol(v, &end, 10);
-        if (!end || *end || end == v || value < 0 || value > 100000000) {
-          std::cerr << "trajrt predict: " << arg << " needs a non-negative integer, got '" << v << "'\n";
-          return kExitUsage;
-        }
-        if (arg == "--t") t = value, have_t = true;
-        else if (arg == "--prune-topk") prune_topk = value;
-        else if (arg == "--scene") scene_index = value, have_scene = true;
-        else top = static_cast<int>(value);
-      }
-    } else {
-      std::cerr << "trajrt predict: unexpected argument '" << arg << "'\n";
-      print_help(std::cerr);
-      return kExitUsage;
-    }
-  }
+  ArgParser args("predict", print_help, kUsageErrors);
+  args.flag("--json", json);
+  args.text("--model", model_path);
+  args.text("--data", data_path);
+  args.text("--derivative", derivative_arg, &have_derivative);
+  args.text("--online", online_arg);
+  args.integer("--t", t, 0, kMaxCount, kNotCount, &have_t);
+  args.integer("--top", top, 0, kMaxCount, kNotCount);
+  args.integer("--scene", scene_index, 0, kMaxCount, kNotCount, &have_scene);
+  args.integer("--prune-topk", prune_topk, 0, kMaxCount, kNotCount);
+  args.fraction("--prune-mass", prune_mass, "{arg} needs a number in [0, 1), got '{value}'");
+  if (auto exit = args.parse(argc, argv)) return *exit;
   data::Derivative derivative;
   if (model_path.empty() || data_path.empty() || !have_t) {
     std::cerr << "trajrt predict: --model, --data and --t are required\n";
@@ -223,7 +194,7 @@ int run(int argc, char** argv) {
       agent["dropped_mass"] = out.dropped_mass(a);
     }
     result["agents"].push_back(agent);
-    if (!json) print_agent_text(track, out, a, top, velocities);
+    if (!json) print_agent_text(track, out, a, static_cast<int>(top), velocities);
   }
   if (json) std::cout << result.dump() << "\n";
   return kExitOk;
