@@ -9,8 +9,9 @@
 #   ...
 #   --- stderr
 #   ...
-# This script reruns every "$ trajrt" line with TRAJRT and compares the whole
-# transcript it regenerates with TRANSCRIPT (diff on failure). --update rewrites
+# Lines starting with "# " are comments, kept as they are. This script reruns every
+# "$ trajrt" line with TRAJRT and compares the whole transcript it regenerates
+# with TRANSCRIPT (diff on failure). --update rewrites
 # TRANSCRIPT from the run instead: that is how the files are made; review the diff.
 set -uo pipefail
 if [[ $# -lt 2 ]]; then
@@ -21,6 +22,10 @@ trajrt=$1 transcript=$2 update=${3:-}
 out=$(mktemp) err=$(mktemp) fresh=$(mktemp)
 trap 'rm -f "$out" "$err" "$fresh"' EXIT
 while IFS= read -r line; do
+  if [[ "$line" == '# '* ]]; then
+    printf '%s\n' "$line" >>"$fresh"
+    continue
+  fi
   [[ "$line" == '$ trajrt'* ]] || continue
   eval "args=(${line#\$ trajrt})"
   "$trajrt" "${args[@]}" >"$out" 2>"$err" </dev/null
