@@ -172,7 +172,7 @@ std::optional<int> ArgParser::parse(int argc, char** argv) {
     if (earlier_unknown()) return unknown_argument(argc, argv);
     // CLI11 takes an option's value whatever it looks like, so a value is missing
     // only when its option is the last argument.
-    const CLI::Option* last = app_->get_option_no_throw(argv[argc - 1]);
+    const CLI::Option* last = argc > 1 ? app_->get_option_no_throw(argv[argc - 1]) : nullptr;
     if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) && last && last->get_type_size_min() > 0)
       return fail(errors_.missing_value, argv[argc - 1]);
     std::cerr << prefix_ << e.what() << "\n";  // e.g. a value given to a flag: --json=maybe
