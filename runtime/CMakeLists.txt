@@ -2,6 +2,7 @@
 # executor and the decoder rollout.
 add_library(trajrt_runtime STATIC
   src/scene_inputs.cpp
+  src/neighbor_grid.cpp
   src/agent_runtime.cpp
   src/graph_executor.cpp
   src/dynamics.cpp

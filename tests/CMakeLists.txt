@@ -154,6 +154,7 @@ trajrt_runtime_gtest(no_allocation_test runtime/no_allocation_test.cpp)
 trajrt_runtime_gtest(predictor_input_errors_test runtime/predictor_input_errors_test.cpp)
 trajrt_runtime_gtest(prediction_outputs_test runtime/prediction_outputs_test.cpp)
 trajrt_runtime_gtest(edge_combine_test runtime/edge_combine_test.cpp)
+trajrt_runtime_gtest(neighbor_grid_test runtime/neighbor_grid_test.cpp)
 trajrt_runtime_gtest(eth_ucy_reader_test data/eth_ucy_reader_test.cpp)
 trajrt_runtime_gtest(trajectron_pickle_reader_test data/trajectron_pickle_reader_test.cpp)
 

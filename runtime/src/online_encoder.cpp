@@ -199,6 +199,7 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
   e.edge_steps_.assign(max_rows * kMaxEdgeTypes, 0);
   e.nbr_index_.assign(max_rows, 0);
   e.nbr_scaling_.assign(max_rows, 0.f);
+  e.grid_.reserve(max_rows, e.inputs_->grid_steps());
 
   auto pool = WorkerPool::create(options.threads, options.spin_us);
   if (!pool.ok()) return pool.status();
@@ -239,6 +240,7 @@ int OnlineEncoder::edge_steps(size_t slot, size_t edge) const {
 }
 
 void OnlineEncoder::encode(const Scene& scene, const int* type_of, const OnlineNode* nodes, int t) {
+  inputs_->index(scene, t, grid_);
   for (size_t ai = 0; ai < agents_.size(); ++ai) {
     AgentRuntime& ar = agents_[ai];
     TypePlan& plan = plans_[ai];
@@ -283,7 +285,7 @@ void OnlineEncoder::encode(const Scene& scene, const int* type_of, const OnlineN
         std::fill(out, out + Dn, 0.f);
         if (!node.present) continue;
         const size_t n = inputs_->neighbors(scene, type_of, v, static_cast<int>(ai), static_cast<int>(e), t,
-                                            nbr_index_.data(), nbr_scaling_.data(), nbr_index_.size());
+                                            nbr_index_.data(), nbr_scaling_.data(), nbr_index_.size(), &grid_);
         const size_t shared = std::min(Dn, static_cast<size_t>(track.state_dim));
         for (size_t k = 0; k < n; ++k) {
           const double* nb = SceneInputs::state_at(scene.agents[nbr_index_[k]], t);
@@ -296,7 +298,7 @@ void OnlineEncoder::encode(const Scene& scene, const int* type_of, const OnlineN
         present[e] = n > 0 ? 1 : 0;
       }
       if (ar.in_mask >= 0)
-        ar.encoder.value(ar.in_mask)[b] = node.present ? inputs_->edge_mask(scene, type_of, v, t) : 0.f;
+        ar.encoder.value(ar.in_mask)[b] = node.present ? inputs_->edge_mask(scene, type_of, v, t, &grid_) : 0.f;
       if (ar.in_map >= 0) {
         float* m = ar.encoder.value(ar.in_map) + b * ar.encoder.size(ar.in_map);
         if (node.present && scene.map) inputs_->map_input(*scene.map, track, static_cast<int>(ai), t, m);

@@ -90,6 +90,7 @@ class OnlineEncoder {
   std::vector<size_t> nbr_index_;
   std::vector<float> nbr_scaling_;
   std::unique_ptr<SceneInputs> inputs_;
+  NeighborGrid grid_;                       // indexed per encode()
   Scene last_scene_{};
   int last_t_ = -1;
   bool encoded_ = false;

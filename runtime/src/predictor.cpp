@@ -78,6 +78,7 @@ struct AlignedArena {
 struct Predictor::Impl {
   const kernels::KernelTable* k = nullptr;
   SceneInputs inputs;
+  NeighborGrid grid;  // the scene graph's neighbour search, indexed per predict()
   std::vector<AgentRuntime> agents;
   std::vector<DecoderRollout> rollouts;  // one per worker thread
   std::unique_ptr<WorkerPool> pool;
@@ -242,6 +243,7 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
   im.type_of.assign(max_agents, -1);
   im.selected.assign(max_agents, 0);
   im.neighbor_scratch.resize(std::max<size_t>(max_nbr_dim, 1));
+  im.grid.reserve(max_agents, im.inputs.grid_steps());
   im.order.resize(static_cast<size_t>(h.joint_modes()));
   return p;
 }
@@ -323,6 +325,7 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
   }
 
   // Encoders: one batch per agent type.
+  im.inputs.index(scene, t, im.grid);
   for (AgentRuntime& ar : im.agents) {
     if (ar.count == 0) continue;
     const int agent = static_cast<int>(&ar - im.agents.data());
@@ -336,7 +339,7 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
       TRAJRT_RETURN_IF_ERROR(im.inputs.encoder_inputs(
           scene, im.type_of.data(), ar.scene_index[b], static_cast<int>(&ar - im.agents.data()), t,
           options_.max_neighbors, ar.encoder.value(ar.in_history) + b * ar.encoder.size(ar.in_history),
-          edge_ptrs, mask, im.neighbor_scratch.data()));
+          edge_ptrs, mask, im.neighbor_scratch.data(), &im.grid));
       const AgentTrack& node = scene.agents[ar.scene_index[b]];
       if (ar.in_robot_future >= 0)
         im.inputs.robot_future(node, scene.agents[robot], agent, t, PH,

@@ -57,6 +57,39 @@ SceneInputs::SceneInputs(const Model& model) : model_(model) {
     }
     agents_.push_back(std::move(tables));
   }
+  init_grid();
+}
+
+void SceneInputs::init_grid() {
+  // Adjacency only counts at the steps of the removal filter's non-zero taps.
+  for (size_t k = 0; k < removal_filter_.size(); ++k)
+    if (removal_filter_[k] != 0.f) grid_offsets_.push_back(static_cast<int>(k));
+  float largest = 0.f;  // NaN radii are never adjacent: ignored
+  for (const auto& row : radius_)
+    for (float r : row)
+      if (r > largest) largest = r;
+  // 1% wider than the radius: float32 distances may round a little below the exact one
+  // (neighbor_grid.h). No positive radius: nothing is adjacent; one cell is simplest.
+  grid_cell_ = largest > 0.f ? 1.01 * static_cast<double>(largest) : std::numeric_limits<double>::infinity();
+}
+
+void SceneInputs::index(const Scene& scene, int t, NeighborGrid& grid) const {
+  grid.build(scene, t, grid_offsets_.data(), grid_offsets_.size(), grid_cell_);
+}
+
+template <class Visit>
+bool SceneInputs::for_each_candidate(const Scene& scene, NeighborGrid* grid, size_t node, int t,
+                                     Visit&& visit) const {
+  // The grid lists the agents with an adjacency at some counted step; all others scale
+  // 0, which only a negative threshold would connect.
+  if (grid && threshold_ >= 0.f && grid->indexes(scene, t)) {
+    for (size_t j : grid->candidates(node))
+      if (!visit(j)) return false;
+    return true;
+  }
+  for (size_t j = 0; j < scene.num_agents; ++j)
+    if (!visit(j)) return false;
+  return true;
 }
 
 Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options, int t, int* type_of,
@@ -197,11 +230,11 @@ void SceneInputs::neighbor_history(const AgentTrack& node, const AgentTrack& nb,
 }
 
 size_t SceneInputs::neighbors(const Scene& scene, const int* type_of, size_t node, int agent, int edge, int t,
-                              size_t* indices, float* scaling, size_t capacity) const {
+                              size_t* indices, float* scaling, size_t capacity, NeighborGrid* grid) const {
   const int dst = agents_[static_cast<size_t>(agent)].edges[static_cast<size_t>(edge)].dst_type;
   size_t count = 0;
-  for (size_t j = 0; j < scene.num_agents; ++j) {
-    if (j == node || type_of[j] != dst) continue;
+  for_each_candidate(scene, grid, node, t, [&](size_t j) {
+    if (j == node || type_of[j] != dst) return true;
     const float s = edge_scaling(scene, type_of, node, j, t);
     if (s > threshold_) {
       if (count < capacity) {
@@ -210,20 +243,22 @@ size_t SceneInputs::neighbors(const Scene& scene, const int* type_of, size_t nod
       }
       ++count;
     }
-  }
+    return true;
+  });
   return count;
 }
 
-float SceneInputs::edge_mask(const Scene& scene, const int* type_of, size_t node, int t) const {
+float SceneInputs::edge_mask(const Scene& scene, const int* type_of, size_t node, int t, NeighborGrid* grid) const {
   double sum = 0;
   size_t count = 0;
-  for (size_t j = 0; j < scene.num_agents; ++j) {
+  for_each_candidate(scene, grid, node, t, [&](size_t j) {
     const float s = edge_scaling(scene, type_of, node, j, t);
     if (s > threshold_) {
       sum += s;
       ++count;
     }
-  }
+    return true;
+  });
   // Mean of no neighbour: the original's NaN; trajrt takes the sum rule's 0 (README, "Departures").
   if (mean_combine_ && count > 0) sum /= static_cast<double>(count);
   return static_cast<float>(std::min(1.0, sum));
@@ -236,7 +271,7 @@ void SceneInputs::finish_neighbor_combine(size_t count, float* combined, size_t 
 
 Status SceneInputs::encoder_inputs(const Scene& scene, const int* type_of, size_t node, int agent, int t,
                                    size_t max_neighbors, float* history, float* const* edge_neighbors,
-                                   float* mask, float* scratch) const {
+                                   float* mask, float* scratch, NeighborGrid* grid) const {
   const AgentTrack& a = scene.agents[node];
   node_history(a, agent, t, history);
   const AgentTables& tab = agents_[static_cast<size_t>(agent)];
@@ -249,20 +284,21 @@ Status SceneInputs::encoder_inputs(const Scene& scene, const int* type_of, size_
     std::fill(out, out + n, 0.f);  // no neighbour gives a zero block
     size_t count = 0;
     const int dst = tab.edges[e].dst_type;
-    for (size_t j = 0; j < scene.num_agents; ++j) {
-      if (j == node || type_of[j] != dst) continue;
-      if (edge_scaling(scene, type_of, node, j, t) <= threshold_) continue;
-      if (++total_neighbors > max_neighbors)
-        return Status::CapacityExceeded("agent '" + std::string(a.id) + "' has more than max_neighbors = " +
-                                        std::to_string(max_neighbors) + " neighbours at timestep " +
-                                        std::to_string(t));
+    const bool fits = for_each_candidate(scene, grid, node, t, [&](size_t j) {
+      if (j == node || type_of[j] != dst) return true;
+      if (edge_scaling(scene, type_of, node, j, t) <= threshold_) return true;
+      if (++total_neighbors > max_neighbors) return false;
       neighbor_history(a, scene.agents[j], agent, static_cast<int>(e), t, scratch);
       for (size_t k = 0; k < n; ++k) out[k] += scratch[k];
       ++count;
-    }
+      return true;
+    });
+    if (!fits)
+      return Status::CapacityExceeded("agent '" + std::string(a.id) + "' has more than max_neighbors = " +
+                                      std::to_string(max_neighbors) + " neighbours at timestep " + std::to_string(t));
     finish_neighbor_combine(count, out, n);
   }
-  if (mask) *mask = edge_mask(scene, type_of, node, t);
+  if (mask) *mask = edge_mask(scene, type_of, node, t, grid);
   return Status::Ok();
 }
 

@@ -17,14 +17,21 @@
 //    or min(1, mean of it) for Mean, which is 0 without neighbours (the original's
 //    NaN there is trajrt's one deliberate departure).
 //
+// Neighbour search: with a NeighborGrid built for the scene and t (index()), the
+// neighbour, mask and encoder-input calls visit only the grid's candidates
+// (neighbor_grid.h), in scene order, with the same exact scaling: the same results as
+// without a grid (grid = nullptr: every agent of the scene, O(N) per node), at a
+// cost linear in the scene instead of quadratic.
+//
 // Built once per predictor (allocates its small tables then); every call
-// after that only writes into caller-provided buffers.
+// after that only writes into caller-provided buffers (and the grid's own).
 #pragma once
 
 #include <cstddef>
 #include <vector>
 
 #include "trajrt/model.h"
+#include "trajrt/neighbor_grid.h"
 #include "trajrt/predictor.h"
 #include "trajrt/scene.h"
 #include "trajrt/status.h"
@@ -59,6 +66,11 @@ class SceneInputs {
   // Edge scaling of the edge node->other at t (0 when not connected).
   float edge_scaling(const Scene& scene, const int* type_of, size_t node, size_t other, int t) const;
 
+  // Timesteps a NeighborGrid for this model indexes (NeighborGrid::reserve's max_steps).
+  size_t grid_steps() const { return grid_offsets_.size(); }
+  // Indexes `scene` at t into `grid` for the neighbour calls below.
+  void index(const Scene& scene, int t, NeighborGrid& grid) const;
+
   // Standardized node history [T, D] into `out`.
   void node_history(const AgentTrack& a, int node_type, int t, float* out) const;
 
@@ -73,15 +85,15 @@ class SceneInputs {
   // max_neighbors neighbours.
   Status encoder_inputs(const Scene& scene, const int* type_of, size_t node, int agent, int t,
                         size_t max_neighbors, float* history, float* const* edge_neighbors, float* mask,
-                        float* scratch) const;
+                        float* scratch, NeighborGrid* grid = nullptr) const;
 
   // Connected neighbours of `node` of edge type `edge` (scene indices, in scene order)
   // and their scaling; returns the count (at most `capacity` written).
   size_t neighbors(const Scene& scene, const int* type_of, size_t node, int agent, int edge, int t,
-                   size_t* indices, float* scaling, size_t capacity) const;
+                   size_t* indices, float* scaling, size_t capacity, NeighborGrid* grid = nullptr) const;
 
   // Dynamic-edge mask of `node`: min(1, sum (Mean: mean) of the scaling of all connected agents).
-  float edge_mask(const Scene& scene, const int* type_of, size_t node, int t) const;
+  float edge_mask(const Scene& scene, const int* type_of, size_t node, int t, NeighborGrid* grid = nullptr) const;
 
   // Turns `combined` [n], the sum of `count` neighbours' standardized states, into the
   // model's combine: unchanged for Sum, divided by count for Mean (0 neighbours: zeros).
@@ -109,7 +121,12 @@ class SceneInputs {
     std::vector<Edge> edges;
     std::vector<float> robot_std;   // D_robot, position std = radius(type, robot type)
   };
+  void init_grid();
   float adjacency(const AgentTrack& a, const AgentTrack& b, int b_type, float radius, int t) const;
+  // Calls visit(j) for the agents that may be connected to `node` at t, ascending: the
+  // grid's candidates when it indexes this scene at t, else all; stops when visit is false.
+  template <class Visit>
+  bool for_each_candidate(const Scene& scene, NeighborGrid* grid, size_t node, int t, Visit&& visit) const;
 
   const Model& model_;
   int history_steps_ = 0;
@@ -119,6 +136,8 @@ class SceneInputs {
   bool mean_combine_ = false;  // edge_state_combine Mean (else Sum; the loader refuses Max)
   std::vector<std::vector<float>> radius_;  // [src type][dst type], 0 = no edge
   std::vector<AgentTables> agents_;         // per Model::agents
+  std::vector<int> grid_offsets_;  // t - step of each removal-filter tap != 0 (the steps adjacency counts at)
+  double grid_cell_ = 0;           // NeighborGrid cell width: 1.01 x the largest radius (inf: one cell)
 };
 
 }  // namespace trajrt
