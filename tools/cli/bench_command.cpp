@@ -4,6 +4,7 @@
 // Latency of whole predict() calls (scene graph included). Others script against
 // the --json output: keep it stable.
 #include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -158,6 +159,13 @@ int dump_inputs(const std::string& path, const std::string& model_path, const Mo
   return kExitOk;
 }
 
+// CPU time of every thread of the process, in us.
+double process_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
+
 long minor_faults() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -187,8 +195,9 @@ void print_help(std::ostream& os) {
         "  --prune-topk K  (modes) decode at most the K most probable latent modes\n"
         "  --json          last line: {\"median_us\", \"p99_us\", \"median_us_per_agent\", \"agents\",\n"
         "                  \"threads\", \"kernel_path\", \"output\", \"iterations\", \"prune_mass\", \"prune_topk\"}\n"
-        "                  (and \"page_faults\" of the timed calls, \"spin_us\"; \"kept_modes_mean\" when\n"
-        "                  pruning)\n"
+        "                  (and \"page_faults\" of the timed calls, \"spin_us\", \"median_cpu_us\" and\n"
+        "                  \"median_cpu_us_per_agent\": the process's CPU time per call, all threads;\n"
+        "                  \"kept_modes_mean\" when pruning)\n"
         "  --dump-inputs F also write the encoder inputs of every predicted agent (as predict()\n"
         "                  builds them) and trajrt's p(z|x), mode paths and GMMs for them to F\n"
         "                  (a JSON header line, then raw tensors; for bench/side_by_side.sh)\n"
@@ -297,21 +306,28 @@ int run(int argc, char** argv) {
   // Filled (not just reserved) before timing, so the bench's own first touches of it are
   // not counted as the predict path's page faults.
   std::vector<double> us(static_cast<size_t>(iterations), 0.0);
+  std::vector<double> cpu_us(us.size(), 0.0);  // process CPU time: what a loaded machine does not inflate by waiting
   long faults_before = 0;  // page faults of the timed calls (the arena is touched at warm-up)
   for (long i = 0; i < warmup + iterations; ++i) {
     if (i == warmup) faults_before = minor_faults();
     request.seed = static_cast<uint64_t>(i);
+    const double cpu_a = process_cpu_us();
     const auto a = std::chrono::steady_clock::now();
     Status s = (*predictor)->predict(view, at, request, out);
     const auto b = std::chrono::steady_clock::now();
+    const double cpu_b = process_cpu_us();
     if (!s.ok()) {
       std::cerr << "trajrt bench: " << s << "\n";
       return kExitUsage;
     }
-    if (i >= warmup) us[static_cast<size_t>(i - warmup)] = std::chrono::duration<double, std::micro>(b - a).count();
+    if (i >= warmup) {
+      us[static_cast<size_t>(i - warmup)] = std::chrono::duration<double, std::micro>(b - a).count();
+      cpu_us[static_cast<size_t>(i - warmup)] = cpu_b - cpu_a;
+    }
   }
   const long page_faults = minor_faults() - faults_before;
   std::sort(us.begin(), us.end());
+  std::sort(cpu_us.begin(), cpu_us.end());
   const double median = us[us.size() / 2];
   const double p99 = us[std::min(us.size() - 1, static_cast<size_t>(0.99 * static_cast<double>(us.size())))];
   const size_t n = std::max<size_t>(out.num_agents(), 1);
@@ -332,6 +348,8 @@ int run(int argc, char** argv) {
                              {"prune_topk", prune_topk}};
     j["page_faults"] = page_faults;
     j["spin_us"] = spin_us;
+    j["median_cpu_us"] = cpu_us[cpu_us.size() / 2];  // all threads' CPU time per call
+    j["median_cpu_us_per_agent"] = cpu_us[cpu_us.size() / 2] / static_cast<double>(n);
     if (prune_mass > 0 || prune_topk > 0) {  // what the pruned calls decoded (last call)
       double kept = 0;
       for (size_t a = 0; a < out.num_agents(); ++a) kept += out.num_kept_modes(a);

@@ -111,6 +111,8 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
   if (!predictor.ok()) return predictor.status();
   Prediction pred = (*predictor)->make_prediction();
   SceneInputs inputs(*model);
+  NeighborGrid grid;  // the neighbour lists are checked as predict() finds them
+  grid.reserve(tracks.size(), inputs.grid_steps());
   std::vector<int> type_of(tracks.size());
   int robot = -1;
   TRAJRT_RETURN_IF_ERROR(inputs.resolve(scene, options, SceneInputs::kWholeScene, type_of.data(), robot).with_context(golden.path));
@@ -152,11 +154,12 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
     // Neighbours per edge type, their standardized histories and edge scaling.
     std::vector<size_t> idx(tracks.size());
     std::vector<float> scaling(tracks.size());
+    inputs.index(scene, c.t, grid);
     for (size_t e = 0; e < am.edge_types.size(); ++e) {
       auto nb = c.neighbors.find(am.edge_types[e].name);
       if (nb == c.neighbors.end()) continue;
       const size_t n = inputs.neighbors(scene, type_of.data(), node, agent, static_cast<int>(e), c.t, idx.data(),
-                                        scaling.data(), idx.size());
+                                        scaling.data(), idx.size(), &grid);
       bool same = n == nb->second.ids.size();
       for (size_t k = 0; same && k < n; ++k) same = golden.nodes[idx[k]].id == nb->second.ids[k];
       fields.count_mismatch("neighbor_ids", !same, at + " " + am.edge_types[e].name);

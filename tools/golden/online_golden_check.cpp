@@ -139,6 +139,8 @@ Result<CheckResult> check_online_golden(const std::shared_ptr<const Model>& mode
   request.most_likely = true;
   request.all_modes = true;
   SceneInputs inputs(*model);
+  NeighborGrid grid;  // the neighbour sets are checked as the online encoder finds them
+  grid.reserve(options.max_agents, inputs.grid_steps());
 
   FieldTable fields({{"pz", 1e-5}, {"ml", 1e-4}, {"modes", 1e-4}, {"ml_f64", kUnicycleTolerance},
                      {"modes_f64", kUnicycleTolerance}, {"predicted_nodes", 0}, {"lstm_steps", 0},
@@ -159,6 +161,7 @@ Result<CheckResult> check_online_golden(const std::shared_ptr<const Model>& mode
     for (const OnlineRecord& r : step.nodes) theirs.insert(r.id);
     fields.count_mismatch("predicted_nodes", ours != theirs, at_step);
     const Scene view = op.scene_view();
+    inputs.index(view, step.t, grid);
     for (size_t k = 0; k < view.num_agents; ++k) {
       type_of[k] = -1;
       for (size_t e = 0; e < model->environment.node_types.size(); ++e)
@@ -196,7 +199,7 @@ Result<CheckResult> check_online_golden(const std::shared_ptr<const Model>& mode
         // The online scene graph: neighbours and their scaling, as sets (the original's
         // order comes from hashing node objects; it only changes summation order).
         const size_t n = inputs.neighbors(view, type_of.data(), vi, agent, static_cast<int>(e), step.t, idx.data(),
-                                          scaling.data(), idx.size());
+                                          scaling.data(), idx.size(), &grid);
         auto nb = r.online_edges.find(am.edge_types[e].name);
         const size_t expect_n = nb == r.online_edges.end() ? 0 : nb->second.ids.size();
         bool same = n == expect_n && (n > 0) == (it != r.online_edge_lstm_steps.end());
