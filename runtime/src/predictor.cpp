@@ -84,6 +84,7 @@ struct Predictor::Impl {
   std::unique_ptr<WorkerPool> pool;
   AlignedArena arena;
   std::vector<int> type_of;
+  std::vector<size_t> id_order;  // scratch of resolve()'s id check
   std::vector<unsigned char> selected;  // per scene agent: requested by only_agents
   std::vector<float> neighbor_scratch;
   std::vector<int> order;  // [K] scratch for mode selection
@@ -241,6 +242,7 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
   for (DecoderRollout& r : im.rollouts) r.bind(im.arena.data + offsets[next++]);
 
   im.type_of.assign(max_agents, -1);
+  im.id_order.assign(max_agents, 0);
   im.selected.assign(max_agents, 0);
   im.neighbor_scratch.resize(std::max<size_t>(max_nbr_dim, 1));
   im.grid.reserve(max_agents, im.inputs.grid_steps());
@@ -261,7 +263,7 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
     return Status::InvalidArgument("the Prediction was not made by this predictor's make_prediction()");
   TRAJRT_RETURN_IF_ERROR(detail::check_request(request, options_.max_samples));
   int robot = -1;
-  TRAJRT_RETURN_IF_ERROR(im.inputs.resolve(scene, options_, t, im.type_of.data(), robot));
+  TRAJRT_RETURN_IF_ERROR(im.inputs.resolve(scene, options_, t, im.type_of.data(), im.id_order.data(), robot));
 
   // Which agents are predicted: of a predicted type, present at t with enough history.
   if (request.only_agents) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <string_view>
 
 namespace trajrt {
 namespace {
@@ -15,6 +16,23 @@ int env_type_index(const Model& model, std::string_view name) {
   for (size_t i = 0; i < types.size(); ++i)
     if (types[i].name == name) return static_cast<int>(i);
   return -1;
+}
+
+// The first agent, in scene order, that repeats the id of an earlier agent of the window
+// (num_agents: none). O(N log N): the window's agents sorted by (id, index) into `order`.
+template <class InWindow>
+size_t first_repeated_id(const Scene& scene, InWindow in_window, size_t* order) {
+  size_t n = 0;
+  for (size_t i = 0; i < scene.num_agents; ++i)
+    if (in_window(scene.agents[i])) order[n++] = i;
+  std::sort(order, order + n, [&](size_t a, size_t b) {
+    const std::string_view x = scene.agents[a].id, y = scene.agents[b].id;
+    return x != y ? x < y : a < b;
+  });
+  size_t first = scene.num_agents;
+  for (size_t k = 1; k < n; ++k)
+    if (scene.agents[order[k]].id == scene.agents[order[k - 1]].id) first = std::min(first, order[k]);
+  return first;
 }
 
 }  // namespace
@@ -93,7 +111,7 @@ bool SceneInputs::for_each_candidate(const Scene& scene, NeighborGrid* grid, siz
 }
 
 Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options, int t, int* type_of,
-                            int& robot) const {
+                            size_t* id_order, int& robot) const {
   if (scene.num_agents > 0 && scene.agents == nullptr) return Status::InvalidArgument("scene has agents but no agent array");
   if (scene.num_agents > options.max_agents)
     return Status::CapacityExceeded("scene has " + std::to_string(scene.num_agents) +
@@ -114,6 +132,7 @@ Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options,
     return whole || (a.first_timestep <= hi && a.first_timestep + a.num_steps - 1 >= lo);
   };
   robot = -1;
+  const size_t repeated = first_repeated_id(scene, in_window, id_order);
   const auto& types = model_.environment.node_types;
   for (size_t i = 0; i < scene.num_agents; ++i) {
     const AgentTrack& a = scene.agents[i];
@@ -145,9 +164,7 @@ Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options,
           return Status::InvalidArgument("agent '" + std::string(a.id) + "' has a non-finite state at timestep " +
                                          std::to_string(s));
     }
-    for (size_t j = 0; j < i; ++j)
-      if (in_window(scene.agents[j]) && scene.agents[j].id == a.id)
-        return Status::InvalidArgument("agent id '" + std::string(a.id) + "' appears twice in the scene");
+    if (i == repeated) return Status::InvalidArgument("agent id '" + std::string(a.id) + "' appears twice in the scene");
   }
   return Status::Ok();
 }

@@ -206,9 +206,10 @@ TEST_F(HostileScenes, DuplicateIdsAmongReadAgentsAreRefused) {
   EXPECT_TRUE(Predict(far.scene()).ok());
   // Checked over the whole scene (t = kWholeScene) it is refused.
   int type_of[512];
+  size_t id_order[512];
   int robot = -1;
   SceneInputs inputs(*model_);
-  EXPECT_FALSE(inputs.resolve(far.scene(), options_, SceneInputs::kWholeScene, type_of, robot).ok());
+  EXPECT_FALSE(inputs.resolve(far.scene(), options_, SceneInputs::kWholeScene, type_of, id_order, robot).ok());
   ExpectRecovered();
 }
 

@@ -85,8 +85,9 @@ void expect_same_graph(const char* model_name, bool two_types) {
     const RandomScene rs(model, two_types, kAgents, seed);
     const Scene scene = rs.scene(model.environment.dt);
     std::vector<int> type_of(kAgents);
+    std::vector<size_t> id_order(kAgents);
     int robot = -1;
-    ASSERT_TRUE(inputs.resolve(scene, options, SceneInputs::kWholeScene, type_of.data(), robot).ok());
+    ASSERT_TRUE(inputs.resolve(scene, options, SceneInputs::kWholeScene, type_of.data(), id_order.data(), robot).ok());
     for (int t : {0, 3, kSteps - 1}) {
       inputs.index(scene, t, grid);
       ASSERT_TRUE(grid.indexes(scene, t));

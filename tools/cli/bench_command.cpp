@@ -71,8 +71,9 @@ int dump_inputs(const std::string& path, const std::string& model_path, const Mo
   const size_t N = out.num_agents();
   SceneInputs inputs(model);
   std::vector<int> type_of(std::max<size_t>(scene.num_agents, 1), -1);
+  std::vector<size_t> id_order(type_of.size());
   int robot = -1;
-  if (Status s = inputs.resolve(scene, options, t, type_of.data(), robot); !s.ok()) {
+  if (Status s = inputs.resolve(scene, options, t, type_of.data(), id_order.data(), robot); !s.ok()) {
     std::cerr << "trajrt bench: " << s << "\n";
     return kExitUsage;
   }

@@ -114,8 +114,9 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
   NeighborGrid grid;  // the neighbour lists are checked as predict() finds them
   grid.reserve(tracks.size(), inputs.grid_steps());
   std::vector<int> type_of(tracks.size());
+  std::vector<size_t> id_order(tracks.size());
   int robot = -1;
-  TRAJRT_RETURN_IF_ERROR(inputs.resolve(scene, options, SceneInputs::kWholeScene, type_of.data(), robot).with_context(golden.path));
+  TRAJRT_RETURN_IF_ERROR(inputs.resolve(scene, options, SceneInputs::kWholeScene, type_of.data(), id_order.data(), robot).with_context(golden.path));
 
   std::map<std::string, size_t> index_of;
   for (size_t i = 0; i < tracks.size(); ++i) index_of[golden.nodes[i].id] = i;

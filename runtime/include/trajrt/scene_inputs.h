@@ -44,13 +44,15 @@ class SceneInputs {
 
   // Checks the scene against the model and the options, and resolves each
   // agent's node type (index into environment.node_types) into `type_of`
-  // (capacity >= options.max_agents). Returns the robot's index or -1 in `robot`.
+  // (capacity >= options.max_agents); `id_order` is scratch of as many indices (the id
+  // check sorts the ids). Returns the robot's index or -1 in `robot`.
   // States (finite) and ids (unique) are checked for the agents and rows a
   // prediction at t can read; t = kWholeScene checks every row of every agent.
   static constexpr int kWholeScene = -2147483647;
   // Timesteps and first timesteps beyond +-2^28 are refused (keeps window arithmetic in int).
   static constexpr int kMaxTimestep = 1 << 28;
-  Status resolve(const Scene& scene, const PredictorOptions& options, int t, int* type_of, int& robot) const;
+  Status resolve(const Scene& scene, const PredictorOptions& options, int t, int* type_of, size_t* id_order,
+                 int& robot) const;
 
   // True when agent a has a state at timestep t.
   static bool present(const AgentTrack& a, int t) {
