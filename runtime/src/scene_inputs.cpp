@@ -276,6 +276,10 @@ float SceneInputs::edge_mask(const Scene& scene, const int* type_of, size_t node
     }
     return true;
   });
+  return mask_of(sum, count);
+}
+
+float SceneInputs::mask_of(double sum, size_t count) const {
   // Mean of no neighbour: the original's NaN; trajrt takes the sum rule's 0 (README, "Departures").
   if (mean_combine_ && count > 0) sum /= static_cast<double>(count);
   return static_cast<float>(std::min(1.0, sum));
@@ -292,30 +296,39 @@ Status SceneInputs::encoder_inputs(const Scene& scene, const int* type_of, size_
   const AgentTrack& a = scene.agents[node];
   node_history(a, agent, t, history);
   const AgentTables& tab = agents_[static_cast<size_t>(agent)];
-  size_t total_neighbors = 0;
-  for (size_t e = 0; e < tab.edges.size(); ++e) {
-    if (edge_neighbors == nullptr || edge_neighbors[e] == nullptr) continue;
-    const size_t Dn = tab.edges[e].std.size();
-    const size_t n = static_cast<size_t>(history_steps_) * Dn;
-    float* out = edge_neighbors[e];
-    std::fill(out, out + n, 0.f);  // no neighbour gives a zero block
-    size_t count = 0;
-    const int dst = tab.edges[e].dst_type;
-    const bool fits = for_each_candidate(scene, grid, node, t, [&](size_t j) {
-      if (j == node || type_of[j] != dst) return true;
-      if (edge_scaling(scene, type_of, node, j, t) <= threshold_) return true;
+  const size_t edges = edge_neighbors ? tab.edges.size() : 0;
+  if (edges > kMaxEdgeInputs) return Status::Unsupported("more than 64 edge types");
+  size_t count[kMaxEdgeInputs] = {};
+  auto floats = [&](size_t e) { return static_cast<size_t>(history_steps_) * tab.edges[e].std.size(); };
+  for (size_t e = 0; e < edges; ++e)
+    if (float* out = edge_neighbors[e]) std::fill(out, out + floats(e), 0.f);  // no neighbour: a zero block
+  // One pass over the candidates in scene order, each one's scaling computed once: every
+  // edge type's sum and the mask's add up in the order of the separate scans (neighbors(),
+  // edge_mask()), so the values are theirs bit for bit; only the work is shared.
+  double mask_sum = 0;
+  size_t mask_count = 0, total_neighbors = 0;
+  const bool fits = for_each_candidate(scene, grid, node, t, [&](size_t j) {
+    const float s = edge_scaling(scene, type_of, node, j, t);
+    if (!(s > threshold_)) return true;
+    mask_sum += s;
+    ++mask_count;
+    for (size_t e = 0; e < edges; ++e) {
+      float* out = edge_neighbors[e];
+      if (out == nullptr || j == node || type_of[j] != tab.edges[e].dst_type) continue;
       if (++total_neighbors > max_neighbors) return false;
       neighbor_history(a, scene.agents[j], agent, static_cast<int>(e), t, scratch);
+      const size_t n = floats(e);
       for (size_t k = 0; k < n; ++k) out[k] += scratch[k];
-      ++count;
-      return true;
-    });
-    if (!fits)
-      return Status::CapacityExceeded("agent '" + std::string(a.id) + "' has more than max_neighbors = " +
-                                      std::to_string(max_neighbors) + " neighbours at timestep " + std::to_string(t));
-    finish_neighbor_combine(count, out, n);
-  }
-  if (mask) *mask = edge_mask(scene, type_of, node, t, grid);
+      ++count[e];
+    }
+    return true;
+  });
+  if (!fits)
+    return Status::CapacityExceeded("agent '" + std::string(a.id) + "' has more than max_neighbors = " +
+                                    std::to_string(max_neighbors) + " neighbours at timestep " + std::to_string(t));
+  for (size_t e = 0; e < edges; ++e)
+    if (float* out = edge_neighbors[e]) finish_neighbor_combine(count[e], out, floats(e));
+  if (mask) *mask = mask_of(mask_sum, mask_count);
   return Status::Ok();
 }
 

@@ -100,7 +100,7 @@ void expect_same_graph(const char* model_name, bool two_types) {
         EXPECT_EQ(std::memcmp(&mask_scan, &mask_grid, sizeof(float)), 0) << seed << " " << t << " " << node;
         if (agent < 0) continue;
         const size_t edges = model.agents[static_cast<size_t>(agent)].edge_types.size();
-        std::vector<std::vector<float>> blocks_scan(edges), blocks_grid(edges);
+        std::vector<std::vector<float>> blocks_scan(edges), blocks_grid(edges), blocks_ref(edges);
         std::vector<float*> ptr_scan(edges), ptr_grid(edges);
         for (size_t e = 0; e < edges; ++e) {
           std::vector<size_t> i_scan(kAgents), i_grid(kAgents);
@@ -117,6 +117,14 @@ void expect_same_graph(const char* model_name, bool two_types) {
           }
           const size_t n = static_cast<size_t>(T) * model.agents[static_cast<size_t>(agent)].edge_types[e].neighbor_state_dim;
           blocks_scan[e].assign(n, -1.f), blocks_grid[e].assign(n, -1.f);
+          // The reference combine: the scan's neighbours' histories summed in its order.
+          blocks_ref[e].assign(n, 0.f);
+          std::vector<float> one(n);
+          for (size_t k = 0; k < n_scan && SceneInputs::present(rs.tracks[node], t); ++k) {
+            inputs.neighbor_history(rs.tracks[node], rs.tracks[i_scan[k]], agent, static_cast<int>(e), t, one.data());
+            for (size_t q = 0; q < n; ++q) blocks_ref[e][q] += one[q];
+          }
+          inputs.finish_neighbor_combine(n_scan, blocks_ref[e].data(), n);
           ptr_scan[e] = blocks_scan[e].data(), ptr_grid[e] = blocks_grid[e].data();
         }
         if (!SceneInputs::present(rs.tracks[node], t)) continue;
@@ -127,9 +135,13 @@ void expect_same_graph(const char* model_name, bool two_types) {
         ASSERT_TRUE(inputs.encoder_inputs(scene, type_of.data(), node, agent, t, kAgents, history.data(),
                                           ptr_grid.data(), &m_grid, scratch.data(), &grid).ok());
         EXPECT_EQ(std::memcmp(&m_scan, &m_grid, sizeof(float)), 0);
-        for (size_t e = 0; e < edges; ++e)
+        EXPECT_EQ(std::memcmp(&mask_scan, &m_grid, sizeof(float)), 0);  // the one pass gives edge_mask()'s value
+        for (size_t e = 0; e < edges; ++e) {
           EXPECT_EQ(std::memcmp(blocks_scan[e].data(), blocks_grid[e].data(), blocks_scan[e].size() * sizeof(float)), 0)
               << seed << " " << t << " " << node << " " << e;
+          EXPECT_EQ(std::memcmp(blocks_ref[e].data(), blocks_grid[e].data(), blocks_ref[e].size() * sizeof(float)), 0)
+              << seed << " " << t << " " << node << " " << e;
+        }
       }
     }
   }

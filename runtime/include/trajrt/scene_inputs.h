@@ -124,6 +124,8 @@ class SceneInputs {
     std::vector<float> robot_std;   // D_robot, position std = radius(type, robot type)
   };
   void init_grid();
+  float mask_of(double sum, size_t count) const;  // the mask from the connected agents' scaling
+  static constexpr size_t kMaxEdgeInputs = 64;    // edge types encoder_inputs() combines
   float adjacency(const AgentTrack& a, const AgentTrack& b, int b_type, float radius, int t) const;
   // Calls visit(j) for the agents that may be connected to `node` at t, ascending: the
   // grid's candidates when it indexes this scene at t, else all; stops when visit is false.
