@@ -79,11 +79,13 @@ struct AlignedArena {
 struct Predictor::Impl {
   const kernels::KernelTable* k = nullptr;
   SceneInputs inputs;
+  NeighborGrid grid;  // the scene graph's neighbour search, indexed per predict()
   std::vector<AgentRuntime> agents;
   std::vector<DecoderRollout> rollouts;  // one per worker thread
   std::unique_ptr<WorkerPool> pool;
   AlignedArena arena;
   std::vector<int> type_of;
+  std::vector<size_t> id_order;  // scratch of resolve()'s id check
   std::vector<unsigned char> selected;  // per scene agent: requested by only_agents
   std::vector<float> neighbor_scratch;
   std::vector<int> order;  // [K] scratch for mode selection
@@ -241,8 +243,10 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
   for (DecoderRollout& r : im.rollouts) r.bind(im.arena.data + offsets[next++]);
 
   im.type_of.assign(max_agents, -1);
+  im.id_order.assign(max_agents, 0);
   im.selected.assign(max_agents, 0);
   im.neighbor_scratch.resize(std::max<size_t>(max_nbr_dim, 1));
+  im.grid.reserve(max_agents, im.inputs.grid_steps());
   im.order.resize(static_cast<size_t>(h.joint_modes()));
   return p;
 }
@@ -261,7 +265,7 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
     return Status::InvalidArgument("the Prediction was not made by this predictor's make_prediction()");
   TRAJRT_RETURN_IF_ERROR(detail::check_request(request, options_.max_samples));
   int robot = -1;
-  TRAJRT_RETURN_IF_ERROR(im.inputs.resolve(scene, options_, t, im.type_of.data(), robot));
+  TRAJRT_RETURN_IF_ERROR(im.inputs.resolve(scene, options_, t, im.type_of.data(), im.id_order.data(), robot));
 
   // Which agents are predicted: of a predicted type, present at t with enough history.
   if (request.only_agents) {
@@ -325,6 +329,7 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
   }
 
   // Encoders: one batch per agent type.
+  im.inputs.index(scene, t, im.grid);
   for (AgentRuntime& ar : im.agents) {
     if (ar.count == 0) continue;
     const int agent = static_cast<int>(&ar - im.agents.data());
@@ -338,7 +343,7 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
       TRAJRT_RETURN_IF_ERROR(im.inputs.encoder_inputs(
           scene, im.type_of.data(), ar.scene_index[b], static_cast<int>(&ar - im.agents.data()), t,
           options_.max_neighbors, ar.encoder.value(ar.in_history) + b * ar.encoder.size(ar.in_history),
-          edge_ptrs, mask, im.neighbor_scratch.data()));
+          edge_ptrs, mask, im.neighbor_scratch.data(), &im.grid));
       const AgentTrack& node = scene.agents[ar.scene_index[b]];
       if (ar.in_robot_future >= 0)
         im.inputs.robot_future(node, scene.agents[robot], agent, t, PH,

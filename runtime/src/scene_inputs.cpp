@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <string_view>
 
 namespace trajrt {
 namespace {
@@ -15,6 +16,23 @@ int env_type_index(const Model& model, std::string_view name) {
   for (size_t i = 0; i < types.size(); ++i)
     if (types[i].name == name) return static_cast<int>(i);
   return -1;
+}
+
+// The first agent, in scene order, that repeats the id of an earlier agent of the window
+// (num_agents: none). O(N log N): the window's agents sorted by (id, index) into `order`.
+template <class InWindow>
+size_t first_repeated_id(const Scene& scene, InWindow in_window, size_t* order) {
+  size_t n = 0;
+  for (size_t i = 0; i < scene.num_agents; ++i)
+    if (in_window(scene.agents[i])) order[n++] = i;
+  std::sort(order, order + n, [&](size_t a, size_t b) {
+    const std::string_view x = scene.agents[a].id, y = scene.agents[b].id;
+    return x != y ? x < y : a < b;
+  });
+  size_t first = scene.num_agents;
+  for (size_t k = 1; k < n; ++k)
+    if (scene.agents[order[k]].id == scene.agents[order[k - 1]].id) first = std::min(first, order[k]);
+  return first;
 }
 
 }  // namespace
@@ -57,10 +75,43 @@ SceneInputs::SceneInputs(const Model& model) : model_(model) {
     }
     agents_.push_back(std::move(tables));
   }
+  init_grid();
+}
+
+void SceneInputs::init_grid() {
+  // Adjacency only counts at the steps of the removal filter's non-zero taps.
+  for (size_t k = 0; k < removal_filter_.size(); ++k)
+    if (removal_filter_[k] != 0.f) grid_offsets_.push_back(static_cast<int>(k));
+  float largest = 0.f;  // NaN radii are never adjacent: ignored
+  for (const auto& row : radius_)
+    for (float r : row)
+      if (r > largest) largest = r;
+  // 1% wider than the radius: float32 distances may round a little below the exact one
+  // (neighbor_grid.h). No positive radius: nothing is adjacent; one cell is simplest.
+  grid_cell_ = largest > 0.f ? 1.01 * static_cast<double>(largest) : std::numeric_limits<double>::infinity();
+}
+
+void SceneInputs::index(const Scene& scene, int t, NeighborGrid& grid) const {
+  grid.build(scene, t, grid_offsets_.data(), grid_offsets_.size(), grid_cell_);
+}
+
+template <class Visit>
+bool SceneInputs::for_each_candidate(const Scene& scene, NeighborGrid* grid, size_t node, int t,
+                                     Visit&& visit) const {
+  // The grid lists the agents with an adjacency at some counted step; all others scale
+  // 0, which only a negative threshold would connect.
+  if (grid && threshold_ >= 0.f && grid->indexes(scene, t)) {
+    for (size_t j : grid->candidates(node))
+      if (!visit(j)) return false;
+    return true;
+  }
+  for (size_t j = 0; j < scene.num_agents; ++j)
+    if (!visit(j)) return false;
+  return true;
 }
 
 Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options, int t, int* type_of,
-                            int& robot) const {
+                            size_t* id_order, int& robot) const {
   if (scene.num_agents > 0 && scene.agents == nullptr) return Status::InvalidArgument("scene has agents but no agent array");
   if (scene.num_agents > options.max_agents)
     return Status::CapacityExceeded("scene has " + std::to_string(scene.num_agents) +
@@ -81,6 +132,7 @@ Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options,
     return whole || (a.first_timestep <= hi && a.first_timestep + a.num_steps - 1 >= lo);
   };
   robot = -1;
+  const size_t repeated = first_repeated_id(scene, in_window, id_order);
   const auto& types = model_.environment.node_types;
   for (size_t i = 0; i < scene.num_agents; ++i) {
     const AgentTrack& a = scene.agents[i];
@@ -112,9 +164,7 @@ Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options,
           return Status::InvalidArgument("agent '" + std::string(a.id) + "' has a non-finite state at timestep " +
                                          std::to_string(s));
     }
-    for (size_t j = 0; j < i; ++j)
-      if (in_window(scene.agents[j]) && scene.agents[j].id == a.id)
-        return Status::InvalidArgument("agent id '" + std::string(a.id) + "' appears twice in the scene");
+    if (i == repeated) return Status::InvalidArgument("agent id '" + std::string(a.id) + "' appears twice in the scene");
   }
   return Status::Ok();
 }
@@ -197,11 +247,11 @@ void SceneInputs::neighbor_history(const AgentTrack& node, const AgentTrack& nb,
 }
 
 size_t SceneInputs::neighbors(const Scene& scene, const int* type_of, size_t node, int agent, int edge, int t,
-                              size_t* indices, float* scaling, size_t capacity) const {
+                              size_t* indices, float* scaling, size_t capacity, NeighborGrid* grid) const {
   const int dst = agents_[static_cast<size_t>(agent)].edges[static_cast<size_t>(edge)].dst_type;
   size_t count = 0;
-  for (size_t j = 0; j < scene.num_agents; ++j) {
-    if (j == node || type_of[j] != dst) continue;
+  for_each_candidate(scene, grid, node, t, [&](size_t j) {
+    if (j == node || type_of[j] != dst) return true;
     const float s = edge_scaling(scene, type_of, node, j, t);
     if (s > threshold_) {
       if (count < capacity) {
@@ -210,20 +260,26 @@ size_t SceneInputs::neighbors(const Scene& scene, const int* type_of, size_t nod
       }
       ++count;
     }
-  }
+    return true;
+  });
   return count;
 }
 
-float SceneInputs::edge_mask(const Scene& scene, const int* type_of, size_t node, int t) const {
+float SceneInputs::edge_mask(const Scene& scene, const int* type_of, size_t node, int t, NeighborGrid* grid) const {
   double sum = 0;
   size_t count = 0;
-  for (size_t j = 0; j < scene.num_agents; ++j) {
+  for_each_candidate(scene, grid, node, t, [&](size_t j) {
     const float s = edge_scaling(scene, type_of, node, j, t);
     if (s > threshold_) {
       sum += s;
       ++count;
     }
-  }
+    return true;
+  });
+  return mask_of(sum, count);
+}
+
+float SceneInputs::mask_of(double sum, size_t count) const {
   // Mean of no neighbour: the original's NaN; trajrt takes the sum rule's 0 (README, "Departures").
   if (mean_combine_ && count > 0) sum /= static_cast<double>(count);
   return static_cast<float>(std::min(1.0, sum));
@@ -236,33 +292,43 @@ void SceneInputs::finish_neighbor_combine(size_t count, float* combined, size_t 
 
 Status SceneInputs::encoder_inputs(const Scene& scene, const int* type_of, size_t node, int agent, int t,
                                    size_t max_neighbors, float* history, float* const* edge_neighbors,
-                                   float* mask, float* scratch) const {
+                                   float* mask, float* scratch, NeighborGrid* grid) const {
   const AgentTrack& a = scene.agents[node];
   node_history(a, agent, t, history);
   const AgentTables& tab = agents_[static_cast<size_t>(agent)];
-  size_t total_neighbors = 0;
-  for (size_t e = 0; e < tab.edges.size(); ++e) {
-    if (edge_neighbors == nullptr || edge_neighbors[e] == nullptr) continue;
-    const size_t Dn = tab.edges[e].std.size();
-    const size_t n = static_cast<size_t>(history_steps_) * Dn;
-    float* out = edge_neighbors[e];
-    std::fill(out, out + n, 0.f);  // no neighbour gives a zero block
-    size_t count = 0;
-    const int dst = tab.edges[e].dst_type;
-    for (size_t j = 0; j < scene.num_agents; ++j) {
-      if (j == node || type_of[j] != dst) continue;
-      if (edge_scaling(scene, type_of, node, j, t) <= threshold_) continue;
-      if (++total_neighbors > max_neighbors)
-        return Status::CapacityExceeded("agent '" + std::string(a.id) + "' has more than max_neighbors = " +
-                                        std::to_string(max_neighbors) + " neighbours at timestep " +
-                                        std::to_string(t));
+  const size_t edges = edge_neighbors ? tab.edges.size() : 0;
+  if (edges > kMaxEdgeInputs) return Status::Unsupported("more than 64 edge types");
+  size_t count[kMaxEdgeInputs] = {};
+  auto floats = [&](size_t e) { return static_cast<size_t>(history_steps_) * tab.edges[e].std.size(); };
+  for (size_t e = 0; e < edges; ++e)
+    if (float* out = edge_neighbors[e]) std::fill(out, out + floats(e), 0.f);  // no neighbour: a zero block
+  // One pass over the candidates in scene order, each one's scaling computed once: every
+  // edge type's sum and the mask's add up in the order of the separate scans (neighbors(),
+  // edge_mask()), so the values are theirs bit for bit; only the work is shared.
+  double mask_sum = 0;
+  size_t mask_count = 0, total_neighbors = 0;
+  const bool fits = for_each_candidate(scene, grid, node, t, [&](size_t j) {
+    const float s = edge_scaling(scene, type_of, node, j, t);
+    if (!(s > threshold_)) return true;
+    mask_sum += s;
+    ++mask_count;
+    for (size_t e = 0; e < edges; ++e) {
+      float* out = edge_neighbors[e];
+      if (out == nullptr || j == node || type_of[j] != tab.edges[e].dst_type) continue;
+      if (++total_neighbors > max_neighbors) return false;
       neighbor_history(a, scene.agents[j], agent, static_cast<int>(e), t, scratch);
+      const size_t n = floats(e);
       for (size_t k = 0; k < n; ++k) out[k] += scratch[k];
-      ++count;
+      ++count[e];
     }
-    finish_neighbor_combine(count, out, n);
-  }
-  if (mask) *mask = edge_mask(scene, type_of, node, t);
+    return true;
+  });
+  if (!fits)
+    return Status::CapacityExceeded("agent '" + std::string(a.id) + "' has more than max_neighbors = " +
+                                    std::to_string(max_neighbors) + " neighbours at timestep " + std::to_string(t));
+  for (size_t e = 0; e < edges; ++e)
+    if (float* out = edge_neighbors[e]) finish_neighbor_combine(count[e], out, floats(e));
+  if (mask) *mask = mask_of(mask_sum, mask_count);
   return Status::Ok();
 }
 
