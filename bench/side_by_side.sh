@@ -4,7 +4,7 @@
 # One command: trajrt vs ONNX Runtime (hoisted and plain exports) vs PyTorch eager, on the same
 # inputs (trajrt bench --dump-inputs), checked against trajrt, as a table and BUILD/side_by_side.json.
 # Configures and builds `trajrt` in BUILD (default build/) if missing, installs onnxruntime-node into
-# BUILD/ort if missing (npm install --ignore-scripts: the CPU library ships in the package).
+# BUILD/ort if missing (tools/ort_install.sh, the version pinned in tools/ort/package-lock.json).
 # PyTorch: Debian's torch links libblas.so.3, which is the reference (netlib) BLAS unless OpenBLAS is
 # installed system-wide; --torch-blas openblas (default) fetches libopenblas0-pthread with
 # `apt-get download` into BUILD/openblas (no system change) and runs torch with it on
@@ -34,11 +34,9 @@ if [[ ! -x $build/bin/trajrt || ! -x $build/bin/trajrt-convert ]]; then
   cmake --build "$build" -j"$jobs" --target trajrt >/dev/null
 fi
 command -v node >/dev/null || { echo "side_by_side.sh: node is required (ONNX Runtime runs under onnxruntime-node)" >&2; exit 1; }
-if [[ ! -d $build/ort/node_modules/onnxruntime-node ]]; then
-  echo "== installing onnxruntime-node into $build/ort"
-  mkdir -p "$build/ort"
-  npm install --prefix "$build/ort" --ignore-scripts --no-audit --no-fund onnxruntime-node >/dev/null
-fi
+# The pinned onnxruntime-node (tools/ort/package-lock.json) in BUILD/ort, where the
+# converter_onnxruntime test finds it too; quick when present.
+"$repo/tools/ort_install.sh" "$build"
 
 blas_dir=
 if [[ $torch_blas == openblas ]]; then

@@ -130,7 +130,8 @@ endif()
 
 # The ONNX exports run with onnxruntime-node vs the goldens and vs trajrt (bench --dump-inputs).
 # Skipped (exit 77) when node or onnxruntime-node (${CMAKE_BINARY_DIR}/ort/node_modules, which
-# bench/side_by_side.sh installs) is missing.
+# tools/ort_install.sh installs at the pinned version; tools/test.sh and bench/side_by_side.sh
+# call it) is missing. Nothing is downloaded at build time.
 add_test(NAME converter_onnxruntime
          COMMAND ${TRAJRT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/converter/onnx_runtime_check.py)
 set_tests_properties(converter_onnxruntime PROPERTIES

@@ -2,6 +2,8 @@
 # Installs the Debian packages trajrt builds and tests with. Idempotent: when
 # every package is already installed it only runs dpkg-query (well under a
 # second) and never touches the network. Runs as root (CI images have no sudo).
+# nodejs and npm run ONNX Runtime (onnxruntime-node, from the npm registry at the version
+# pinned in tools/ort/; tools/ort_install.sh puts it into the build tree, tools/test.sh calls it).
 set -euo pipefail
 
 packages=(
@@ -12,6 +14,7 @@ packages=(
   python3-torch python3-flatbuffers python3-numpy
   python3-dev pybind11-dev python3-pytest python3-distributed
   nlohmann-json3-dev
+  nodejs npm
   clang libclang-rt-14-dev
 )
 

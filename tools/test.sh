@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project's test command (what CI runs, via .ci/run):
 #   1. install missing packages (tools/bootstrap.sh; quick when all are present)
-#   2. Release build in build/ and its full ctest
+#   2. Release build in build/, onnxruntime-node into build/ort (tools/ort_install.sh; quick
+#      when present) so the converter_onnxruntime test runs, and the full ctest
 #   3. install into a temporary prefix; build and run examples/cpp_consumer and
 #      examples/c_consumer against it; check pkg-config trajrt
 #   4. AddressSanitizer + UBSan build in build-asan/ and its ctest (without the `long` label)
@@ -22,6 +23,7 @@ tools/bootstrap.sh
 step "Release build (build/)"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$jobs"
+tools/ort_install.sh build
 step "Release tests"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
@@ -64,6 +66,8 @@ PY
 step "sanitizer build (build-asan/)"
 cmake -S . -B build-asan -DTRAJRT_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build build-asan -j"$jobs"
+# The ONNX Runtime test looks in build-asan/ort: the Release stage's install (no second one).
+[[ -e build-asan/ort ]] || ln -sfn "$PWD/build/ort" build-asan/ort
 step "sanitizer tests"
 # Leak checking stays on; abort on the first report so ctest records a failure.
 # -LE long: the tests labelled unit_long (the univ and zara2 ML table checks, ~42 CPU-minutes

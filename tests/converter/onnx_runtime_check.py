@@ -4,7 +4,7 @@ on the inputs `trajrt bench --dump-inputs` writes (p(z|x), mode paths, GMM param
 
 Exit 0 pass, 1 fail, 77 skip (ctest SKIP_RETURN_CODE) when node or onnxruntime-node is missing.
 onnxruntime-node is looked for in $TRAJRT_ORT_DIR/node_modules (default $TRAJRT_BUILD_DIR/ort;
-bench/side_by_side.sh installs it there: npm install --ignore-scripts onnxruntime-node).
+tools/ort_install.sh installs the pinned version there; tools/test.sh and bench/side_by_side.sh call it).
 Environment: TRAJRT_BUILD_DIR (bin/trajrt, models/eth_vel.trajrt), TRAJRT_SHARED_DIR, PYTHONPATH
 with the converter.
 """
@@ -48,7 +48,7 @@ def main():
         skip("node is not installed")
     if not os.path.isdir(os.path.join(ORT_DIR, "node_modules", "onnxruntime-node")):
         skip(f"onnxruntime-node is not installed in {ORT_DIR}/node_modules "
-             f"(npm install --prefix {ORT_DIR} --ignore-scripts onnxruntime-node, or run bench/side_by_side.sh)")
+             f"(tools/ort_install.sh {os.path.dirname(ORT_DIR)})")
     failures = []
 
     def check(label, diff, tol):
