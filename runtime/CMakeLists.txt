@@ -15,6 +15,9 @@ target_include_directories(trajrt_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 find_package(Threads REQUIRED)
 target_link_libraries(trajrt_runtime PUBLIC trajrt_graph trajrt_kernels Threads::Threads)
+# Eigen (header-only) for the small fixed-size algebra (dynamics, sampling); private: no
+# public header includes it.
+target_link_libraries(trajrt_runtime PRIVATE Eigen3::Eigen)
 trajrt_enable_warnings(trajrt_runtime)
 
 # Online (streaming) prediction: window and incremental encoder modes.

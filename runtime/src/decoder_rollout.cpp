@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <Eigen/Core>
+
 #include "prediction_access.h"
 #include "worker_pool.h"
 #include "trajrt/scene_inputs.h"
@@ -14,16 +16,21 @@ namespace trajrt::detail {
 namespace {
 
 void sample_gaussian(const StepGaussian& g, RowRandom& rng, float out[2]) {
-  // mu + L eps with L the Cholesky factor of [[sx^2, r sx sy], [r sx sy, sy^2]] (GMM2D.rsample).
+  // mu + L eps with L the Cholesky factor of [[sx^2, r sx sy], [r sx sy, sy^2]] in
+  // GMM2D.rsample's closed form [[sx, 0], [r sy, sqrt(1 - r^2) sy]]: exact, and it cannot
+  // fail on a degenerate covariance the way a numerical factorization would.
   double e0, e1;
   rng.normal2(e0, e1);
   // Guards (docs/robustness.md), outside any trained model's range so no result changes:
   // sigma capped (step_sigma), and 1 - corr^2 floored at 0 (a corr rounded to |corr| > 1
   // gave sqrt(< 0) = NaN).
   const float sx = step_sigma(g.log_sigma[0]), sy = step_sigma(g.log_sigma[1]);
-  out[0] = g.mu[0] + sx * static_cast<float>(e0);
-  out[1] = g.mu[1] + sy * (g.corr * static_cast<float>(e0) +
-                           std::sqrt(std::max(0.f, 1.f - g.corr * g.corr)) * static_cast<float>(e1));
+  const float r = g.corr, rc = std::sqrt(std::max(0.f, 1.f - r * r));
+  const Eigen::Matrix2f L = (Eigen::Matrix2f() << sx, 0.f, r * sy, rc * sy).finished();
+  const Eigen::Vector2f x = Eigen::Vector2f(g.mu[0], g.mu[1]) +
+                            L * Eigen::Vector2f(static_cast<float>(e0), static_cast<float>(e1));
+  out[0] = x[0];
+  out[1] = x[1];
 }
 
 ControlGaussian control_of(const StepGaussian& g) {

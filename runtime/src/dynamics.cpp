@@ -3,14 +3,26 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Core>
+
 namespace trajrt {
 
-void step_covariance(const StepGaussian& g, float cov[4]) {
+namespace {
+
+// A covariance cov[4] (row-major [[xx, xy], [yx, yy]], Gaussian2's layout) seen as a matrix.
+using CovMap = Eigen::Map<Eigen::Matrix<float, 2, 2, Eigen::RowMajor>>;
+
+void store(const Eigen::Matrix2f& m, float cov[4]) { CovMap{cov} = m; }
+
+Eigen::Matrix2f step_covariance_matrix(const StepGaussian& g) {
   const float sx = step_sigma(g.log_sigma[0]), sy = step_sigma(g.log_sigma[1]);
-  cov[0] = sx * sx;
-  cov[1] = cov[2] = g.corr * sx * sy;
-  cov[3] = sy * sy;
+  const float xy = g.corr * sx * sy;  // one product for both off-diagonals: exactly symmetric
+  return (Eigen::Matrix2f() << sx * sx, xy, xy, sy * sy).finished();
 }
+
+}  // namespace
+
+void step_covariance(const StepGaussian& g, float cov[4]) { store(step_covariance_matrix(g), cov); }
 
 void integrate_single_integrator(const float p0[2], const float* velocities, int horizon, float dt, float* positions) {
   float acc[2] = {0.f, 0.f};
@@ -34,17 +46,15 @@ void reassemble_covariance(float cov[4]) {
 void integrate_single_integrator_distribution(const float p0[2], const StepGaussian* steps, int horizon, float dt,
                                               Gaussian2* out) {
   float acc[2] = {0.f, 0.f};
-  float sigma[4] = {0.f, 0.f, 0.f, 0.f};
+  Eigen::Matrix2f sigma = Eigen::Matrix2f::Zero();
   const float dt2 = dt * dt;
   for (int k = 0; k < horizon; ++k) {
-    float v[4];
-    step_covariance(steps[k], v);
-    for (int i = 0; i < 4; ++i) sigma[i] = sigma[i] + dt2 * v[i];
+    sigma += dt2 * step_covariance_matrix(steps[k]);
     for (int d = 0; d < 2; ++d) {
       acc[d] += steps[k].mu[d];
       out[k].mu[d] = acc[d] * dt + p0[d];
     }
-    std::copy(sigma, sigma + 4, out[k].cov);
+    store(sigma, out[k].cov);
     reassemble_covariance(out[k].cov);
   }
 }
@@ -71,9 +81,12 @@ struct State64 {
   double x, y, phi, v;
 };
 
-// One step of Unicycle.dynamic; also the Jacobians F (4x4, state) and G (4x2, control)
-// at the pre-step state when requested.
-State64 unicycle_step(const State64& s, double omega, double a, double dt, double* F, double* G) {
+using Jacobian = Eigen::Matrix4d;                      // d next state / d state
+using ControlJacobian = Eigen::Matrix<double, 4, 2>;  // d next state / d (omega, a)
+
+// One step of Unicycle.dynamic; also the Jacobians F (state) and G (control) at the
+// pre-step state when requested.
+State64 unicycle_step(const State64& s, double omega, double a, double dt, Jacobian* F, ControlJacobian* G) {
   const bool small = std::fabs(omega) <= 1e-2;
   const double w = small ? 1.0 : omega;  // the original substitutes 1 to keep the exact branch finite
   const double phi_w = s.phi + w * dt;
@@ -82,29 +95,31 @@ State64 unicycle_step(const State64& s, double omega, double a, double dt, doubl
   const double sin_w = std::sin(phi_w), cos_w = std::cos(phi_w);
   const double sin_p = std::sin(s.phi), cos_p = std::cos(s.phi);
   if (F) {
-    for (int i = 0; i < 16; ++i) F[i] = (i % 5 == 0) ? 1.0 : 0.0;
-    for (int i = 0; i < 8; ++i) G[i] = 0.0;
+    Jacobian& f = *F;
+    ControlJacobian& g = *G;
+    f.setIdentity();
+    g.setZero();
     if (!small) {
-      F[0 * 4 + 2] = s.v * dcos - (a / w) * dsin + (a / w) * cos_w * dt;
-      F[0 * 4 + 3] = dsin;
-      F[1 * 4 + 2] = s.v * dsin + (a / w) * dcos + (a / w) * sin_w * dt;
-      F[1 * 4 + 3] = -dcos;
-      G[0 * 2 + 0] = (s.v / w) * cos_w * dt - (s.v / w) * dsin - (2 * a / (w * w)) * sin_w * dt -
-                     (2 * a / (w * w)) * dcos + (a / w) * cos_w * dt * dt;
-      G[0 * 2 + 1] = (1 / w) * dcos + (1 / w) * sin_w * dt;
-      G[1 * 2 + 0] = (s.v / w) * dcos - (2 * a / (w * w)) * dsin + (2 * a / (w * w)) * cos_w * dt +
-                     (s.v / w) * sin_w * dt + (a / w) * sin_w * dt * dt;
-      G[1 * 2 + 1] = (1 / w) * dsin - (1 / w) * cos_w * dt;
-      G[2 * 2 + 0] = dt;
-      G[3 * 2 + 1] = dt;
+      f(0, 2) = s.v * dcos - (a / w) * dsin + (a / w) * cos_w * dt;
+      f(0, 3) = dsin;
+      f(1, 2) = s.v * dsin + (a / w) * dcos + (a / w) * sin_w * dt;
+      f(1, 3) = -dcos;
+      g(0, 0) = (s.v / w) * cos_w * dt - (s.v / w) * dsin - (2 * a / (w * w)) * sin_w * dt -
+                (2 * a / (w * w)) * dcos + (a / w) * cos_w * dt * dt;
+      g(0, 1) = (1 / w) * dcos + (1 / w) * sin_w * dt;
+      g(1, 0) = (s.v / w) * dcos - (2 * a / (w * w)) * dsin + (2 * a / (w * w)) * cos_w * dt +
+                (s.v / w) * sin_w * dt + (a / w) * sin_w * dt * dt;
+      g(1, 1) = (1 / w) * dsin - (1 / w) * cos_w * dt;
+      g(2, 0) = dt;
+      g(3, 1) = dt;
     } else {
-      F[0 * 4 + 2] = -s.v * sin_p * dt - (a * sin_p * dt * dt) / 2;
-      F[0 * 4 + 3] = cos_p * dt;
-      F[1 * 4 + 2] = s.v * cos_p * dt + (a * cos_p * dt * dt) / 2;
-      F[1 * 4 + 3] = sin_p * dt;
-      G[0 * 2 + 1] = (cos_p * dt * dt) / 2;
-      G[1 * 2 + 1] = (sin_p * dt * dt) / 2;
-      G[3 * 2 + 1] = dt;
+      f(0, 2) = -s.v * sin_p * dt - (a * sin_p * dt * dt) / 2;
+      f(0, 3) = cos_p * dt;
+      f(1, 2) = s.v * cos_p * dt + (a * cos_p * dt * dt) / 2;
+      f(1, 3) = sin_p * dt;
+      g(0, 1) = (cos_p * dt * dt) / 2;
+      g(1, 1) = (sin_p * dt * dt) / 2;
+      g(3, 1) = dt;
     }
   }
   if (!small) {
@@ -129,36 +144,16 @@ void integrate_unicycle(UnicycleState start, const float* controls, int horizon,
 void integrate_unicycle_distribution(UnicycleState start, const StepGaussian* steps, int horizon, float dt,
                                      Gaussian2* out) {
   State64 s{start.x, start.y, start.phi, start.v};
-  double P[16] = {0};  // state covariance, starts at 0
+  Eigen::Matrix4d P = Eigen::Matrix4d::Zero();  // state covariance, starts at 0
   for (int k = 0; k < horizon; ++k) {
-    double F[16], G[8], U[4];
-    const State64 next = unicycle_step(s, steps[k].mu[0], steps[k].mu[1], dt, F, G);
-    float Uf[4];
-    step_covariance(steps[k], Uf);
-    for (int i = 0; i < 4; ++i) U[i] = Uf[i];
-    double FP[16], GU[8], Pn[16];
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) {
-        double acc = 0.0;
-        for (int m = 0; m < 4; ++m) acc += F[i * 4 + m] * P[m * 4 + j];
-        FP[i * 4 + j] = acc;
-      }
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 2; ++j) GU[i * 2 + j] = G[i * 2 + 0] * U[0 * 2 + j] + G[i * 2 + 1] * U[1 * 2 + j];
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) {
-        double acc = 0.0;
-        for (int m = 0; m < 4; ++m) acc += FP[i * 4 + m] * F[j * 4 + m];
-        Pn[i * 4 + j] = acc + GU[i * 2 + 0] * G[j * 2 + 0] + GU[i * 2 + 1] * G[j * 2 + 1];
-      }
-    std::copy(Pn, Pn + 16, P);
-    s = next;
+    Jacobian F;
+    ControlJacobian G;
+    s = unicycle_step(s, steps[k].mu[0], steps[k].mu[1], dt, &F, &G);
+    const Eigen::Matrix2d U = step_covariance_matrix(steps[k]).cast<double>();
+    P = F * P * F.transpose() + G * U * G.transpose();  // fixed sizes: no allocation
     out[k].mu[0] = static_cast<float>(s.x);
     out[k].mu[1] = static_cast<float>(s.y);
-    out[k].cov[0] = static_cast<float>(P[0]);
-    out[k].cov[1] = static_cast<float>(P[1]);
-    out[k].cov[2] = static_cast<float>(P[4]);
-    out[k].cov[3] = static_cast<float>(P[5]);
+    store(P.topLeftCorner<2, 2>().cast<float>(), out[k].cov);
     reassemble_covariance(out[k].cov);
   }
 }

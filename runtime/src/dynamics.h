@@ -19,7 +19,8 @@
 // state layouts, velocities): nothing is integrated, and the distribution is the
 // decoder's Gaussian unchanged (Linear.integrate_distribution returns it as it is).
 //
-// Pure functions on caller buffers; no allocation.
+// Pure functions on caller buffers; no allocation (the matrix algebra is Eigen's, on
+// fixed-size matrices only, which live on the stack).
 #pragma once
 
 #include <cmath>

@@ -7,5 +7,7 @@ add_library(trajrt_eval STATIC
   eval_json.cpp)
 target_include_directories(trajrt_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trajrt_eval PUBLIC trajrt_runtime trajrt_data)
+# Eigen (header-only): the 2x2 algebra of the KDE and the GMM mode search.
+target_link_libraries(trajrt_eval PRIVATE Eigen3::Eigen)
 trajrt_enable_warnings(trajrt_eval)
 target_link_libraries(trajrt_eval PUBLIC nlohmann_json::nlohmann_json)

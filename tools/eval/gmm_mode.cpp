@@ -5,6 +5,8 @@
 #include <limits>
 #include <numeric>
 
+#include <Eigen/Core>
+
 namespace trajrt::eval {
 namespace {
 
@@ -32,30 +34,33 @@ Axis make_axis(double lo, double hi) {
   return a;
 }
 
+// One component, ready for GMM2D.log_prob: mean and sigmas as vectors, the clamped 1 - rho^2,
+// the log normaliser, and `decay`, a lower bound of the smallest eigenvalue of its quadratic form.
 struct Prepared {
-  double log_w, mx, my, sx, sy, rho, one_minus_rho2, log_norm, decay;
+  double log_w;
+  Eigen::Vector2d mu, sigma;
+  double rho, one_minus_rho2, log_norm, decay;
 };
 
 Prepared prepare(const MixtureComponent2& c, double log_total) {
   Prepared p;
   p.log_w = c.log_weight - log_total;
-  p.mx = c.mu[0];
-  p.my = c.mu[1];
-  p.sx = std::exp(c.log_sigma[0]);
-  p.sy = std::exp(c.log_sigma[1]);
+  p.mu = Eigen::Vector2d(c.mu[0], c.mu[1]);
+  p.sigma = Eigen::Vector2d(std::exp(c.log_sigma[0]), std::exp(c.log_sigma[1]));  // libm's exp, as before
   p.rho = c.corr;
   p.one_minus_rho2 = std::clamp(1.0 - c.corr * c.corr, 1e-5, 1.0);
   p.log_norm = -(2.0 * std::log(2.0 * M_PI) + std::log(p.one_minus_rho2) + 2.0 * (c.log_sigma[0] + c.log_sigma[1])) / 2.0;
-  // Smallest eigenvalue of the quadratic form in Euclidean units: (1 - |rho|) / c / max(sigma)^2.
-  const double smax = std::max(p.sx, p.sy);
+  // In Euclidean units the form is at least (1 - |rho|) / c / max(sigma)^2 times the squared
+  // distance: a closed-form bound, safe under rounding where a computed eigenvalue is not.
+  const double smax = p.sigma.maxCoeff();
   p.decay = (1.0 - std::fabs(p.rho)) / p.one_minus_rho2 / (smax * smax);
   return p;
 }
 
-double component_log_p(const Prepared& p, double x, double y) {
-  const double dx = x - p.mx, dy = y - p.my;
-  const double u = dx / p.sx, v = dy / p.sy;
-  const double q = u * u + v * v - 2.0 * p.rho * dx * dy / (p.sx * p.sy);
+// GMM2D.log_prob's z = |dx / sigma|^2 - 2 rho prod(dx) / prod(sigma).
+double component_log_p(const Prepared& p, const Eigen::Vector2d& at) {
+  const Eigen::Vector2d d = at - p.mu;
+  const double q = d.cwiseQuotient(p.sigma).squaredNorm() - 2.0 * p.rho * d.prod() / p.sigma.prod();
   return p.log_norm - q / p.one_minus_rho2 / 2.0;
 }
 
@@ -68,7 +73,8 @@ double mixture_log_p(const Prepared* ps, size_t n, double x, double y) {
     heap.resize(n);
     t = heap.data();
   }
-  for (size_t k = 0; k < n; ++k) m = std::max(m, t[k] = ps[k].log_w + component_log_p(ps[k], x, y));
+  const Eigen::Vector2d at(x, y);
+  for (size_t k = 0; k < n; ++k) m = std::max(m, t[k] = ps[k].log_w + component_log_p(ps[k], at));
   double s = 0;
   for (size_t k = 0; k < n; ++k) s += std::exp(t[k] - m);
   return m + std::log(s);
@@ -144,7 +150,7 @@ bool gmm_grid_mode(const MixtureComponent2* components, size_t n, double mode[2]
     }
   };
   for (size_t k = 0; k < n; ++k) {
-    const double fi = (ps[k].mx - ax.start) / kStep, fj = (ps[k].my - ay.start) / kStep;
+    const double fi = (ps[k].mu[0] - ax.start) / kStep, fj = (ps[k].mu[1] - ay.start) / kStep;
     const size_t i = static_cast<size_t>(std::clamp(std::floor(fi), 0.0, static_cast<double>(ax.n - 1)));
     const size_t j = static_cast<size_t>(std::clamp(std::floor(fj), 0.0, static_cast<double>(ay.n - 1)));
     consider(i, j);
@@ -157,13 +163,13 @@ bool gmm_grid_mode(const MixtureComponent2* components, size_t n, double mode[2]
   for (size_t b = 0; b < bx * by; ++b) {
     const size_t i0 = (b / by) * B, j0 = (b % by) * B;
     const size_t i1 = std::min(i0 + B, ax.n) - 1, j1 = std::min(j0 + B, ay.n) - 1;
-    const double x0 = ax.at(i0), x1 = ax.at(i1), y0 = ay.at(j0), y1 = ay.at(j1);
+    const Eigen::Vector2d lo(ax.at(i0), ay.at(j0)), hi(ax.at(i1), ay.at(j1));
     double m = -std::numeric_limits<double>::infinity(), terms[64];
     const size_t nk = std::min<size_t>(n, 64);
     for (size_t k = 0; k < nk; ++k) {
-      const double dx = ps[k].mx < x0 ? x0 - ps[k].mx : (ps[k].mx > x1 ? ps[k].mx - x1 : 0.0);
-      const double dy = ps[k].my < y0 ? y0 - ps[k].my : (ps[k].my > y1 ? ps[k].my - y1 : 0.0);
-      m = std::max(m, terms[k] = ps[k].log_w + ps[k].log_norm - 0.5 * ps[k].decay * (dx * dx + dy * dy));
+      // Squared distance from the mean to the block: to its nearest point, the clamped mean.
+      const double dist2 = (ps[k].mu.cwiseMax(lo).cwiseMin(hi) - ps[k].mu).squaredNorm();
+      m = std::max(m, terms[k] = ps[k].log_w + ps[k].log_norm - 0.5 * ps[k].decay * dist2);
     }
     double s = 0;
     for (size_t k = 0; k < nk; ++k) s += std::exp(terms[k] - m);
