@@ -157,6 +157,7 @@ trajrt_runtime_gtest(prediction_outputs_test runtime/prediction_outputs_test.cpp
 trajrt_runtime_gtest(edge_combine_test runtime/edge_combine_test.cpp)
 trajrt_runtime_gtest(eth_ucy_reader_test data/eth_ucy_reader_test.cpp)
 trajrt_runtime_gtest(trajectron_pickle_reader_test data/trajectron_pickle_reader_test.cpp)
+trajrt_runtime_gtest(scene_model_check_test data/scene_model_check_test.cpp)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/golden_suite.cmake)
 
@@ -294,6 +295,11 @@ add_test(NAME cli.predict_json_scene
                  --data ${CMAKE_CURRENT_SOURCE_DIR}/data/eth_t137_scene.json --t 7 --json)
 set_tests_properties(cli.predict_json_scene PROPERTIES FIXTURES_REQUIRED convert_models
                      PASS_REGULAR_EXPRESSION "^\\{\"agents\":\\[\\{\"id\":\"41\"")
+# A scene at another dt than the model's: one warning line on stderr, still predicted (exit 0).
+add_test(NAME cli.predict_dt_mismatch_warns
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/mismatch_warning.sh $<TARGET_FILE:trajrt>
+                 ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt ${CMAKE_CURRENT_SOURCE_DIR}/data/eth_t137_scene.json)
+set_tests_properties(cli.predict_dt_mismatch_warns PROPERTIES FIXTURES_REQUIRED convert_models)
 trajrt_cli_exit2_test(predict_json_malformed predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                       --data ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.json --t 7)
 trajrt_cli_exit2_test(predict_json_derivative predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt

@@ -18,6 +18,7 @@
 #include "json_scene_reader.h"
 #include "outputs.h"
 #include "scene_convert.h"
+#include "scene_model_check.h"
 #include "trajrt/online_predictor.h"
 #include "trajrt/predictor.h"
 
@@ -230,6 +231,9 @@ void bind_scene(py::module_& m) {
         for (const data::OwnedAgent& a : s.owned.agents) out.push_back(a.id);
         return out;
       })
+      .def("mismatches", [](const PyScene& s, const PyModelPtr& model) {
+        return data::scene_model_mismatches(*model, s.owned);
+      }, py::arg("model"))
       .def("__len__", [](const PyScene& s) { return s.owned.agents.size(); })
       .def("to_json", [](const PyScene& s) { return data::scene_to_json(s.owned); });
 }

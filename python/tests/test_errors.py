@@ -53,9 +53,8 @@ def test_bad_scenes(model):
     with pytest.raises(trajrt.Error) as e:
         p.predict([agent(track, type_="CYCLIST")], 9, dt=0.4)
     assert e.value.code in ("not_found", "invalid_argument") and "CYCLIST" in e.value.message
-    with pytest.raises(trajrt.Error) as e:  # dt mismatch
+    with pytest.warns(trajrt.MismatchWarning):  # dt mismatch: a warning, not an error (test_mismatch.py)
         p.predict([agent(track)], 9, dt=0.5)
-    assert e.value.code == "invalid_argument"
     with pytest.raises(trajrt.Error) as e:  # a field missing from an agent
         p.predict([{"id": "1", "type": "PEDESTRIAN", "states": track}], 9, dt=0.4)
     assert "agents[0].first_timestep" in e.value.message

@@ -15,11 +15,12 @@ import json
 import os
 import subprocess
 import sys
+import warnings
 
 from . import _core
 from ._core import Error, Model, Scene
 
-__all__ = ["Error", "Model", "Scene", "Predictor", "OnlinePredictor", "Prediction", "as_scene", "convert"]
+__all__ = ["Error", "MismatchWarning", "Model", "Scene", "Predictor", "OnlinePredictor", "Prediction", "as_scene", "convert"]
 
 _REQUEST_DOC = """
         most_likely (bool, default True): the most likely path, `ml` [A, PH, 2]: argmax z
@@ -76,6 +77,19 @@ class Prediction:
         shown = [f"{n}={getattr(self, n).shape}" for n in self._FIELDS
                  if getattr(self, n) is not None and hasattr(getattr(self, n), "shape")]
         return f"<trajrt.Prediction {len(self)} agents, {', '.join(shown)}>"
+
+
+class MismatchWarning(UserWarning):
+    """A scene the model predicts although it most likely should not (not an error):
+    its dt differs from the model's, or its data set standardizes an agent type with
+    other statistics than the model's training data set (Scene.mismatches(model) lists
+    them; the CLI prints the same lines as "warning:"). Silence or raise them with the
+    warnings module, e.g. warnings.simplefilter("error", trajrt.MismatchWarning)."""
+
+
+def _warn_mismatches(scene, model):
+    for message in scene.mismatches(model):
+        warnings.warn(message, MismatchWarning, stacklevel=3)
 
 
 def _error(code, message):
@@ -150,8 +164,10 @@ class Predictor:
     def predict(self, scene, t, *, most_likely=True, all_modes=False, most_likely_distribution=False,
                 full_distribution=False, num_samples=0, seed=0, keep_condition=False, prune_mass=0.0,
                 prune_topk=0, prune_sampling=False, only_agents=None, dt=None):
+        scene = as_scene(scene, dt)
+        _warn_mismatches(scene, self.model)
         return Prediction(self._impl.predict(
-            as_scene(scene, dt), int(t), most_likely=most_likely, all_modes=all_modes,
+            scene, int(t), most_likely=most_likely, all_modes=all_modes,
             most_likely_distribution=most_likely_distribution, full_distribution=full_distribution,
             num_samples=num_samples, seed=seed, keep_condition=keep_condition, prune_mass=prune_mass,
             prune_topk=prune_topk, prune_sampling=prune_sampling,
@@ -165,7 +181,8 @@ class Predictor:
 """ + _REQUEST_DOC + """
         dt (float): seconds per step, for a scene given as a list of agents.
 
-        Returns a trajrt.Prediction; raises trajrt.Error for a scene it cannot run.
+        Returns a trajrt.Prediction; raises trajrt.Error for a scene it cannot run, and
+        warns (trajrt.MismatchWarning) for one it runs but most likely should not.
         """
 
 

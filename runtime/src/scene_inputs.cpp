@@ -66,9 +66,9 @@ Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options,
     return Status::CapacityExceeded("scene has " + std::to_string(scene.num_agents) +
                                     " agents; the predictor was built for max_agents = " +
                                     std::to_string(options.max_agents));
-  if (!(std::fabs(scene.dt - model_.environment.dt) <= 1e-6 * std::max(1.0, std::fabs(scene.dt))))
-    return Status::InvalidArgument("scene dt " + std::to_string(scene.dt) + " s does not match the model's dt " +
-                                   std::to_string(model_.environment.dt) + " s");
+  // A scene.dt other than the model's is not refused: the states are what they are (m, m/s),
+  // the model steps at its own dt. It is most likely a mistake, which the front ends say
+  // as a warning (tools/data/scene_model_check.h); issue #17 keeps errors for what cannot run.
   // The rows a prediction at t can read: the history window, the edge filters' look-back
   // and the robot future.
   const bool whole = t == kWholeScene;

@@ -131,9 +131,10 @@ TEST_F(PredictorInputErrors, DuplicateIds) {
   ExpectStillCorrect();
 }
 
-TEST_F(PredictorInputErrors, DtMismatch) {
+TEST_F(PredictorInputErrors, DtMismatchIsAWarningNotAnError) {
+  // Predicted (the CLI and Python warn: tests/data/scene_model_check_test.cpp), at the model's dt.
   Status s = PredictWith(Tracks(), kT, 0.5);
-  EXPECT_EQ(s.code(), StatusCode::invalid_argument);
+  EXPECT_TRUE(s.ok()) << s;
   ExpectStillCorrect();
 }
 

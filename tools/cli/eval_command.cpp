@@ -189,6 +189,7 @@ int run(int argc, char** argv) {
       return kExitUsage;
     }
     if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\r%*s\r", 60, "");
+    for (const std::string& w : result.warnings) std::cerr << "trajrt eval: warning: " << ds.name << ": " << w << "\n";
     results.push_back(std::move(result));
     if (g_stop) break;
   }

@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "eth_ucy_reader.h"
 #include "scene_file.h"
+#include "scene_model_check.h"
 #include "online_predict.h"
 #include "trajrt/predictor.h"
 
@@ -167,6 +168,9 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt predict: --t " << t << " is past the scene's last timestep " << scene->timesteps - 1 << "\n";
     return kExitUsage;
   }
+  // Legal but most likely a mistake (another dt, other statistics): said, then predicted.
+  for (const std::string& w : data::scene_model_mismatches(**model, *scene))
+    std::cerr << "trajrt predict: warning: " << w << "\n";
   PredictorOptions options;
   options.max_agents = std::max<size_t>(scene->agents.size(), 1);
   options.max_neighbors = options.max_agents;

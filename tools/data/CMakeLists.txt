@@ -5,7 +5,8 @@ add_library(trajrt_data STATIC
   eth_ucy_reader.cpp
   synthetic_scene.cpp
   pickle_vm.cpp
-  trajectron_pickle_reader.cpp)
+  trajectron_pickle_reader.cpp
+  scene_model_check.cpp)
 target_include_directories(trajrt_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trajrt_data PUBLIC trajrt_runtime)
 trajrt_enable_warnings(trajrt_data)

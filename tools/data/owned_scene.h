@@ -21,6 +21,13 @@ struct OwnedAgent {
   }
 };
 
+// One entry of a data set's standardization (a Trajectron++ Environment's
+// `standardization[type][quantity][axis]`): the statistics its models were trained with.
+struct StateStatistics {
+  std::string type, quantity, axis;  // "PEDESTRIAN", "velocity", "x"
+  double mean = 0, std = 1;
+};
+
 class OwnedScene {
  public:
   OwnedScene() = default;
@@ -40,6 +47,10 @@ class OwnedScene {
   std::vector<uint8_t> map_data;
   SceneMap map;
   std::vector<std::string> map_layers;  // optional: one name per map channel, e.g. "drivable area"
+
+  // The data set's standardization when the source records it (a Trajectron++ pickle);
+  // empty for raw and JSON files. Checked against the model's (scene_model_check.h).
+  std::vector<StateStatistics> statistics;
 
   // Refreshes the views; call after changing `agents` or the map.
   void rebuild_tracks();

@@ -16,6 +16,7 @@ using pickle::Value;
 
 constexpr int kMaxTimestep = 10'000'000;
 constexpr size_t kMaxHeaderColumns = 64;
+constexpr size_t kMaxStatistics = 1024;
 
 // trajrt's pedestrian state, in its order, as (quantity, axis) header columns.
 constexpr const char* kStateColumns[6][2] = {{"position", "x"},     {"position", "y"},     {"velocity", "x"},
@@ -46,6 +47,7 @@ class EnvironmentReader {
   }
   Status claim(const Value* v, const std::string& where, const char* what);
   Result<OwnedScene> read_scene(const Value& scene, size_t index);
+  Status read_statistics(const Value* standardization, std::vector<StateStatistics>& out) const;
   Status read_node(const Value& node, const std::string& where, OwnedAgent& out);
   Result<std::string> type_name(const Value* type, const std::string& where);
   Status read_states(const Value* data, const std::string& where, OwnedAgent& out);
@@ -67,13 +69,42 @@ Result<std::vector<OwnedScene>> EnvironmentReader::read(const Value& root) {
                                   ", not an environment.environment.Environment");
   const Value* scenes = root.get("scenes");
   if (!scenes || scenes->kind != Kind::list) return error("Environment", "'scenes' is missing or not a list");
+  std::vector<StateStatistics> statistics;
+  TRAJRT_RETURN_IF_ERROR(read_statistics(root.get("standardization"), statistics));
   std::vector<OwnedScene> out;
   for (size_t i = 0; i < scenes->items.size(); ++i) {
     auto s = read_scene(*scenes->items[i], i);
     if (!s.ok()) return s.status();
     out.push_back(std::move(s).value());
+    out.back().statistics = statistics;
   }
   return out;
+}
+
+// Environment.standardization: {type: {quantity: {axis: {"mean": m, "std": s}}}}, all keys
+// str (process_data.py's dict). Absent or None: no statistics.
+Status EnvironmentReader::read_statistics(const Value* standardization, std::vector<StateStatistics>& out) const {
+  if (!standardization || standardization->kind == Kind::none) return Status::Ok();
+  const Status bad = error("Environment", "'standardization' is not a dict {type: {quantity: {axis: {'mean', 'std'}}}}");
+  auto is_dict = [](const Value* v) { return v && v->kind == Kind::dict; };
+  auto is_str = [](const Value* v) { return v && v->kind == Kind::string; };
+  if (!is_dict(standardization)) return bad;
+  for (const auto& [type, quantities] : standardization->entries) {
+    if (!is_str(type) || !is_dict(quantities)) return bad;
+    for (const auto& [quantity, axes] : quantities->entries) {
+      if (!is_str(quantity) || !is_dict(axes)) return bad;
+      for (const auto& [axis, stats] : axes->entries) {
+        StateStatistics st{type->text, quantity->text, is_str(axis) ? axis->text : "", 0, 1};
+        if (!is_str(axis) || !is_dict(stats) || !as_number(stats->get("mean"), st.mean) ||
+            !as_number(stats->get("std"), st.std))
+          return bad;
+        // Shared dicts could multiply a few bytes into many entries: a real one has a dozen.
+        if (out.size() == kMaxStatistics) return error("Environment", "'standardization' has too many entries");
+        out.push_back(std::move(st));
+      }
+    }
+  }
+  return Status::Ok();
 }
 
 Result<OwnedScene> EnvironmentReader::read_scene(const Value& scene, size_t index) {

@@ -6,6 +6,7 @@
 
 #include "gmm_mode.h"
 #include "kde.h"
+#include "scene_model_check.h"
 #include "trajrt/scene_inputs.h"
 
 namespace trajrt::eval {
@@ -213,6 +214,14 @@ Status evaluate_scene(Predictor& predictor, Prediction& out, const data::OwnedSc
   return Status::Ok();
 }
 
+std::vector<std::string> dataset_mismatches(const Model& model, const std::vector<data::OwnedScene>& scenes) {
+  std::vector<std::string> warnings;
+  for (const data::OwnedScene& scene : scenes)
+    for (std::string& w : data::scene_model_mismatches(model, scene))
+      if (std::find(warnings.begin(), warnings.end(), w) == warnings.end()) warnings.push_back(std::move(w));
+  return warnings;
+}
+
 Status evaluate_dataset(const std::shared_ptr<const Model>& model, const Dataset& dataset,
                         data::Derivative derivative, const EvalOptions& options, EvalResult& result,
                         const Progress& progress, const std::atomic<bool>* stop) {
@@ -231,6 +240,7 @@ Status evaluate_dataset(const std::shared_ptr<const Model>& model, const Dataset
   if (!predictor.ok()) return predictor.status();
   Prediction out = (*predictor)->make_prediction();
   result.name = dataset.name;
+  result.warnings = dataset_mismatches(*model, scenes);
   size_t offset = 0;
   for (size_t si = 0; si < scenes.size(); ++si) {
     if (Status s = evaluate_scene(**predictor, out, scenes[si], si, options, result, progress, stop, offset,

@@ -62,6 +62,8 @@ struct EvalResult {
   size_t n = 0;  // node-timesteps evaluated
   // How many latent modes were kept per node-timestep (index = count), ML pass.
   std::vector<size_t> kept_modes_histogram = std::vector<size_t>(65, 0);
+  // The data set's mismatches with the model (dataset_mismatches), for the caller to show.
+  std::vector<std::string> warnings;
   void merge(const EvalResult& o);
 };
 
@@ -94,10 +96,14 @@ Status evaluate_scene(Predictor& predictor, Prediction& out, const data::OwnedSc
                       const EvalOptions& options, EvalResult& result, const Progress& progress,
                       const std::atomic<bool>* stop, size_t progress_offset, size_t progress_total);
 
+// The scenes' distinct mismatches with the model (data::scene_model_mismatches): legal,
+// evaluated anyway, but worth a warning (another dt, other standardization statistics).
+std::vector<std::string> dataset_mismatches(const Model& model, const std::vector<data::OwnedScene>& scenes);
+
 // Evaluates one ETH/UCY data set (datasets.h): its scenes read by read_scenes (raw files
 // with `derivative` at the model's dt, or a pickle's scenes as stored), all evaluated by
 // one predictor sized for the largest one; `result` gets the data set's name and every
-// scene's node-timesteps. Progress counts timesteps over all its scenes. An unreadable
+// scene's node-timesteps, and `result.warnings` its dataset_mismatches. Progress counts timesteps over all its scenes. An unreadable
 // file is an error naming it.
 Status evaluate_dataset(const std::shared_ptr<const Model>& model, const Dataset& dataset,
                         data::Derivative derivative, const EvalOptions& options, EvalResult& result,
