@@ -41,8 +41,7 @@ struct SceneMap {
 };
 
 struct Scene {
-  double dt = 0;                        // seconds per timestep; should be the model's (not checked: the
-                                        // model steps at its own dt; trajrt's CLI and Python warn)
+  double dt = 0;                        // seconds per timestep; must match the model's
   const AgentTrack* agents = nullptr;   // in scene order: this is the neighbour order
   size_t num_agents = 0;
   // The map for agent types whose model encodes one (required for those models).

@@ -166,7 +166,7 @@ typedef struct trajrt_scene_map {
 } trajrt_scene_map;
 
 typedef struct trajrt_scene {
-  double dt;                        /* seconds per step; should match the model's (not checked) */
+  double dt;                        /* seconds per step; must match the model's */
   const trajrt_agent_track* agents; /* scene order (the neighbour order) */
   uint32_t num_agents;              /* at most the predictor's max_agents */
   const trajrt_scene_map* map;      /* NULL unless the model encodes a map */
