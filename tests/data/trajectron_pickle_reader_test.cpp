@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <map>
 #include <string>
@@ -89,10 +90,14 @@ const std::vector<std::pair<std::string, std::string>> kHeader = {
 
 // An environment with one scene ("tiny", dt 0.4) holding one PEDESTRIAN node "7"
 // starting at timestep 3 whose data has `header` columns and `values` (rows x 6).
+// `environment_fields` may write more (key, value) pairs into the Environment's dict.
 std::vector<uint8_t> tiny_environment(const std::vector<std::pair<std::string, std::string>>& header, size_t rows,
-                                      bool fortran, const std::vector<double>& values) {
+                                      bool fortran, const std::vector<double>& values,
+                                      const std::function<void(PickleWriter&)>& environment_fields = {}) {
   PickleWriter w;
-  w.new_object("environment.environment", "Environment").str("scenes").op(']').op('(');
+  w.new_object("environment.environment", "Environment");
+  if (environment_fields) environment_fields(w);
+  w.str("scenes").op(']').op('(');
   w.new_object("environment.scene", "Scene").str("name").str("tiny").str("dt").floating(0.4);
   w.str("map").op('N').str("nodes").op(']').op('(');
   w.new_object("environment.node", "Node").str("id").str("7").str("first_timestep").scalar_i2(3);
@@ -154,6 +159,34 @@ TEST(TrajectronPickle, HeaderOrderMapsToTrajrtStateOrder) {
   auto missing = kHeader;
   missing[3] = {"heading", "x"};
   expect_error(tiny_environment(missing, 1, false, stored), "data has no column (velocity, y)");
+}
+
+TEST(TrajectronPickle, StandardizationIsKeptWithEveryScene) {
+  const std::vector<double> row = {0, 1, 2, 3, 4, 5};
+  // {"PEDESTRIAN": {"velocity": {"x": {"mean": 0, "std": 2.5}}}}: EMPTY_DICT MARK ... SETITEMS per level.
+  auto stats = [](PickleWriter& w) {
+    w.str("standardization").op('}').op('(').str("PEDESTRIAN").op('}').op('(').str("velocity").op('}').op('(');
+    w.str("x").op('}').op('(').str("mean").integer(0).str("std").floating(2.5).op('u').op('u').op('u').op('u');
+  };
+  auto scenes = read(tiny_environment(kHeader, 1, false, row, stats));
+  ASSERT_TRUE(scenes.ok()) << scenes.status();
+  ASSERT_EQ((*scenes)[0].statistics.size(), 1u);
+  const StateStatistics& st = (*scenes)[0].statistics[0];
+  EXPECT_EQ(st.type + " " + st.quantity + " " + st.axis, "PEDESTRIAN velocity x");
+  EXPECT_EQ(st.mean, 0.0);
+  EXPECT_EQ(st.std, 2.5);
+
+  // Without one: no statistics (raw-file-like); a malformed one is an error naming it.
+  auto none = read(tiny_environment(kHeader, 1, false, row));
+  ASSERT_TRUE(none.ok()) << none.status();
+  EXPECT_TRUE((*none)[0].statistics.empty());
+  expect_error(tiny_environment(kHeader, 1, false, row, [](PickleWriter& w) { w.str("standardization").op(']'); }),
+               "'standardization' is not a dict");
+  auto no_std = [](PickleWriter& w) {
+    w.str("standardization").op('}').op('(').str("PEDESTRIAN").op('}').op('(').str("velocity").op('}').op('(');
+    w.str("x").op('}').op('(').str("mean").integer(0).op('u').op('u').op('u').op('u');
+  };
+  expect_error(tiny_environment(kHeader, 1, false, row, no_std), "'standardization' is not a dict");
 }
 
 TEST(TrajectronPickle, RefusesEveryOtherGlobalByName) {
