@@ -158,6 +158,7 @@ trajrt_runtime_gtest(edge_combine_test runtime/edge_combine_test.cpp)
 trajrt_runtime_gtest(eth_ucy_reader_test data/eth_ucy_reader_test.cpp)
 trajrt_runtime_gtest(trajectron_pickle_reader_test data/trajectron_pickle_reader_test.cpp)
 trajrt_runtime_gtest(scene_model_check_test data/scene_model_check_test.cpp)
+target_link_libraries(scene_model_check_test PRIVATE trajrt_eval)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/golden_suite.cmake)
 

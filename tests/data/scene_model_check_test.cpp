@@ -6,6 +6,7 @@
 #include <string>
 
 #include "../graph/test_files.h"
+#include "evaluation.h"
 #include "scene_model_check.h"
 #include "trajectron_pickle_reader.h"
 
@@ -57,6 +58,18 @@ TEST(SceneModelCheck, AnotherDtWarnsOnce) {
   // The model's own float32 dt and the pickle's 0.4 are the same dt.
   EXPECT_TRUE(dt_mismatches(*model, 0.4).empty());
   EXPECT_EQ(dt_mismatches(*model, 0.2).size(), 1u);
+}
+
+TEST(SceneModelCheck, AnEvaluatedDataSetSaysEachMismatchOnce) {
+  auto model = eth_vel();
+  ASSERT_TRUE(model);
+  std::vector<OwnedScene> scenes = processed("univ");  // two scenes
+  ASSERT_EQ(scenes.size(), 2u);
+  EXPECT_TRUE(eval::dataset_mismatches(*model, scenes).empty());
+  for (OwnedScene& scene : scenes) scene.dt = 0.5;
+  const auto warnings = eval::dataset_mismatches(*model, scenes);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_TRUE(contains(warnings[0], "dt is 0.5 s")) << warnings[0];
 }
 
 TEST(SceneModelCheck, OtherStatisticsWarnNamingTypeAndEntry) {
