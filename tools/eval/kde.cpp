@@ -38,8 +38,7 @@ double kde_log_pdf(const float* p, size_t n, double qx, double qy) {
   // positive definite (or not finite) has no factor: NaN, where scipy raises LinAlgError.
   const Eigen::LLT<Eigen::Matrix2d> llt(cov);
   if (llt.info() != Eigen::Success || !cov.allFinite()) return std::numeric_limits<double>::quiet_NaN();
-  const Eigen::Matrix2d L = llt.matrixL();
-  if (!(L(0, 0) > 0) || !(L(1, 1) > 0)) return std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Matrix2d L = llt.matrixL();  // success: a positive diagonal
   const Eigen::Matrix2d whiten = L.triangularView<Eigen::Lower>().solve(Eigen::Matrix2d::Identity());
   const double log_det = 2.0 * (std::log(L(0, 0)) + std::log(L(1, 1)));
   const Eigen::Vector2d q(qx, qy);
