@@ -130,7 +130,8 @@ endif()
 
 # The ONNX exports run with onnxruntime-node vs the goldens and vs trajrt (bench --dump-inputs).
 # Skipped (exit 77) when node or onnxruntime-node (${CMAKE_BINARY_DIR}/ort/node_modules, which
-# bench/side_by_side.sh installs) is missing.
+# tools/ort_install.sh installs at the pinned version; tools/test.sh and bench/side_by_side.sh
+# call it) is missing. Nothing is downloaded at build time.
 add_test(NAME converter_onnxruntime
          COMMAND ${TRAJRT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/converter/onnx_runtime_check.py)
 set_tests_properties(converter_onnxruntime PROPERTIES
@@ -158,6 +159,8 @@ trajrt_runtime_gtest(edge_combine_test runtime/edge_combine_test.cpp)
 trajrt_runtime_gtest(neighbor_grid_test runtime/neighbor_grid_test.cpp)
 trajrt_runtime_gtest(eth_ucy_reader_test data/eth_ucy_reader_test.cpp)
 trajrt_runtime_gtest(trajectron_pickle_reader_test data/trajectron_pickle_reader_test.cpp)
+trajrt_runtime_gtest(scene_model_check_test data/scene_model_check_test.cpp)
+target_link_libraries(scene_model_check_test PRIVATE trajrt_eval)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/golden_suite.cmake)
 
@@ -295,6 +298,11 @@ add_test(NAME cli.predict_json_scene
                  --data ${CMAKE_CURRENT_SOURCE_DIR}/data/eth_t137_scene.json --t 7 --json)
 set_tests_properties(cli.predict_json_scene PROPERTIES FIXTURES_REQUIRED convert_models
                      PASS_REGULAR_EXPRESSION "^\\{\"agents\":\\[\\{\"id\":\"41\"")
+# A scene at another dt than the model's: one warning line on stderr, still predicted (exit 0).
+add_test(NAME cli.predict_dt_mismatch_warns
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/mismatch_warning.sh $<TARGET_FILE:trajrt>
+                 ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt ${CMAKE_CURRENT_SOURCE_DIR}/data/eth_t137_scene.json)
+set_tests_properties(cli.predict_dt_mismatch_warns PROPERTIES FIXTURES_REQUIRED convert_models)
 trajrt_cli_exit2_test(predict_json_malformed predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
                       --data ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.json --t 7)
 trajrt_cli_exit2_test(predict_json_derivative predict --model ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
