@@ -31,6 +31,7 @@ enable_testing()
 
 add_subdirectory(kernels)
 add_subdirectory(graph)
+add_subdirectory(ops)      # the op kinds, part of trajrt_graph (ops/CMakeLists.txt)
 add_subdirectory(runtime)
 add_subdirectory(tools/golden)
 add_subdirectory(tools/data)

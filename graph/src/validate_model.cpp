@@ -9,62 +9,16 @@
 
 #include "trajrt/model.h"
 #include "trajrt/model_file.h"
+#include "trajrt/ops/op.h"
+#include "trajrt/ops/op_check.h"
 #include "trajrt_generated.h"
 
 namespace trajrt {
 namespace {
 
-using Shape = std::vector<int>;
-constexpr int kDynamicDim = -1;  // a value dim unknown until run time (e.g. a sequence length)
-// Upper bound for sizes in op attrs: far above any Trajectron++ layer, low
-// enough that products like 4*hidden_size cannot overflow an int.
-constexpr int kMaxAttrSize = 1 << 16;
-
-bool size_ok(int v, int lo = 1) { return v >= lo && v <= kMaxAttrSize; }
-
-template <typename... Args>
-std::string cat(const Args&... args) {
-  std::ostringstream os;
-  (os << ... << args);
-  return os.str();
-}
-
 Status corrupt(const std::string& m) { return Status::CorruptModel(m); }
 
 std::string str(const flatbuffers::String* s) { return s ? s->str() : std::string(); }
-
-Shape to_shape(const flatbuffers::Vector<int32_t>* v) {
-  Shape s;
-  if (v) s.assign(v->begin(), v->end());
-  return s;
-}
-
-std::string shape_str(const Shape& s) {
-  std::string out = "[";
-  for (size_t i = 0; i < s.size(); ++i) out += (i ? "," : "") + std::to_string(s[i]);
-  return out + "]";
-}
-
-// Element count, or -1 when a dim is dynamic.
-int64_t numel(const Shape& s) {
-  int64_t n = 1;
-  for (int d : s) {
-    if (d < 0) return -1;
-    n *= d;
-    if (n > (int64_t{1} << 40)) return int64_t{1} << 40;  // saturate: no real tensor is this big
-  }
-  return n;
-}
-
-bool dim_ok(int actual, int expected) { return actual == kDynamicDim || actual == expected; }
-
-bool shapes_compatible(const Shape& a, const Shape& b) {
-  if (a.size() != b.size()) return false;
-  for (size_t i = 0; i < a.size(); ++i) {
-    if (a[i] != b[i] && a[i] != kDynamicDim && b[i] != kDynamicDim) return false;
-  }
-  return true;
-}
 
 bool finite(float x) { return std::isfinite(x); }
 
@@ -267,13 +221,8 @@ class GraphValidator {
   bool reads(fb::ValueRole role) const { return input_shape(role) != nullptr; }
 
  private:
+  Status check_values(const fb::Graph& g);
   Status check_op(const fb::Op& op, int index);
-  Status check_op_semantics(const fb::Op& op);
-  Status expect_params(const fb::Op& op, size_t n);
-  Status expect_io(const fb::Op& op, size_t n_in_min, size_t n_in_max, size_t n_out);
-  Status expect_param_shape(const fb::Op& op, size_t i, const char* what, const Shape& expected);
-  const Shape& in(const fb::Op& op, size_t i) const { return shapes_[static_cast<size_t>(op.inputs()->Get(i))]; }
-  const Shape& out(const fb::Op& op, size_t i) const { return shapes_[static_cast<size_t>(op.outputs()->Get(i))]; }
   std::string value_desc(int v) const { return cat("'", names_[static_cast<size_t>(v)], "' ", shape_str(shapes_[static_cast<size_t>(v)])); }
   std::string op_label(const fb::Op& op) const {
     return cat(fb::EnumNameOpKind(op.kind()), " op '", str(op.name()), "'");
@@ -298,13 +247,15 @@ class GraphValidator {
   std::vector<int> inputs_, outputs_;
 };
 
-Status GraphValidator::run(const fb::Graph& g, const GraphRequirements& req) {
-  const auto n_values = static_cast<int>(g.values()->size());
+// Every value's shape is static: the executor sizes each value's buffer from it, so a
+// dynamic dim (-1) would get no bytes while its ops still write what their attrs say.
+Status GraphValidator::check_values(const fb::Graph& g) {
   for (const fb::Value* v : *g.values()) {
     const Shape shape = to_shape(v->shape());
     const std::string vlabel = cat(label_, ": value '", v->name()->str(), "'");
     for (int d : shape) {
-      if (d < kDynamicDim) return corrupt(cat(vlabel, " shape ", shape_str(shape), " has a negative dim"));
+      if (d == -1) return corrupt(cat(vlabel, " shape ", shape_str(shape), " has a dynamic dim (-1): every value size must be fixed in the file"));
+      if (d < 0) return corrupt(cat(vlabel, " shape ", shape_str(shape), " has a negative dim"));
     }
     if (v->role() > fb::ValueRole::MAX) {
       return Status::Unsupported(cat(vlabel, " has unknown role ", static_cast<int>(v->role())));
@@ -318,6 +269,12 @@ Status GraphValidator::run(const fb::Graph& g, const GraphRequirements& req) {
     names_.push_back(v->name()->str());
     roles_.push_back(v->role());
   }
+  return Status::Ok();
+}
+
+Status GraphValidator::run(const fb::Graph& g, const GraphRequirements& req) {
+  const auto n_values = static_cast<int>(g.values()->size());
+  TRAJRT_RETURN_IF_ERROR(check_values(g));
   available_.assign(static_cast<size_t>(n_values), 0);
 
   for (flatbuffers::uoffset_t i = 0; i < g.inputs()->size(); ++i) {
@@ -377,265 +334,10 @@ Status GraphValidator::check_op(const fb::Op& op, int index) {
   if (op.attrs_type() > fb::OpAttrs::MAX) {
     return Status::Unsupported(cat(label_, ": ", op_label(op), " has unknown attrs type ", static_cast<int>(op.attrs_type())));
   }
-  TRAJRT_RETURN_IF_ERROR(check_op_semantics(op));
+  // The kind's own rules: ops/src/<kind>_op.cpp.
+  TRAJRT_RETURN_IF_ERROR(op_registration(op.kind())->check(OpCheck(op, model_, shapes_, names_, label_)));
   for (int v : *op.outputs()) available_[static_cast<size_t>(v)] = 1;
   return Status::Ok();
-}
-
-Status GraphValidator::expect_params(const fb::Op& op, size_t n) {
-  const size_t have = op.params() ? op.params()->size() : 0;
-  if (have != n) return op_error(op, cat("expects ", n, " params, has ", have));
-  return Status::Ok();
-}
-
-Status GraphValidator::expect_io(const fb::Op& op, size_t n_in_min, size_t n_in_max, size_t n_out) {
-  const size_t n_in = op.inputs()->size();
-  if (n_in < n_in_min || n_in > n_in_max) {
-    if (n_in_min == n_in_max) return op_error(op, cat("expects ", n_in_min, " inputs, has ", n_in));
-    return op_error(op, cat("expects at least ", n_in_min, " inputs, has ", n_in));
-  }
-  if (op.outputs()->size() != n_out) return op_error(op, cat("expects ", n_out, " outputs, has ", op.outputs()->size()));
-  return Status::Ok();
-}
-
-Status GraphValidator::expect_param_shape(const fb::Op& op, size_t i, const char* what, const Shape& expected) {
-  const fb::Tensor* t = model_.tensors()->Get(op.params()->Get(static_cast<flatbuffers::uoffset_t>(i)));
-  const Shape actual = to_shape(t->shape());
-  if (actual != expected) {
-    return op_error(op, cat(what, " '", t->name()->str(), "' shape ", shape_str(actual), " does not match attrs (expected ",
-                            shape_str(expected), ")"));
-  }
-  return Status::Ok();
-}
-
-Status GraphValidator::check_op_semantics(const fb::Op& op) {
-  using K = fb::OpKind;
-  const size_t kAny = static_cast<size_t>(-1);
-  auto attrs_missing = [&](const char* type) { return op_error(op, cat("has no ", type, " attrs")); };
-  auto no_attrs = [&]() -> Status {
-    if (op.attrs_type() != fb::OpAttrs::NONE) return op_error(op, cat("takes no attrs, has ", fb::EnumNameOpAttrs(op.attrs_type())));
-    return Status::Ok();
-  };
-  auto same_shape_io = [&]() -> Status {
-    for (size_t i = 0; i < op.inputs()->size(); ++i) {
-      if (!shapes_compatible(in(op, i), out(op, 0))) {
-        return op_error(op, cat("input ", i, " ", value_desc(op.inputs()->Get(static_cast<flatbuffers::uoffset_t>(i))),
-                                " does not match output ", value_desc(op.outputs()->Get(0))));
-      }
-    }
-    return Status::Ok();
-  };
-
-  switch (op.kind()) {
-    case K::Linear: {
-      const fb::LinearAttrs* a = op.attrs_as_LinearAttrs();
-      if (!a) return attrs_missing("LinearAttrs");
-      if (!size_ok(a->in_features()) || !size_ok(a->out_features())) return op_error(op, cat("has in/out features outside [1, ", kMaxAttrSize, "]"));
-      TRAJRT_RETURN_IF_ERROR(expect_io(op, 1, 1, 1));
-      TRAJRT_RETURN_IF_ERROR(expect_params(op, a->bias() ? 2 : 1));
-      const fb::Tensor* w = model_.tensors()->Get(op.params()->Get(0));
-      if (to_shape(w->shape()) != Shape{a->out_features(), a->in_features()}) {
-        return op_error(op, cat("weight '", w->name()->str(), "' shape ", shape_str(to_shape(w->shape())),
-                                " does not match attrs in ", a->in_features(), "/out ", a->out_features()));
-      }
-      if (a->bias()) TRAJRT_RETURN_IF_ERROR(expect_param_shape(op, 1, "bias", {a->out_features()}));
-      const Shape& x = in(op, 0);
-      const Shape& y = out(op, 0);
-      if (x.empty() || !dim_ok(x.back(), a->in_features())) {
-        return op_error(op, cat("input ", value_desc(op.inputs()->Get(0)), " last dim does not match in_features ", a->in_features()));
-      }
-      if (y.size() != x.size() || !dim_ok(y.back(), a->out_features()) ||
-          !shapes_compatible(Shape(x.begin(), x.end() - 1), Shape(y.begin(), y.end() - 1))) {
-        return op_error(op, cat("output ", value_desc(op.outputs()->Get(0)), " does not match input ",
-                                shape_str(x), " with out_features ", a->out_features()));
-      }
-      return Status::Ok();
-    }
-    case K::LSTM: {
-      const fb::LstmAttrs* a = op.attrs_as_LstmAttrs();
-      if (!a) return attrs_missing("LstmAttrs");
-      const int in_size = a->input_size(), h = a->hidden_size();
-      if (!size_ok(in_size) || !size_ok(h)) return op_error(op, cat("has input/hidden size outside [1, ", kMaxAttrSize, "]"));
-      if (a->start() > fb::LstmStart::MAX || a->output() > fb::LstmOutput::MAX) {
-        return Status::Unsupported(cat(label_, ": ", op_label(op), " has an unknown start/output mode"));
-      }
-      const size_t dirs = a->bidirectional() ? 2 : 1;
-      const size_t n_in = a->initial_state() ? 3 : 1;
-      TRAJRT_RETURN_IF_ERROR(expect_io(op, n_in, n_in, 1));
-      TRAJRT_RETURN_IF_ERROR(expect_params(op, 4 * dirs));
-      for (size_t d = 0; d < dirs; ++d) {
-        TRAJRT_RETURN_IF_ERROR(expect_param_shape(op, 4 * d + 0, "W_ih", {4 * h, in_size}));
-        TRAJRT_RETURN_IF_ERROR(expect_param_shape(op, 4 * d + 1, "W_hh", {4 * h, h}));
-        TRAJRT_RETURN_IF_ERROR(expect_param_shape(op, 4 * d + 2, "b_ih", {4 * h}));
-        TRAJRT_RETURN_IF_ERROR(expect_param_shape(op, 4 * d + 3, "b_hh", {4 * h}));
-      }
-      const Shape& x = in(op, 0);
-      if (x.size() != 2 || !dim_ok(x[1], in_size)) {
-        return op_error(op, cat("input ", value_desc(op.inputs()->Get(0)), " is not a [T, ", in_size, "] sequence"));
-      }
-      for (size_t i = 1; i < n_in; ++i) {
-        if (numel(in(op, i)) != -1 && numel(in(op, i)) != h) {
-          return op_error(op, cat("initial state input ", i, " ", value_desc(op.inputs()->Get(static_cast<flatbuffers::uoffset_t>(i))),
-                                  " does not have hidden_size ", h, " elements"));
-        }
-      }
-      const int expected = static_cast<int>(dirs) * h * (a->output() == fb::LstmOutput::FinalStates ? 2 : 1);
-      const Shape& y = out(op, 0);
-      if (y.size() != 1 || !dim_ok(y[0], expected)) {
-        return op_error(op, cat("output ", value_desc(op.outputs()->Get(0)), " does not match [", expected, "] (",
-                                dirs, " direction(s), ", fb::EnumNameLstmOutput(a->output()), ")"));
-      }
-      return Status::Ok();
-    }
-    case K::GRUCell: {
-      const fb::GruCellAttrs* a = op.attrs_as_GruCellAttrs();
-      if (!a) return attrs_missing("GruCellAttrs");
-      const int in_size = a->input_size(), h = a->hidden_size();
-      if (!size_ok(in_size) || !size_ok(h)) return op_error(op, cat("has input/hidden size outside [1, ", kMaxAttrSize, "]"));
-      TRAJRT_RETURN_IF_ERROR(expect_io(op, 2, 2, 1));
-      TRAJRT_RETURN_IF_ERROR(expect_params(op, 4));
-      TRAJRT_RETURN_IF_ERROR(expect_param_shape(op, 0, "W_ih", {3 * h, in_size}));
-      TRAJRT_RETURN_IF_ERROR(expect_param_shape(op, 1, "W_hh", {3 * h, h}));
-      TRAJRT_RETURN_IF_ERROR(expect_param_shape(op, 2, "b_ih", {3 * h}));
-      TRAJRT_RETURN_IF_ERROR(expect_param_shape(op, 3, "b_hh", {3 * h}));
-      if (!shapes_compatible(in(op, 0), {in_size})) return op_error(op, cat("input ", value_desc(op.inputs()->Get(0)), " is not [", in_size, "]"));
-      if (!shapes_compatible(in(op, 1), {h})) return op_error(op, cat("hidden input ", value_desc(op.inputs()->Get(1)), " is not [", h, "]"));
-      if (!shapes_compatible(out(op, 0), {h})) return op_error(op, cat("output ", value_desc(op.outputs()->Get(0)), " is not [", h, "]"));
-      return Status::Ok();
-    }
-    case K::Concat: {
-      TRAJRT_RETURN_IF_ERROR(no_attrs());
-      TRAJRT_RETURN_IF_ERROR(expect_io(op, 1, kAny, 1));
-      TRAJRT_RETURN_IF_ERROR(expect_params(op, 0));
-      int64_t sum = 0;
-      for (size_t i = 0; i < op.inputs()->size(); ++i) {
-        const Shape& s = in(op, i);
-        if (s.empty()) return op_error(op, cat("input ", i, " is a scalar"));
-        if (s.back() == kDynamicDim || sum < 0) sum = -1;
-        else sum += s.back();
-      }
-      const Shape& y = out(op, 0);
-      if (y.empty() || (sum >= 0 && y.back() != kDynamicDim && y.back() != sum)) {
-        return op_error(op, cat("output ", value_desc(op.outputs()->Get(0)), " last dim does not equal the sum of the input dims (", sum, ")"));
-      }
-      return Status::Ok();
-    }
-    case K::Relu:
-    case K::Tanh:
-      TRAJRT_RETURN_IF_ERROR(no_attrs());
-      TRAJRT_RETURN_IF_ERROR(expect_io(op, 1, 1, 1));
-      TRAJRT_RETURN_IF_ERROR(expect_params(op, 0));
-      return same_shape_io();
-    case K::LeakyRelu: {
-      // Attrs are optional: without them the slope is the schema default 0.01.
-      if (op.attrs_type() != fb::OpAttrs::NONE && !op.attrs_as_LeakyReluAttrs()) return attrs_missing("LeakyReluAttrs");
-      if (const fb::LeakyReluAttrs* a = op.attrs_as_LeakyReluAttrs(); a && !finite(a->negative_slope())) {
-        return op_error(op, "negative_slope is not finite");
-      }
-      TRAJRT_RETURN_IF_ERROR(expect_io(op, 1, 1, 1));
-      TRAJRT_RETURN_IF_ERROR(expect_params(op, 0));
-      return same_shape_io();
-    }
-    case K::Scale: {
-      TRAJRT_RETURN_IF_ERROR(no_attrs());
-      TRAJRT_RETURN_IF_ERROR(expect_io(op, 2, 2, 1));
-      TRAJRT_RETURN_IF_ERROR(expect_params(op, 0));
-      if (numel(in(op, 1)) != -1 && numel(in(op, 1)) != 1) return op_error(op, cat("scale input ", value_desc(op.inputs()->Get(1)), " is not [1]"));
-      if (!shapes_compatible(in(op, 0), out(op, 0))) {
-        return op_error(op, cat("output ", value_desc(op.outputs()->Get(0)), " does not match input ", value_desc(op.inputs()->Get(0))));
-      }
-      return Status::Ok();
-    }
-    case K::AdditiveAttention: {
-      const fb::AttentionAttrs* a = op.attrs_as_AttentionAttrs();
-      if (!a) return attrs_missing("AttentionAttrs");
-      if (!size_ok(a->key_size()) || !size_ok(a->query_size()) || !size_ok(a->hidden_size())) return op_error(op, cat("has sizes outside [1, ", kMaxAttrSize, "]"));
-      TRAJRT_RETURN_IF_ERROR(expect_io(op, 2, kAny, 1));
-      TRAJRT_RETURN_IF_ERROR(expect_params(op, 3));
-      TRAJRT_RETURN_IF_ERROR(expect_param_shape(op, 0, "W1", {a->hidden_size(), a->key_size()}));
-      TRAJRT_RETURN_IF_ERROR(expect_param_shape(op, 1, "W2", {a->hidden_size(), a->query_size()}));
-      TRAJRT_RETURN_IF_ERROR(expect_param_shape(op, 2, "v", {1, a->hidden_size()}));
-      if (in(op, 0).empty() || !dim_ok(in(op, 0).back(), a->query_size())) {
-        return op_error(op, cat("query ", value_desc(op.inputs()->Get(0)), " last dim does not match query_size ", a->query_size()));
-      }
-      for (size_t i = 1; i < op.inputs()->size(); ++i) {
-        if (in(op, i).empty() || !dim_ok(in(op, i).back(), a->key_size())) {
-          return op_error(op, cat("key ", i - 1, " ", value_desc(op.inputs()->Get(static_cast<flatbuffers::uoffset_t>(i))),
-                                  " last dim does not match key_size ", a->key_size()));
-        }
-      }
-      if (out(op, 0).empty() || !dim_ok(out(op, 0).back(), a->key_size())) {
-        return op_error(op, cat("output ", value_desc(op.outputs()->Get(0)), " last dim does not match key_size ", a->key_size()));
-      }
-      return Status::Ok();
-    }
-    case K::Conv2d: {
-      const fb::Conv2dAttrs* a = op.attrs_as_Conv2dAttrs();
-      if (!a) return attrs_missing("Conv2dAttrs");
-      auto pair_ok = [](const flatbuffers::Vector<int32_t>* v, int min) {
-        return v && v->size() == 2 && size_ok(v->Get(0), min) && size_ok(v->Get(1), min);
-      };
-      if (!pair_ok(a->kernel(), 1) || !pair_ok(a->stride(), 1) || !pair_ok(a->padding(), 0)) {
-        return op_error(op, "needs kernel and stride of 2 positive ints and padding of 2 non-negative ints");
-      }
-      if (!size_ok(a->in_channels()) || !size_ok(a->out_channels())) return op_error(op, cat("has channel counts outside [1, ", kMaxAttrSize, "]"));
-      TRAJRT_RETURN_IF_ERROR(expect_io(op, 1, 1, 1));
-      TRAJRT_RETURN_IF_ERROR(expect_params(op, 2));
-      const int kh = a->kernel()->Get(0), kw = a->kernel()->Get(1);
-      TRAJRT_RETURN_IF_ERROR(expect_param_shape(op, 0, "weight", {a->out_channels(), a->in_channels(), kh, kw}));
-      TRAJRT_RETURN_IF_ERROR(expect_param_shape(op, 1, "bias", {a->out_channels()}));
-      const Shape& x = in(op, 0);
-      const Shape& y = out(op, 0);
-      if (x.size() != 3 || !dim_ok(x[0], a->in_channels())) {
-        return op_error(op, cat("input ", value_desc(op.inputs()->Get(0)), " is not [", a->in_channels(), ", H, W]"));
-      }
-      Shape expected{a->out_channels(), kDynamicDim, kDynamicDim};
-      for (int d = 0; d < 2; ++d) {
-        const int n = x[static_cast<size_t>(d) + 1];
-        if (n == kDynamicDim) continue;
-        const int k = a->kernel()->Get(d), s = a->stride()->Get(d), p = a->padding()->Get(d);
-        if (int64_t{n} + 2 * p < k) return op_error(op, cat("input ", value_desc(op.inputs()->Get(0)), " is smaller than the kernel"));
-        expected[static_cast<size_t>(d) + 1] = static_cast<int>((int64_t{n} + 2 * p - k) / s + 1);
-      }
-      if (!shapes_compatible(y, expected)) {
-        return op_error(op, cat("output ", value_desc(op.outputs()->Get(0)), " does not match the convolution of ",
-                                shape_str(x), " (expected ", shape_str(expected), ")"));
-      }
-      return Status::Ok();
-    }
-    case K::Flatten: {
-      TRAJRT_RETURN_IF_ERROR(no_attrs());
-      TRAJRT_RETURN_IF_ERROR(expect_io(op, 1, 1, 1));
-      TRAJRT_RETURN_IF_ERROR(expect_params(op, 0));
-      const int64_t n_in = numel(in(op, 0)), n_out = numel(out(op, 0));
-      if (out(op, 0).size() != 1 || (n_in >= 0 && n_out >= 0 && n_in != n_out)) {
-        return op_error(op, cat("output ", value_desc(op.outputs()->Get(0)), " is not the flattened input ", value_desc(op.inputs()->Get(0))));
-      }
-      return Status::Ok();
-    }
-    case K::Sum:
-    case K::Mean:
-    case K::Max:
-      return Status::Unsupported(cat(label_, ": ", op_label(op), " is an edge-influence combine ", fb::EnumNameOpKind(op.kind()),
-                                     ", which the original Trajectron++ code cannot run at inference: no reference to match"));
-    case K::Stack: {
-      TRAJRT_RETURN_IF_ERROR(no_attrs());
-      TRAJRT_RETURN_IF_ERROR(expect_io(op, 1, kAny, 1));
-      TRAJRT_RETURN_IF_ERROR(expect_params(op, 0));
-      const Shape& y = out(op, 0);
-      if (y.size() != 2 || !dim_ok(y[0], static_cast<int>(op.inputs()->size()))) {
-        return op_error(op, cat("output ", value_desc(op.outputs()->Get(0)), " is not [", op.inputs()->size(), ", D]"));
-      }
-      for (size_t i = 0; i < op.inputs()->size(); ++i) {
-        if (!shapes_compatible(in(op, i), {y[1]})) {
-          return op_error(op, cat("input ", i, " ", value_desc(op.inputs()->Get(static_cast<flatbuffers::uoffset_t>(i))),
-                                  " is not a row [", y[1], "] of output ", value_desc(op.outputs()->Get(0))));
-        }
-      }
-      return Status::Ok();
-    }
-  }
-  return Status::Unsupported(cat(label_, ": op '", str(op.name()), "' has unknown kind ", static_cast<int>(op.kind())));
 }
 
 // ------------------------------------------------------------ agents

@@ -12,9 +12,10 @@
 // in range; agents: known types, edge types between known node types; every
 // graph: value indices in range, inputs available before use, outputs
 // written once, params in range and not training-only, param count/shapes
-// and value shapes consistent with the op kind and attrs, the roles the
-// graph must produce present. Value dims may be -1 (a dynamic length) and
-// such dims are not compared.
+// and value shapes consistent with the op kind and attrs (each kind's check in
+// ops/src/<kind>_op.cpp), the roles the
+// graph must produce present. Value dims must be static: a dynamic dim (-1)
+// is refused.
 #pragma once
 
 #include <cstddef>

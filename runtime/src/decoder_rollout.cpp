@@ -228,7 +228,7 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
           std::memcpy(step_body.value(ar.ds_robot) + r * Dr, src, Dr * sizeof(float));
         }
       }
-      if (s0.on) step_body.override_recurrent(s0.gru_op, step == 0 ? gh0_.data() : nullptr);
+      if (s0.on) step_body.op_state(s0.gru_op).recurrent = step == 0 ? gh0_.data() : nullptr;
       step_body.run(rows, nullptr);
       const float* mus = step_body.value(ar.so_mus);
       const float* ls = step_body.value(ar.so_log_sigmas);

@@ -14,9 +14,9 @@ size_t product(const std::vector<int>& shape) {
   return n;
 }
 
-size_t last_dim(const std::vector<int>& shape) { return shape.empty() ? 1 : static_cast<size_t>(shape.back()); }
-
 const char* kind_name(OpKind k) { return fb::EnumNameOpKind(k); }
+
+constexpr size_t kNotPacked = static_cast<size_t>(-1);  // packed_offset_ of a param no kernel multiplies by
 
 }  // namespace
 
@@ -27,6 +27,20 @@ Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kern
   max_rows_ = max_rows;
   rewrites_ = rewrite ? plan_rewrites(graph, loop_invariant) : GraphRewrites{};
   planner_ = ArenaPlanner(64);
+  packed_storage_.clear();
+  plan_values();
+  TRAJRT_RETURN_IF_ERROR(plan_ops());
+  plan_fusions();
+  plan_hoists();
+  planner_.plan();
+  arena_bytes_ = planner_.arena_bytes();
+  values_.assign(graph.values.size(), nullptr);
+  return Status::Ok();
+}
+
+// Value sizes and lifetimes (in op steps), one planner buffer per value.
+void GraphExecutor::plan_values() {
+  const GraphDef& graph = *graph_;
   const size_t nv = graph.values.size(), nops = graph.ops.size();
   sizes_.resize(nv);
   for (size_t v = 0; v < nv; ++v) sizes_[v] = product(graph.values[v].shape);
@@ -52,66 +66,55 @@ Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kern
   for (size_t v = 0; v < nv; ++v) {
     if (first[v] == -2) continue;  // never produced nor an input: unused
     const int lo = first[v] + 1, hi = std::max(last[v], first[v]) + 1;  // shift so inputs start at 0
-    value_buffer_[v] = planner_.add_buffer(sizes_[v] * max_rows * sizeof(float), lo, hi);
+    value_buffer_[v] = planner_.add_buffer(sizes_[v] * max_rows_ * sizeof(float), lo, hi);
   }
+}
 
+// Each op's registration, scratch and packed weights (its op file's prepare), and its
+// operand table (pointers bound by bind()).
+Status GraphExecutor::plan_ops() {
+  const GraphDef& graph = *graph_;
+  const size_t nops = graph.ops.size();
+  regs_.assign(nops, nullptr);
+  runs_.assign(nops, OpRun{});
   scratch_buffer_.assign(nops, -1);
-  for (size_t i = 0; i < nops; ++i) {
-    const OpNode& op = graph.ops[i];
-    size_t floats = 0;
-    switch (op.kind) {
-      case OpKind::Linear: case OpKind::Concat: case OpKind::Relu: case OpKind::LeakyRelu: case OpKind::Tanh:
-      case OpKind::Scale: case OpKind::Conv2d: case OpKind::Flatten: case OpKind::Stack:
-        break;
-      case OpKind::LSTM: {
-        const auto& a = std::get<LstmAttrs>(op.attrs);
-        const size_t H = static_cast<size_t>(a.hidden_size);
-        floats = max_rows * (4 * H + 4 * H + 1);
-        break;
-      }
-      case OpKind::GRUCell: {
-        const auto& a = std::get<GruCellAttrs>(op.attrs);
-        floats = max_rows * 6 * static_cast<size_t>(a.hidden_size);
-        break;
-      }
-      case OpKind::AdditiveAttention: {
-        const auto& a = std::get<AttentionAttrs>(op.attrs);
-        floats = max_rows * (2 * static_cast<size_t>(a.hidden_size) + op.inputs.size());
-        break;
-      }
-      default:
-        return Status::Unsupported("graph '" + graph.name + "': op '" + op.name + "' of kind " +
-                                   kind_name(op.kind) + " is not implemented by this runtime");
-    }
-    if (op.kind == OpKind::LSTM) {
-      const auto& a = std::get<LstmAttrs>(op.attrs);
-      if (a.start == LstmStart::FirstHistoryIndex && a.bidirectional)
-        return Status::Unsupported("op '" + op.name + "': a bidirectional LSTM from first_history_index");
-    }
-    if (floats) scratch_buffer_[i] = planner_.add_buffer(floats * sizeof(float), static_cast<int>(i) + 1,
-                                                         static_cast<int>(i) + 1);
-  }
-  // Pack every weight matrix the ops multiply by.
-  packed_storage_.clear();
   packed_offset_.assign(nops, {});
   for (size_t i = 0; i < nops; ++i) {
     const OpNode& op = graph.ops[i];
-    packed_offset_[i].assign(op.params.size(), 0);
-    auto matrix = [&](size_t param) {
+    const OpRegistration* reg = op_registration(op.kind);
+    if (!reg || !reg->run)
+      return Status::Unsupported("graph '" + graph.name + "': op '" + op.name + "' of kind " +
+                                 kind_name(op.kind) + " is not implemented by this runtime");
+    OpPlan plan;
+    TRAJRT_RETURN_IF_ERROR(reg->prepare(op, plan));
+    regs_[i] = reg;
+    if (plan.scratch_floats_per_row)
+      scratch_buffer_[i] = planner_.add_buffer(plan.scratch_floats_per_row * max_rows_ * sizeof(float),
+                                               static_cast<int>(i) + 1, static_cast<int>(i) + 1);
+    packed_offset_[i].assign(op.params.size(), kNotPacked);
+    for (size_t param : plan.packed_params) {
       const TensorView* t = op.params[param];
       pack_matrix(i, param, static_cast<size_t>(t->shape[0]), t->size / static_cast<size_t>(t->shape[0]));
-    };
-    switch (op.kind) {
-      case OpKind::Linear: matrix(0); break;
-      case OpKind::GRUCell: matrix(0); matrix(1); break;
-      case OpKind::AdditiveAttention: matrix(0); matrix(1); break;
-      case OpKind::LSTM:
-        for (size_t d = 0; d < op.params.size(); d += 4) matrix(d), matrix(d + 1);
-        break;
-      default: break;
     }
+    OpRun& r = runs_[i];
+    r.op = &op;
+    r.k = k_;
+    for (int v : op.inputs) {
+      r.in_size.push_back(size(v));
+      r.in_shape.push_back(&graph.values[static_cast<size_t>(v)].shape);
+    }
+    r.in.assign(op.inputs.size(), nullptr);
+    r.out_size = size(op.outputs[0]);
+    r.out_shape = &graph.values[static_cast<size_t>(op.outputs[0])].shape;
+    r.packed.assign(op.params.size(), nullptr);
   }
-  // Rewrites planned by plan_rewrites() (graph_rewrites.h): fused sibling Linears...
+  return Status::Ok();
+}
+
+// Rewrites planned by plan_rewrites() (graph_rewrites.h): fused sibling Linears...
+void GraphExecutor::plan_fusions() {
+  const GraphDef& graph = *graph_;
+  const size_t nops = graph.ops.size();
   fusions_.clear();
   fusion_of_op_.assign(nops, -1);
   skip_op_.assign(nops, 0);
@@ -134,69 +137,73 @@ Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kern
     fu.bias = packed_storage_.size();
     packed_storage_.insert(packed_storage_.end(), bias.begin(), bias.end());
     const int at = static_cast<int>(f.ops[0]) + 1;
-    fu.buffer = planner_.add_buffer(max_rows * f.out * sizeof(float), at, at);
+    fu.buffer = planner_.add_buffer(max_rows_ * f.out * sizeof(float), at, at);
     fusion_of_op_[f.ops[0]] = static_cast<int>(fusions_.size());
     fusions_.push_back(fu);
   }
-  // ... and the loop-invariant part of GRUCell inputs hoisted (see the header).
+}
+
+// W_ih's columns of one Concat segment of a hoisted GRUCell input, in the layout its use needs.
+void GraphExecutor::pack_hoist_segment(const OpNode& op, Segment& seg, size_t offset, bool fused_cell) {
+  const auto& a = std::get<GruCellAttrs>(op.attrs);
+  const size_t H3 = 3 * static_cast<size_t>(a.hidden_size), in_size = static_cast<size_t>(a.input_size);
+  const float* W = op.params[0]->data;
+  auto transposed = [&](size_t at) {  // [width][3H], unpacked
+    packed_storage_.resize(at + seg.width * H3);
+    float* dst = packed_storage_.data() + at;
+    for (size_t r = 0; r < H3; ++r)
+      for (size_t col = 0; col < seg.width; ++col) dst[col * H3 + r] = W[r * in_size + offset + col];
+  };
+  if (seg.onehot) {
+    // For the row gather: the columns transposed.
+    seg.columns = packed_storage_.size();
+    transposed(seg.columns);
+    seg.packed = packed_storage_.size();
+  }
+  if (!seg.invariant && fused_cell) {
+    transposed(seg.packed);  // the cell kernel reads these columns transposed
+    return;
+  }
+  std::vector<float> columns(H3 * seg.width);
+  for (size_t r = 0; r < H3; ++r)
+    for (size_t col = 0; col < seg.width; ++col) columns[r * seg.width + col] = W[r * in_size + offset + col];
+  packed_storage_.resize(seg.packed + k_->packed_floats(H3, seg.width));
+  k_->pack_linear(columns.data(), H3, seg.width, packed_storage_.data() + seg.packed);
+}
+
+// ... and the loop-invariant part of GRUCell inputs hoisted (see the header).
+void GraphExecutor::plan_hoists() {
+  const GraphDef& graph = *graph_;
+  const size_t nops = graph.ops.size();
   hoists_.clear();
   hoist_of_op_.assign(nops, -1);
   for (const GruInputHoist& plan : rewrites_.gru_hoists) {
     const OpNode& op = graph.ops[plan.op];
     const auto& a = std::get<GruCellAttrs>(op.attrs);
-    const size_t H3 = 3 * static_cast<size_t>(a.hidden_size), in_size = static_cast<size_t>(a.input_size);
+    const size_t H3 = 3 * static_cast<size_t>(a.hidden_size);
     Hoist h;
     h.op = plan.op;
     h.fused_cell = plan.fused_cell && static_cast<size_t>(a.hidden_size) <= kernels::kMaxHoistedGruHidden;
     size_t offset = 0, widest = 0;
-    std::vector<float> columns;
     for (size_t si = 0; si < plan.segments.size(); ++si) {
       const int v = plan.segments[si];
       Segment seg{v, sizes_[static_cast<size_t>(v)], plan.invariant[si], packed_storage_.size()};
-      const float* W = op.params[0]->data;
-      if (plan.onehot[si]) {
-        // For the row gather: the columns transposed, [width][3H].
-        seg.onehot = true;
-        seg.columns = packed_storage_.size();
-        packed_storage_.resize(seg.columns + seg.width * H3);
-        float* dst = packed_storage_.data() + seg.columns;
-        for (size_t r = 0; r < H3; ++r)
-          for (size_t col = 0; col < seg.width; ++col) dst[col * H3 + r] = W[r * in_size + offset + col];
-        seg.packed = packed_storage_.size();
-      } else if (seg.invariant) {
-        widest = std::max(widest, seg.width);
-      }
-      if (!seg.invariant && h.fused_cell) {
-        // The cell kernel reads these columns transposed: [width][3H], unpacked.
-        packed_storage_.resize(seg.packed + seg.width * H3);
-        float* dst = packed_storage_.data() + seg.packed;
-        for (size_t r = 0; r < H3; ++r)
-          for (size_t col = 0; col < seg.width; ++col) dst[col * H3 + r] = W[r * in_size + offset + col];
-      } else {
-        columns.resize(H3 * seg.width);
-        for (size_t r = 0; r < H3; ++r)
-          for (size_t col = 0; col < seg.width; ++col) columns[r * seg.width + col] = W[r * in_size + offset + col];
-        packed_storage_.resize(seg.packed + k_->packed_floats(H3, seg.width));
-        k_->pack_linear(columns.data(), H3, seg.width, packed_storage_.data() + seg.packed);
-      }
+      seg.onehot = plan.onehot[si];
+      if (seg.invariant && !seg.onehot) widest = std::max(widest, seg.width);
+      pack_hoist_segment(op, seg, offset, h.fused_cell);
       offset += seg.width;
       h.segments.push_back(seg);
+      if (!seg.invariant) h.view.varying.push_back({nullptr, seg.width, nullptr});
     }
-    h.buffer = planner_.add_buffer(max_rows * H3 * sizeof(float), 0, static_cast<int>(nops) + 1);
-    h.group_in = planner_.add_buffer(std::max<size_t>(widest, 1) * max_rows * sizeof(float), 0, static_cast<int>(nops) + 1);
-    h.group_out = planner_.add_buffer(max_rows * H3 * sizeof(float), 0, static_cast<int>(nops) + 1);
+    h.view.fused_cell = h.fused_cell;
+    h.buffer = planner_.add_buffer(max_rows_ * H3 * sizeof(float), 0, static_cast<int>(nops) + 1);
+    h.group_in = planner_.add_buffer(std::max<size_t>(widest, 1) * max_rows_ * sizeof(float), 0, static_cast<int>(nops) + 1);
+    h.group_out = planner_.add_buffer(max_rows_ * H3 * sizeof(float), 0, static_cast<int>(nops) + 1);
     hoist_of_op_[plan.op] = static_cast<int>(hoists_.size());
     skip_op_[plan.concat] = 1;
     hoists_.push_back(std::move(h));
   }
-  planner_.plan();
-  arena_bytes_ = planner_.arena_bytes();
-  carried_.assign(nops, {nullptr, nullptr});
-  recurrent_override_.assign(nops, nullptr);
-  key_mask_.assign(nops, nullptr);
-  values_.assign(nv, nullptr);
-  scratch_.assign(nops, nullptr);
-  return Status::Ok();
+  for (Hoist& h : hoists_) runs_[h.op].state.hoist = &h.view;
 }
 
 void GraphExecutor::pack_matrix(size_t op_index, size_t param, size_t out, size_t in) {
@@ -210,24 +217,32 @@ void GraphExecutor::bind(unsigned char* arena) {
   for (size_t v = 0; v < values_.size(); ++v)
     values_[v] = value_buffer_[v] < 0 ? nullptr
                                       : reinterpret_cast<float*>(arena + planner_.offset(value_buffer_[v]));
-  for (size_t i = 0; i < scratch_.size(); ++i)
-    scratch_[i] = scratch_buffer_[i] < 0 ? nullptr
-                                         : reinterpret_cast<float*>(arena + planner_.offset(scratch_buffer_[i]));
   for (Hoist& h : hoists_) {
     h.data = reinterpret_cast<float*>(arena + planner_.offset(h.buffer));
     h.group_x = reinterpret_cast<float*>(arena + planner_.offset(h.group_in));
     h.group_sum = reinterpret_cast<float*>(arena + planner_.offset(h.group_out));
+    h.view.base = h.data;
+    size_t part = 0;
+    for (const Segment& seg : h.segments)
+      if (!seg.invariant) h.view.varying[part++] = {value(seg.value), seg.width, packed_storage_.data() + seg.packed};
   }
   for (Fusion& f : fusions_) f.data = reinterpret_cast<float*>(arena + planner_.offset(f.buffer));
+  bind_ops(arena);
   planner_.poison_red_zones(arena);  // sanitizer builds: a write past a buffer is reported
 }
 
-void GraphExecutor::carry_lstm_state(size_t op_index, float* h, float* c) {
-  carried_[op_index] = {h, c};  // sized by prepare(): no allocation here
-}
-
-void GraphExecutor::mask_attention_keys(size_t op_index, const unsigned char* present) {
-  key_mask_[op_index] = present;
+// Every op's operand pointers: its values, its scratch, its packed weights.
+void GraphExecutor::bind_ops(unsigned char* arena) {
+  for (size_t i = 0; i < runs_.size(); ++i) {
+    OpRun& r = runs_[i];
+    const OpNode& op = *r.op;
+    for (size_t j = 0; j < op.inputs.size(); ++j) r.in[j] = value(op.inputs[j]);
+    r.out = value(op.outputs[0]);
+    r.scratch = scratch_buffer_[i] < 0 ? nullptr
+                                       : reinterpret_cast<float*>(arena + planner_.offset(scratch_buffer_[i]));
+    for (size_t p = 0; p < op.params.size(); ++p)
+      r.packed[p] = packed_offset_[i][p] == kNotPacked ? nullptr : packed_storage_.data() + packed_offset_[i][p];
+  }
 }
 
 void GraphExecutor::begin_loop(size_t rows, const LoopRows& shared) {
@@ -277,10 +292,10 @@ void GraphExecutor::begin_loop(size_t rows, const LoopRows& shared) {
 }
 
 void GraphExecutor::run(size_t rows, const int* first_history_index) {
-  for (size_t i = 0; i < graph_->ops.size(); ++i) {
+  for (size_t i = 0; i < runs_.size(); ++i) {
     if (skip_op_[i]) continue;
     if (fusion_of_op_[i] >= 0) run_fusion(fusions_[static_cast<size_t>(fusion_of_op_[i])], rows);
-    else run_op(graph_->ops[i], i, rows, first_history_index);
+    else regs_[i]->run(runs_[i], rows, first_history_index);
   }
 }
 
@@ -295,242 +310,6 @@ void GraphExecutor::run_fusion(const Fusion& f, size_t rows) {
     float* dst = value(v);
     for (size_t r = 0; r < rows; ++r) std::memcpy(dst + r * o, f.data + r * plan.out + col, o * sizeof(float));
     col += o;
-  }
-}
-
-void GraphExecutor::run_lstm(const OpNode& op, size_t op_index, const LstmAttrs& a, float* scratch, size_t rows,
-                             const int* fhi) {
-  const size_t H = static_cast<size_t>(a.hidden_size), in = static_cast<size_t>(a.input_size);
-  const int x_id = op.inputs[0];
-  const size_t T = size(x_id) / in;
-  const float* x = value(x_id);
-  float* gates = scratch;
-  float* hf = gates + rows * 4 * H;
-  float* cf = hf + rows * H;
-  float* hb = cf + rows * H;
-  float* cb = hb + rows * H;
-  unsigned char* active = reinterpret_cast<unsigned char*>(cb + rows * H);
-
-  auto start_of = [&](size_t r) { return a.start == LstmStart::FirstHistoryIndex && fhi ? fhi[r] : 0; };
-  auto direction = [&](size_t param0, float* h, float* c, bool backward) {
-    const float* W_ih = packed(op_index, param0);
-    const float* W_hh = packed(op_index, param0 + 1);
-    const TensorView* b_ih = op.params[param0 + 2];
-    const TensorView* b_hh = op.params[param0 + 3];
-    for (size_t step = 0; step < T; ++step) {
-      const size_t t = backward ? T - 1 - step : step;
-      for (size_t r = 0; r < rows; ++r) active[r] = static_cast<int>(t) >= start_of(r);
-      k_->linear_packed(x + t * in, T * in, rows, in, W_ih, b_ih->data, 4 * H, gates, 4 * H, false);
-      k_->linear_packed(h, H, rows, H, W_hh, b_hh->data, 4 * H, gates, 4 * H, true);
-      k_->lstm_cell(gates, rows, H, active, h, c);
-    }
-  };
-
-  float* carry_h = op_index < carried_.size() ? carried_[op_index].first : nullptr;
-  float* carry_c = op_index < carried_.size() ? carried_[op_index].second : nullptr;
-  if (carry_h && carry_c) {
-    std::memcpy(hf, carry_h, rows * H * sizeof(float));
-    std::memcpy(cf, carry_c, rows * H * sizeof(float));
-  } else if (a.initial_state) {
-    std::memcpy(hf, value(op.inputs[1]), rows * H * sizeof(float));
-    std::memcpy(cf, value(op.inputs[2]), rows * H * sizeof(float));
-  } else {
-    std::fill(hf, hf + rows * H, 0.f);
-    std::fill(cf, cf + rows * H, 0.f);
-  }
-  direction(0, hf, cf, false);
-  if (carry_h && carry_c) {
-    std::memcpy(carry_h, hf, rows * H * sizeof(float));
-    std::memcpy(carry_c, cf, rows * H * sizeof(float));
-  }
-  float* out = value(op.outputs[0]);
-  const size_t out_dim = size(op.outputs[0]);
-  if (a.bidirectional) {
-    std::fill(hb, hb + rows * H, 0.f);
-    std::fill(cb, cb + rows * H, 0.f);
-    direction(4, hb, cb, true);
-  }
-  for (size_t r = 0; r < rows; ++r) {
-    float* o = out + r * out_dim;
-    std::memcpy(o, hf + r * H, H * sizeof(float));
-    size_t at = H;
-    if (a.bidirectional) {
-      std::memcpy(o + at, hb + r * H, H * sizeof(float));
-      at += H;
-    }
-    if (a.output == LstmOutput::FinalStates) {
-      std::memcpy(o + at, cf + r * H, H * sizeof(float));
-      at += H;
-      if (a.bidirectional) std::memcpy(o + at, cb + r * H, H * sizeof(float));
-    }
-  }
-}
-
-void GraphExecutor::concat(const OpNode& op, size_t rows, size_t outer) {
-  // Each input is `outer` blocks of its width; output block t is the inputs' blocks t side by side.
-  const size_t out_size = size(op.outputs[0]);
-  const size_t width = out_size / outer;
-  float* out = value(op.outputs[0]);
-  for (size_t r = 0; r < rows; ++r) {
-    size_t col = 0;
-    for (int in_id : op.inputs) {
-      const size_t w = size(in_id) / outer;
-      const float* src = value(in_id) + r * size(in_id);
-      float* dst = out + r * out_size;
-      for (size_t t = 0; t < outer; ++t) std::memcpy(dst + t * width + col, src + t * w, w * sizeof(float));
-      col += w;
-    }
-  }
-}
-
-void GraphExecutor::run_op(const OpNode& op, size_t op_index, size_t rows, const int* fhi) {
-  float* scratch = scratch_[op_index];
-  const int out_id = op.outputs[0];
-  float* out = value(out_id);
-  const size_t out_size = size(out_id);
-  switch (op.kind) {
-    case OpKind::Linear: {
-      const auto& a = std::get<LinearAttrs>(op.attrs);
-      const size_t in = static_cast<size_t>(a.in_features), o = static_cast<size_t>(a.out_features);
-      const size_t vecs = size(op.inputs[0]) / in;  // a sequence value applies per time step
-      k_->linear_packed(value(op.inputs[0]), in, rows * vecs, in, packed(op_index, 0),
-                        a.bias ? op.params[1]->data : nullptr, o, out, o, false);
-      break;
-    }
-    case OpKind::Concat:
-      concat(op, rows, out_size / last_dim(graph_->values[static_cast<size_t>(out_id)].shape));
-      break;
-    case OpKind::Stack:  // [n, D] from n rows [D]: per batch row, the same bytes as a Concat of them
-      concat(op, rows, 1);
-      break;
-    case OpKind::Relu:
-      std::memcpy(out, value(op.inputs[0]), rows * out_size * sizeof(float));
-      k_->relu(out, rows * out_size);
-      break;
-    case OpKind::LeakyRelu:
-      std::memcpy(out, value(op.inputs[0]), rows * out_size * sizeof(float));
-      k_->leaky_relu(out, rows * out_size, std::get<LeakyReluAttrs>(op.attrs).negative_slope);
-      break;
-    case OpKind::Tanh:
-      std::memcpy(out, value(op.inputs[0]), rows * out_size * sizeof(float));
-      k_->tanh(out, rows * out_size);
-      break;
-    case OpKind::Flatten:
-      std::memcpy(out, value(op.inputs[0]), rows * out_size * sizeof(float));
-      break;
-    case OpKind::Scale: {
-      const float* x = value(op.inputs[0]);
-      const float* s = value(op.inputs[1]);
-      const size_t ss = size(op.inputs[1]);
-      for (size_t r = 0; r < rows; ++r)
-        for (size_t j = 0; j < out_size; ++j) out[r * out_size + j] = x[r * out_size + j] * s[r * ss];
-      break;
-    }
-    case OpKind::LSTM:
-      run_lstm(op, op_index, std::get<LstmAttrs>(op.attrs), scratch, rows, fhi);
-      break;
-    case OpKind::GRUCell: {
-      const auto& a = std::get<GruCellAttrs>(op.attrs);
-      const size_t H = static_cast<size_t>(a.hidden_size), in = static_cast<size_t>(a.input_size);
-      float* gi = scratch;
-      // gh = W_hh h + b_hh, or the caller's step-0 table (override_recurrent).
-      const float* gh = recurrent_override_[op_index];
-      if (!gh) {
-        float* buf = scratch + rows * 3 * H;
-        k_->linear_packed(value(op.inputs[1]), H, rows, H, packed(op_index, 1), op.params[3]->data, 3 * H, buf,
-                          3 * H, false);
-        gh = buf;
-      }
-      std::memcpy(out, value(op.inputs[1]), rows * H * sizeof(float));
-      const Hoist* hoist = hoist_of_op_[op_index] >= 0 ? &hoists_[static_cast<size_t>(hoist_of_op_[op_index])] : nullptr;
-      if (hoist && hoist->fused_cell) {
-        // W_ih*[invariant] + b_ih from begin_loop(); the action's columns go into the cell kernel.
-        for (const Segment& seg : hoist->segments)
-          if (!seg.invariant)
-            k_->gru_cell_hoisted(hoist->data, value(seg.value), seg.width, packed_storage_.data() + seg.packed, gh,
-                                 rows, H, out);
-        break;
-      }
-      if (hoist) {
-        // The invariant columns' product was computed by begin_loop(); add the rest.
-        std::memcpy(gi, hoist->data, rows * 3 * H * sizeof(float));
-        for (const Segment& seg : hoist->segments)
-          if (!seg.invariant)
-            k_->linear_packed(value(seg.value), seg.width, rows, seg.width, packed_storage_.data() + seg.packed,
-                              nullptr, 3 * H, gi, 3 * H, true);
-      } else {
-        k_->linear_packed(value(op.inputs[0]), in, rows, in, packed(op_index, 0), op.params[2]->data, 3 * H, gi,
-                          3 * H, false);
-      }
-      k_->gru_cell(gi, gh, rows, H, out);
-      break;
-    }
-    case OpKind::AdditiveAttention: {
-      // score_i = v . tanh(W1 key_i + W2 query); softmax over keys; weighted sum of keys.
-      const auto& a = std::get<AttentionAttrs>(op.attrs);
-      const size_t hid = static_cast<size_t>(a.hidden_size), ks = static_cast<size_t>(a.key_size);
-      const size_t qs = static_cast<size_t>(a.query_size), nkeys = op.inputs.size() - 1;
-      float* qproj = scratch;
-      float* tmp = qproj + rows * hid;
-      float* scores = tmp + rows * hid;
-      k_->linear_packed(value(op.inputs[0]), qs, rows, qs, packed(op_index, 1), nullptr, hid, qproj, hid, false);
-      const float* v = op.params[2]->data;
-      for (size_t i = 0; i < nkeys; ++i) {
-        std::memcpy(tmp, qproj, rows * hid * sizeof(float));
-        k_->linear_packed(value(op.inputs[1 + i]), ks, rows, ks, packed(op_index, 0), nullptr, hid, tmp, hid, true);
-        k_->tanh(tmp, rows * hid);
-        for (size_t r = 0; r < rows; ++r) {
-          float acc = 0.f;
-          for (size_t j = 0; j < hid; ++j) acc += v[j] * tmp[r * hid + j];
-          scores[r * nkeys + i] = acc;
-        }
-      }
-      const unsigned char* present = op_index < key_mask_.size() ? key_mask_[op_index] : nullptr;
-      for (size_t r = 0; r < rows; ++r) {
-        float* s = scores + r * nkeys;
-        float* o = out + r * ks;
-        std::fill(o, o + ks, 0.f);
-        if (present) {  // online: only the keys present in this row
-          const unsigned char* pr = present + r * nkeys;
-          float m = -INFINITY;
-          for (size_t i = 0; i < nkeys; ++i)
-            if (pr[i]) m = std::max(m, s[i]);
-          if (m == -INFINITY) continue;  // no key: zero vector
-          float total = 0.f;
-          for (size_t i = 0; i < nkeys; ++i) total += (s[i] = pr[i] ? std::exp(s[i] - m) : 0.f);
-          for (size_t i = 0; i < nkeys; ++i) {
-            if (!pr[i]) continue;
-            const float w = s[i] / total;
-            const float* key = value(op.inputs[1 + i]) + r * ks;
-            for (size_t j = 0; j < ks; ++j) o[j] += w * key[j];
-          }
-          continue;
-        }
-        const float m = *std::max_element(s, s + nkeys);
-        float total = 0.f;
-        for (size_t i = 0; i < nkeys; ++i) total += (s[i] = std::exp(s[i] - m));
-        for (size_t i = 0; i < nkeys; ++i) {
-          const float w = s[i] / total;
-          const float* key = value(op.inputs[1 + i]) + r * ks;
-          for (size_t j = 0; j < ks; ++j) o[j] += w * key[j];
-        }
-      }
-      break;
-    }
-    case OpKind::Conv2d: {
-      const auto& a = std::get<Conv2dAttrs>(op.attrs);
-      const auto& in_shape = graph_->values[static_cast<size_t>(op.inputs[0])].shape;
-      const size_t in_size = size(op.inputs[0]);
-      for (size_t r = 0; r < rows; ++r)
-        k_->conv2d(value(op.inputs[0]) + r * in_size, static_cast<size_t>(in_shape[0]),
-                   static_cast<size_t>(in_shape[1]), static_cast<size_t>(in_shape[2]), op.params[0]->data,
-                   op.params[1]->data, static_cast<size_t>(a.out_channels), static_cast<size_t>(a.kernel[0]),
-                   static_cast<size_t>(a.kernel[1]), static_cast<size_t>(a.stride[0]),
-                   static_cast<size_t>(a.stride[1]), out + r * out_size);
-      break;
-    }
-    default:
-      break;  // refused in prepare()
   }
 }
 

@@ -7,7 +7,8 @@
 // scratch lives for its op).
 // The caller fills input values (input()), calls run(rows), and reads output
 // values (value()). Which ops run and on which values comes from the file;
-// this class only implements each OpKind with the kernels of a KernelTable.
+// each OpKind's scratch, packing and run are its op file's (ops/src/<kind>_op.cpp,
+// found through op_registration()); this class plans, binds and sequences them.
 //
 // Weights: prepare() packs every matrix an op multiplies by into the kernel
 // path's layout (KernelTable::pack_linear), once; the file's weights stay as they are.
@@ -25,6 +26,7 @@
 #include "trajrt/graph_rewrites.h"
 #include "trajrt/kernels/kernel_table.h"
 #include "trajrt/model.h"
+#include "trajrt/ops/op.h"
 #include "trajrt/status.h"
 
 namespace trajrt {
@@ -73,32 +75,33 @@ class GraphExecutor {
   // the one-hot part is a row gather and the rest is computed once per group.
   void begin_loop(size_t rows, const LoopRows& shared = LoopRows());
 
-  // Step-0 table hook: while set, GRUCell `op_index` takes W_hh·h + b_hh from `gh`
-  // ([rows][3H], computed by the caller) instead of multiplying. nullptr clears.
-  void override_recurrent(size_t op_index, const float* gh) { recurrent_override_[op_index] = gh; }
   // Number of GRUCell inputs hoisted (for inspect and tests).
   size_t hoisted_ops() const { return hoists_.size(); }
   // The rewrites this executor applies (planned from the graph, see graph_rewrites.h).
   const GraphRewrites& rewrites() const { return rewrites_; }
 
-  // Carried LSTM state (the online encoder): while set for LSTM op `op_index`, run()
-  // starts that op's forward direction from h, c ([rows][hidden] each, instead of zeros
-  // or the graph's initial-state inputs) and writes its final h, c back there. Pass
-  // nullptrs to clear. Without it (the default) run() behaves as before.
-  void carry_lstm_state(size_t op_index, float* h, float* c);
-  // Attention key mask (the online encoder): while set for AdditiveAttention op
-  // `op_index`, row r attends only over keys i with present[r * nkeys + i] != 0; a row
-  // with no key present gets a zero output. nullptr clears (all keys, as before).
-  void mask_attention_keys(size_t op_index, const unsigned char* present);
+  // Op `op_index`'s state set from outside the graph (op.h, OpState): the online
+  // encoder's carried LSTM state (carry_h/carry_c, [rows][hidden] each: the forward
+  // direction starts there and writes its final state back) and attention key masks
+  // (key_mask, [rows][keys]: a row attends only over the keys present, none present
+  // gives a zero output); the decoder's step-0 table (recurrent: a GRUCell takes
+  // W_hh h + b_hh from it, [rows][3H]). Null fields (the default): the op runs as written.
+  // Setting a field allocates nothing.
+  OpState& op_state(size_t op_index) { return runs_[op_index].state; }
+
+  // Plan and bind tables point into this executor: move it, never copy it.
+  GraphExecutor() = default;
+  GraphExecutor(const GraphExecutor&) = delete;
+  GraphExecutor& operator=(const GraphExecutor&) = delete;
+  GraphExecutor(GraphExecutor&&) = default;
+  GraphExecutor& operator=(GraphExecutor&&) = default;
 
  private:
-  void concat(const OpNode& op, size_t rows, size_t outer);  // Concat and Stack
-  void run_op(const OpNode& op, size_t op_index, size_t rows, const int* fhi);
-  void run_lstm(const OpNode& op, size_t op_index, const LstmAttrs& a, float* scratch, size_t rows, const int* fhi);
-  // Weight matrix `param` of op `op_index` in the kernel path's packed layout.
-  const float* packed(size_t op_index, size_t param) const {
-    return packed_storage_.data() + packed_offset_[op_index][param];
-  }
+  // The phases of prepare().
+  void plan_values();
+  Status plan_ops();
+  void plan_fusions();
+  void plan_hoists();
   void pack_matrix(size_t op_index, size_t param, size_t out, size_t in);
 
   const GraphDef* graph_ = nullptr;
@@ -109,11 +112,13 @@ class GraphExecutor {
   std::vector<int> value_buffer_;      // planner id per value
   std::vector<int> scratch_buffer_;    // planner id per op (-1: none)
   std::vector<float*> values_;
-  std::vector<float*> scratch_;
   size_t arena_bytes_ = 0;
-  // Weights re-laid out for the kernels at prepare(), per op and param index.
+  // Weights re-laid out for the kernels at prepare(), per op and param index (SIZE_MAX: not packed).
   std::vector<float> packed_storage_;
   std::vector<std::vector<size_t>> packed_offset_;
+  // Per op: its kind's registration and its operands (pointers set by bind()).
+  std::vector<const OpRegistration*> regs_;
+  std::vector<OpRun> runs_;
 
   // One hoisted GRUCell input: the Concat segments it reads, invariant or not.
   struct Segment {
@@ -133,6 +138,7 @@ class GraphExecutor {
     int group_in = -1, group_out = -1;  // planner ids: [max_rows, widest invariant], [max_rows, 3H]
     float* group_x = nullptr;
     float* group_sum = nullptr;
+    GruHoistedInput view;  // what the GRUCell op runs on (its OpState::hoist), bound by bind()
   };
   // One fused sibling-Linear group: stacked packed weights, stacked bias, its output buffer.
   struct Fusion {
@@ -142,16 +148,14 @@ class GraphExecutor {
     float* data = nullptr;
   };
   void run_fusion(const Fusion& f, size_t rows);
+  void pack_hoist_segment(const OpNode& op, Segment& seg, size_t offset, bool fused_cell);
+  void bind_ops(unsigned char* arena);
   GraphRewrites rewrites_;
   std::vector<Fusion> fusions_;
   std::vector<int> fusion_of_op_;         // index into fusions_ at a group's first op, or -1
   std::vector<Hoist> hoists_;
   std::vector<int> hoist_of_op_;          // index into hoists_ or -1
   std::vector<unsigned char> skip_op_;    // Concats whose only reader is hoisted, fused Linears after the first
-  // Online extensions (empty unless set).
-  std::vector<std::pair<float*, float*>> carried_;  // per op: LSTM state carried across run()s
-  std::vector<const unsigned char*> key_mask_;      // per op: attention keys present per row
-  std::vector<const float*> recurrent_override_;    // per op: a GRUCell's W_hh·h + b_hh given
 };
 
 }  // namespace trajrt

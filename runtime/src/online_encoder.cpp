@@ -310,8 +310,12 @@ void OnlineEncoder::encode(const Scene& scene, const int* type_of, const OnlineN
         std::memcpy(&c.c[b * c.hidden], block + c.offset + c.hidden, c.hidden * sizeof(float));
       }
     }
-    for (LstmCarry& c : plan.lstms) ar.encoder.carry_lstm_state(c.op, c.h.data(), c.c.data());
-    for (AttentionMask& am : plan.attention) ar.encoder.mask_attention_keys(am.op, am.present.data());
+    for (LstmCarry& c : plan.lstms) {
+      OpState& st = ar.encoder.op_state(c.op);
+      st.carry_h = c.h.data();
+      st.carry_c = c.c.data();
+    }
+    for (AttentionMask& am : plan.attention) ar.encoder.op_state(am.op).key_mask = am.present.data();
     ar.encoder.run(rows, nullptr);
     // Keep the new states: the history LSTM always, an edge-type LSTM only when it ran
     // (its type had neighbours); otherwise its stale state stays.

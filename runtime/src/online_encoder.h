@@ -5,9 +5,9 @@
 // Each agent type's encoder graph from the model file is rewritten once into a
 // one-step graph: its sequence values (node history, neighbour histories and what is
 // concatenated from them) get one row, and every LSTM over them runs one step from a
-// carried state (GraphExecutor::carry_lstm_state): the node's history LSTM state and
+// carried state (the LSTM op's OpState carry_h/carry_c): the node's history LSTM state and
 // one state per (node, edge type), kept per tracked agent. The attention over edge
-// types only sees the types with neighbours at this step (mask_attention_keys). The
+// types only sees the types with neighbours at this step (its OpState key_mask). The
 // decoder is the offline one (DecoderRollout) reading this graph's condition output.
 //
 // Allocation: create() only.
