@@ -37,6 +37,7 @@ endfunction()
 
 trajrt_gtest(status_test SOURCES graph/status_test.cpp)
 trajrt_gtest(model_loader_test SOURCES graph/model_loader_test.cpp MODELS)
+trajrt_gtest(op_validation_test SOURCES graph/op_validation_test.cpp MODELS)
 trajrt_gtest(tensor_dump_test SOURCES graph/tensor_dump_test.cpp MODELS)
 trajrt_gtest(inspect_test SOURCES graph/inspect_test.cpp MODELS)
 
@@ -240,6 +241,9 @@ trajrt_cli_exit2_test(eval_bad_metric eval --model ${TRAJRT_TEST_MODELS_DIR}/hot
 
 # Kernel paths against the scalar reference.
 trajrt_gtest(kernel_paths_test SOURCES kernels/kernel_paths_test.cpp)
+# Each op kind on each kernel path, run alone by the op runner (tests/ops/op_runner.h).
+trajrt_gtest(op_test SOURCES ops/linear_op_test.cpp ops/lstm_op_test.cpp ops/gru_cell_op_test.cpp
+             ops/additive_attention_op_test.cpp ops/conv2d_op_test.cpp ops/elementwise_and_shape_ops_test.cpp)
 target_link_libraries(kernel_paths_test PRIVATE trajrt_kernels)
 add_test(NAME cli.plot_svg
          COMMAND sh -c "\"$0\" plot --model \"$1\" --data \"$2\" --t 137 -o \"$3\" && grep -q '<polyline' \"$3\""

@@ -32,6 +32,11 @@ Shape OpCheck::param_shape(size_t i) const {
   return to_shape(model_.tensors()->Get(op_.params()->Get(static_cast<flatbuffers::uoffset_t>(i)))->shape());
 }
 
+std::string OpCheck::param_desc(size_t i) const {
+  const fb::Tensor* t = model_.tensors()->Get(op_.params()->Get(static_cast<flatbuffers::uoffset_t>(i)));
+  return cat("'", t->name()->str(), "' shape ", shape_str(to_shape(t->shape())));
+}
+
 Status OpCheck::error(const std::string& what) const {
   const char* name = op_.name() ? op_.name()->c_str() : "";
   return Status::CorruptModel(cat(label_, ": ", fb::EnumNameOpKind(op_.kind()), " op '", name, "' ", what));
@@ -58,12 +63,8 @@ Status OpCheck::expect_params(size_t n) const {
 }
 
 Status OpCheck::expect_param_shape(size_t i, const char* what, const Shape& expected) const {
-  const fb::Tensor* t = model_.tensors()->Get(op_.params()->Get(static_cast<flatbuffers::uoffset_t>(i)));
-  const Shape actual = to_shape(t->shape());
-  if (actual != expected) {
-    return error(cat(what, " '", t->name()->str(), "' shape ", shape_str(actual), " does not match attrs (expected ",
-                     shape_str(expected), ")"));
-  }
+  if (param_shape(i) != expected)
+    return error(cat(what, " ", param_desc(i), " does not match attrs (expected ", shape_str(expected), ")"));
   return Status::Ok();
 }
 

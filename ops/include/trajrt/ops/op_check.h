@@ -51,6 +51,7 @@ class OpCheck {
   std::string in_desc(size_t i) const;
   std::string out_desc(size_t i = 0) const;
   Shape param_shape(size_t i) const;
+  std::string param_desc(size_t i) const;  // "'name' shape [4,2]"
 
   // Errors: "<graph>: <Kind> op '<name>' <what>".
   Status error(const std::string& what) const;
