@@ -9,9 +9,7 @@ namespace trajrt {
 namespace {
 
 Status check(const OpCheck& c) {
-  TRAJRT_RETURN_IF_ERROR(c.expect_no_attrs());
-  TRAJRT_RETURN_IF_ERROR(c.expect_io(1, OpCheck::kAnyCount, 1));
-  TRAJRT_RETURN_IF_ERROR(c.expect_params(0));
+  TRAJRT_RETURN_IF_ERROR(c.expect_weightless(1, OpCheck::kAnyCount));
   const Shape& y = c.out(0);
   if (y.empty()) return c.error(cat(c.out_desc(), " is a scalar"));
   const Shape leading(y.begin(), y.end() - 1);

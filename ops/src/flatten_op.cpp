@@ -5,9 +5,7 @@ namespace trajrt {
 namespace {
 
 Status check(const OpCheck& c) {
-  TRAJRT_RETURN_IF_ERROR(c.expect_no_attrs());
-  TRAJRT_RETURN_IF_ERROR(c.expect_io(1, 1, 1));
-  TRAJRT_RETURN_IF_ERROR(c.expect_params(0));
+  TRAJRT_RETURN_IF_ERROR(c.expect_weightless(1, 1));
   const int64_t n_in = numel(c.in(0));
   if (c.out(0).size() != 1 || c.out(0)[0] != n_in)
     return c.error(cat(c.out_desc(), " is not the flattened ", c.in_desc(0), " [", n_in, "]"));

@@ -82,10 +82,14 @@ Status OpCheck::expect_same_shape_io() const {
   return Status::Ok();
 }
 
-Status OpCheck::expect_elementwise() const {
+Status OpCheck::expect_weightless(size_t n_in_min, size_t n_in_max) const {
   TRAJRT_RETURN_IF_ERROR(expect_no_attrs());
-  TRAJRT_RETURN_IF_ERROR(expect_io(1, 1, 1));
-  TRAJRT_RETURN_IF_ERROR(expect_params(0));
+  TRAJRT_RETURN_IF_ERROR(expect_io(n_in_min, n_in_max, 1));
+  return expect_params(0);
+}
+
+Status OpCheck::expect_elementwise() const {
+  TRAJRT_RETURN_IF_ERROR(expect_weightless(1, 1));
   return expect_same_shape_io();
 }
 

@@ -5,9 +5,7 @@ namespace trajrt {
 namespace {
 
 Status check(const OpCheck& c) {
-  TRAJRT_RETURN_IF_ERROR(c.expect_no_attrs());
-  TRAJRT_RETURN_IF_ERROR(c.expect_io(2, 2, 1));
-  TRAJRT_RETURN_IF_ERROR(c.expect_params(0));
+  TRAJRT_RETURN_IF_ERROR(c.expect_weightless(2, 2));
   if (numel(c.in(1)) != 1) return c.error(cat("scale ", c.in_desc(1), " is not [1]"));
   if (c.in(0) != c.out(0)) return c.error(cat(c.out_desc(), " does not match ", c.in_desc(0)));
   return Status::Ok();

@@ -6,9 +6,7 @@ namespace trajrt {
 namespace {
 
 Status check(const OpCheck& c) {
-  TRAJRT_RETURN_IF_ERROR(c.expect_no_attrs());
-  TRAJRT_RETURN_IF_ERROR(c.expect_io(1, OpCheck::kAnyCount, 1));
-  TRAJRT_RETURN_IF_ERROR(c.expect_params(0));
+  TRAJRT_RETURN_IF_ERROR(c.expect_weightless(1, OpCheck::kAnyCount));
   const Shape& y = c.out(0);
   if (y.size() != 2 || y[0] != static_cast<int>(c.inputs()))
     return c.error(cat(c.out_desc(), " is not [", c.inputs(), ", D]"));

@@ -75,8 +75,7 @@ TEST_P(AdditiveAttentionOp, MatchesReferenceAroundTheTiles) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(Paths, AdditiveAttentionOp, ::testing::ValuesIn(kernel_paths()),
-                         [](const auto& info) { return std::string(info.param->name); });
+TRAJRT_ON_EVERY_KERNEL_PATH(AdditiveAttentionOp);
 
 }  // namespace
 }  // namespace trajrt::testing

@@ -62,8 +62,7 @@ TEST_P(Conv2dOp, MatchesReference) {
   check_conv(k, {2, 9, 9, 3, 2, 3, 4, 3}, 2, rng);  // stride larger than the kernel
 }
 
-INSTANTIATE_TEST_SUITE_P(Paths, Conv2dOp, ::testing::ValuesIn(kernel_paths()),
-                         [](const auto& info) { return std::string(info.param->name); });
+TRAJRT_ON_EVERY_KERNEL_PATH(Conv2dOp);
 
 }  // namespace
 }  // namespace trajrt::testing

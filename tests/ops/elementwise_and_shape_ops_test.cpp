@@ -50,9 +50,9 @@ TEST_P(ShapeOps, ScaleAndFlatten) {
   scale.set_output({30});
   ASSERT_TRUE(scale.prepare(k, rows).ok());
   scale.run();
-  Doubles expected;
-  for (size_t i = 0; i < x.size(); ++i) expected.push_back(static_cast<double>(x[i]) * s[i / 30]);
-  EXPECT_EQ(normalized_error(scale.output(), expected), 0.0);
+  std::vector<float> expected;  // one float product per element: exact
+  for (size_t i = 0; i < x.size(); ++i) expected.push_back(x[i] * s[i / 30]);
+  EXPECT_EQ(scale.output(), expected);
 
   OpRunner flatten(OpKind::Flatten, std::monostate{});
   flatten.add_input({2, 3, 5}, x);
@@ -96,8 +96,7 @@ TEST_P(ShapeOps, ConcatPerTimeStepAndStack) {
   EXPECT_EQ(stack.output(), expected);
 }
 
-INSTANTIATE_TEST_SUITE_P(Paths, ShapeOps, ::testing::ValuesIn(kernel_paths()),
-                         [](const auto& info) { return std::string(info.param->name); });
+TRAJRT_ON_EVERY_KERNEL_PATH(ShapeOps);
 
 TEST(OpRegistry, OneRegistrationPerKindUnderItsKind) {
   for (int i = 0; i <= static_cast<int>(OpKind::MAX); ++i) {

@@ -117,8 +117,7 @@ TEST_P(GruCellOp, HoistedInputChunkThenTail) {
     for (Input mode : {Input::Hoisted, Input::HoistedFused}) check_gru(k, random_gru(rng, 3, 2 + 25 + 8, H), mode);
 }
 
-INSTANTIATE_TEST_SUITE_P(Paths, GruCellOp, ::testing::ValuesIn(kernel_paths()),
-                         [](const auto& info) { return std::string(info.param->name); });
+TRAJRT_ON_EVERY_KERNEL_PATH(GruCellOp);
 
 }  // namespace
 }  // namespace trajrt::testing

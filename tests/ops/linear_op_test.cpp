@@ -42,8 +42,7 @@ TEST_P(LinearOp, MatchesReferenceAroundTheTiles) {
   for (size_t T : {2, 8}) check_linear(k, t.rows + 1, T, t.vector + 1, t.panel - 1, true, rng);
 }
 
-INSTANTIATE_TEST_SUITE_P(Paths, LinearOp, ::testing::ValuesIn(kernel_paths()),
-                         [](const auto& info) { return std::string(info.param->name); });
+TRAJRT_ON_EVERY_KERNEL_PATH(LinearOp);
 
 }  // namespace
 }  // namespace trajrt::testing

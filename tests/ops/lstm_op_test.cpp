@@ -62,7 +62,10 @@ void check_lstm(const kernels::KernelTable& k, const Case& cs, std::mt19937& rng
   for (size_t r = 0; r < cs.rows; ++r) fhi[r] = static_cast<int>(r % cs.T);
   auto h0 = random_floats(rng, cs.rows * H), c0 = random_floats(rng, cs.rows * H);
   std::vector<float> carry_h = h0, carry_c = c0;
-  if (cs.carried) op.state().carry_h = carry_h.data(), op.state().carry_c = carry_c.data();
+  if (cs.carried) {
+    op.state().carry_h = carry_h.data();
+    op.state().carry_c = carry_c.data();
+  }
   op.run(fhi.data());
 
   Doubles expected, carried_h, carried_c;
@@ -120,8 +123,7 @@ TEST(LstmOpPrepare, RefusesBidirectionalFromFirstHistoryIndex) {
   EXPECT_EQ(s.code(), StatusCode::unsupported) << s;
 }
 
-INSTANTIATE_TEST_SUITE_P(Paths, LstmOp, ::testing::ValuesIn(kernel_paths()),
-                         [](const auto& info) { return std::string(info.param->name); });
+TRAJRT_ON_EVERY_KERNEL_PATH(LstmOp);
 
 }  // namespace
 }  // namespace trajrt::testing

@@ -10,10 +10,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <new>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "trajrt/kernels/kernel_table.h"
@@ -83,18 +85,19 @@ class OpRunner {
     if (!reg || !reg->run) return Status::Unsupported("no run function");
     reg_ = reg;
     rows_ = rows;
+    node_.inputs.clear();
+    for (size_t i = 0; i < in_shapes_.size(); ++i) node_.inputs.push_back(static_cast<int>(i));
+    node_.outputs = {static_cast<int>(in_shapes_.size())};
     OpPlan plan;
     TRAJRT_RETURN_IF_ERROR(reg->prepare(node_, plan));
     run_ = OpRun{};
     run_.op = &node_;
     run_.k = &k;
     for (size_t i = 0; i < in_shapes_.size(); ++i) {
-      node_.inputs.push_back(static_cast<int>(i));
       run_.in_size.push_back(elements(in_shapes_[i]));
       run_.in_shape.push_back(&in_shapes_[i]);
       run_.in.push_back(copy_of(in_data_[i], rows * run_.in_size[i]));
     }
-    node_.outputs = {static_cast<int>(in_shapes_.size())};
     run_.out_size = elements(out_shape_);
     run_.out_shape = &out_shape_;
     run_.out = block(rows * run_.out_size);
@@ -155,6 +158,11 @@ inline std::vector<const kernels::KernelTable*> kernel_paths() {
   const kernels::KernelTable* const* t = kernels::available_kernels(&n);
   return {t, t + n};
 }
+
+// Runs the TEST_Ps of `suite` once per kernel path, named by the path.
+#define TRAJRT_ON_EVERY_KERNEL_PATH(suite)                                                    \
+  INSTANTIATE_TEST_SUITE_P(Paths, suite, ::testing::ValuesIn(::trajrt::testing::kernel_paths()), \
+                           [](const auto& path) { return std::string(path.param->name); })
 
 // Sizes around a path's tile t: below, equal, above and multiples of it.
 inline std::vector<size_t> sizes_around(size_t t) {

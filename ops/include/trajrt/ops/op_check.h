@@ -65,6 +65,8 @@ class OpCheck {
   Status attrs_missing(const char* type) const;
   // Every input has the output's shape (elementwise ops).
   Status expect_same_shape_io() const;
+  // No attrs, no params, n_in_min..n_in_max inputs and one output: the ops without weights.
+  Status expect_weightless(size_t n_in_min, size_t n_in_max) const;
   // One input, one output of its shape, no params, no attrs: Relu, Tanh.
   Status expect_elementwise() const;
   // Input i has shape `expected`; `what` says what it is ("hidden input").
