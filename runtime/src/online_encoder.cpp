@@ -340,8 +340,12 @@ void OnlineEncoder::fill_row(size_t agent, size_t row, const Scene& scene, const
 // Runs the one-step graph on the filled rows and keeps the new LSTM states.
 void OnlineEncoder::run_encoder(AgentRuntime& ar, TypePlan& plan, const OnlineNode* nodes) {
   const size_t rows = plan.rows;
-  for (LstmCarry& c : plan.lstms) ar.encoder.carry_lstm_state(c.op, c.h.data(), c.c.data());
-  for (AttentionMask& am : plan.attention) ar.encoder.mask_attention_keys(am.op, am.present.data());
+  for (LstmCarry& c : plan.lstms) {
+    OpState& st = ar.encoder.op_state(c.op);
+    st.carry_h = c.h.data();
+    st.carry_c = c.c.data();
+  }
+  for (AttentionMask& am : plan.attention) ar.encoder.op_state(am.op).key_mask = am.present.data();
   if (plan.birnn.active()) {  // the Stack is this step's ordered sequence (OnlineBiRnn)
     const size_t stack = plan.birnn.stack_op();
     ar.encoder.run_ops(rows, nullptr, 0, stack);
