@@ -1,4 +1,5 @@
 #include "validate_model.h"
+#include "validate_roles.h"
 
 #include <cmath>
 #include <cstdint>
@@ -756,6 +757,7 @@ Status validate_model(const fb::Model& model, const uint8_t* file_start, size_t 
   TRAJRT_RETURN_IF_ERROR(validate_environment(*model.environment()));
   TRAJRT_RETURN_IF_ERROR(validate_hyperparameters(*model.hyperparameters()));
   if (model.agents()->size() == 0) return corrupt("model has no agent graphs");
+  TRAJRT_RETURN_IF_ERROR(validate_roles(model));
   std::set<std::string> types;
   for (const fb::AgentGraph* agent : *model.agents()) {
     if (!types.insert(agent->node_type()->str()).second) {
