@@ -285,6 +285,7 @@ set_tests_properties(cli.bench_json PROPERTIES FIXTURES_REQUIRED convert_models
 # ---------------------------------------------------------------- embedding
 # The C API against the C++ API; the JSON scene reader.
 trajrt_runtime_gtest(c_api_test runtime/c_api_test.cpp)
+trajrt_runtime_gtest(c_api_promises_test runtime/c_api_promises_test.cpp)
 trajrt_runtime_gtest(json_scene_reader_test data/json_scene_reader_test.cpp)
 target_compile_definitions(json_scene_reader_test PRIVATE TRAJRT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 

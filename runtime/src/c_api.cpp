@@ -12,6 +12,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "exception_status.h"
+#include "trajrt/online_predictor.h"
 #include "trajrt/predictor.h"
 #include "trajrt/version.h"
 
@@ -31,82 +33,305 @@ struct trajrt_model {
   std::shared_ptr<const trajrt::Model> model;
 };
 
+// What the trajrt_*_get_* accessors read, the same for both predictor kinds: the outputs
+// of the last successful predict, or nothing (`valid` false) from the start of each
+// predict until it succeeds, so a rejected call never leaves stale outputs readable.
+struct trajrt_outputs {
+  trajrt::Prediction out;
+  bool valid = false;
+  trajrt::PredictRequest last_request;  // what the outputs hold (only_agents cleared)
+  std::vector<size_t> only_agents;      // capacity max_agents: the request converts into it
+  std::vector<int> condition_size;      // per model agent type
+  std::string last_error;
+};
+
 struct trajrt_predictor {
   std::shared_ptr<const trajrt::Model> model;
   std::unique_ptr<trajrt::Predictor> predictor;
-  trajrt::Prediction out;
-  trajrt::PredictRequest last_request;  // what the outputs hold (only_agents cleared)
+  trajrt_outputs outputs;
   std::vector<trajrt::AgentTrack> tracks;  // capacity max_agents: predict converts into it
-  std::vector<size_t> only_agents;         // capacity max_agents
-  std::vector<int> condition_size;         // per model agent type
-  std::string last_error;
+};
+
+struct trajrt_online_predictor {
+  std::shared_ptr<const trajrt::Model> model;
+  std::unique_ptr<trajrt::OnlinePredictor> online;
+  trajrt_outputs outputs;
+  std::vector<trajrt::FrameAgent> frame;  // capacity max_agents: step converts into it
 };
 
 namespace {
 
+using trajrt::Status;
+
 trajrt_status to_c(trajrt::StatusCode code) { return static_cast<trajrt_status>(static_cast<int>(code)); }
 
-void copy_message(const std::string& message, char* error, size_t error_size) {
-  if (!error || error_size == 0) return;
-  const size_t n = std::min(message.size(), error_size - 1);
-  std::memcpy(error, message.data(), n);
-  error[n] = '\0';
-}
-
-// Runs `body` (returning trajrt::Status), converting exceptions to TRAJRT_INTERNAL.
+// Runs `body` (returning Status); an exception, from the body or from building its
+// message, becomes TRAJRT_INTERNAL (exception_status.h).
 template <typename F>
-trajrt::Status guarded(F&& body) noexcept {
+Status guarded(F&& body) noexcept {
   try {
     return body();
-  } catch (const std::bad_alloc&) {
-    return trajrt::Status::Internal("out of memory");
-  } catch (const std::exception& e) {
-    try {
-      return trajrt::Status::Internal(std::string("unexpected exception: ") + e.what());
-    } catch (...) {
-    }
   } catch (...) {
+    return trajrt::detail::current_exception_status("trajrt C API");
   }
-  return trajrt::Status(trajrt::StatusCode::internal, std::string());
 }
 
-// A call on a predictor: records the message (cleared on success).
-template <typename F>
-trajrt_status on_predictor(trajrt_predictor* p, F&& body) noexcept {
-  if (!p) return TRAJRT_INVALID_ARGUMENT;
-  trajrt::Status s = guarded(body);
-  try {
-    if (s.ok()) p->last_error.clear();
-    else p->last_error = s.message().empty() ? std::string(trajrt::status_code_name(s.code())) : s.message();
-  } catch (...) {
-    p->last_error.clear();  // clear() never allocates
+// Copies the status text into the caller's buffer ("" on success); never throws.
+trajrt_status report(const Status& s, char* error, size_t error_size) noexcept {
+  if (error && error_size > 0) {
+    error[0] = '\0';
+    if (!s.ok()) {
+      const char* text = s.message().empty() ? trajrt::status_code_name(s.code()) : nullptr;
+      std::string full;
+      try {
+        if (!text) full = s.to_string();
+      } catch (...) {  // out of memory for the "code: message" form: the message alone
+      }
+      if (!text) text = full.empty() ? s.message().c_str() : full.c_str();
+      const size_t n = std::min(std::strlen(text), error_size - 1);
+      std::memcpy(error, text, n);
+      error[n] = '\0';
+    }
   }
   return to_c(s.code());
 }
 
-trajrt::Status check_agent(const trajrt_predictor& p, uint32_t a) {
-  if (a >= p.out.num_agents())
-    return trajrt::Status::InvalidArgument("agent " + std::to_string(a) + " out of range: the last predict has " +
-                                           std::to_string(p.out.num_agents()) + " agents");
+// A call on a predictor's outputs: records the message (cleared on success).
+template <typename F>
+trajrt_status on_outputs(trajrt_outputs* o, F&& body) noexcept {
+  if (!o) return TRAJRT_INVALID_ARGUMENT;
+  Status s = guarded(body);
+  try {
+    if (s.ok()) o->last_error.clear();
+    else o->last_error = s.message().empty() ? std::string(trajrt::status_code_name(s.code())) : s.message();
+  } catch (...) {
+    o->last_error.clear();  // clear() never allocates
+  }
+  return to_c(s.code());
+}
+
+trajrt_outputs* outputs_of(trajrt_predictor* p) { return p ? &p->outputs : nullptr; }
+trajrt_outputs* outputs_of(trajrt_online_predictor* p) { return p ? &p->outputs : nullptr; }
+const trajrt_outputs* outputs_of(const trajrt_predictor* p) { return p ? &p->outputs : nullptr; }
+const trajrt_outputs* outputs_of(const trajrt_online_predictor* p) { return p ? &p->outputs : nullptr; }
+
+// The outputs a handle is created with: nothing predicted yet.
+void init_outputs(trajrt_outputs& o, trajrt::Prediction out, const trajrt::Model& model, size_t max_agents) {
+  o.out = std::move(out);
+  o.valid = false;
+  o.only_agents.resize(max_agents);
+  for (const trajrt::AgentModel& agent : model.agents) o.condition_size.push_back(trajrt::condition_size(agent));
+  o.last_error.reserve(256);
+}
+
+// Converts the C request; only_agents is copied into o.only_agents (capacity max_agents).
+Status to_request(const trajrt_predict_request* request, trajrt_outputs& o, trajrt::PredictRequest& r) {
+  if (!request) return {};
+  r.most_likely = request->most_likely != 0;
+  r.all_modes = request->all_modes != 0;
+  r.most_likely_distribution = request->most_likely_distribution != 0;
+  r.full_distribution = request->full_distribution != 0;
+  r.num_samples = request->num_samples;
+  r.seed = request->seed;
+  r.keep_condition = request->keep_condition != 0;
+  if (request->num_only_agents > 0) {
+    if (!request->only_agents) return Status::InvalidArgument("trajrt_predict: request.only_agents is NULL");
+    if (request->num_only_agents > o.only_agents.size())
+      return Status::CapacityExceeded("request.only_agents lists " + std::to_string(request->num_only_agents) +
+                                      " agents, more than max_agents");
+    for (uint32_t i = 0; i < request->num_only_agents; ++i) o.only_agents[i] = request->only_agents[i];
+    r.only_agents = o.only_agents.data();
+    r.num_only_agents = request->num_only_agents;
+  }
   return {};
 }
 
-trajrt::Status check_capacity(size_t capacity, size_t needed, const char* what) {
+// A predict on either kind: the previous outputs are invalid from here until `run`
+// (converting the inputs, then predicting into o.out) succeeds.
+template <typename Run>
+Status predict_into(trajrt_outputs& o, const trajrt_predict_request* request, Run&& run) {
+  o.valid = false;
+  o.last_request = trajrt::PredictRequest{};
+  trajrt::PredictRequest r;
+  TRAJRT_RETURN_IF_ERROR(to_request(request, o, r));
+  TRAJRT_RETURN_IF_ERROR(run(r));
+  r.only_agents = nullptr;
+  r.num_only_agents = 0;
+  o.last_request = r;
+  o.valid = true;
+  return {};
+}
+
+Status check_agent(const trajrt_outputs& o, uint32_t a) {
+  if (!o.valid)
+    return Status::InvalidArgument("no outputs: the last predict on this predictor failed, or there was none");
+  if (a >= o.out.num_agents())
+    return Status::InvalidArgument("agent " + std::to_string(a) + " out of range: the last predict has " +
+                                   std::to_string(o.out.num_agents()) + " agents");
+  return {};
+}
+
+Status check_capacity(size_t capacity, size_t needed, const char* what) {
   if (capacity < needed)
-    return trajrt::Status::InvalidArgument(std::string(what) + ": the buffer holds " + std::to_string(capacity) +
-                                           " elements, " + std::to_string(needed) + " needed");
+    return Status::InvalidArgument(std::string(what) + ": the buffer holds " + std::to_string(capacity) +
+                                   " elements, " + std::to_string(needed) + " needed");
   return {};
 }
 
-trajrt::Status check_requested(bool requested, const char* what, const char* flag) {
-  if (!requested)
-    return trajrt::Status::InvalidArgument(std::string(what) + ": the last predict did not request it (" + flag + ")");
+Status check_requested(bool requested, const char* what, const char* flag) {
+  if (!requested) return Status::InvalidArgument(std::string(what) + ": the last predict did not request it (" + flag + ")");
+  return {};
+}
+
+Status check_mode(const trajrt_outputs& o, int32_t k) {
+  if (k < 0 || k >= o.out.num_modes())
+    return Status::InvalidArgument("mode " + std::to_string(k) + " out of range (K^N = " +
+                                   std::to_string(o.out.num_modes()) + " joint modes)");
   return {};
 }
 
 template <typename T, typename U>
 void copy_out(T* out, const U* src, size_t n) {
   std::memcpy(static_cast<void*>(out), static_cast<const void*>(src), n * sizeof(T));
+}
+
+// ------------------------------------------------ accessors, shared by both handles
+
+uint32_t num_agents(const trajrt_outputs* o) { return o && o->valid ? static_cast<uint32_t>(o->out.num_agents()) : 0; }
+int32_t num_samples(const trajrt_outputs* o) { return o && o->valid ? o->out.num_samples() : 0; }
+
+trajrt_status get_agent_info(trajrt_outputs* o, uint32_t a, trajrt_agent_info* out) {
+  return on_outputs(o, [&]() -> Status {
+    TRAJRT_RETURN_IF_ERROR(check_agent(*o, a));
+    if (!out) return Status::InvalidArgument("agent_info: out is NULL");
+    const trajrt::AgentPrediction& info = o->out.agent(a);
+    out->scene_index = static_cast<uint32_t>(info.scene_index);
+    out->agent_type = info.agent_type;
+    out->most_likely_z = info.most_likely_z;
+    out->full_distribution_in_position_space = o->out.full_distribution_in_position_space(a) ? 1 : 0;
+    return {};
+  });
+}
+
+trajrt_status get_pz(trajrt_outputs* o, uint32_t a, float* out, size_t capacity) {
+  return on_outputs(o, [&]() -> Status {
+    TRAJRT_RETURN_IF_ERROR(check_agent(*o, a));
+    const size_t n = static_cast<size_t>(o->out.num_modes());
+    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "pz"));
+    copy_out(out, o->out.pz(a), n);
+    return {};
+  });
+}
+
+trajrt_status get_latent_pz(trajrt_outputs* o, uint32_t a, float* out, size_t capacity) {
+  return on_outputs(o, [&]() -> Status {
+    TRAJRT_RETURN_IF_ERROR(check_agent(*o, a));
+    const size_t n = static_cast<size_t>(o->out.latent_n() * o->out.latent_k());
+    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "latent_pz"));
+    copy_out(out, o->out.latent_pz(a), n);
+    return {};
+  });
+}
+
+// A path or per-step output of `per_step` elements per step: the checks every one shares.
+Status check_path(const trajrt_outputs& o, uint32_t a, bool requested, const char* what, const char* flag,
+                  size_t capacity, size_t per_step) {
+  TRAJRT_RETURN_IF_ERROR(check_agent(o, a));
+  TRAJRT_RETURN_IF_ERROR(check_requested(requested, what, flag));
+  return check_capacity(capacity, static_cast<size_t>(o.out.horizon()) * per_step, what);
+}
+
+trajrt_status get_most_likely(trajrt_outputs* o, uint32_t a, float* out, size_t capacity) {
+  return on_outputs(o, [&]() -> Status {
+    TRAJRT_RETURN_IF_ERROR(check_path(*o, a, o->last_request.most_likely, "most_likely", "most_likely",
+                                      out ? capacity : 0, 2));
+    copy_out(out, o->out.most_likely(a), static_cast<size_t>(o->out.horizon()) * 2);
+    return {};
+  });
+}
+
+trajrt_status get_mode(trajrt_outputs* o, uint32_t a, int32_t k, float* out, size_t capacity) {
+  return on_outputs(o, [&]() -> Status {
+    TRAJRT_RETURN_IF_ERROR(check_path(*o, a, o->last_request.all_modes, "mode", "all_modes", out ? capacity : 0, 2));
+    TRAJRT_RETURN_IF_ERROR(check_mode(*o, k));
+    copy_out(out, o->out.mode(a, k), static_cast<size_t>(o->out.horizon()) * 2);
+    return {};
+  });
+}
+
+trajrt_status get_sample(trajrt_outputs* o, uint32_t a, int32_t s, float* out, size_t capacity) {
+  return on_outputs(o, [&]() -> Status {
+    TRAJRT_RETURN_IF_ERROR(check_agent(*o, a));
+    if (s < 0 || s >= o->out.num_samples())
+      return Status::InvalidArgument("sample " + std::to_string(s) + " out of range: the last predict drew " +
+                                     std::to_string(o->out.num_samples()));
+    TRAJRT_RETURN_IF_ERROR(check_path(*o, a, true, "sample", "num_samples", out ? capacity : 0, 2));
+    copy_out(out, o->out.sample(a, s), static_cast<size_t>(o->out.horizon()) * 2);
+    return {};
+  });
+}
+
+trajrt_status get_most_likely_distribution(trajrt_outputs* o, uint32_t a, trajrt_gaussian2* out, size_t capacity) {
+  return on_outputs(o, [&]() -> Status {
+    TRAJRT_RETURN_IF_ERROR(check_path(*o, a, o->last_request.most_likely_distribution, "most_likely_distribution",
+                                      "most_likely_distribution", out ? capacity : 0, 1));
+    copy_out(out, o->out.most_likely_distribution(a), static_cast<size_t>(o->out.horizon()));
+    return {};
+  });
+}
+
+trajrt_status get_most_likely_controls(trajrt_outputs* o, uint32_t a, trajrt_control_gaussian* out, size_t capacity) {
+  return on_outputs(o, [&]() -> Status {
+    TRAJRT_RETURN_IF_ERROR(check_path(*o, a, o->last_request.most_likely_distribution, "most_likely_controls",
+                                      "most_likely_distribution", out ? capacity : 0, 1));
+    copy_out(out, o->out.most_likely_controls(a), static_cast<size_t>(o->out.horizon()));
+    return {};
+  });
+}
+
+trajrt_status get_mode_controls(trajrt_outputs* o, uint32_t a, int32_t k, trajrt_control_gaussian* out,
+                                size_t capacity) {
+  return on_outputs(o, [&]() -> Status {
+    TRAJRT_RETURN_IF_ERROR(check_path(*o, a, o->last_request.all_modes, "mode_controls", "all_modes",
+                                      out ? capacity : 0, 1));
+    TRAJRT_RETURN_IF_ERROR(check_mode(*o, k));
+    copy_out(out, o->out.mode_controls(a, k), static_cast<size_t>(o->out.horizon()));
+    return {};
+  });
+}
+
+trajrt_status get_full_distribution(trajrt_outputs* o, uint32_t a, int32_t step, trajrt_mixture_component* out,
+                                    size_t capacity) {
+  return on_outputs(o, [&]() -> Status {
+    TRAJRT_RETURN_IF_ERROR(check_agent(*o, a));
+    TRAJRT_RETURN_IF_ERROR(check_requested(o->last_request.full_distribution, "full_distribution", "full_distribution"));
+    if (step < 0 || step >= o->out.horizon())
+      return Status::InvalidArgument("step " + std::to_string(step) + " out of range (PH = " +
+                                     std::to_string(o->out.horizon()) + ")");
+    const size_t n = static_cast<size_t>(o->out.num_modes());
+    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "full_distribution"));
+    copy_out(out, o->out.full_distribution(a, step), n);
+    return {};
+  });
+}
+
+int32_t condition_size(const trajrt_outputs* o, uint32_t a) {
+  if (!o || !o->valid || a >= o->out.num_agents()) return -1;
+  const int type = o->out.agent(a).agent_type;
+  if (type < 0 || static_cast<size_t>(type) >= o->condition_size.size()) return -1;
+  return o->condition_size[static_cast<size_t>(type)];
+}
+
+trajrt_status get_condition(trajrt_outputs* o, uint32_t a, float* out, size_t capacity) {
+  return on_outputs(o, [&]() -> Status {
+    TRAJRT_RETURN_IF_ERROR(check_agent(*o, a));
+    TRAJRT_RETURN_IF_ERROR(check_requested(o->last_request.keep_condition, "condition", "keep_condition"));
+    const int32_t size = condition_size(o, a);
+    if (size < 0) return Status::Internal("condition size unknown for this agent's type");
+    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, static_cast<size_t>(size), "condition"));
+    copy_out(out, o->out.condition(a), static_cast<size_t>(size));
+    return {};
+  });
 }
 
 }  // namespace
@@ -133,8 +358,7 @@ trajrt_status trajrt_model_load(const char* path, trajrt_model** out, char* erro
     *out = new trajrt_model{std::move(model).value()};
     return {};
   });
-  copy_message(s.ok() ? std::string() : s.to_string(), error, error_size);
-  return to_c(s.code());
+  return report(s, error, error_size);
 }
 
 void trajrt_model_destroy(trajrt_model* model) { delete model; }
@@ -197,23 +421,17 @@ trajrt_status trajrt_predictor_create(const trajrt_model* model, const trajrt_pr
     auto p = std::make_unique<trajrt_predictor>();
     p->model = model->model;
     p->predictor = std::move(predictor).value();
-    p->out = p->predictor->make_prediction();
-    p->last_request.most_likely = false;  // nothing predicted yet
+    init_outputs(p->outputs, p->predictor->make_prediction(), *p->model, po.max_agents);
     p->tracks.resize(po.max_agents);
-    p->only_agents.resize(po.max_agents);
-    for (const trajrt::AgentModel& agent : p->model->agents)
-      p->condition_size.push_back(trajrt::condition_size(agent));
-    p->last_error.reserve(256);
     *out = p.release();
     return {};
   });
-  copy_message(s.ok() ? std::string() : s.to_string(), error, error_size);
-  return to_c(s.code());
+  return report(s, error, error_size);
 }
 
 void trajrt_predictor_destroy(trajrt_predictor* predictor) { delete predictor; }
 
-const char* trajrt_predictor_last_error(const trajrt_predictor* p) { return p ? p->last_error.c_str() : ""; }
+const char* trajrt_predictor_last_error(const trajrt_predictor* p) { return p ? p->outputs.last_error.c_str() : ""; }
 
 const char* trajrt_predictor_kernel_path(const trajrt_predictor* p) {
   return p ? p->predictor->kernel_path() : "";
@@ -240,231 +458,228 @@ trajrt_predict_request trajrt_predict_request_default(void) {
 
 trajrt_status trajrt_predict(trajrt_predictor* p, const trajrt_scene* scene, int32_t t,
                              const trajrt_predict_request* request) {
-  return on_predictor(p, [&]() -> trajrt::Status {
-    p->last_request = trajrt::PredictRequest{};
-    p->last_request.most_likely = false;
-    if (!scene) return trajrt::Status::InvalidArgument("trajrt_predict: scene is NULL");
-    if (scene->num_agents > 0 && !scene->agents)
-      return trajrt::Status::InvalidArgument("trajrt_predict: scene.agents is NULL");
-    if (scene->num_agents > p->tracks.size())
-      return trajrt::Status::CapacityExceeded("scene has " + std::to_string(scene->num_agents) +
-                                              " agents, the predictor's max_agents is " +
-                                              std::to_string(p->tracks.size()));
-    for (uint32_t i = 0; i < scene->num_agents; ++i) {
-      const trajrt_agent_track& a = scene->agents[i];
-      if (!a.id || !a.type)
-        return trajrt::Status::InvalidArgument("agent " + std::to_string(i) + ": id or type is NULL");
-      if (a.num_steps > 0 && !a.states)
-        return trajrt::Status::InvalidArgument("agent " + std::to_string(i) + " ('" + a.id + "'): states is NULL");
-      trajrt::AgentTrack& track = p->tracks[i];
-      track.id = a.id;
-      track.type = a.type;
-      track.first_timestep = a.first_timestep;
-      track.num_steps = a.num_steps;
-      track.states = a.states;
-      track.state_dim = a.state_dim;
-      track.is_robot = a.is_robot != 0;
-    }
-    trajrt::SceneMap map;
-    trajrt::Scene s;
-    s.dt = scene->dt;
-    s.agents = p->tracks.data();
-    s.num_agents = scene->num_agents;
-    if (scene->map) {
-      map.data = scene->map->data;
-      map.channels = scene->map->channels;
-      map.size_x = scene->map->size_x;
-      map.size_y = scene->map->size_y;
-      std::memcpy(map.homography, scene->map->homography, sizeof map.homography);
-      if (!map.data) return trajrt::Status::InvalidArgument("trajrt_predict: scene.map.data is NULL");
-      s.map = &map;
-    }
-    trajrt::PredictRequest r;
-    if (request) {
-      r.most_likely = request->most_likely != 0;
-      r.all_modes = request->all_modes != 0;
-      r.most_likely_distribution = request->most_likely_distribution != 0;
-      r.full_distribution = request->full_distribution != 0;
-      r.num_samples = request->num_samples;
-      r.seed = request->seed;
-      r.keep_condition = request->keep_condition != 0;
-      if (request->num_only_agents > 0) {
-        if (!request->only_agents)
-          return trajrt::Status::InvalidArgument("trajrt_predict: request.only_agents is NULL");
-        if (request->num_only_agents > p->only_agents.size())
-          return trajrt::Status::CapacityExceeded("request.only_agents lists " +
-                                                  std::to_string(request->num_only_agents) +
-                                                  " agents, more than max_agents");
-        for (uint32_t i = 0; i < request->num_only_agents; ++i) p->only_agents[i] = request->only_agents[i];
-        r.only_agents = p->only_agents.data();
-        r.num_only_agents = request->num_only_agents;
+  return on_outputs(outputs_of(p), [&]() -> Status {
+    return predict_into(p->outputs, request, [&](const trajrt::PredictRequest& r) -> Status {
+      if (!scene) return Status::InvalidArgument("trajrt_predict: scene is NULL");
+      if (scene->num_agents > 0 && !scene->agents) return Status::InvalidArgument("trajrt_predict: scene.agents is NULL");
+      if (scene->num_agents > p->tracks.size())
+        return Status::CapacityExceeded("scene has " + std::to_string(scene->num_agents) +
+                                        " agents, the predictor's max_agents is " + std::to_string(p->tracks.size()));
+      for (uint32_t i = 0; i < scene->num_agents; ++i) {
+        const trajrt_agent_track& a = scene->agents[i];
+        if (!a.id || !a.type) return Status::InvalidArgument("agent " + std::to_string(i) + ": id or type is NULL");
+        if (a.num_steps > 0 && !a.states)
+          return Status::InvalidArgument("agent " + std::to_string(i) + " ('" + a.id + "'): states is NULL");
+        p->tracks[i] = {a.id, a.type, a.first_timestep, a.num_steps, a.states, a.state_dim, a.is_robot != 0};
       }
-    }
-    TRAJRT_RETURN_IF_ERROR(p->predictor->predict(s, t, r, p->out));
-    r.only_agents = nullptr;
-    r.num_only_agents = 0;
-    p->last_request = r;
-    return {};
+      trajrt::SceneMap map;
+      trajrt::Scene s;
+      s.dt = scene->dt;
+      s.agents = p->tracks.data();
+      s.num_agents = scene->num_agents;
+      if (scene->map) {
+        if (!scene->map->data) return Status::InvalidArgument("trajrt_predict: scene.map.data is NULL");
+        map.data = scene->map->data;
+        map.channels = scene->map->channels;
+        map.size_x = scene->map->size_x;
+        map.size_y = scene->map->size_y;
+        std::memcpy(map.homography, scene->map->homography, sizeof map.homography);
+        s.map = &map;
+      }
+      return p->predictor->predict(s, t, r, p->outputs.out);
+    });
   });
 }
 
 // ----------------------------------------------------------------- outputs
 
-uint32_t trajrt_predictor_num_agents(const trajrt_predictor* p) {
-  return p ? static_cast<uint32_t>(p->out.num_agents()) : 0;
-}
-int32_t trajrt_predictor_horizon(const trajrt_predictor* p) { return p ? p->out.horizon() : 0; }
-int32_t trajrt_predictor_latent_k(const trajrt_predictor* p) { return p ? p->out.latent_k() : 0; }
-int32_t trajrt_predictor_latent_n(const trajrt_predictor* p) { return p ? p->out.latent_n() : 0; }
-int32_t trajrt_predictor_num_modes(const trajrt_predictor* p) { return p ? p->out.num_modes() : 0; }
-int32_t trajrt_predictor_num_samples(const trajrt_predictor* p) { return p ? p->out.num_samples() : 0; }
+uint32_t trajrt_predictor_num_agents(const trajrt_predictor* p) { return num_agents(outputs_of(p)); }
+int32_t trajrt_predictor_horizon(const trajrt_predictor* p) { return p ? p->outputs.out.horizon() : 0; }
+int32_t trajrt_predictor_latent_k(const trajrt_predictor* p) { return p ? p->outputs.out.latent_k() : 0; }
+int32_t trajrt_predictor_latent_n(const trajrt_predictor* p) { return p ? p->outputs.out.latent_n() : 0; }
+int32_t trajrt_predictor_num_modes(const trajrt_predictor* p) { return p ? p->outputs.out.num_modes() : 0; }
+int32_t trajrt_predictor_num_samples(const trajrt_predictor* p) { return num_samples(outputs_of(p)); }
 
 trajrt_status trajrt_predictor_get_agent_info(trajrt_predictor* p, uint32_t a, trajrt_agent_info* out) {
-  return on_predictor(p, [&]() -> trajrt::Status {
-    TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
-    if (!out) return trajrt::Status::InvalidArgument("agent_info: out is NULL");
-    const trajrt::AgentPrediction& info = p->out.agent(a);
-    out->scene_index = static_cast<uint32_t>(info.scene_index);
-    out->agent_type = info.agent_type;
-    out->most_likely_z = info.most_likely_z;
-    out->full_distribution_in_position_space = p->out.full_distribution_in_position_space(a) ? 1 : 0;
-    return {};
-  });
+  return get_agent_info(outputs_of(p), a, out);
 }
-
 trajrt_status trajrt_predictor_get_pz(trajrt_predictor* p, uint32_t a, float* out, size_t capacity) {
-  return on_predictor(p, [&]() -> trajrt::Status {
-    TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
-    const size_t n = static_cast<size_t>(p->out.num_modes());
-    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "pz"));
-    copy_out(out, p->out.pz(a), n);
-    return {};
-  });
+  return get_pz(outputs_of(p), a, out, capacity);
 }
-
 trajrt_status trajrt_predictor_get_latent_pz(trajrt_predictor* p, uint32_t a, float* out, size_t capacity) {
-  return on_predictor(p, [&]() -> trajrt::Status {
-    TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
-    const size_t n = static_cast<size_t>(p->out.latent_n() * p->out.latent_k());
-    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "latent_pz"));
-    copy_out(out, p->out.latent_pz(a), n);
-    return {};
-  });
+  return get_latent_pz(outputs_of(p), a, out, capacity);
 }
-
 trajrt_status trajrt_predictor_get_most_likely(trajrt_predictor* p, uint32_t a, float* out, size_t capacity) {
-  return on_predictor(p, [&]() -> trajrt::Status {
-    TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
-    TRAJRT_RETURN_IF_ERROR(check_requested(p->last_request.most_likely, "most_likely", "most_likely"));
-    const size_t n = static_cast<size_t>(p->out.horizon()) * 2;
-    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "most_likely"));
-    copy_out(out, p->out.most_likely(a), n);
-    return {};
-  });
+  return get_most_likely(outputs_of(p), a, out, capacity);
 }
-
 trajrt_status trajrt_predictor_get_mode(trajrt_predictor* p, uint32_t a, int32_t k, float* out, size_t capacity) {
-  return on_predictor(p, [&]() -> trajrt::Status {
-    TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
-    TRAJRT_RETURN_IF_ERROR(check_requested(p->last_request.all_modes, "mode", "all_modes"));
-    if (k < 0 || k >= p->out.num_modes())
-      return trajrt::Status::InvalidArgument("mode " + std::to_string(k) + " out of range (K = " +
-                                             std::to_string(p->out.num_modes()) + ")");
-    const size_t n = static_cast<size_t>(p->out.horizon()) * 2;
-    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "mode"));
-    copy_out(out, p->out.mode(a, k), n);
-    return {};
-  });
+  return get_mode(outputs_of(p), a, k, out, capacity);
 }
-
 trajrt_status trajrt_predictor_get_sample(trajrt_predictor* p, uint32_t a, int32_t s, float* out, size_t capacity) {
-  return on_predictor(p, [&]() -> trajrt::Status {
-    TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
-    if (s < 0 || s >= p->out.num_samples())
-      return trajrt::Status::InvalidArgument("sample " + std::to_string(s) + " out of range: the last predict drew " +
-                                             std::to_string(p->out.num_samples()));
-    const size_t n = static_cast<size_t>(p->out.horizon()) * 2;
-    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "sample"));
-    copy_out(out, p->out.sample(a, s), n);
-    return {};
-  });
+  return get_sample(outputs_of(p), a, s, out, capacity);
 }
-
 trajrt_status trajrt_predictor_get_most_likely_distribution(trajrt_predictor* p, uint32_t a, trajrt_gaussian2* out,
                                                             size_t capacity) {
-  return on_predictor(p, [&]() -> trajrt::Status {
-    TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
-    TRAJRT_RETURN_IF_ERROR(check_requested(p->last_request.most_likely_distribution, "most_likely_distribution",
-                                           "most_likely_distribution"));
-    const size_t n = static_cast<size_t>(p->out.horizon());
-    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "most_likely_distribution"));
-    copy_out(out, p->out.most_likely_distribution(a), n);
-    return {};
-  });
+  return get_most_likely_distribution(outputs_of(p), a, out, capacity);
 }
-
 trajrt_status trajrt_predictor_get_most_likely_controls(trajrt_predictor* p, uint32_t a,
                                                         trajrt_control_gaussian* out, size_t capacity) {
-  return on_predictor(p, [&]() -> trajrt::Status {
-    TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
-    TRAJRT_RETURN_IF_ERROR(check_requested(p->last_request.most_likely_distribution, "most_likely_controls",
-                                           "most_likely_distribution"));
-    const size_t n = static_cast<size_t>(p->out.horizon());
-    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "most_likely_controls"));
-    copy_out(out, p->out.most_likely_controls(a), n);
-    return {};
-  });
+  return get_most_likely_controls(outputs_of(p), a, out, capacity);
 }
-
 trajrt_status trajrt_predictor_get_mode_controls(trajrt_predictor* p, uint32_t a, int32_t k,
                                                  trajrt_control_gaussian* out, size_t capacity) {
-  return on_predictor(p, [&]() -> trajrt::Status {
-    TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
-    TRAJRT_RETURN_IF_ERROR(check_requested(p->last_request.all_modes, "mode_controls", "all_modes"));
-    if (k < 0 || k >= p->out.num_modes())
-      return trajrt::Status::InvalidArgument("mode " + std::to_string(k) + " out of range (K = " +
-                                             std::to_string(p->out.num_modes()) + ")");
-    const size_t n = static_cast<size_t>(p->out.horizon());
-    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "mode_controls"));
-    copy_out(out, p->out.mode_controls(a, k), n);
-    return {};
-  });
+  return get_mode_controls(outputs_of(p), a, k, out, capacity);
 }
-
 trajrt_status trajrt_predictor_get_full_distribution(trajrt_predictor* p, uint32_t a, int32_t step,
                                                      trajrt_mixture_component* out, size_t capacity) {
-  return on_predictor(p, [&]() -> trajrt::Status {
-    TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
-    TRAJRT_RETURN_IF_ERROR(check_requested(p->last_request.full_distribution, "full_distribution",
-                                           "full_distribution"));
-    if (step < 0 || step >= p->out.horizon())
-      return trajrt::Status::InvalidArgument("step " + std::to_string(step) + " out of range (PH = " +
-                                             std::to_string(p->out.horizon()) + ")");
-    const size_t n = static_cast<size_t>(p->out.num_modes());
-    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "full_distribution"));
-    copy_out(out, p->out.full_distribution(a, step), n);
-    return {};
-  });
+  return get_full_distribution(outputs_of(p), a, step, out, capacity);
 }
-
 int32_t trajrt_predictor_condition_size(const trajrt_predictor* p, uint32_t a) {
-  if (!p || a >= p->out.num_agents()) return -1;
-  const int type = p->out.agent(a).agent_type;
-  if (type < 0 || static_cast<size_t>(type) >= p->condition_size.size()) return -1;
-  return p->condition_size[static_cast<size_t>(type)];
+  return condition_size(outputs_of(p), a);
+}
+trajrt_status trajrt_predictor_get_condition(trajrt_predictor* p, uint32_t a, float* out, size_t capacity) {
+  return get_condition(outputs_of(p), a, out, capacity);
 }
 
-trajrt_status trajrt_predictor_get_condition(trajrt_predictor* p, uint32_t a, float* out, size_t capacity) {
-  return on_predictor(p, [&]() -> trajrt::Status {
-    TRAJRT_RETURN_IF_ERROR(check_agent(*p, a));
-    TRAJRT_RETURN_IF_ERROR(check_requested(p->last_request.keep_condition, "condition", "keep_condition"));
-    const int32_t size = trajrt_predictor_condition_size(p, a);
-    if (size < 0) return trajrt::Status::Internal("condition size unknown for this agent's type");
-    const size_t n = static_cast<size_t>(size);
-    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "condition"));
-    copy_out(out, p->out.condition(a), n);
+// -------------------------------------------------------- online predictor
+
+trajrt_online_options trajrt_online_options_default(void) {
+  const trajrt::OnlineOptions d;
+  trajrt_online_options o;
+  o.incremental = d.encoder == trajrt::OnlineEncoder::incremental ? 1 : 0;
+  o.max_agents = static_cast<uint32_t>(d.max_agents);
+  o.max_neighbors = static_cast<uint32_t>(d.max_neighbors);
+  o.max_samples = d.max_samples;
+  o.threads = d.threads;
+  o.decoder_tile_rows = static_cast<uint32_t>(d.decoder_tile_rows);
+  o.max_id_length = static_cast<uint32_t>(d.max_id_length);
+  o.kernel_path = d.kernel_path;
+  return o;
+}
+
+trajrt_status trajrt_online_predictor_create(const trajrt_model* model, const trajrt_online_options* options,
+                                             trajrt_online_predictor** out, char* error, size_t error_size) {
+  if (out) *out = nullptr;
+  const Status s = guarded([&]() -> Status {
+    if (!model) return Status::InvalidArgument("trajrt_online_predictor_create: model is NULL");
+    if (!out) return Status::InvalidArgument("trajrt_online_predictor_create: out is NULL");
+    const trajrt_online_options o = options ? *options : trajrt_online_options_default();
+    trajrt::OnlineOptions oo;
+    oo.encoder = o.incremental ? trajrt::OnlineEncoder::incremental : trajrt::OnlineEncoder::window;
+    oo.max_agents = o.max_agents;
+    oo.max_neighbors = o.max_neighbors;
+    oo.max_samples = o.max_samples;
+    oo.threads = o.threads;
+    oo.decoder_tile_rows = o.decoder_tile_rows;
+    oo.max_id_length = o.max_id_length;
+    oo.kernel_path = o.kernel_path;
+    auto online = trajrt::OnlinePredictor::create(model->model, oo);
+    if (!online.ok()) return online.status();
+    auto p = std::make_unique<trajrt_online_predictor>();
+    p->model = model->model;
+    p->online = std::move(online).value();
+    init_outputs(p->outputs, p->online->make_prediction(), *p->model, oo.max_agents);
+    p->frame.resize(oo.max_agents);
+    *out = p.release();
     return {};
   });
+  return report(s, error, error_size);
+}
+
+void trajrt_online_predictor_destroy(trajrt_online_predictor* p) { delete p; }
+
+const char* trajrt_online_predictor_last_error(const trajrt_online_predictor* p) {
+  return p ? p->outputs.last_error.c_str() : "";
+}
+
+trajrt_status trajrt_online_predictor_step(trajrt_online_predictor* p, int32_t t, const trajrt_frame_agent* agents,
+                                           uint32_t num_agents) {
+  return on_outputs(outputs_of(p), [&]() -> Status {
+    if (num_agents > 0 && !agents) return Status::InvalidArgument("trajrt_online_predictor_step: agents is NULL");
+    if (num_agents > p->frame.size())
+      return Status::CapacityExceeded("the frame has " + std::to_string(num_agents) +
+                                      " agents, the online predictor's max_agents is " + std::to_string(p->frame.size()));
+    for (uint32_t i = 0; i < num_agents; ++i) {
+      const trajrt_frame_agent& a = agents[i];
+      if (!a.id || !a.type) return Status::InvalidArgument("frame agent " + std::to_string(i) + ": id or type is NULL");
+      p->frame[i] = {a.id, a.type, a.state, a.state_dim, a.x, a.y, a.heading, a.is_robot != 0};
+    }
+    return p->online->step(t, trajrt::Frame{p->frame.data(), num_agents});
+  });
+}
+
+trajrt_status trajrt_online_predictor_predict(trajrt_online_predictor* p, const trajrt_predict_request* request) {
+  return on_outputs(outputs_of(p), [&]() -> Status {
+    return predict_into(p->outputs, request,
+                        [&](const trajrt::PredictRequest& r) { return p->online->predict(r, p->outputs.out); });
+  });
+}
+
+trajrt_status trajrt_online_predictor_get_agent_id(trajrt_online_predictor* p, uint32_t a, char* out,
+                                                   size_t capacity) {
+  return on_outputs(outputs_of(p), [&]() -> Status {
+    TRAJRT_RETURN_IF_ERROR(check_agent(p->outputs, a));
+    const std::string_view id = p->online->agent_id(p->outputs.out.agent(a).scene_index);
+    TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, id.size() + 1, "agent_id"));
+    std::memcpy(out, id.data(), id.size());
+    out[id.size()] = '\0';
+    return {};
+  });
+}
+
+uint32_t trajrt_online_predictor_num_agents(const trajrt_online_predictor* p) { return num_agents(outputs_of(p)); }
+int32_t trajrt_online_predictor_horizon(const trajrt_online_predictor* p) { return p ? p->outputs.out.horizon() : 0; }
+int32_t trajrt_online_predictor_latent_k(const trajrt_online_predictor* p) { return p ? p->outputs.out.latent_k() : 0; }
+int32_t trajrt_online_predictor_latent_n(const trajrt_online_predictor* p) { return p ? p->outputs.out.latent_n() : 0; }
+int32_t trajrt_online_predictor_num_modes(const trajrt_online_predictor* p) {
+  return p ? p->outputs.out.num_modes() : 0;
+}
+int32_t trajrt_online_predictor_num_samples(const trajrt_online_predictor* p) { return num_samples(outputs_of(p)); }
+
+trajrt_status trajrt_online_predictor_get_agent_info(trajrt_online_predictor* p, uint32_t a, trajrt_agent_info* out) {
+  return get_agent_info(outputs_of(p), a, out);
+}
+trajrt_status trajrt_online_predictor_get_pz(trajrt_online_predictor* p, uint32_t a, float* out, size_t capacity) {
+  return get_pz(outputs_of(p), a, out, capacity);
+}
+trajrt_status trajrt_online_predictor_get_latent_pz(trajrt_online_predictor* p, uint32_t a, float* out,
+                                                    size_t capacity) {
+  return get_latent_pz(outputs_of(p), a, out, capacity);
+}
+trajrt_status trajrt_online_predictor_get_most_likely(trajrt_online_predictor* p, uint32_t a, float* out,
+                                                      size_t capacity) {
+  return get_most_likely(outputs_of(p), a, out, capacity);
+}
+trajrt_status trajrt_online_predictor_get_mode(trajrt_online_predictor* p, uint32_t a, int32_t k, float* out,
+                                               size_t capacity) {
+  return get_mode(outputs_of(p), a, k, out, capacity);
+}
+trajrt_status trajrt_online_predictor_get_sample(trajrt_online_predictor* p, uint32_t a, int32_t s, float* out,
+                                                 size_t capacity) {
+  return get_sample(outputs_of(p), a, s, out, capacity);
+}
+trajrt_status trajrt_online_predictor_get_most_likely_distribution(trajrt_online_predictor* p, uint32_t a,
+                                                                   trajrt_gaussian2* out, size_t capacity) {
+  return get_most_likely_distribution(outputs_of(p), a, out, capacity);
+}
+trajrt_status trajrt_online_predictor_get_most_likely_controls(trajrt_online_predictor* p, uint32_t a,
+                                                               trajrt_control_gaussian* out, size_t capacity) {
+  return get_most_likely_controls(outputs_of(p), a, out, capacity);
+}
+trajrt_status trajrt_online_predictor_get_mode_controls(trajrt_online_predictor* p, uint32_t a, int32_t k,
+                                                        trajrt_control_gaussian* out, size_t capacity) {
+  return get_mode_controls(outputs_of(p), a, k, out, capacity);
+}
+trajrt_status trajrt_online_predictor_get_full_distribution(trajrt_online_predictor* p, uint32_t a, int32_t step,
+                                                            trajrt_mixture_component* out, size_t capacity) {
+  return get_full_distribution(outputs_of(p), a, step, out, capacity);
+}
+int32_t trajrt_online_predictor_condition_size(const trajrt_online_predictor* p, uint32_t a) {
+  return condition_size(outputs_of(p), a);
+}
+trajrt_status trajrt_online_predictor_get_condition(trajrt_online_predictor* p, uint32_t a, float* out,
+                                                    size_t capacity) {
+  return get_condition(outputs_of(p), a, out, capacity);
 }
 
 }  // extern "C"

@@ -9,6 +9,7 @@
 #include <limits>
 #include <string>
 
+#include "exception_status.h"
 #include "online_encoder.h"
 #include "prediction_access.h"
 #include "trajrt/scene_inputs.h"
@@ -196,11 +197,12 @@ OnlinePredictor::OnlinePredictor(std::shared_ptr<const Model> model, const Onlin
 OnlinePredictor::~OnlinePredictor() = default;
 
 Result<std::unique_ptr<OnlinePredictor>> OnlinePredictor::create(std::shared_ptr<const Model> model,
-                                                                 const OnlineOptions& options) {
-  std::unique_ptr<OnlinePredictor> p(new (std::nothrow) OnlinePredictor(std::move(model), options));
-  if (!p) return Status::Internal("out of memory");
+                                                                 const OnlineOptions& options) try {
+  auto p = std::make_unique<OnlinePredictor>(std::move(model), options);
   if (!p->status().ok()) return p->status();
   return p;
+} catch (...) {  // an allocation or a decoder thread that fails is a Status (exception_status.h)
+  return detail::current_exception_status("OnlinePredictor::create");
 }
 
 const Status& OnlinePredictor::status() const { return impl_->status; }

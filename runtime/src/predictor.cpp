@@ -9,6 +9,7 @@
 #include <string>
 
 #include "agent_runtime.h"
+#include "exception_status.h"
 #include "decoder_rollout.h"
 #include "prediction_writer.h"
 #include "prediction_access.h"
@@ -106,8 +107,10 @@ Prediction Predictor::make_prediction() const {
   return Prediction(options_.max_agents, h.latent_n, h.latent_k, h.prediction_horizon, options_.max_samples, max_x);
 }
 
+// A function-try-block: an allocation or a decoder thread that fails anywhere in create()
+// is a Status (exception_status.h), never an exception.
 Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model> model,
-                                                     const PredictorOptions& options) {
+                                                     const PredictorOptions& options) try {
   if (!model) return Status::InvalidArgument("no model");
   if (options.max_agents == 0) return Status::InvalidArgument("max_agents must be at least 1");
   if (options.max_samples < 0) return Status::InvalidArgument("max_samples must not be negative");
@@ -244,6 +247,8 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
   im.neighbor_scratch.resize(std::max<size_t>(max_nbr_dim, 1));
   im.order.resize(static_cast<size_t>(h.joint_modes()));
   return p;
+} catch (...) {
+  return detail::current_exception_status("Predictor::create");
 }
 
 // ------------------------------------------------------------------ predict

@@ -33,7 +33,15 @@ uint32_t generation_of(uint64_t state) { return static_cast<uint32_t>(state >> 3
 
 WorkerPool::WorkerPool(size_t threads, std::chrono::microseconds spin, BeforeJoin before_join)
     : spin_(spin), before_join_(before_join) {
-  for (size_t part = 1; part < threads; ++part) helpers_.emplace_back([this, part] { helper_loop(part); });
+  try {
+    helpers_.reserve(threads);
+    for (size_t part = 1; part < threads; ++part) helpers_.emplace_back([this, part] { helper_loop(part); });
+  } catch (...) {
+    // No destructor runs for a constructor that throws, and a joinable std::thread
+    // destroyed with helpers_ would call std::terminate: the helpers started so far stop here.
+    stop_helpers();
+    throw;
+  }
 }
 
 Result<std::unique_ptr<WorkerPool>> WorkerPool::create(int threads, int spin_us) {
@@ -47,7 +55,9 @@ Result<std::unique_ptr<WorkerPool>> WorkerPool::create(int threads, int spin_us)
   }
 }
 
-WorkerPool::~WorkerPool() {
+WorkerPool::~WorkerPool() { stop_helpers(); }
+
+void WorkerPool::stop_helpers() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     stop_.store(true);

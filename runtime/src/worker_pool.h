@@ -71,6 +71,7 @@ class WorkerPool {
   void run(Job fn, void* ctx, size_t total_units);
 
  private:
+  void stop_helpers();  // tells every started helper to stop and joins it
   // state_: [63:32] job generation, bit 31 open, [30:0] helpers joined.
   static constexpr uint64_t kOpen = uint64_t{1} << 31;
   static constexpr uint64_t kJoinedMask = kOpen - 1;

@@ -12,8 +12,12 @@ namespace trajrt::testing {
 inline std::atomic<bool> g_counting{false};
 inline std::atomic<long> g_allocations{0};
 
+inline std::atomic<long> g_fail_at{-1};  // FailAllocation: the counted allocation that throws
+
 inline void* counted_alloc(std::size_t n, std::size_t align = 0) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_counting.load(std::memory_order_relaxed) &&
+      g_allocations.fetch_add(1, std::memory_order_relaxed) + 1 == g_fail_at.load(std::memory_order_relaxed))
+    throw std::bad_alloc();
   void* p = align ? std::aligned_alloc(align, (n + align - 1) / align * align) : std::malloc(n ? n : 1);
   if (!p) throw std::bad_alloc();
   return p;
@@ -28,6 +32,22 @@ class CountAllocations {
   }
   ~CountAllocations() { g_counting = false; }
   long count() const { return g_allocations.load(); }
+};
+
+// Makes the n-th operator new (n >= 1, counted from construction, on any thread) throw
+// std::bad_alloc, as an exhausted heap would; fired() says whether the code reached it.
+class FailAllocation {
+ public:
+  explicit FailAllocation(long n) {
+    g_allocations = 0;
+    g_fail_at = n;
+    g_counting = true;
+  }
+  ~FailAllocation() {
+    g_counting = false;
+    g_fail_at = -1;
+  }
+  bool fired() const { return g_allocations.load() >= g_fail_at.load(); }
 };
 
 }  // namespace trajrt::testing

@@ -140,7 +140,8 @@ TRAJRT_API const char* trajrt_predictor_last_error(const trajrt_predictor* predi
 TRAJRT_API const char* trajrt_predictor_kernel_path(const trajrt_predictor* predictor);
 TRAJRT_API uint64_t trajrt_predictor_arena_bytes(const trajrt_predictor* predictor);
 
-/* (The online predictor handle, trajrt_online_predictor, goes here with the online-mode issue.) */
+/* The online predictor (trajrt_online_predictor_*, below the outputs) streams frames
+ * instead of whole scenes: trajrt/online_predictor.h describes its two encoder modes. */
 
 /* ------------------------------------------------------------------- scene */
 
@@ -198,7 +199,9 @@ TRAJRT_API trajrt_status trajrt_predict(trajrt_predictor* predictor, const trajr
 /* ----------------------------------------------------------------- outputs */
 /* All read the last successful trajrt_predict; `a` is 0 .. num_agents - 1. An
  * index out of range, an output the request did not ask for, or a buffer with
- * fewer than the needed elements gives TRAJRT_INVALID_ARGUMENT. */
+ * fewer than the needed elements gives TRAJRT_INVALID_ARGUMENT. A trajrt_predict
+ * that fails (rejected inputs included) leaves nothing to read: num_agents is 0 and
+ * every get_* gives TRAJRT_INVALID_ARGUMENT until a predict succeeds. */
 
 typedef struct trajrt_agent_info {
   uint32_t scene_index;                      /* index into trajrt_scene.agents */
@@ -225,6 +228,9 @@ typedef struct trajrt_mixture_component {
 
 TRAJRT_API uint32_t trajrt_predictor_num_agents(const trajrt_predictor* predictor);
 TRAJRT_API int32_t trajrt_predictor_horizon(const trajrt_predictor* predictor);      /* PH */
+/* K means the values of one latent everywhere in this API: trajrt_model_latent_k and
+ * trajrt_predictor_latent_k agree (5 for a model of N = 2 latents of K = 5 values), and
+ * the joint modes that get_mode / get_pz / get_full_distribution index are num_modes = K^N. */
 TRAJRT_API int32_t trajrt_predictor_latent_k(const trajrt_predictor* predictor);     /* K values per latent */
 TRAJRT_API int32_t trajrt_predictor_latent_n(const trajrt_predictor* predictor);     /* N latents */
 TRAJRT_API int32_t trajrt_predictor_num_modes(const trajrt_predictor* predictor);    /* K^N joint modes */
@@ -260,6 +266,92 @@ TRAJRT_API trajrt_status trajrt_predictor_get_full_distribution(trajrt_predictor
 TRAJRT_API int32_t trajrt_predictor_condition_size(const trajrt_predictor* predictor, uint32_t a); /* -1 if out of range */
 TRAJRT_API trajrt_status trajrt_predictor_get_condition(trajrt_predictor* predictor, uint32_t a, float* out,
                                                         size_t capacity);
+
+/* ---------------------------------------------------------- online predictor */
+
+/* Streaming prediction (trajrt::OnlinePredictor): push the agents tracked at each step,
+ * predict at the last one. Same conventions as trajrt_predictor: one call at a time per
+ * handle, step and predict allocate nothing on success, a failed call leaves a message in
+ * trajrt_online_predictor_last_error, and a failed predict leaves no outputs. */
+typedef struct trajrt_online_predictor trajrt_online_predictor;
+
+/* Mirrors trajrt::OnlineOptions. Start from trajrt_online_options_default(). */
+typedef struct trajrt_online_options {
+  int32_t incremental;         /* 0 (default): window encoder, equal to the offline predictor;
+                                  nonzero: Trajectron++'s incremental online mode */
+  uint32_t max_agents;         /* agents tracked at once, incl. those kept after leaving; default 256 */
+  uint32_t max_neighbors;      /* neighbours of one agent across its edge types; default 64 */
+  int32_t max_samples;         /* trajrt_predict_request.num_samples limit; default 100 */
+  int32_t threads;             /* decoder threads; default 1 */
+  uint32_t decoder_tile_rows;  /* default 256 */
+  uint32_t max_id_length;      /* bytes of an agent id; default 64 */
+  const char* kernel_path;     /* NULL: fastest for this CPU */
+} trajrt_online_options;
+
+/* One agent of a frame: mirrors trajrt::FrameAgent. Either the full state row
+ * (state_dim values) or, with state NULL, positions (and the heading for types with one). */
+typedef struct trajrt_frame_agent {
+  const char* id;        /* NUL-terminated, stable across steps */
+  const char* type;      /* a node type of the model's environment */
+  const double* state;   /* NULL: positions only */
+  int32_t state_dim;
+  double x, y;           /* positions-only input, metres */
+  double heading;        /* positions-only input for types with a heading, radians */
+  int32_t is_robot;      /* nonzero: the ego robot (not predicted) */
+} trajrt_frame_agent;
+
+TRAJRT_API trajrt_online_options trajrt_online_options_default(void);
+/* Builds an online predictor for `model` (which it keeps alive). options may be NULL. */
+TRAJRT_API trajrt_status trajrt_online_predictor_create(const trajrt_model* model, const trajrt_online_options* options,
+                                                        trajrt_online_predictor** out, char* error, size_t error_size);
+TRAJRT_API void trajrt_online_predictor_destroy(trajrt_online_predictor* predictor);
+TRAJRT_API const char* trajrt_online_predictor_last_error(const trajrt_online_predictor* predictor);
+/* The agents tracked at timestep t (the previous step's t + 1, any t >= 0 at first).
+ * A bad frame changes nothing. The library keeps no pointer into `agents`. */
+TRAJRT_API trajrt_status trajrt_online_predictor_step(trajrt_online_predictor* predictor, int32_t t,
+                                                      const trajrt_frame_agent* agents, uint32_t num_agents);
+/* Predicts at the last step; request may be NULL (defaults). Incremental mode refuses only_agents. */
+TRAJRT_API trajrt_status trajrt_online_predictor_predict(trajrt_online_predictor* predictor,
+                                                         const trajrt_predict_request* request);
+/* The id of predicted agent `a` (NUL-terminated; capacity in bytes, id length + 1 needed). */
+TRAJRT_API trajrt_status trajrt_online_predictor_get_agent_id(trajrt_online_predictor* predictor, uint32_t a,
+                                                              char* out, size_t capacity);
+/* The outputs of the last successful trajrt_online_predictor_predict: each is the
+ * trajrt_predictor_* accessor of the same name (same arguments, sizes and errors);
+ * agent_info.scene_index indexes the last step's agents. */
+TRAJRT_API uint32_t trajrt_online_predictor_num_agents(const trajrt_online_predictor* predictor);
+TRAJRT_API int32_t trajrt_online_predictor_horizon(const trajrt_online_predictor* predictor);
+TRAJRT_API int32_t trajrt_online_predictor_latent_k(const trajrt_online_predictor* predictor);
+TRAJRT_API int32_t trajrt_online_predictor_latent_n(const trajrt_online_predictor* predictor);
+TRAJRT_API int32_t trajrt_online_predictor_num_modes(const trajrt_online_predictor* predictor);
+TRAJRT_API int32_t trajrt_online_predictor_num_samples(const trajrt_online_predictor* predictor);
+TRAJRT_API trajrt_status trajrt_online_predictor_get_agent_info(trajrt_online_predictor* predictor, uint32_t a,
+                                                                trajrt_agent_info* out);
+TRAJRT_API trajrt_status trajrt_online_predictor_get_pz(trajrt_online_predictor* predictor, uint32_t a, float* out,
+                                                        size_t capacity);
+TRAJRT_API trajrt_status trajrt_online_predictor_get_latent_pz(trajrt_online_predictor* predictor, uint32_t a,
+                                                               float* out, size_t capacity);
+TRAJRT_API trajrt_status trajrt_online_predictor_get_most_likely(trajrt_online_predictor* predictor, uint32_t a,
+                                                                 float* out, size_t capacity);
+TRAJRT_API trajrt_status trajrt_online_predictor_get_mode(trajrt_online_predictor* predictor, uint32_t a, int32_t k,
+                                                          float* out, size_t capacity);
+TRAJRT_API trajrt_status trajrt_online_predictor_get_sample(trajrt_online_predictor* predictor, uint32_t a, int32_t s,
+                                                            float* out, size_t capacity);
+TRAJRT_API trajrt_status trajrt_online_predictor_get_most_likely_distribution(trajrt_online_predictor* predictor,
+                                                                              uint32_t a, trajrt_gaussian2* out,
+                                                                              size_t capacity);
+TRAJRT_API trajrt_status trajrt_online_predictor_get_most_likely_controls(trajrt_online_predictor* predictor,
+                                                                          uint32_t a, trajrt_control_gaussian* out,
+                                                                          size_t capacity);
+TRAJRT_API trajrt_status trajrt_online_predictor_get_mode_controls(trajrt_online_predictor* predictor, uint32_t a,
+                                                                   int32_t k, trajrt_control_gaussian* out,
+                                                                   size_t capacity);
+TRAJRT_API trajrt_status trajrt_online_predictor_get_full_distribution(trajrt_online_predictor* predictor, uint32_t a,
+                                                                       int32_t step, trajrt_mixture_component* out,
+                                                                       size_t capacity);
+TRAJRT_API int32_t trajrt_online_predictor_condition_size(const trajrt_online_predictor* predictor, uint32_t a);
+TRAJRT_API trajrt_status trajrt_online_predictor_get_condition(trajrt_online_predictor* predictor, uint32_t a,
+                                                               float* out, size_t capacity);
 
 #ifdef __cplusplus
 }
