@@ -38,6 +38,7 @@ endfunction()
 trajrt_gtest(status_test SOURCES graph/status_test.cpp)
 trajrt_gtest(model_loader_test SOURCES graph/model_loader_test.cpp MODELS)
 trajrt_gtest(validate_roles_test SOURCES graph/validate_roles_test.cpp MODELS)
+trajrt_gtest(model_budget_test SOURCES graph/model_budget_test.cpp MODELS)
 trajrt_gtest(tensor_dump_test SOURCES graph/tensor_dump_test.cpp MODELS)
 trajrt_gtest(inspect_test SOURCES graph/inspect_test.cpp MODELS)
 

@@ -355,6 +355,10 @@ void print_model_summary(const Model& m, std::ostream& os) {
   os << "parameters: " << m.inference_parameter_count() << " used by inference, " << m.total_parameter_count()
      << " in total incl. training-only (" << m.tensors.size() << " tensors, " << training_tensors
      << " training-only)\n";
+  const ModelBudget& b = m.budget;
+  os << "budget (" << b.agent_type << "): " << b.bytes_per_agent << " value bytes per predicted agent, "
+     << b.flops_per_agent << " FLOPs per agent with all " << joint_modes_str(m.hyperparameters) << " modes, "
+     << b.flops_per_agent_one_mode << " with one mode\n";
 }
 
 // ---------------------------------------------------------------- JSON
@@ -503,6 +507,10 @@ void print_model_summary_json(const Model& m, std::ostream& os) {
   for (const TensorView& t : m.tensors) training_tensors += t.training_only ? 1 : 0;
   j["parameters"] = {{"inference", m.inference_parameter_count()}, {"total", m.total_parameter_count()},
                      {"tensors", m.tensors.size()}, {"training_only_tensors", training_tensors}};
+  j["budget"] = {{"agent_type", m.budget.agent_type},
+                 {"bytes_per_agent", m.budget.bytes_per_agent},
+                 {"flops_per_agent", m.budget.flops_per_agent},
+                 {"flops_per_agent_one_mode", m.budget.flops_per_agent_one_mode}};
   os << j.dump(2) << "\n";
 }
 

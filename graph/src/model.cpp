@@ -192,23 +192,25 @@ int find_role(const GraphDef& g, const std::vector<int>& list, ValueRole role) {
 int GraphDef::find_input(ValueRole role) const { return find_role(*this, inputs, role); }
 int GraphDef::find_output(ValueRole role) const { return find_role(*this, outputs, role); }
 
-Result<std::shared_ptr<const Model>> Model::load(const std::string& path) {
+Result<std::shared_ptr<const Model>> Model::load(const std::string& path, const LoadOptions& options) {
   auto file = ModelFile::open(path);
   if (!file.ok()) return file.status();
-  return from_file(std::move(file).value());
+  return from_file(std::move(file).value(), options);
 }
 
-Result<std::shared_ptr<const Model>> Model::load_from_bytes(const void* data, size_t size) {
+Result<std::shared_ptr<const Model>> Model::load_from_bytes(const void* data, size_t size, const LoadOptions& options) {
   auto file = ModelFile::from_bytes(data, size);
   if (!file.ok()) return file.status();
-  return from_file(std::move(file).value());
+  return from_file(std::move(file).value(), options);
 }
 
-Result<std::shared_ptr<const Model>> Model::from_file(std::unique_ptr<ModelFile> file) {
+Result<std::shared_ptr<const Model>> Model::from_file(std::unique_ptr<ModelFile> file, const LoadOptions& options) {
   if (!file) return Status::InvalidArgument("null ModelFile");
   try {
     std::shared_ptr<Model> model(new Model());
     ModelBuilder(file->root(), *model).build();
+    TRAJRT_RETURN_IF_ERROR(check_model_budget(*model, options));
+    model->budget = compute_model_budget(*model);
     model->file_ = std::move(file);
     return std::shared_ptr<const Model>(std::move(model));
   } catch (const std::bad_alloc&) {

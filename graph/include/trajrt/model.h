@@ -23,6 +23,7 @@
 #include <variant>
 #include <vector>
 
+#include "trajrt/model_budget.h"
 #include "trajrt/model_file.h"
 #include "trajrt/status.h"
 #include "trajrt_generated.h"
@@ -216,10 +217,13 @@ struct Provenance {
 
 class Model {
  public:
-  static Result<std::shared_ptr<const Model>> load(const std::string& path);
-  static Result<std::shared_ptr<const Model>> load_from_bytes(const void* data, size_t size);
+  // Each refuses a model over the options' resource limits (model_budget.h).
+  static Result<std::shared_ptr<const Model>> load(const std::string& path, const LoadOptions& options = {});
+  static Result<std::shared_ptr<const Model>> load_from_bytes(const void* data, size_t size,
+                                                              const LoadOptions& options = {});
   // Takes a file that already passed its checks.
-  static Result<std::shared_ptr<const Model>> from_file(std::unique_ptr<ModelFile> file);
+  static Result<std::shared_ptr<const Model>> from_file(std::unique_ptr<ModelFile> file,
+                                                        const LoadOptions& options = {});
 
   // Views hold pointers into `tensors` and the mapping: never copy or move.
   Model(const Model&) = delete;
@@ -232,6 +236,7 @@ class Model {
   std::vector<StateDim> robot_state;
   std::vector<AgentModel> agents;
   std::vector<TensorView> tensors;  // Model.tensors order
+  ModelBudget budget;               // bytes and FLOPs per predicted agent (model_budget.h)
 
   const ModelFile& file() const { return *file_; }
 

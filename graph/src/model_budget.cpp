@@ -1,0 +1,113 @@
+#include "trajrt/model_budget.h"
+
+#include <algorithm>
+#include <limits>
+#include <variant>
+
+#include "trajrt/model.h"
+
+namespace trajrt {
+namespace {
+
+constexpr uint64_t kSaturated = std::numeric_limits<uint64_t>::max();
+
+uint64_t mul(uint64_t a, uint64_t b) { return (b != 0 && a > kSaturated / b) ? kSaturated : a * b; }
+uint64_t add(uint64_t a, uint64_t b) { return a > kSaturated - b ? kSaturated : a + b; }
+
+// Element count of a value; a dynamic (-1) dim counts as the longest sequence, the history.
+uint64_t numel(const ValueDef& v, uint64_t sequence) {
+  uint64_t n = 1;
+  for (int d : v.shape) n = mul(n, d < 0 ? sequence : static_cast<uint64_t>(d));
+  return n;
+}
+
+struct GraphCost {
+  uint64_t bytes = 0;
+  uint64_t flops = 0;
+};
+
+uint64_t u(int v) { return v < 0 ? 0 : static_cast<uint64_t>(v); }
+
+// FLOPs of one op for one batch row: 2 per multiply-add of its products, one per output
+// element for the elementwise kinds.
+uint64_t op_flops(const GraphDef& g, const OpNode& op, uint64_t sequence) {
+  auto value = [&](int i) -> const ValueDef& { return g.values[static_cast<size_t>(i)]; };
+  const uint64_t out = op.outputs.empty() ? 0 : numel(value(op.outputs[0]), sequence);
+  const uint64_t in = op.inputs.empty() ? 0 : numel(value(op.inputs[0]), sequence);
+  if (const auto* a = std::get_if<LinearAttrs>(&op.attrs)) {
+    return mul(mul(2, mul(u(a->in_features), u(a->out_features))), std::max<uint64_t>(1, in / std::max(1, a->in_features)));
+  }
+  if (const auto* a = std::get_if<LstmAttrs>(&op.attrs)) {
+    const uint64_t steps = std::max<uint64_t>(1, in / std::max(1, a->input_size));
+    const uint64_t gates = mul(mul(8, u(a->hidden_size)), add(u(a->input_size), u(a->hidden_size)));
+    return mul(mul(gates, steps), a->bidirectional ? 2 : 1);
+  }
+  if (const auto* a = std::get_if<GruCellAttrs>(&op.attrs))
+    return mul(mul(6, u(a->hidden_size)), add(u(a->input_size), u(a->hidden_size)));
+  if (const auto* a = std::get_if<Conv2dAttrs>(&op.attrs))
+    return mul(mul(2, out), mul(u(a->in_channels), mul(u(a->kernel[0]), u(a->kernel[1]))));
+  if (const auto* a = std::get_if<AttentionAttrs>(&op.attrs)) {
+    const uint64_t keys = std::max<uint64_t>(1, in / std::max(1, a->key_size));
+    return mul(mul(2, u(a->hidden_size)), add(mul(keys, add(u(a->key_size), 2)), u(a->query_size)));
+  }
+  return out;
+}
+
+GraphCost graph_cost(const GraphDef& g, uint64_t sequence) {
+  GraphCost c;
+  for (const ValueDef& v : g.values) c.bytes = add(c.bytes, mul(numel(v, sequence), sizeof(float)));
+  for (const OpNode& op : g.ops) c.flops = add(c.flops, op_flops(g, op, sequence));
+  return c;
+}
+
+}  // namespace
+
+ModelBudget agent_budget(const Model& model, const AgentModel& a) {
+  const Hyperparameters& h = model.hyperparameters;
+  const uint64_t sequence = u(h.maximum_history_length) + 1;
+  const uint64_t modes = static_cast<uint64_t>(std::max<int64_t>(1, joint_latent_modes(h.latent_n, h.latent_k)));
+  GraphCost once = graph_cost(a.encoder, sequence);
+  if (a.dynamics.initializer) {
+    const GraphCost init = graph_cost(*a.dynamics.initializer, sequence);
+    once = {add(once.bytes, init.bytes), add(once.flops, init.flops)};
+  }
+  const GraphCost first = graph_cost(a.decoder_initial, sequence), step = graph_cost(a.decoder_step, sequence);
+  const uint64_t per_mode_flops = add(first.flops, mul(u(h.prediction_horizon), step.flops));
+  ModelBudget b;
+  b.agent_type = a.node_type;
+  b.bytes_per_agent = add(once.bytes, mul(modes, add(first.bytes, step.bytes)));
+  b.flops_per_agent = add(once.flops, mul(modes, per_mode_flops));
+  b.flops_per_agent_one_mode = add(once.flops, per_mode_flops);
+  return b;
+}
+
+ModelBudget compute_model_budget(const Model& model) {
+  ModelBudget most;
+  for (const AgentModel& a : model.agents) {
+    const ModelBudget b = agent_budget(model, a);
+    if (most.agent_type.empty() || b.flops_per_agent > most.flops_per_agent) most = b;
+  }
+  return most;
+}
+
+Status check_model_budget(const Model& model, const LoadOptions& options) {
+  for (const AgentModel& a : model.agents) TRAJRT_RETURN_IF_ERROR(check_model_budget(agent_budget(model, a), options));
+  return Status::Ok();
+}
+
+Status check_model_budget(const ModelBudget& b, const LoadOptions& options) {
+  auto figure = [](uint64_t v) { return v == kSaturated ? std::string("more than 2^64") : std::to_string(v); };
+  const uint64_t max_bytes = std::min(options.max_bytes_per_agent, ModelBudget::kMaxBytesPerAgent);
+  const uint64_t max_flops = std::min(options.max_flops_per_agent, ModelBudget::kMaxFlopsPerAgent);
+  if (b.bytes_per_agent > max_bytes)
+    return Status::CapacityExceeded("agent type '" + b.agent_type + "' declares " + figure(b.bytes_per_agent) +
+                                    " value bytes per predicted agent (all joint modes); the limit is " +
+                                    std::to_string(max_bytes) + " (LoadOptions::max_bytes_per_agent)");
+  if (b.flops_per_agent > max_flops)
+    return Status::CapacityExceeded("agent type '" + b.agent_type + "' declares " + figure(b.flops_per_agent) +
+                                    " FLOPs per predicted agent (all joint modes); the limit is " +
+                                    std::to_string(max_flops) + " (LoadOptions::max_flops_per_agent)");
+  return Status::Ok();
+}
+
+}  // namespace trajrt
