@@ -8,7 +8,7 @@ target_compile_definitions(trajrt_fuzz_common PUBLIC TRAJRT_FUZZ_DEFAULT_MODELS_
 trajrt_enable_warnings(trajrt_fuzz_common)
 
 add_custom_target(trajrt_fuzzers)
-foreach(name fuzz_model_load fuzz_eth_ucy fuzz_json_scene fuzz_online_step fuzz_trajectron_pickle)
+foreach(name fuzz_model_load fuzz_model_mutate fuzz_eth_ucy fuzz_json_scene fuzz_online_step fuzz_trajectron_pickle)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE trajrt_fuzz_common)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)

@@ -80,4 +80,21 @@ data::OwnedScene small_scene(const Model& model, int steps) {
   return s;
 }
 
+void predict_once(const std::shared_ptr<const Model>& model) {
+  PredictorOptions o;
+  o.max_agents = 16;
+  o.max_neighbors = 16;
+  o.max_samples = 2;
+  o.decoder_tile_rows = 16;
+  auto p = Predictor::create(model, o);
+  if (!p.ok()) return;
+  const int steps = model->hyperparameters.maximum_history_length + 2;
+  data::OwnedScene scene = small_scene(*model, steps);
+  Prediction out = (*p)->make_prediction();
+  PredictRequest req;
+  req.all_modes = true;
+  req.num_samples = 2;
+  (void)(*p)->predict(scene.scene(), steps - 1, req, out);
+}
+
 }  // namespace trajrt::fuzz

@@ -38,4 +38,9 @@ struct ModelRunner {
 // one. Valid for a model that loaded: predict at t = steps - 1.
 data::OwnedScene small_scene(const Model& model, int steps);
 
+// What the model targets do with a file that loaded: Predictor::create with small options
+// (16 agents, 2 samples, 16-row tiles) and one predict of small_scene (most likely, all
+// modes, 2 samples). Statuses are ignored: only a crash or a sanitizer report is a finding.
+void predict_once(const std::shared_ptr<const Model>& model);
+
 }  // namespace trajrt::fuzz

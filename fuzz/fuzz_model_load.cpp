@@ -15,19 +15,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!model.ok()) return 0;
   const trajrt::Model& m = **model;
   if (m.hyperparameters.prediction_horizon > 100 || m.hyperparameters.maximum_history_length > 100) return 0;
-  trajrt::PredictorOptions o;
-  o.max_agents = 16;
-  o.max_neighbors = 16;
-  o.max_samples = 2;
-  o.decoder_tile_rows = 16;
-  auto p = trajrt::Predictor::create(*model, o);
-  if (!p.ok()) return 0;
-  const int steps = m.hyperparameters.maximum_history_length + 2;
-  trajrt::data::OwnedScene scene = trajrt::fuzz::small_scene(m, steps);
-  trajrt::Prediction out = (*p)->make_prediction();
-  trajrt::PredictRequest req;
-  req.all_modes = true;
-  req.num_samples = 2;
-  (void)(*p)->predict(scene.scene(), steps - 1, req, out);
+  trajrt::fuzz::predict_once(*model);
   return 0;
 }

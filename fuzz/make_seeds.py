@@ -4,6 +4,8 @@
 
   OUT/model_load/   the converted eth_vel, int_ee_me and robot models (pedestrian, map,
                     robot future) and the first 4 KiB of eth_vel (a truncated file)
+  OUT/model_mutate/ edit programs for fuzz_model_mutate.cpp: each model unedited, and
+                    one record per edit kind on each model (deterministic bytes)
   OUT/eth_ucy/      the first 60 lines of each raw ETH/UCY test file + fuzz/seeds/eth_ucy
   OUT/json_scene/   tests/data/eth_t137_scene.json + fuzz/seeds/json
   OUT/online_step/  frame streams in fuzz_online_step.cpp's encoding: the first 30 steps
@@ -39,6 +41,15 @@ with open(os.path.join(models, "eth_vel.trajrt"), "rb") as f:
     head = f.read(4096)
 with open(os.path.join(d, "eth_vel_head4k"), "wb") as f:
     f.write(head)
+
+d = mk("model_mutate")
+for model in range(4):  # fuzz_model_mutate's models: eth_vel, int_ee_me, robot, ped_n2k5
+    with open(os.path.join(d, "model%d_unedited" % model), "wb") as f:
+        f.write(bytes([model]))
+    for kind in range(7):  # its edit kinds
+        record = bytes([kind, 0, 3 + kind, kind, 1, 200 + kind])
+        with open(os.path.join(d, "model%d_kind%d" % (model, kind)), "wb") as f:
+            f.write(bytes([model]) + record)
 
 d = mk("eth_ucy")
 for path in sorted(glob.glob(os.path.join(shared, "trajectron/raw/*/test/*.txt"))):

@@ -19,7 +19,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 targets=("$@")
-((${#targets[@]})) || targets=(fuzz_model_load fuzz_eth_ucy fuzz_json_scene fuzz_online_step fuzz_trajectron_pickle)
+((${#targets[@]})) || targets=(fuzz_model_load fuzz_model_mutate fuzz_eth_ucy fuzz_json_scene fuzz_online_step fuzz_trajectron_pickle)
 build=$(realpath -m "${TRAJRT_FUZZ_BUILD_DIR:-build-fuzz}")
 shared=${TRAJRT_SHARED_DIR:-../shared}
 export TRAJRT_FUZZ_MODELS=${TRAJRT_FUZZ_MODELS:-$PWD/build/models}

@@ -493,53 +493,56 @@ trajrt_status trajrt_predict(trajrt_predictor* p, const trajrt_scene* scene, int
 
 // ----------------------------------------------------------------- outputs
 
-uint32_t trajrt_predictor_num_agents(const trajrt_predictor* p) { return num_agents(outputs_of(p)); }
-int32_t trajrt_predictor_horizon(const trajrt_predictor* p) { return p ? p->outputs.out.horizon() : 0; }
-int32_t trajrt_predictor_latent_k(const trajrt_predictor* p) { return p ? p->outputs.out.latent_k() : 0; }
-int32_t trajrt_predictor_latent_n(const trajrt_predictor* p) { return p ? p->outputs.out.latent_n() : 0; }
-int32_t trajrt_predictor_num_modes(const trajrt_predictor* p) { return p ? p->outputs.out.num_modes() : 0; }
-int32_t trajrt_predictor_num_samples(const trajrt_predictor* p) { return num_samples(outputs_of(p)); }
+// The output accessors of one handle type, trajrt_<prefix>_*: each calls the shared
+// implementation above on the handle's outputs, so both predictor kinds read theirs alike.
+#define TRAJRT_DEFINE_ACCESSORS(prefix, Handle)                                                                  \
+  uint32_t trajrt_##prefix##_num_agents(const Handle* p) { return num_agents(outputs_of(p)); }                   \
+  int32_t trajrt_##prefix##_horizon(const Handle* p) { return p ? p->outputs.out.horizon() : 0; }                \
+  int32_t trajrt_##prefix##_latent_k(const Handle* p) { return p ? p->outputs.out.latent_k() : 0; }              \
+  int32_t trajrt_##prefix##_latent_n(const Handle* p) { return p ? p->outputs.out.latent_n() : 0; }              \
+  int32_t trajrt_##prefix##_num_modes(const Handle* p) { return p ? p->outputs.out.num_modes() : 0; }            \
+  int32_t trajrt_##prefix##_num_samples(const Handle* p) { return num_samples(outputs_of(p)); }                  \
+  trajrt_status trajrt_##prefix##_get_agent_info(Handle* p, uint32_t a, trajrt_agent_info* out) {                \
+    return get_agent_info(outputs_of(p), a, out);                                                                \
+  }                                                                                                              \
+  trajrt_status trajrt_##prefix##_get_pz(Handle* p, uint32_t a, float* out, size_t capacity) {                   \
+    return get_pz(outputs_of(p), a, out, capacity);                                                              \
+  }                                                                                                              \
+  trajrt_status trajrt_##prefix##_get_latent_pz(Handle* p, uint32_t a, float* out, size_t capacity) {            \
+    return get_latent_pz(outputs_of(p), a, out, capacity);                                                       \
+  }                                                                                                              \
+  trajrt_status trajrt_##prefix##_get_most_likely(Handle* p, uint32_t a, float* out, size_t capacity) {          \
+    return get_most_likely(outputs_of(p), a, out, capacity);                                                     \
+  }                                                                                                              \
+  trajrt_status trajrt_##prefix##_get_mode(Handle* p, uint32_t a, int32_t k, float* out, size_t capacity) {      \
+    return get_mode(outputs_of(p), a, k, out, capacity);                                                         \
+  }                                                                                                              \
+  trajrt_status trajrt_##prefix##_get_sample(Handle* p, uint32_t a, int32_t s, float* out, size_t capacity) {    \
+    return get_sample(outputs_of(p), a, s, out, capacity);                                                       \
+  }                                                                                                              \
+  trajrt_status trajrt_##prefix##_get_most_likely_distribution(Handle* p, uint32_t a, trajrt_gaussian2* out,     \
+                                                               size_t capacity) {                                \
+    return get_most_likely_distribution(outputs_of(p), a, out, capacity);                                        \
+  }                                                                                                              \
+  trajrt_status trajrt_##prefix##_get_most_likely_controls(Handle* p, uint32_t a, trajrt_control_gaussian* out,  \
+                                                           size_t capacity) {                                    \
+    return get_most_likely_controls(outputs_of(p), a, out, capacity);                                            \
+  }                                                                                                              \
+  trajrt_status trajrt_##prefix##_get_mode_controls(Handle* p, uint32_t a, int32_t k,                            \
+                                                    trajrt_control_gaussian* out, size_t capacity) {             \
+    return get_mode_controls(outputs_of(p), a, k, out, capacity);                                                \
+  }                                                                                                              \
+  trajrt_status trajrt_##prefix##_get_full_distribution(Handle* p, uint32_t a, int32_t step,                     \
+                                                        trajrt_mixture_component* out, size_t capacity) {        \
+    return get_full_distribution(outputs_of(p), a, step, out, capacity);                                         \
+  }                                                                                                              \
+  int32_t trajrt_##prefix##_condition_size(const Handle* p, uint32_t a) { return condition_size(outputs_of(p), a); } \
+  trajrt_status trajrt_##prefix##_get_condition(Handle* p, uint32_t a, float* out, size_t capacity) {            \
+    return get_condition(outputs_of(p), a, out, capacity);                                                       \
+  }
 
-trajrt_status trajrt_predictor_get_agent_info(trajrt_predictor* p, uint32_t a, trajrt_agent_info* out) {
-  return get_agent_info(outputs_of(p), a, out);
-}
-trajrt_status trajrt_predictor_get_pz(trajrt_predictor* p, uint32_t a, float* out, size_t capacity) {
-  return get_pz(outputs_of(p), a, out, capacity);
-}
-trajrt_status trajrt_predictor_get_latent_pz(trajrt_predictor* p, uint32_t a, float* out, size_t capacity) {
-  return get_latent_pz(outputs_of(p), a, out, capacity);
-}
-trajrt_status trajrt_predictor_get_most_likely(trajrt_predictor* p, uint32_t a, float* out, size_t capacity) {
-  return get_most_likely(outputs_of(p), a, out, capacity);
-}
-trajrt_status trajrt_predictor_get_mode(trajrt_predictor* p, uint32_t a, int32_t k, float* out, size_t capacity) {
-  return get_mode(outputs_of(p), a, k, out, capacity);
-}
-trajrt_status trajrt_predictor_get_sample(trajrt_predictor* p, uint32_t a, int32_t s, float* out, size_t capacity) {
-  return get_sample(outputs_of(p), a, s, out, capacity);
-}
-trajrt_status trajrt_predictor_get_most_likely_distribution(trajrt_predictor* p, uint32_t a, trajrt_gaussian2* out,
-                                                            size_t capacity) {
-  return get_most_likely_distribution(outputs_of(p), a, out, capacity);
-}
-trajrt_status trajrt_predictor_get_most_likely_controls(trajrt_predictor* p, uint32_t a,
-                                                        trajrt_control_gaussian* out, size_t capacity) {
-  return get_most_likely_controls(outputs_of(p), a, out, capacity);
-}
-trajrt_status trajrt_predictor_get_mode_controls(trajrt_predictor* p, uint32_t a, int32_t k,
-                                                 trajrt_control_gaussian* out, size_t capacity) {
-  return get_mode_controls(outputs_of(p), a, k, out, capacity);
-}
-trajrt_status trajrt_predictor_get_full_distribution(trajrt_predictor* p, uint32_t a, int32_t step,
-                                                     trajrt_mixture_component* out, size_t capacity) {
-  return get_full_distribution(outputs_of(p), a, step, out, capacity);
-}
-int32_t trajrt_predictor_condition_size(const trajrt_predictor* p, uint32_t a) {
-  return condition_size(outputs_of(p), a);
-}
-trajrt_status trajrt_predictor_get_condition(trajrt_predictor* p, uint32_t a, float* out, size_t capacity) {
-  return get_condition(outputs_of(p), a, out, capacity);
-}
+TRAJRT_DEFINE_ACCESSORS(predictor, trajrt_predictor)
+TRAJRT_DEFINE_ACCESSORS(online_predictor, trajrt_online_predictor)
 
 // -------------------------------------------------------- online predictor
 
@@ -625,61 +628,6 @@ trajrt_status trajrt_online_predictor_get_agent_id(trajrt_online_predictor* p, u
     out[id.size()] = '\0';
     return {};
   });
-}
-
-uint32_t trajrt_online_predictor_num_agents(const trajrt_online_predictor* p) { return num_agents(outputs_of(p)); }
-int32_t trajrt_online_predictor_horizon(const trajrt_online_predictor* p) { return p ? p->outputs.out.horizon() : 0; }
-int32_t trajrt_online_predictor_latent_k(const trajrt_online_predictor* p) { return p ? p->outputs.out.latent_k() : 0; }
-int32_t trajrt_online_predictor_latent_n(const trajrt_online_predictor* p) { return p ? p->outputs.out.latent_n() : 0; }
-int32_t trajrt_online_predictor_num_modes(const trajrt_online_predictor* p) {
-  return p ? p->outputs.out.num_modes() : 0;
-}
-int32_t trajrt_online_predictor_num_samples(const trajrt_online_predictor* p) { return num_samples(outputs_of(p)); }
-
-trajrt_status trajrt_online_predictor_get_agent_info(trajrt_online_predictor* p, uint32_t a, trajrt_agent_info* out) {
-  return get_agent_info(outputs_of(p), a, out);
-}
-trajrt_status trajrt_online_predictor_get_pz(trajrt_online_predictor* p, uint32_t a, float* out, size_t capacity) {
-  return get_pz(outputs_of(p), a, out, capacity);
-}
-trajrt_status trajrt_online_predictor_get_latent_pz(trajrt_online_predictor* p, uint32_t a, float* out,
-                                                    size_t capacity) {
-  return get_latent_pz(outputs_of(p), a, out, capacity);
-}
-trajrt_status trajrt_online_predictor_get_most_likely(trajrt_online_predictor* p, uint32_t a, float* out,
-                                                      size_t capacity) {
-  return get_most_likely(outputs_of(p), a, out, capacity);
-}
-trajrt_status trajrt_online_predictor_get_mode(trajrt_online_predictor* p, uint32_t a, int32_t k, float* out,
-                                               size_t capacity) {
-  return get_mode(outputs_of(p), a, k, out, capacity);
-}
-trajrt_status trajrt_online_predictor_get_sample(trajrt_online_predictor* p, uint32_t a, int32_t s, float* out,
-                                                 size_t capacity) {
-  return get_sample(outputs_of(p), a, s, out, capacity);
-}
-trajrt_status trajrt_online_predictor_get_most_likely_distribution(trajrt_online_predictor* p, uint32_t a,
-                                                                   trajrt_gaussian2* out, size_t capacity) {
-  return get_most_likely_distribution(outputs_of(p), a, out, capacity);
-}
-trajrt_status trajrt_online_predictor_get_most_likely_controls(trajrt_online_predictor* p, uint32_t a,
-                                                               trajrt_control_gaussian* out, size_t capacity) {
-  return get_most_likely_controls(outputs_of(p), a, out, capacity);
-}
-trajrt_status trajrt_online_predictor_get_mode_controls(trajrt_online_predictor* p, uint32_t a, int32_t k,
-                                                        trajrt_control_gaussian* out, size_t capacity) {
-  return get_mode_controls(outputs_of(p), a, k, out, capacity);
-}
-trajrt_status trajrt_online_predictor_get_full_distribution(trajrt_online_predictor* p, uint32_t a, int32_t step,
-                                                            trajrt_mixture_component* out, size_t capacity) {
-  return get_full_distribution(outputs_of(p), a, step, out, capacity);
-}
-int32_t trajrt_online_predictor_condition_size(const trajrt_online_predictor* p, uint32_t a) {
-  return condition_size(outputs_of(p), a);
-}
-trajrt_status trajrt_online_predictor_get_condition(trajrt_online_predictor* p, uint32_t a, float* out,
-                                                    size_t capacity) {
-  return get_condition(outputs_of(p), a, out, capacity);
 }
 
 }  // extern "C"
