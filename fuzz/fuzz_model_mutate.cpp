@@ -21,6 +21,7 @@
 
 namespace {
 
+namespace fb = trajrt::fb;
 using Bytes = std::vector<uint64_t>;  // 8-byte aligned storage for the FlatBuffers buffer
 
 struct Seed {
