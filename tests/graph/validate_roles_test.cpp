@@ -1,7 +1,11 @@
 // Role values checked against the environment (graph/src/validate_roles.cpp): each
-// crafted file below passes the FlatBuffers verifier (it is a converted model edited
-// in place) and made the scene front end write past a buffer before the check existed.
-// Each must now be refused at load with a message naming the value and both sizes.
+// crafted file below passes the FlatBuffers verifier (it is a converted model edited in
+// place). Two loaded before this check and then wrote past a heap buffer under ASan: the
+// EdgeNeighbors [7, 6] (neighbor_scratch) and the 1-dim state layout (history_std[1]).
+// Others were refused already, by an op check that happens to read the same value (the
+// history LSTM's input size, the Concat of the joint history), with a message about the
+// op; this check names the role value and the size the environment implies, and does not
+// depend on which op reads it. Each must be refused at load with such a message.
 #include <gtest/gtest.h>
 
 #include <initializer_list>
