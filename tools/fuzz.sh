@@ -55,6 +55,7 @@ for t in "${targets[@]}"; do
   # Model files are ~0.5-1.2 MB: libFuzzer's default max_len is the largest seed.
   extra=()
   [[ $t == fuzz_model_load ]] && extra+=(-rss_limit_mb=4096 -max_len=1500000)
+  [[ $t == fuzz_model_mutate ]] && extra+=(-max_len=49)  # byte 0 + 8 edit records of 6 bytes
   printf '\n=== %s for %ss\n' "$t" "$seconds"
   rc=0
   "$build/bin/$t" "$work" "$seeds" -max_total_time="$seconds" -timeout="${TRAJRT_FUZZ_TIMEOUT:-25}" -print_final_stats=1 \
