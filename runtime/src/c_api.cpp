@@ -115,6 +115,17 @@ trajrt_outputs* outputs_of(trajrt_online_predictor* p) { return p ? &p->outputs 
 const trajrt_outputs* outputs_of(const trajrt_predictor* p) { return p ? &p->outputs : nullptr; }
 const trajrt_outputs* outputs_of(const trajrt_online_predictor* p) { return p ? &p->outputs : nullptr; }
 
+// The fields trajrt::PredictorOptions and trajrt::OnlineOptions share, from their C mirrors.
+template <typename C, typename Cpp>
+void copy_shared_options(const C& o, Cpp& to) {
+  to.max_agents = o.max_agents;
+  to.max_neighbors = o.max_neighbors;
+  to.max_samples = o.max_samples;
+  to.threads = o.threads;
+  to.decoder_tile_rows = o.decoder_tile_rows;
+  to.kernel_path = o.kernel_path;
+}
+
 // The outputs a handle is created with: nothing predicted yet.
 void init_outputs(trajrt_outputs& o, trajrt::Prediction out, const trajrt::Model& model, size_t max_agents) {
   o.out = std::move(out);
@@ -410,12 +421,7 @@ trajrt_status trajrt_predictor_create(const trajrt_model* model, const trajrt_pr
     if (!out) return trajrt::Status::InvalidArgument("trajrt_predictor_create: out is NULL");
     const trajrt_predictor_options o = options ? *options : trajrt_predictor_options_default();
     trajrt::PredictorOptions po;
-    po.max_agents = o.max_agents;
-    po.max_neighbors = o.max_neighbors;
-    po.max_samples = o.max_samples;
-    po.threads = o.threads;
-    po.decoder_tile_rows = o.decoder_tile_rows;
-    po.kernel_path = o.kernel_path;
+    copy_shared_options(o, po);
     auto predictor = trajrt::Predictor::create(model->model, po);
     if (!predictor.ok()) return predictor.status();
     auto p = std::make_unique<trajrt_predictor>();
@@ -569,13 +575,8 @@ trajrt_status trajrt_online_predictor_create(const trajrt_model* model, const tr
     const trajrt_online_options o = options ? *options : trajrt_online_options_default();
     trajrt::OnlineOptions oo;
     oo.encoder = o.incremental ? trajrt::OnlineEncoder::incremental : trajrt::OnlineEncoder::window;
-    oo.max_agents = o.max_agents;
-    oo.max_neighbors = o.max_neighbors;
-    oo.max_samples = o.max_samples;
-    oo.threads = o.threads;
-    oo.decoder_tile_rows = o.decoder_tile_rows;
+    copy_shared_options(o, oo);
     oo.max_id_length = o.max_id_length;
-    oo.kernel_path = o.kernel_path;
     auto online = trajrt::OnlinePredictor::create(model->model, oo);
     if (!online.ok()) return online.status();
     auto p = std::make_unique<trajrt_online_predictor>();
