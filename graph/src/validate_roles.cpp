@@ -112,6 +112,12 @@ bool matches(const Shape& actual, const Expected& e) {
 
 Status check_graph(const RoleSizes& s, const fb::Graph& g, const std::string& label) {
   for (const fb::Value* v : *g.values()) {
+    // No value of a Trajectron++ graph is empty, and ops that split a value into blocks
+    // divide by its dims (fuzz_model_mutate: a Concat output [0, 12] divided by zero).
+    for (int d : *v->shape())
+      if (d == 0)
+        return Status::CorruptModel(label + ": value '" + v->name()->str() + "' has shape " + text(shape_of(*v)) +
+                                    " with a zero dim; every value needs at least one element");
     const std::optional<Expected> e = expected_for(s, *v);
     if (!e) continue;
     const Shape actual = shape_of(*v);

@@ -8,7 +8,7 @@
 // arena slot), so every role value whose size the environment, the hyperparameters or a
 // map encoder spec fixes is compared here, dim by dim, before anything is planned.
 //
-// Checked: every node type's state has at least the 2 position dims the front end reads
+// Checked: no value of any graph has a zero dim; every node type's state has at least the 2 position dims the front end reads
 // (and Unicycle agents the 2 velocity dims after them); NodeHistory is
 // [maximum_history_length + 1, D_node]; EdgeNeighbors [same T, D_dst] and its edge
 // type's neighbor_state_dim is D_dst; EdgeMask, VelocityHeading and HeadingCorrection

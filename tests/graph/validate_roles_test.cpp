@@ -104,7 +104,7 @@ TEST_F(ValidateRolesTest, EdgeNeighborsDisagreeingWithNeighbourState) {
   }
   open("eth_vel");
   value(agent()->mutable_encoder(), fb::ValueRole::EdgeNeighbors)->mutable_shape()->Mutate(0, 0);
-  expect_refused({"EdgeNeighbors", "has shape [0, "});
+  expect_refused({"neighbors_st' has shape [0, 6] with a zero dim"});
   open("eth_vel");
   value(agent()->mutable_encoder(), fb::ValueRole::EdgeNeighbors)->mutable_shape()->Mutate(1, -1);
   expect_refused({"EdgeNeighbors", ", -1]"});
@@ -174,6 +174,21 @@ TEST_F(ValidateRolesTest, MapPatchDisagreeingWithMapEncoderSpec) {
   open("int_ee_me");
   agent(i)->mutable_map_encoder()->mutable_patch_size()->Mutate(0, -60);
   expect_refused({"patch_size entry -60"});
+}
+
+// Found by fuzz_model_mutate: int_ee_me's joint history [9, 12] edited to [0, 12] loaded,
+// and the Concat writing it divided by zero.
+TEST_F(ValidateRolesTest, ValueWithAZeroDim) {
+  open("int_ee_me");
+  fb::Value* v = nullptr;
+  for (flatbuffers::uoffset_t i = 0; i < model()->agents()->size() && !v; ++i) {
+    auto* values = agent(i)->mutable_encoder()->mutable_values();
+    for (flatbuffers::uoffset_t k = 0; k < values->size() && !v; ++k)
+      if (values->Get(k)->name()->str() == "PEDESTRIAN->PEDESTRIAN/joint_history") v = values->GetMutableObject(k);
+  }
+  ASSERT_NE(v, nullptr);
+  v->mutable_shape()->Mutate(0, 0);
+  expect_refused({"value 'PEDESTRIAN->PEDESTRIAN/joint_history' has shape [0, 12] with a zero dim"});
 }
 
 }  // namespace
