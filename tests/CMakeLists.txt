@@ -38,6 +38,8 @@ endfunction()
 trajrt_gtest(status_test SOURCES graph/status_test.cpp)
 trajrt_gtest(model_loader_test SOURCES graph/model_loader_test.cpp MODELS)
 trajrt_gtest(op_validation_test SOURCES graph/op_validation_test.cpp MODELS)
+trajrt_gtest(validate_roles_test SOURCES graph/validate_roles_test.cpp MODELS)
+trajrt_gtest(model_budget_test SOURCES graph/model_budget_test.cpp MODELS)
 trajrt_gtest(tensor_dump_test SOURCES graph/tensor_dump_test.cpp MODELS)
 trajrt_gtest(inspect_test SOURCES graph/inspect_test.cpp MODELS)
 
@@ -293,6 +295,7 @@ set_tests_properties(cli.bench_json PROPERTIES FIXTURES_REQUIRED convert_models
 # ---------------------------------------------------------------- embedding
 # The C API against the C++ API; the JSON scene reader.
 trajrt_runtime_gtest(c_api_test runtime/c_api_test.cpp)
+trajrt_runtime_gtest(c_api_promises_test runtime/c_api_promises_test.cpp)
 trajrt_runtime_gtest(json_scene_reader_test data/json_scene_reader_test.cpp)
 target_compile_definitions(json_scene_reader_test PRIVATE TRAJRT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 

@@ -19,7 +19,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 targets=("$@")
-((${#targets[@]})) || targets=(fuzz_model_load fuzz_eth_ucy fuzz_json_scene fuzz_online_step fuzz_trajectron_pickle)
+((${#targets[@]})) || targets=(fuzz_model_load fuzz_model_mutate fuzz_eth_ucy fuzz_json_scene fuzz_online_step fuzz_trajectron_pickle)
 build=$(realpath -m "${TRAJRT_FUZZ_BUILD_DIR:-build-fuzz}")
 shared=${TRAJRT_SHARED_DIR:-../shared}
 export TRAJRT_FUZZ_MODELS=${TRAJRT_FUZZ_MODELS:-$PWD/build/models}
@@ -55,6 +55,7 @@ for t in "${targets[@]}"; do
   # Model files are ~0.5-1.2 MB: libFuzzer's default max_len is the largest seed.
   extra=()
   [[ $t == fuzz_model_load ]] && extra+=(-rss_limit_mb=4096 -max_len=1500000)
+  [[ $t == fuzz_model_mutate ]] && extra+=(-max_len=49)  # byte 0 + 8 edit records of 6 bytes
   printf '\n=== %s for %ss\n' "$t" "$seconds"
   rc=0
   "$build/bin/$t" "$work" "$seeds" -max_total_time="$seconds" -timeout="${TRAJRT_FUZZ_TIMEOUT:-25}" -print_final_stats=1 \
