@@ -50,7 +50,7 @@ data::OwnedScene small_scene(const Model& model, int steps) {
   s.dt = model.environment.dt;
   int n = 0;
   int map_channels = 0;
-  for (const AgentModel& am : model.agents) {
+  for (const AgentModel& am : model.graph().agents) {
     if (am.map_encoder) map_channels = std::max(map_channels, am.map_encoder->map_channels);
     for (int k = 0; k < 3; ++k, ++n)
       s.agents.push_back(walker("a" + std::to_string(n), am.node_type, am.state.size(), 0, steps, 1.0 * n, 0.7 * k));

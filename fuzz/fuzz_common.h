@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "owned_scene.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/predictor.h"
 
 namespace trajrt::fuzz {

@@ -7,7 +7,11 @@ add_library(trajrt_graph STATIC
   src/inspect.cpp
   src/arena_planner.cpp
   src/graph_rewrites.cpp)
-target_include_directories(trajrt_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# include/: the installed API (model.h, status.h, export.h); internal/: the graph
+# description, the file checks, the planner and the rewrites, for trajrt's own
+# targets, tools and tests only (never installed).
+target_include_directories(trajrt_graph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                               ${CMAKE_CURRENT_SOURCE_DIR}/internal)
 target_link_libraries(trajrt_graph
   PUBLIC trajrt_schema
   PRIVATE nlohmann_json::nlohmann_json)

@@ -11,7 +11,10 @@ add_library(trajrt_runtime STATIC
   src/mode_pruning.cpp
   src/prediction_writer.cpp
   src/predictor.cpp)
+# include/: the installed API; internal/: the scene front end, for trajrt's own
+# tools and tests (never installed).
 target_include_directories(trajrt_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                                 ${CMAKE_CURRENT_SOURCE_DIR}/internal
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 find_package(Threads REQUIRED)
 target_link_libraries(trajrt_runtime PUBLIC trajrt_graph trajrt_kernels Threads::Threads)

@@ -2,8 +2,10 @@
 # The project's test command (what CI runs, via .ci/run):
 #   1. install missing packages (tools/bootstrap.sh; quick when all are present)
 #   2. Release build in build/ and its full ctest
-#   3. install into a temporary prefix; build and run examples/cpp_consumer and
-#      examples/c_consumer against it; check pkg-config trajrt
+#   3. install into a temporary prefix; check it holds the API only (no flatbuffers in
+#      include/, no internal header, libtrajrt.so exports no FlatBuffers, nlohmann, xsimd
+#      or Eigen symbol); build and run examples/cpp_consumer (also with only -I<prefix>/include)
+#      and examples/c_consumer against it; check pkg-config trajrt
 #   4. AddressSanitizer + UBSan build in build-asan/ and its ctest (without the `long` label)
 #   5. ThreadSanitizer build of the threaded tests in build-tsan/ (only those targets)
 #   6. libFuzzer targets (clang, build-fuzz/), each run TRAJRT_FUZZ_SECONDS (default 30 s);
@@ -29,6 +31,22 @@ step "install + example consumers"
 prefix=$(mktemp -d /tmp/trajrt-install.XXXXXX)
 trap 'rm -rf "$prefix"' EXIT
 cmake --install build --prefix "$prefix" >/dev/null
+# The installed headers are the API only: nothing flatc generated, no graph internals,
+# no third-party header; libtrajrt.so exports only what TRAJRT_API marks.
+if grep -rIil flatbuffers "$prefix/include"; then
+  echo "installed headers mention flatbuffers" >&2; exit 1
+fi
+for internal in trajrt_generated model_graph model_file arena_planner graph_rewrites scene_inputs inspect; do
+  [[ ! -e "$prefix/include/trajrt/$internal.h" ]] || { echo "internal header $internal.h installed" >&2; exit 1; }
+done
+if nm -D --defined-only -C "$prefix/lib/libtrajrt.so" | grep -Ei 'flatbuffers|nlohmann|xsimd|Eigen'; then
+  echo "libtrajrt.so exports third-party symbols" >&2; exit 1
+fi
+echo "libtrajrt.so exports $(nm -D --defined-only "$prefix/lib/libtrajrt.so" | wc -l) symbols"
+# A C++ consumer with only trajrt's include directory on its path.
+c++ -std=c++17 -I"$prefix/include" -o "$prefix/cpp_consumer_bare" examples/cpp_consumer/main.cpp \
+    -L"$prefix/lib" -ltrajrt -lpthread
+LD_LIBRARY_PATH="$prefix/lib" "$prefix/cpp_consumer_bare" build/models/eth_vel.trajrt >/dev/null
 for example in cpp_consumer c_consumer; do
   cmake -S "examples/$example" -B "$prefix/build-$example" -DCMAKE_PREFIX_PATH="$prefix" \
         -DCMAKE_BUILD_TYPE=Release >/dev/null

@@ -124,7 +124,7 @@ std::string edge_influence_words(EdgeInfluenceCombine c) {
   switch (c) {
     case EdgeInfluenceCombine::Attention: return "attention";
     case EdgeInfluenceCombine::BiRnn: return "bi-rnn";
-    default: return lower(fb::EnumNameEdgeInfluenceCombine(c));
+    default: return lower(edge_influence_combine_name(c));
   }
 }
 
@@ -148,14 +148,14 @@ const OpNode* op_reading(const GraphDef& g, ValueRole role) {
 std::string agent_types_words(const Model& m) {
   std::string predicted, neighbours, unused;
   auto is_neighbour = [&](const std::string& type) {
-    for (const AgentModel& a : m.agents)
+    for (const AgentModel& a : m.graph().agents)
       for (const EdgeTypeDef& e : a.edge_types)
         if (e.src == type || e.dst == type) return true;
     return false;
   };
-  for (const AgentModel& a : m.agents) predicted += (predicted.empty() ? "" : ", ") + a.node_type;
+  for (const AgentModel& a : m.graph().agents) predicted += (predicted.empty() ? "" : ", ") + a.node_type;
   for (const NodeTypeDef& nt : m.environment.node_types) {
-    if (m.find_agent(nt.name)) continue;
+    if (m.graph().find_agent(nt.name)) continue;
     std::string& list = is_neighbour(nt.name) ? neighbours : unused;
     list += (list.empty() ? "" : ", ") + nt.name;
   }
@@ -168,7 +168,7 @@ std::string agent_types_words(const Model& m) {
 // How the encoder computes the p(z|x) logits from x: one Linear ("linear in x"), or
 // through a hidden layer (p_z_x_MLP_dims). Read from the graphs, which all agent types share.
 std::string p_z_x_words(const Model& m) {
-  for (const AgentModel& a : m.agents) {
+  for (const AgentModel& a : m.graph().agents) {
     const int logits = a.encoder.find_output(ValueRole::LatentLogits);
     for (const OpNode& op : a.encoder.ops) {
       if (op.inputs.empty() || std::find(op.outputs.begin(), op.outputs.end(), logits) == op.outputs.end()) continue;
@@ -185,7 +185,7 @@ std::string p_z_x_words(const Model& m) {
 // Per agent type conditioning on the robot's plan: how its encoder reads it.
 std::string robot_future_words(const Model& m) {
   std::string uses;
-  for (const AgentModel& a : m.agents) {
+  for (const AgentModel& a : m.graph().agents) {
     const OpNode* op = op_reading(a.encoder, ValueRole::RobotFuture);
     if (!op) continue;
     std::string use = "(" + a.node_type + ": ";
@@ -263,7 +263,7 @@ std::vector<ModelOption> describe_model_options(const Model& m) {
                                 std::to_string(h.minimum_history_length)});
   out.push_back({"horizon", std::to_string(h.prediction_horizon) + " steps (" + seconds_str(h.prediction_horizon, dt) + ")"});
   out.push_back({"edge encoding", yes_no(h.edge_encoding)});
-  out.push_back({"edge state combine", h.edge_encoding ? lower(fb::EnumNameEdgeStateCombine(h.edge_state_combine)) : no_edges});
+  out.push_back({"edge state combine", h.edge_encoding ? lower(edge_state_combine_name(h.edge_state_combine)) : no_edges});
   out.push_back({"edge influence", h.edge_encoding ? edge_influence_words(h.edge_influence_combine) : no_edges});
   out.push_back({"dynamic edges", !h.edge_encoding ? no_edges : h.dynamic_edges ? "yes (addition filter " + list_str(h.edge_addition_filter) +
                                                         ", removal filter " + list_str(h.edge_removal_filter) + ")"
@@ -280,7 +280,7 @@ std::vector<ModelOption> describe_agent_options(const AgentModel& a) {
 }
 
 void print_model_summary(const Model& m, std::ostream& os) {
-  os << "trajrt model: " << m.file().source() << " (" << m.file().size() << " bytes, schema version "
+  os << "trajrt model: " << m.graph().file().source() << " (" << m.graph().file().size() << " bytes, schema version "
      << m.schema_version << ")\n";
 
   const Provenance& p = m.provenance;
@@ -318,8 +318,8 @@ void print_model_summary(const Model& m, std::ostream& os) {
      << "  enc_rnn_dim_future:         " << h.enc_rnn_dim_future << "\n"
      << "  p_z_x_mlp_dims:             " << h.p_z_x_mlp_dims << "\n"
      << "  edge_encoding:              " << yes_no(h.edge_encoding) << "\n"
-     << "  edge_state_combine:         " << fb::EnumNameEdgeStateCombine(h.edge_state_combine) << "\n"
-     << "  edge_influence_combine:     " << fb::EnumNameEdgeInfluenceCombine(h.edge_influence_combine) << "\n"
+     << "  edge_state_combine:         " << edge_state_combine_name(h.edge_state_combine) << "\n"
+     << "  edge_influence_combine:     " << edge_influence_combine_name(h.edge_influence_combine) << "\n"
      << "  dynamic_edges:              " << yes_no(h.dynamic_edges) << "\n"
      << "  edge_addition_filter:       " << list_str(h.edge_addition_filter) << "\n"
      << "  edge_removal_filter:        " << list_str(h.edge_removal_filter) << "\n"
@@ -332,7 +332,7 @@ void print_model_summary(const Model& m, std::ostream& os) {
   os << "options\n";
   print_options(describe_model_options(m), "  ", os);
 
-  for (const AgentModel& a : m.agents) {
+  for (const AgentModel& a : m.graph().agents) {
     os << "agent " << a.node_type << "\n"
        << "  state:      " << state_str(a.state) << "\n"
        << "  pred_state: " << state_str(a.pred_state) << "\n";
@@ -351,9 +351,9 @@ void print_model_summary(const Model& m, std::ostream& os) {
   }
 
   size_t training_tensors = 0;
-  for (const TensorView& t : m.tensors) training_tensors += t.training_only ? 1 : 0;
+  for (const TensorView& t : m.graph().tensors) training_tensors += t.training_only ? 1 : 0;
   os << "parameters: " << m.inference_parameter_count() << " used by inference, " << m.total_parameter_count()
-     << " in total incl. training-only (" << m.tensors.size() << " tensors, " << training_tensors
+     << " in total incl. training-only (" << m.graph().tensors.size() << " tensors, " << training_tensors
      << " training-only)\n";
 }
 
@@ -424,7 +424,7 @@ json options_json(const std::vector<ModelOption>& options) {
 
 void print_model_summary_json(const Model& m, std::ostream& os) {
   json j;
-  j["file"] = {{"source", m.file().source()}, {"bytes", m.file().size()}, {"schema_version", m.schema_version}};
+  j["file"] = {{"source", m.graph().file().source()}, {"bytes", m.graph().file().size()}, {"schema_version", m.schema_version}};
   const Provenance& p = m.provenance;
   j["provenance"] = {{"checkpoint_file", p.checkpoint_file}, {"checkpoint_sha256", p.checkpoint_sha256},
                      {"config_file", p.config_file},         {"config_sha256", p.config_sha256},
@@ -456,8 +456,8 @@ void print_model_summary_json(const Model& m, std::ostream& os) {
       {"enc_rnn_dim_future", h.enc_rnn_dim_future},
       {"p_z_x_mlp_dims", h.p_z_x_mlp_dims},
       {"edge_encoding", h.edge_encoding},
-      {"edge_state_combine", fb::EnumNameEdgeStateCombine(h.edge_state_combine)},
-      {"edge_influence_combine", fb::EnumNameEdgeInfluenceCombine(h.edge_influence_combine)},
+      {"edge_state_combine", edge_state_combine_name(h.edge_state_combine)},
+      {"edge_influence_combine", edge_influence_combine_name(h.edge_influence_combine)},
       {"dynamic_edges", h.dynamic_edges},
       {"edge_addition_filter", h.edge_addition_filter},
       {"edge_removal_filter", h.edge_removal_filter},
@@ -473,7 +473,7 @@ void print_model_summary_json(const Model& m, std::ostream& os) {
   j["joint_latent_modes"] = joint == std::numeric_limits<uint64_t>::max() ? json(nullptr) : json(joint);
 
   json agents = json::array();
-  for (const AgentModel& a : m.agents) {
+  for (const AgentModel& a : m.graph().agents) {
     json edges = json::array();
     for (const EdgeTypeDef& e : a.edge_types) {
       edges.push_back({{"name", e.name}, {"src", e.src}, {"dst", e.dst}, {"attention_radius", e.attention_radius},
@@ -500,9 +500,9 @@ void print_model_summary_json(const Model& m, std::ostream& os) {
   j["agents"] = agents;
 
   size_t training_tensors = 0;
-  for (const TensorView& t : m.tensors) training_tensors += t.training_only ? 1 : 0;
+  for (const TensorView& t : m.graph().tensors) training_tensors += t.training_only ? 1 : 0;
   j["parameters"] = {{"inference", m.inference_parameter_count()}, {"total", m.total_parameter_count()},
-                     {"tensors", m.tensors.size()}, {"training_only_tensors", training_tensors}};
+                     {"tensors", m.graph().tensors.size()}, {"training_only_tensors", training_tensors}};
   os << j.dump(2) << "\n";
 }
 

@@ -2,14 +2,29 @@
 
 #include <new>
 
+#include "trajrt/model_graph.h"
+
 namespace trajrt {
+
+// The public enums mirror the schema's value for value.
+static_assert(static_cast<int>(EdgeStateCombine::Sum) == static_cast<int>(fb::EdgeStateCombine::Sum));
+static_assert(static_cast<int>(EdgeStateCombine::Mean) == static_cast<int>(fb::EdgeStateCombine::Mean));
+static_assert(static_cast<int>(EdgeStateCombine::Max) == static_cast<int>(fb::EdgeStateCombine::Max) &&
+              fb::EdgeStateCombine::Max == fb::EdgeStateCombine::MAX);
+static_assert(static_cast<int>(EdgeInfluenceCombine::Attention) == static_cast<int>(fb::EdgeInfluenceCombine::Attention));
+static_assert(static_cast<int>(EdgeInfluenceCombine::Sum) == static_cast<int>(fb::EdgeInfluenceCombine::Sum));
+static_assert(static_cast<int>(EdgeInfluenceCombine::Mean) == static_cast<int>(fb::EdgeInfluenceCombine::Mean));
+static_assert(static_cast<int>(EdgeInfluenceCombine::Max) == static_cast<int>(fb::EdgeInfluenceCombine::Max));
+static_assert(static_cast<int>(EdgeInfluenceCombine::BiRnn) == static_cast<int>(fb::EdgeInfluenceCombine::BiRnn) &&
+              fb::EdgeInfluenceCombine::BiRnn == fb::EdgeInfluenceCombine::MAX);
+
 namespace {
 
 // Converts the verified FlatBuffers tables into Model structs. Everything is
 // already validated (validate_model.h), so this only copies.
 class ModelBuilder {
  public:
-  ModelBuilder(const fb::Model& root, Model& out) : root_(root), out_(out) {}
+  ModelBuilder(const fb::Model& root, Model& out, ModelGraph& graph) : root_(root), out_(out), graph_(graph) {}
 
   void build();
 
@@ -26,6 +41,7 @@ class ModelBuilder {
 
   const fb::Model& root_;
   Model& out_;
+  ModelGraph& graph_;
 };
 
 std::vector<StateDim> ModelBuilder::state(const flatbuffers::Vector<flatbuffers::Offset<fb::StateDim>>* v) {
@@ -81,7 +97,7 @@ GraphDef ModelBuilder::graph(const fb::Graph& g) const {
     node.inputs = ints(op->inputs());
     node.outputs = ints(op->outputs());
     if (op->params()) {
-      for (uint32_t t : *op->params()) node.params.push_back(&out_.tensors[t]);
+      for (uint32_t t : *op->params()) node.params.push_back(&graph_.tensors[t]);
     }
     node.attrs = attrs(*op);
     out.ops.push_back(std::move(node));
@@ -125,8 +141,8 @@ void ModelBuilder::build() {
   hp.enc_rnn_dim_future = h.enc_rnn_dim_future();
   hp.p_z_x_mlp_dims = h.p_z_x_mlp_dims();
   hp.edge_encoding = h.edge_encoding();
-  hp.edge_state_combine = h.edge_state_combine();
-  hp.edge_influence_combine = h.edge_influence_combine();
+  hp.edge_state_combine = static_cast<EdgeStateCombine>(h.edge_state_combine());
+  hp.edge_influence_combine = static_cast<EdgeInfluenceCombine>(h.edge_influence_combine());
   hp.dynamic_edges = h.dynamic_edges();
   hp.edge_addition_filter = vec(h.edge_addition_filter());
   hp.edge_removal_filter = vec(h.edge_removal_filter());
@@ -140,7 +156,7 @@ void ModelBuilder::build() {
 
   // Tensors first: ops point into this vector, so it must not grow afterwards.
   const auto& buffers = *root_.buffers();
-  out_.tensors.reserve(root_.tensors()->size());
+  graph_.tensors.reserve(root_.tensors()->size());
   for (const fb::Tensor* t : *root_.tensors()) {
     const fb::Buffer* b = buffers.Get(t->buffer());
     TensorView view;
@@ -150,7 +166,7 @@ void ModelBuilder::build() {
     // Validated 64-byte alignment makes this cast well defined.
     view.data = view.size ? reinterpret_cast<const float*>(b->data()->Data()) : nullptr;
     view.training_only = t->training_only();
-    out_.tensors.push_back(std::move(view));
+    graph_.tensors.push_back(std::move(view));
   }
 
   for (const fb::AgentGraph* a : *root_.agents()) {
@@ -176,7 +192,7 @@ void ModelBuilder::build() {
                                         ints(m->strides()), ints(m->patch_size()), m->heading_state_index(),
                                         m->output_size(), m->dropout()};
     }
-    out_.agents.push_back(std::move(agent));
+    graph_.agents.push_back(std::move(agent));
   }
 }
 
@@ -204,12 +220,15 @@ Result<std::shared_ptr<const Model>> Model::load_from_bytes(const void* data, si
   return from_file(std::move(file).value());
 }
 
+Model::Model() : graph_(std::make_unique<ModelGraph>()) {}
+Model::~Model() = default;
+
 Result<std::shared_ptr<const Model>> Model::from_file(std::unique_ptr<ModelFile> file) {
   if (!file) return Status::InvalidArgument("null ModelFile");
   try {
     std::shared_ptr<Model> model(new Model());
-    ModelBuilder(file->root(), *model).build();
-    model->file_ = std::move(file);
+    ModelBuilder(file->root(), *model, *model->graph_).build();
+    model->graph_->file_ = std::move(file);
     return std::shared_ptr<const Model>(std::move(model));
   } catch (const std::bad_alloc&) {
     return Status::CapacityExceeded("out of memory while building the model");
@@ -226,7 +245,21 @@ int condition_size(const AgentModel& agent) {
   return size;
 }
 
-const AgentModel* Model::find_agent(std::string_view node_type) const {
+const char* edge_state_combine_name(EdgeStateCombine c) {
+  return fb::EnumNameEdgeStateCombine(static_cast<fb::EdgeStateCombine>(c));
+}
+
+const char* edge_influence_combine_name(EdgeInfluenceCombine c) {
+  return fb::EnumNameEdgeInfluenceCombine(static_cast<fb::EdgeInfluenceCombine>(c));
+}
+
+std::vector<std::string> Model::predicted_types() const {
+  std::vector<std::string> out;
+  for (const AgentModel& a : graph_->agents) out.push_back(a.node_type);
+  return out;
+}
+
+const AgentModel* ModelGraph::find_agent(std::string_view node_type) const {
   for (const AgentModel& a : agents) {
     if (a.node_type == node_type) return &a;
   }
@@ -240,7 +273,7 @@ const NodeTypeDef* Model::find_node_type(std::string_view name) const {
   return nullptr;
 }
 
-const TensorView* Model::find_tensor(std::string_view name) const {
+const TensorView* ModelGraph::find_tensor(std::string_view name) const {
   for (const TensorView& t : tensors) {
     if (t.name == name) return &t;
   }
@@ -256,7 +289,7 @@ float Model::attention_radius(std::string_view src, std::string_view dst) const 
 
 size_t Model::inference_parameter_count() const {
   size_t n = 0;
-  for (const TensorView& t : tensors) {
+  for (const TensorView& t : graph_->tensors) {
     if (!t.training_only) n += t.size;
   }
   return n;
@@ -264,7 +297,7 @@ size_t Model::inference_parameter_count() const {
 
 size_t Model::total_parameter_count() const {
   size_t n = 0;
-  for (const TensorView& t : tensors) n += t.size;
+  for (const TensorView& t : graph_->tensors) n += t.size;
   return n;
 }
 

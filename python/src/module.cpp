@@ -189,7 +189,7 @@ void bind_model(py::module_& m) {
       .def_property_readonly("robot_type", [](const Model& m) { return m.environment.robot_type; })
       .def_property_readonly("agent_types", [](const Model& m) {
         std::vector<std::string> out;
-        for (const AgentModel& a : m.agents) out.push_back(a.node_type);
+        for (const AgentModel& a : m.graph().agents) out.push_back(a.node_type);
         return out;
       })
       .def_property_readonly("node_types", [](const Model& m) {

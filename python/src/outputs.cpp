@@ -112,7 +112,7 @@ py::dict prediction_to_dict(const Model& model, const Prediction& out, const Pre
   for (size_t a = 0; a < A; ++a) {
     const AgentPrediction& p = out.agent(a);
     ids.append(agent_ids[a]);
-    types.append(model.agents[static_cast<size_t>(p.agent_type)].node_type);
+    types.append(model.graph().agents[static_cast<size_t>(p.agent_type)].node_type);
     scene_index.mutable_data()[a] = static_cast<int64_t>(p.scene_index);
     z.mutable_data()[a] = p.most_likely_z;
     heading.mutable_data()[a] = p.initial_heading;
@@ -138,7 +138,7 @@ py::dict prediction_to_dict(const Model& model, const Prediction& out, const Pre
   if (request.keep_condition) {
     py::list cond;
     for (size_t a = 0; a < A; ++a) {
-      const int X = condition_size(model.agents[static_cast<size_t>(out.agent(a).agent_type)]);
+      const int X = condition_size(model.graph().agents[static_cast<size_t>(out.agent(a).agent_type)]);
       cond.append(copy_floats(out.condition(a), {static_cast<py::ssize_t>(std::max(X, 0))}));
     }
     d["condition"] = cond;

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/prediction.h"
 
 namespace trajrt::python {

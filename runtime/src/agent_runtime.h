@@ -8,7 +8,7 @@
 
 #include "dynamics.h"
 #include "graph_executor.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/status.h"
 
 namespace trajrt::detail {

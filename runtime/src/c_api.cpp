@@ -12,6 +12,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "trajrt/model_graph.h"
 #include "trajrt/predictor.h"
 #include "trajrt/version.h"
 
@@ -152,11 +153,11 @@ int32_t trajrt_model_min_history(const trajrt_model* m) {
   return m ? m->model->hyperparameters.minimum_history_length : 0;
 }
 uint32_t trajrt_model_num_agent_types(const trajrt_model* m) {
-  return m ? static_cast<uint32_t>(m->model->agents.size()) : 0;
+  return m ? static_cast<uint32_t>(m->model->graph().agents.size()) : 0;
 }
 const char* trajrt_model_agent_type_name(const trajrt_model* m, uint32_t index) {
-  if (!m || index >= m->model->agents.size()) return nullptr;
-  return m->model->agents[index].node_type.c_str();
+  if (!m || index >= m->model->graph().agents.size()) return nullptr;
+  return m->model->graph().agents[index].node_type.c_str();
 }
 int32_t trajrt_model_state_dim(const trajrt_model* m, const char* node_type) {
   if (!m || !node_type) return -1;
@@ -201,7 +202,7 @@ trajrt_status trajrt_predictor_create(const trajrt_model* model, const trajrt_pr
     p->last_request.most_likely = false;  // nothing predicted yet
     p->tracks.resize(po.max_agents);
     p->only_agents.resize(po.max_agents);
-    for (const trajrt::AgentModel& agent : p->model->agents)
+    for (const trajrt::AgentModel& agent : p->model->graph().agents)
       p->condition_size.push_back(trajrt::condition_size(agent));
     p->last_error.reserve(256);
     *out = p.release();

@@ -24,7 +24,7 @@
 #include "trajrt/arena_planner.h"
 #include "trajrt/graph_rewrites.h"
 #include "trajrt/kernels/kernel_table.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/status.h"
 
 namespace trajrt {

@@ -13,7 +13,7 @@
 // Pure function on caller buffers; no allocation.
 #pragma once
 
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/scene.h"
 
 namespace trajrt {

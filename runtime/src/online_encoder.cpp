@@ -69,12 +69,12 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
   const size_t max_rows = options.max_agents;
   const int T = h.maximum_history_length + 1;
   e.inputs_ = std::make_unique<SceneInputs>(model);
-  e.agents_.resize(model.agents.size());
-  e.plans_.resize(model.agents.size());
+  e.agents_.resize(model.graph().agents.size());
+  e.plans_.resize(model.graph().agents.size());
   std::vector<size_t> offsets;
   size_t total = 0;
-  for (size_t ai = 0; ai < model.agents.size(); ++ai) {
-    const AgentModel& def = model.agents[ai];
+  for (size_t ai = 0; ai < model.graph().agents.size(); ++ai) {
+    const AgentModel& def = model.graph().agents[ai];
     AgentRuntime& ar = e.agents_[ai];
     TypePlan& plan = e.plans_[ai];
     ar.def = &def;

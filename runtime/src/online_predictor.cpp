@@ -157,8 +157,8 @@ OnlinePredictor::OnlinePredictor(std::shared_ptr<const Model> model, const Onlin
     im.max_dim = std::max(im.max_dim, t.state.size());
     im.dims.push_back(derived_dims(t));
     int agent = -1;
-    for (size_t a = 0; a < model_->agents.size(); ++a)
-      if (model_->agents[a].node_type == t.name) agent = static_cast<int>(a);
+    for (size_t a = 0; a < model_->graph().agents.size(); ++a)
+      if (model_->graph().agents[a].node_type == t.name) agent = static_cast<int>(a);
     im.agent_of_type.push_back(agent);
   }
   const size_t n = options.max_agents;
@@ -444,7 +444,7 @@ int OnlinePredictor::edge_lstm_steps(size_t scene_index, size_t edge_type) const
   if (!im.encoder || scene_index >= im.num_order) return -1;
   const size_t s = im.view_slot[scene_index];
   if (im.slots[s].agent < 0 || im.slots[s].is_robot ||
-      edge_type >= im.model->agents[static_cast<size_t>(im.slots[s].agent)].edge_types.size())
+      edge_type >= im.model->graph().agents[static_cast<size_t>(im.slots[s].agent)].edge_types.size())
     return -1;
   return im.encoder->edge_steps(s, edge_type);
 }

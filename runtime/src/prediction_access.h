@@ -2,7 +2,7 @@
 // only read). One place lists every buffer the rollout fills.
 #pragma once
 
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/prediction.h"
 
 namespace trajrt::detail {

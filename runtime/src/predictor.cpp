@@ -130,10 +130,10 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
 
   size_t total = 0;
   std::vector<size_t> offsets;
-  im.agents.resize(model->agents.size());
+  im.agents.resize(model->graph().agents.size());
   size_t max_nbr_dim = 0;
-  for (size_t ai = 0; ai < model->agents.size(); ++ai) {
-    const AgentModel& def = model->agents[ai];
+  for (size_t ai = 0; ai < model->graph().agents.size(); ++ai) {
+    const AgentModel& def = model->graph().agents[ai];
     AgentRuntime& ar = im.agents[ai];
     ar.def = &def;
     if (def.edge_types.size() > kMaxEdgeTypes)

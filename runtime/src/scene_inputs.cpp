@@ -33,7 +33,7 @@ SceneInputs::SceneInputs(const Model& model) : model_(model) {
   for (size_t s = 0; s < types.size(); ++s)
     for (size_t d = 0; d < types.size(); ++d) radius_[s][d] = model.attention_radius(types[s].name, types[d].name);
 
-  for (const AgentModel& agent : model.agents) {
+  for (const AgentModel& agent : model.graph().agents) {
     AgentTables tables;
     tables.node_type = env_type_index(model, agent.node_type);
     const NodeTypeDef& nt = types[static_cast<size_t>(tables.node_type)];
@@ -288,7 +288,7 @@ void SceneInputs::robot_future(const AgentTrack& node, const AgentTrack& robot, 
 }
 
 void SceneInputs::map_input(const SceneMap& map, const AgentTrack& node, int agent, int t, float* out) const {
-  const AgentModel& am = model_.agents[static_cast<size_t>(agent)];
+  const AgentModel& am = model_.graph().agents[static_cast<size_t>(agent)];
   const MapEncoderDef& spec = *am.map_encoder;
   const double* cur = state_at(node, t);
   crop_map_patch(map, cur[0], cur[1], cur[spec.heading_state_index], spec, out);

@@ -11,7 +11,7 @@
 
 #include "test_files.h"
 #include "trajrt/inspect.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 
 namespace trajrt {
 namespace {
@@ -38,7 +38,7 @@ TEST(InspectTest, MapEncoderModelShowsConvolutions) {
   EXPECT_TRUE(contains(text, "Conv2d 'VEHICLE/map_encoder/convs.0'"));
   EXPECT_TRUE(contains(text, "(MapPatch)"));
   EXPECT_TRUE(contains(text, "graph dynamics initializer"));
-  const AgentModel* vehicle = m->find_agent("VEHICLE");
+  const AgentModel* vehicle = m->graph().find_agent("VEHICLE");
   ASSERT_NE(vehicle, nullptr);
   EXPECT_TRUE(vehicle->map_encoder.has_value());
   EXPECT_GE(vehicle->encoder.find_input(ValueRole::MapPatch), 0);
@@ -52,7 +52,7 @@ TEST(InspectTest, RobotModelShowsBidirectionalRobotFutureEncoder) {
   EXPECT_TRUE(contains(text, "(RobotFuture)"));
   // Structured check of the same fact.
   bool found = false;
-  for (const AgentModel& a : m->agents) {
+  for (const AgentModel& a : m->graph().agents) {
     for (const OpNode& op : a.encoder.ops) {
       const auto* attrs = std::get_if<LstmAttrs>(&op.attrs);
       if (op.kind == OpKind::LSTM && attrs && attrs->bidirectional &&
@@ -85,7 +85,7 @@ TEST(InspectTest, JsonIsValidAndComplete) {
   ASSERT_FALSE(j.is_discarded());
   EXPECT_EQ(j["parameters"]["inference"].get<size_t>(), m->inference_parameter_count());
   EXPECT_EQ(j["hyperparameters"]["prediction_horizon"].get<int>(), m->hyperparameters.prediction_horizon);
-  EXPECT_EQ(j["agents"].size(), m->agents.size());
+  EXPECT_EQ(j["agents"].size(), m->graph().agents.size());
   EXPECT_FALSE(j["agents"][0]["encoder"]["ops"].empty());
   EXPECT_EQ(j["options"]["latent"], "N=1 x K=25 (25 joint modes)");
   EXPECT_EQ(j["joint_latent_modes"].get<int>(), 25);
@@ -121,7 +121,7 @@ TEST(InspectTest, OptionsInWordsFollowTheGraphs) {
   EXPECT_EQ(option(r, "robot future"),
             "the VEHICLE robot's next 6 steps (VEHICLE: bidirectional LSTM, hidden 32, each step fed to the decoder)");
   EXPECT_EQ(option(r, "horizon"), "6 steps (3 s)");
-  const auto vehicle = describe_agent_options(robot->agents[0]);
+  const auto vehicle = describe_agent_options(robot->graph().agents[0]);
   EXPECT_EQ(option(vehicle, "map encoder").rfind("3x100x100 patch around the agent", 0), 0u) << option(vehicle, "map encoder");
   const auto e = describe_model_options(*eth);
   EXPECT_EQ(option(e, "robot future"), "none");
@@ -129,8 +129,8 @@ TEST(InspectTest, OptionsInWordsFollowTheGraphs) {
   EXPECT_EQ(option(e, "edge state combine"), "sum");
   EXPECT_EQ(option(e, "p(z|x)"), "MLP, hidden 32");
   EXPECT_EQ(option(e, "history"), "up to 7 steps before t (2.8 s), at least 1");
-  EXPECT_EQ(option(describe_agent_options(eth->agents[0]), "dynamics"), "SingleIntegrator (distribution false)");
-  EXPECT_EQ(option(describe_agent_options(eth->agents[0]), "map encoder"), "none");
+  EXPECT_EQ(option(describe_agent_options(eth->graph().agents[0]), "dynamics"), "SingleIntegrator (distribution false)");
+  EXPECT_EQ(option(describe_agent_options(eth->graph().agents[0]), "map encoder"), "none");
 }
 
 }  // namespace

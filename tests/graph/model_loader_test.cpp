@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "test_files.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/model_file.h"
 #include "trajrt/schema_version.h"
 #include "trajrt_generated.h"
@@ -64,8 +64,8 @@ TEST_F(ModelLoaderTest, LoadsFromFile) {
   const Model& m = **model;
   EXPECT_EQ(m.schema_version, kSchemaVersion);
   EXPECT_FLOAT_EQ(m.environment.dt, 0.4f);
-  ASSERT_NE(m.find_agent("PEDESTRIAN"), nullptr);
-  EXPECT_EQ(m.find_agent("VEHICLE"), nullptr);
+  ASSERT_NE(m.graph().find_agent("PEDESTRIAN"), nullptr);
+  EXPECT_EQ(m.graph().find_agent("VEHICLE"), nullptr);
   EXPECT_FLOAT_EQ(m.attention_radius("PEDESTRIAN", "PEDESTRIAN"), 3.0f);
   EXPECT_EQ(m.attention_radius("PEDESTRIAN", "NOBODY"), 0.0f);
   EXPECT_EQ(m.hyperparameters.prediction_horizon, 12);
@@ -73,20 +73,20 @@ TEST_F(ModelLoaderTest, LoadsFromFile) {
   EXPECT_GT(m.total_parameter_count(), m.inference_parameter_count());
 
   // Weights are views into the mapping, 64-byte aligned relative to the file.
-  for (const TensorView& t : m.tensors) {
+  for (const TensorView& t : m.graph().tensors) {
     ASSERT_NE(t.data, nullptr) << t.name;
     const auto* p = reinterpret_cast<const uint8_t*>(t.data);
-    EXPECT_GE(p, m.file().data());
-    EXPECT_LE(p + t.size * sizeof(float), m.file().data() + m.file().size());
-    EXPECT_EQ(static_cast<size_t>(p - m.file().data()) % kBufferAlignment, 0u) << t.name;
+    EXPECT_GE(p, m.graph().file().data());
+    EXPECT_LE(p + t.size * sizeof(float), m.graph().file().data() + m.graph().file().size());
+    EXPECT_EQ(static_cast<size_t>(p - m.graph().file().data()) % kBufferAlignment, 0u) << t.name;
   }
   // Every op param points into Model::tensors.
-  const AgentModel& ped = *m.find_agent("PEDESTRIAN");
+  const AgentModel& ped = *m.graph().find_agent("PEDESTRIAN");
   for (const GraphDef* g : {&ped.encoder, &ped.decoder_initial, &ped.decoder_step}) {
     for (const OpNode& op : g->ops) {
       for (const TensorView* t : op.params) {
-        EXPECT_GE(t, m.tensors.data());
-        EXPECT_LT(t, m.tensors.data() + m.tensors.size());
+        EXPECT_GE(t, m.graph().tensors.data());
+        EXPECT_LT(t, m.graph().tensors.data() + m.graph().tensors.size());
         EXPECT_FALSE(t->training_only);
       }
     }
@@ -98,7 +98,7 @@ TEST_F(ModelLoaderTest, LoadsFromFile) {
 TEST_F(ModelLoaderTest, LoadsFromBytes) {
   auto model = Model::load_from_bytes(bytes_.data(), bytes_.size());
   ASSERT_TRUE(model.ok()) << model.status();
-  EXPECT_EQ((*model)->tensors.size(), Model::load(model_path("eth_vel")).value()->tensors.size());
+  EXPECT_EQ((*model)->graph().tensors.size(), Model::load(model_path("eth_vel")).value()->graph().tensors.size());
   EXPECT_TRUE(check().ok()) << check();
 }
 

@@ -15,7 +15,7 @@
 #include <optional>
 
 #include "test_files.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 
 namespace trajrt {
 namespace {
@@ -107,7 +107,7 @@ TEST(TensorDumpTest, EveryModelMatchesItsDump) {
 
     std::map<std::string, const DumpTensor*> by_name;
     for (const auto& [tname, t] : *dump) ASSERT_TRUE(by_name.emplace(tname, &t).second) << "duplicate " << tname;
-    const auto& tensors = (*model)->tensors;
+    const auto& tensors = (*model)->graph().tensors;
     EXPECT_EQ(tensors.size(), dump->size());
     for (const TensorView& t : tensors) {
       auto it = by_name.find(t.name);

@@ -11,7 +11,7 @@
 
 #include "graph_executor.h"
 #include "trajrt/graph_rewrites.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 
 namespace trajrt {
 namespace {
@@ -27,7 +27,7 @@ class DecoderStepRewrites : public ::testing::TestWithParam<std::string> {};
 TEST_P(DecoderStepRewrites, OutputsUnchangedOverTheStepLoop) {
   auto model = Model::load(std::string(TRAJRT_TEST_MODELS_DIR) + "/" + GetParam() + ".trajrt");
   ASSERT_TRUE(model.ok()) << model.status().message();
-  for (const AgentModel& agent : (*model)->agents) {
+  for (const AgentModel& agent : (*model)->graph().agents) {
     const GraphDef& g = agent.decoder_step;
     const std::vector<int> invariant = decoder_loop_invariants(g);
     const GraphRewrites plan = plan_rewrites(g, invariant);
@@ -87,7 +87,7 @@ TEST_P(DecoderStepRewrites, SharedRowsGiveTheSameHoist) {
   // gather equals the per-row product of the hoist.
   auto model = Model::load(std::string(TRAJRT_TEST_MODELS_DIR) + "/" + GetParam() + ".trajrt");
   ASSERT_TRUE(model.ok()) << model.status().message();
-  for (const AgentModel& agent : (*model)->agents) {
+  for (const AgentModel& agent : (*model)->graph().agents) {
     const GraphDef& g = agent.decoder_step;
     const int z = g.find_input(ValueRole::LatentSample), x = g.find_input(ValueRole::Condition);
     const int h_out = g.find_output(ValueRole::DecoderHidden);
@@ -137,14 +137,14 @@ INSTANTIATE_TEST_SUITE_P(Models, DecoderStepRewrites,
 TEST(GraphRewrites, DescribedForInspect) {
   auto model = Model::load(std::string(TRAJRT_TEST_MODELS_DIR) + "/eth_vel.trajrt");
   ASSERT_TRUE(model.ok());
-  const GraphDef& g = (*model)->agents[0].decoder_step;
+  const GraphDef& g = (*model)->graph().agents[0].decoder_step;
   const auto lines = plan_rewrites(g, decoder_loop_invariants(g)).describe(g);
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_NE(lines[0].find("fuse Linear [2], [3], [4], [5] on h_next into one [6,128] product"), std::string::npos)
       << lines[0];
   EXPECT_NE(lines[1].find("hoist W_ih*[z, x] of GRUCell [1] out of the step loop (z one-hot: a row gather, x once per agent)"),
             std::string::npos) << lines[1];
-  const Step0Table t = plan_step0_table((*model)->agents[0].decoder_initial, g);
+  const Step0Table t = plan_step0_table((*model)->graph().agents[0].decoder_initial, g);
   EXPECT_TRUE(t.applies);
   EXPECT_EQ(t.step_gru, 1u);
   EXPECT_EQ(t.is_z, (std::vector<bool>{true, false}));

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "graph_executor.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 
 namespace trajrt {
 namespace {

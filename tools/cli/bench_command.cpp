@@ -47,13 +47,13 @@ DumpTensor dump_tensor(std::string name, const char* dtype, std::vector<size_t> 
 
 int dump_inputs(const std::string& path, const std::string& model_path, const Model& model, Predictor& predictor,
                 const PredictorOptions& options, const Scene& scene, int t) {
-  if (model.agents.size() != 1 || model.hyperparameters.incl_robot_node || model.agents[0].map_encoder ||
-      model.agents[0].dynamics.kind != DynamicsKind::SingleIntegrator) {
+  if (model.graph().agents.size() != 1 || model.hyperparameters.incl_robot_node || model.graph().agents[0].map_encoder ||
+      model.graph().agents[0].dynamics.kind != DynamicsKind::SingleIntegrator) {
     std::cerr << "trajrt bench: --dump-inputs supports models of one single-integrator agent type without "
                  "robot or map (the pedestrian models)\n";
     return kExitUsage;
   }
-  const AgentModel& am = model.agents[0];
+  const AgentModel& am = model.graph().agents[0];
   const Hyperparameters& h = model.hyperparameters;
   const size_t T = static_cast<size_t>(h.maximum_history_length + 1), D = am.state.size();
   const size_t K = static_cast<size_t>(h.joint_modes()), PH = static_cast<size_t>(h.prediction_horizon);

@@ -5,7 +5,7 @@
 
 #include "commands.h"
 #include "trajrt/inspect.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 
 namespace trajrt::cli {
 namespace {

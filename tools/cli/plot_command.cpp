@@ -460,7 +460,7 @@ int run(int argc, char** argv) {
   for (size_t i = 0; i < view.num_agents; ++i) {
     const AgentTrack& track = view.agents[i];
     if (is_predicted[i] || !SceneInputs::present(track, static_cast<int>(t))) continue;
-    if (track.is_robot || !m.find_agent(track.type))
+    if (track.is_robot || !m.graph().find_agent(track.type))
       context.push_back(track_drawing(m, track, static_cast<int>(t), hist, PH, b));
   }
   const bool any_vehicle = std::any_of(predicted.begin(), predicted.end(), [](const AgentDrawing& d) { return d.has_heading; });

@@ -203,7 +203,7 @@ int run(int argc, char** argv) {
   nlohmann::json result = {{"t", t}, {"agents", nlohmann::json::array()}};
   for (size_t a = 0; a < out.num_agents(); ++a) {
     const AgentTrack& track = view.agents[out.agent(a).scene_index];
-    const AgentModel& am = (*model)->agents[static_cast<size_t>(out.agent(a).agent_type)];
+    const AgentModel& am = (*model)->graph().agents[static_cast<size_t>(out.agent(a).agent_type)];
     // A Linear model's decoder output is the prediction itself: its paths are velocities.
     const bool velocities = am.dynamics.kind == DynamicsKind::Linear;
     nlohmann::json agent = {{"id", std::string(track.id)}, {"type", std::string(track.type)},

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "owned_scene.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/status.h"
 
 namespace trajrt::data {

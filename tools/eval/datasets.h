@@ -10,7 +10,7 @@
 
 #include "eth_ucy_reader.h"
 #include "owned_scene.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/status.h"
 
 namespace trajrt::eval {

@@ -55,7 +55,7 @@ Status evaluate_timestep(Predictor& predictor, Prediction& out, const data::Owne
                          int t, const EvalOptions& options, std::vector<NodeMetrics>& nodes) {
   nodes.clear();
   // The metrics compare positions; a Linear model's paths are velocities (dynamics.h).
-  for (const AgentModel& am : predictor.model().agents)
+  for (const AgentModel& am : predictor.model().graph().agents)
     if (am.dynamics.kind == DynamicsKind::Linear)
       return Status::Unsupported(am.node_type + " has Linear dynamics: its paths are velocities, and the "
                                  "evaluation's ADE/FDE/NLL are position metrics");
@@ -67,7 +67,7 @@ Status evaluate_timestep(Predictor& predictor, Prediction& out, const data::Owne
   std::vector<size_t> eligible;
   for (size_t i = 0; i < scene.agents.size(); ++i) {
     const data::OwnedAgent& a = scene.agents[i];
-    if (!predictor.model().find_agent(a.type)) continue;
+    if (!predictor.model().graph().find_agent(a.type)) continue;
     if (t - a.first_timestep >= options.min_history && a.last_timestep() - t >= options.min_future)
       eligible.push_back(i);
   }

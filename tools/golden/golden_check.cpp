@@ -133,10 +133,10 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
     const size_t node = it->second;
     const AgentTrack& a = tracks[node];
     int agent = -1;
-    for (size_t ai = 0; ai < model->agents.size(); ++ai)
-      if (model->agents[ai].node_type == a.type) agent = static_cast<int>(ai);
+    for (size_t ai = 0; ai < model->graph().agents.size(); ++ai)
+      if (model->graph().agents[ai].node_type == a.type) agent = static_cast<int>(ai);
     if (agent < 0) return Status::InvalidArgument(golden.path + ": the model predicts no " + std::string(a.type));
-    const AgentModel& am = model->agents[static_cast<size_t>(agent)];
+    const AgentModel& am = model->graph().agents[static_cast<size_t>(agent)];
     const std::string at = where(c);
 
     // Standardized history.

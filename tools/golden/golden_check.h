@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "golden_file.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/status.h"
 
 namespace trajrt::golden {

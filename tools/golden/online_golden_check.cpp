@@ -173,7 +173,7 @@ Result<CheckResult> check_online_golden(const std::shared_ptr<const Model>& mode
       if (slot == pred.num_agents()) continue;  // counted in predicted_nodes
       const size_t vi = pred.agent(slot).scene_index;
       const int agent = pred.agent(slot).agent_type;
-      const AgentModel& am = model->agents[static_cast<size_t>(agent)];
+      const AgentModel& am = model->graph().agents[static_cast<size_t>(agent)];
       // Vehicles (Unicycle) are judged by the float64 twins, as offline (golden_check.h).
       const bool unicycle = am.dynamics.kind == DynamicsKind::Unicycle;
       if (unicycle && (r.ml_f64.empty() || (!r.modes.empty() && r.modes_f64.empty())))

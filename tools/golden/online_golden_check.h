@@ -22,7 +22,7 @@
 
 #include "golden_check.h"
 #include "golden_file.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/online_predictor.h"
 #include "trajrt/status.h"
 

@@ -1,152 +1,40 @@
-// Model: a validated .trajrt file as plain C++ structs.
+// Model: a validated .trajrt file, and the facts about it a caller reads.
 //
-// Model::load() opens the file (ModelFile: mmap + every load-time check) and
-// copies the small metadata (names, shapes, attrs, hyperparameters) into the
-// structs below. Weights are not copied: TensorView::data points into the
-// mapping, which the Model owns, so views stay valid as long as the Model
-// lives. Building a Model allocates O(metadata), a few hundred KB at most.
+// Model::load() opens the file (every load-time check: docs/error_policy.md) and
+// copies the small metadata into plain structs: the environment (dt, node types and
+// their state layouts, attention radii), the hyperparameters and the provenance.
+// Weights are not copied: the graph description (agent graphs, ops, tensor views
+// into the mapping) is internal to trajrt (graph(), an incomplete type here) and
+// lives as long as the Model. Building a Model allocates O(metadata), a few hundred
+// KB at most.
 //
-// Enums (OpKind, ValueRole, ...) are the generated FlatBuffers ones, so the
-// schema stays their one definition.
+// This header is part of the installed API: it includes no FlatBuffers or other
+// third-party header. Its enums are trajrt's own (model.cpp checks their values
+// against the schema's).
 //
 // Thread-safety: a loaded Model is immutable; share it as
 // std::shared_ptr<const Model> between threads freely.
 #pragma once
 
-#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
-#include <optional>
 #include <string>
 #include <string_view>
-#include <variant>
 #include <vector>
 
-#include "trajrt/model_file.h"
+#include "trajrt/export.h"
 #include "trajrt/status.h"
-#include "trajrt_generated.h"
 
 namespace trajrt {
 
-using fb::DynamicsKind;
-using fb::EdgeInfluenceCombine;
-using fb::EdgeStateCombine;
-using fb::LstmOutput;
-using fb::LstmStart;
-using fb::OpKind;
-using fb::ValueRole;
+class ModelFile;   // internal: the checked bytes of the file
+struct ModelGraph; // internal: agent graphs, ops, tensors (trajrt/model_graph.h)
 
 struct StateDim {
   std::string quantity;  // "position"
   std::string axis;      // "x"
 };
-
-// One checkpoint parameter, viewing fp32 data inside the model file.
-struct TensorView {
-  std::string name;
-  std::vector<int> shape;
-  const float* data = nullptr;  // 64-byte aligned, `size` floats
-  size_t size = 0;              // element count == product(shape)
-  bool training_only = false;
-};
-
-// ---------------------------------------------------------------- op attrs
-struct LinearAttrs { int in_features = 0; int out_features = 0; bool bias = true; };
-struct LstmAttrs {
-  int input_size = 0;
-  int hidden_size = 0;
-  bool bidirectional = false;
-  LstmStart start = LstmStart::FirstHistoryIndex;
-  LstmOutput output = LstmOutput::LastHidden;
-  bool initial_state = false;
-};
-struct GruCellAttrs { int input_size = 0; int hidden_size = 0; };
-struct LeakyReluAttrs { float negative_slope = 0.01f; };
-struct Conv2dAttrs {
-  int in_channels = 0;
-  int out_channels = 0;
-  std::array<int, 2> kernel{};
-  std::array<int, 2> stride{};
-  std::array<int, 2> padding{};
-};
-struct AttentionAttrs { int key_size = 0; int query_size = 0; int hidden_size = 0; };
-
-// monostate for kinds without attrs (Concat, Relu, ...).
-using OpAttrs = std::variant<std::monostate, LinearAttrs, LstmAttrs, GruCellAttrs, LeakyReluAttrs,
-                             Conv2dAttrs, AttentionAttrs>;
-
-struct OpNode {
-  OpKind kind = OpKind::Linear;
-  std::string name;                        // checkpoint module, e.g. "PEDESTRIAN/p_z_x"
-  std::vector<int> inputs;                 // GraphDef::values indices
-  std::vector<int> outputs;                // GraphDef::values indices
-  std::vector<const TensorView*> params;   // into Model::tensors, in the op kind's order
-  OpAttrs attrs;
-};
-
-struct ValueDef {
-  std::string name;
-  std::vector<int> shape;  // per agent, no batch dim; -1 = dynamic length
-  ValueRole role = ValueRole::Intermediate;
-  int edge_type = -1;      // AgentModel::edge_types index for EdgeNeighbors
-};
-
-struct GraphDef {
-  std::string name;
-  std::vector<ValueDef> values;
-  std::vector<OpNode> ops;      // execution order
-  std::vector<int> inputs;      // values indices
-  std::vector<int> outputs;     // values indices
-
-  // First graph input / output with `role`, or -1.
-  int find_input(ValueRole role) const;
-  int find_output(ValueRole role) const;
-};
-
-struct EdgeTypeDef {
-  std::string name;  // "PEDESTRIAN->VEHICLE"
-  std::string src;
-  std::string dst;
-  float attention_radius = 0;
-  int neighbor_state_dim = 0;
-};
-
-struct DynamicsLimit { std::string name; float value = 0; };
-
-struct DynamicsDef {
-  DynamicsKind kind = DynamicsKind::SingleIntegrator;
-  bool distribution = false;
-  std::vector<DynamicsLimit> limits;
-  std::optional<GraphDef> initializer;  // Unicycle heading correction
-};
-
-struct MapEncoderDef {
-  int map_channels = 0;
-  std::vector<int> hidden_channels;
-  std::vector<int> kernel_sizes;
-  std::vector<int> strides;
-  std::vector<int> patch_size;
-  int heading_state_index = 0;
-  int output_size = 0;
-  float dropout = 0;
-};
-
-struct AgentModel {
-  std::string node_type;
-  std::vector<StateDim> state;
-  std::vector<StateDim> pred_state;
-  std::vector<EdgeTypeDef> edge_types;
-  GraphDef encoder;
-  GraphDef decoder_initial;
-  GraphDef decoder_step;
-  DynamicsDef dynamics;
-  std::optional<MapEncoderDef> map_encoder;
-};
-
-// Size of the condition vector x the agent's encoder outputs (what
-// PredictRequest::keep_condition copies), -1 when its encoder has none.
-int condition_size(const AgentModel& agent);
 
 struct NodeTypeDef {
   std::string name;
@@ -164,6 +52,14 @@ struct EnvironmentDef {
   std::vector<AttentionRadiusDef> attention_radii;
   std::string robot_type;                  // empty when the model has no robot
 };
+
+// How an agent's neighbours of one edge type are combined (the schema's values).
+enum class EdgeStateCombine : uint8_t { Sum = 0, Mean = 1, Max = 2 };
+// How the edge types' encodings are combined into the edge influence.
+enum class EdgeInfluenceCombine : uint8_t { Attention = 0, Sum = 1, Mean = 2, Max = 3, BiRnn = 4 };
+// The schema's names ("Sum", "BiRnn", ...), or "" for a value outside the enum.
+TRAJRT_API const char* edge_state_combine_name(EdgeStateCombine c);
+TRAJRT_API const char* edge_influence_combine_name(EdgeInfluenceCombine c);
 
 // Joint latent modes of N categorical latents of K values each: K^N, or -1 when that
 // exceeds kMaxJointModes (the loader refuses such models).
@@ -214,31 +110,26 @@ struct Provenance {
   int64_t random_init_seed = -1;  // >= 0: weights are seeded random, not trained
 };
 
-class Model {
+class TRAJRT_API Model {
  public:
   static Result<std::shared_ptr<const Model>> load(const std::string& path);
   static Result<std::shared_ptr<const Model>> load_from_bytes(const void* data, size_t size);
-  // Takes a file that already passed its checks.
-  static Result<std::shared_ptr<const Model>> from_file(std::unique_ptr<ModelFile> file);
 
-  // Views hold pointers into `tensors` and the mapping: never copy or move.
+  // The graph holds pointers into the mapping: never copy or move.
   Model(const Model&) = delete;
   Model& operator=(const Model&) = delete;
+  ~Model();
 
   uint32_t schema_version = 0;
   Provenance provenance;
   EnvironmentDef environment;
   Hyperparameters hyperparameters;
   std::vector<StateDim> robot_state;
-  std::vector<AgentModel> agents;
-  std::vector<TensorView> tensors;  // Model.tensors order
 
-  const ModelFile& file() const { return *file_; }
-
+  // The node types the model predicts (those with an agent graph), model order.
+  std::vector<std::string> predicted_types() const;
   // nullptr when there is none.
-  const AgentModel* find_agent(std::string_view node_type) const;
   const NodeTypeDef* find_node_type(std::string_view name) const;
-  const TensorView* find_tensor(std::string_view name) const;
   // Environment attention radius src->dst, or 0 when the pair has none.
   float attention_radius(std::string_view src, std::string_view dst) const;
 
@@ -246,9 +137,14 @@ class Model {
   size_t inference_parameter_count() const;
   size_t total_parameter_count() const;
 
+  // trajrt's own view of the graphs (internal header trajrt/model_graph.h).
+  const ModelGraph& graph() const { return *graph_; }
+
  private:
-  Model() = default;
-  std::unique_ptr<ModelFile> file_;
+  Model();
+  // Takes a file that already passed its checks.
+  static Result<std::shared_ptr<const Model>> from_file(std::unique_ptr<ModelFile> file);
+  std::unique_ptr<ModelGraph> graph_;
 };
 
 }  // namespace trajrt

@@ -15,6 +15,8 @@
 #include <string>
 #include <utility>
 
+#include "trajrt/export.h"
+
 namespace trajrt {
 
 enum class StatusCode {
@@ -29,9 +31,9 @@ enum class StatusCode {
 };
 
 // Stable lower-case name, e.g. "corrupt_model".
-const char* status_code_name(StatusCode code);
+TRAJRT_API const char* status_code_name(StatusCode code);
 
-class [[nodiscard]] Status {
+class [[nodiscard]] TRAJRT_API Status {
  public:
   Status() = default;  // ok
   Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}

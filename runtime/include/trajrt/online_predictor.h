@@ -94,7 +94,7 @@ struct Frame {
   size_t num_agents = 0;
 };
 
-class OnlinePredictor {
+class TRAJRT_API OnlinePredictor {
  public:
   static Result<std::unique_ptr<OnlinePredictor>> create(std::shared_ptr<const Model> model,
                                                          const OnlineOptions& options);
@@ -144,7 +144,7 @@ class OnlinePredictor {
   std::unique_ptr<Impl> impl_;
 };
 
-const char* online_encoder_name(OnlineEncoder e);
-bool parse_online_encoder(std::string_view name, OnlineEncoder& out);
+TRAJRT_API const char* online_encoder_name(OnlineEncoder e);
+TRAJRT_API bool parse_online_encoder(std::string_view name, OnlineEncoder& out);
 
 }  // namespace trajrt

@@ -12,6 +12,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "trajrt/export.h"
+
 namespace trajrt {
 
 namespace detail {
@@ -89,7 +91,7 @@ struct AgentPrediction {
 // prod_n latent_pz[n][k_n] (for N = 1 equal to latent_pz): the original does not form it,
 // but pruning, sampling with prune_sampling, the full distribution's weights and the
 // tools need one order over the joint modes.
-class Prediction {
+class TRAJRT_API Prediction {
  public:
   Prediction() = default;
   // Sizes every buffer for up to `max_agents` agents (normally via Predictor::make_prediction).

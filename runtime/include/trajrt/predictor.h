@@ -53,7 +53,7 @@ struct PredictorOptions {
   const char* kernel_path = nullptr;
 };
 
-class Predictor {
+class TRAJRT_API Predictor {
  public:
   static Result<std::unique_ptr<Predictor>> create(std::shared_ptr<const Model> model,
                                                    const PredictorOptions& options);

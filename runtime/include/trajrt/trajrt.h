@@ -52,13 +52,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "trajrt/export.h"
 #include "trajrt/version.h"
-
-#if defined(_WIN32)
-#define TRAJRT_API
-#else
-#define TRAJRT_API __attribute__((visibility("default")))
-#endif
 
 #ifdef __cplusplus
 extern "C" {

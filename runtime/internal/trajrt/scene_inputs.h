@@ -24,7 +24,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/predictor.h"
 #include "trajrt/scene.h"
 #include "trajrt/status.h"

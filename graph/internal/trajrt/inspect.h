@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 
 namespace trajrt {
 
