@@ -8,7 +8,11 @@ if(TRAJRT_SANITIZE)
       -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_compile_options(${_trajrt_sanitize_flags})
   add_link_options(${_trajrt_sanitize_flags})
-  message(STATUS "trajrt: sanitizer build (address, undefined)")
+  # Debug checks on: assert() and TRAJRT_DCHECK (trajrt/dcheck.h) hold in this build
+  # whatever the build type (RelWithDebInfo and Release add -DNDEBUG; the compile
+  # options come after those flags, so -UNDEBUG wins).
+  add_compile_options(-UNDEBUG)
+  message(STATUS "trajrt: sanitizer build (address, undefined, debug checks on)")
 endif()
 
 # TRAJRT_SANITIZE_THREAD=ON builds everything with ThreadSanitizer (its own build

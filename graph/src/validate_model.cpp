@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/model_file.h"
 #include "trajrt_generated.h"
 
@@ -649,6 +649,12 @@ Status expect_numel(const std::string& label, const Shape* shape, const char* ro
   return Status::Ok();
 }
 
+// As expect_numel, and the shape must be static (no dynamic dim).
+Status expect_static_numel(const std::string& label, const Shape* shape, const char* role, int64_t expected) {
+  if (shape && numel(*shape) == -1) return corrupt(cat(label, ": ", role, " ", shape_str(*shape), " has a dynamic dim"));
+  return expect_numel(label, shape, role, expected);
+}
+
 Status validate_map_encoder(const fb::MapEncoderSpec& m, const std::string& label) {
   const size_t layers = m.hidden_channels()->size();
   if (m.map_channels() <= 0 || m.output_size() <= 0) return corrupt(cat(label, ": map encoder has non-positive channels or output size"));
@@ -738,9 +744,21 @@ Status validate_agent(const fb::Model& model, const fb::AgentGraph& agent) {
   }
   bool reads_robot = encoder.reads(R::RobotPresent) || encoder.reads(R::RobotFuture) || step.reads(R::RobotStep);
   if (dyn.initializer()) {
-    GraphValidator init(model, agent, label + " dynamics initializer");
-    TRAJRT_RETURN_IF_ERROR(init.run(*dyn.initializer(), {{}, {R::HeadingCorrection}}));
-    TRAJRT_RETURN_IF_ERROR(expect_numel(label + " dynamics initializer", init.output_shape(R::HeadingCorrection), "HeadingCorrection", 1));
+    // The Unicycle rule, checked here only (the predictors rely on it): its heading
+    // correction reads [x, heading], the condition x and one heading, and writes one value.
+    const bool unicycle = dyn.kind() == fb::DynamicsKind::Unicycle;
+    const std::string init_label = label + " dynamics initializer";
+    GraphValidator init(model, agent, init_label);
+    GraphRequirements req{{}, {R::HeadingCorrection}};
+    if (unicycle) req.inputs = {R::Condition, R::VelocityHeading};
+    TRAJRT_RETURN_IF_ERROR(init.run(*dyn.initializer(), req));
+    TRAJRT_RETURN_IF_ERROR(expect_numel(init_label, init.output_shape(R::HeadingCorrection), "HeadingCorrection", 1));
+    if (unicycle) {
+      TRAJRT_RETURN_IF_ERROR(expect_static_numel(init_label, init.output_shape(R::HeadingCorrection), "HeadingCorrection", 1));
+      TRAJRT_RETURN_IF_ERROR(expect_static_numel(init_label, init.input_shape(R::VelocityHeading), "VelocityHeading", 1));
+      const int64_t x = numel(*encoder.output_shape(R::Condition));
+      TRAJRT_RETURN_IF_ERROR(expect_static_numel(init_label, init.input_shape(R::Condition), "Condition", x));
+    }
   }
   if (reads_robot && (!model.robot_state() || model.robot_state()->size() == 0)) {
     return corrupt(cat(label, " reads the robot but the model has no robot_state"));

@@ -10,6 +10,7 @@
 
 #include "prediction_access.h"
 #include "prediction_writer.h"
+#include "trajrt/dcheck.h"
 #include "trajrt/scene_inputs.h"
 
 namespace trajrt::detail {
@@ -138,7 +139,7 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
     ar.unicycle = def.dynamics.kind == DynamicsKind::Unicycle;
     ar.linear = def.dynamics.kind == DynamicsKind::Linear;
     if (ar.unicycle) {
-      if (!def.dynamics.initializer) return Status::CorruptModel(who + "Unicycle dynamics without an initializer");
+      TRAJRT_DCHECK(def.dynamics.initializer);  // the loader's Unicycle rule
       TRAJRT_RETURN_IF_ERROR(ar.initializer.prepare(*def.dynamics.initializer, max_rows, *e.k_));
     }
     for (GraphExecutor* x : {&ar.encoder, &ar.initializer}) {
@@ -155,9 +156,10 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
     ar.in_edges.assign(def.edge_types.size(), -1);
     for (int v : g.inputs) {
       const ValueDef& vd = g.values[static_cast<size_t>(v)];
-      if (vd.role == ValueRole::EdgeNeighbors && vd.edge_type >= 0 &&
-          static_cast<size_t>(vd.edge_type) < def.edge_types.size())
-        ar.in_edges[static_cast<size_t>(vd.edge_type)] = v;
+      if (vd.role != ValueRole::EdgeNeighbors) continue;
+      // The loader refuses an EdgeNeighbors value that names no edge type.
+      TRAJRT_DCHECK(vd.edge_type >= 0 && static_cast<size_t>(vd.edge_type) < def.edge_types.size());
+      ar.in_edges[static_cast<size_t>(vd.edge_type)] = v;
     }
     ar.T = 1;
     ar.D = g.values[static_cast<size_t>(ar.in_history)].shape[1];
@@ -169,8 +171,8 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
       ar.ii_x = ar.initializer.input(ValueRole::Condition);
       ar.ii_phi = ar.initializer.input(ValueRole::VelocityHeading);
       ar.io_correction = ar.initializer.output(ValueRole::HeadingCorrection);
-      if (ar.ii_x < 0 || ar.ii_phi < 0 || ar.io_correction < 0)
-        return Status::CorruptModel(who + "the Unicycle initializer graph does not read [x, heading]");
+      // The loader's Unicycle rule: the initializer reads [x, heading] and writes one value.
+      TRAJRT_DCHECK(ar.ii_x >= 0 && ar.ii_phi >= 0 && ar.io_correction >= 0);
     }
     reserve_batch(ar, max_rows);
 

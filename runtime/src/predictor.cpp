@@ -12,6 +12,7 @@
 #include "decoder_rollout.h"
 #include "prediction_writer.h"
 #include "prediction_access.h"
+#include "trajrt/dcheck.h"
 #include "trajrt/scene_inputs.h"
 #include "worker_pool.h"
 
@@ -141,8 +142,7 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
                                  " edge types; this runtime handles up to " + std::to_string(kMaxEdgeTypes));
     ar.unicycle = def.dynamics.kind == DynamicsKind::Unicycle;
     ar.linear = def.dynamics.kind == DynamicsKind::Linear;
-    if (ar.unicycle && !def.dynamics.initializer)
-      return Status::CorruptModel(def.node_type + ": Unicycle dynamics without an initializer graph");
+    TRAJRT_DCHECK(!ar.unicycle || def.dynamics.initializer);  // the loader's Unicycle rule
     TRAJRT_RETURN_IF_ERROR(ar.encoder.prepare(def.encoder, max_agents, *im.k));
     if (ar.unicycle) TRAJRT_RETURN_IF_ERROR(ar.initializer.prepare(*def.dynamics.initializer, max_agents, *im.k));
     for (GraphExecutor* e : {&ar.encoder, &ar.initializer}) {
@@ -166,9 +166,8 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
     for (int v : enc.inputs) {
       const ValueDef& vd = enc.values[static_cast<size_t>(v)];
       if (vd.role == ValueRole::EdgeNeighbors) {
-        if (vd.edge_type < 0 || static_cast<size_t>(vd.edge_type) >= def.edge_types.size())
-          return Status::CorruptModel("graph '" + enc.name + "': EdgeNeighbors input '" + vd.name +
-                                      "' names no edge type");
+        // The loader refuses an EdgeNeighbors value that names no edge type.
+        TRAJRT_DCHECK(vd.edge_type >= 0 && static_cast<size_t>(vd.edge_type) < def.edge_types.size());
         ar.in_edges[static_cast<size_t>(vd.edge_type)] = v;
         max_nbr_dim = std::max(max_nbr_dim, ar.encoder.size(v));
       }
@@ -213,10 +212,10 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
       ar.ii_x = ar.initializer.input(ValueRole::Condition);
       ar.ii_phi = ar.initializer.input(ValueRole::VelocityHeading);
       ar.io_correction = ar.initializer.output(ValueRole::HeadingCorrection);
-      if (ar.ii_x < 0 || ar.ii_phi < 0 || ar.io_correction < 0 ||
-          ar.initializer.size(ar.ii_x) != static_cast<size_t>(ar.X) || ar.initializer.size(ar.ii_phi) != 1 ||
-          ar.initializer.size(ar.io_correction) != 1)
-        return Status::CorruptModel(def.node_type + ": the Unicycle initializer graph does not read [x, heading]");
+      // The loader's Unicycle rule: the initializer reads [x, heading] and writes one value.
+      TRAJRT_DCHECK(ar.ii_x >= 0 && ar.ii_phi >= 0 && ar.io_correction >= 0 &&
+                    ar.initializer.size(ar.ii_x) == static_cast<size_t>(ar.X) &&
+                    ar.initializer.size(ar.ii_phi) == 1 && ar.initializer.size(ar.io_correction) == 1);
     }
     detail::reserve_batch(ar, max_agents);
   }

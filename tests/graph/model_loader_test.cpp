@@ -208,6 +208,39 @@ TEST_F(ModelLoaderTest, RejectsValueIndexOutOfRange) {
   expect_rejected(StatusCode::corrupt_model, "output 0 refers to value 100000 out of range");
 }
 
+// One rule, one place (docs/error_policy.md): an EdgeNeighbors value must name one of its
+// agent's edge types. The loader refuses it, so neither predictor (offline or online) sees it.
+TEST_F(ModelLoaderTest, RejectsEdgeNeighborsNamingNoEdgeType) {
+  auto* values = mutable_model()->mutable_agents()->GetMutableObject(0)->mutable_encoder()->mutable_values();
+  fb::Value* edge = nullptr;
+  for (flatbuffers::uoffset_t i = 0; i < values->size(); ++i)
+    if (values->Get(i)->role() == fb::ValueRole::EdgeNeighbors) edge = values->GetMutableObject(i);
+  ASSERT_NE(edge, nullptr) << "eth_vel's encoder has no EdgeNeighbors input";
+  ASSERT_TRUE(edge->mutate_edge_type(7));
+  expect_rejected(StatusCode::corrupt_model, "(EdgeNeighbors) edge_type 7 out of range");
+}
+
+// The Unicycle rule lives in the loader only: its initializer reads [x, heading].
+TEST(ModelLoaderUnicycle, RejectsInitializerNotReadingTheHeading) {
+  Bytes bytes = read_bytes(model_path("int_ee"));
+  ASSERT_FALSE(bytes.empty()) << "missing " << model_path("int_ee");
+  ASSERT_TRUE(ModelFile::check_bytes(bytes.data(), bytes.size()).ok());
+  fb::AgentGraph* agent = fb::GetMutableModel(bytes.data())->mutable_agents()->GetMutableObject(0);
+  ASSERT_EQ(agent->dynamics()->kind(), fb::DynamicsKind::Unicycle);
+  auto* values = agent->mutable_dynamics()->mutable_initializer()->mutable_values();
+  bool found = false;
+  for (flatbuffers::uoffset_t i = 0; i < values->size(); ++i) {
+    if (values->Get(i)->role() != fb::ValueRole::VelocityHeading) continue;
+    ASSERT_TRUE(values->GetMutableObject(i)->mutate_role(fb::ValueRole::Intermediate));
+    found = true;
+  }
+  ASSERT_TRUE(found) << "int_ee's Unicycle initializer reads no VelocityHeading";
+  const Status s = ModelFile::check_bytes(bytes.data(), bytes.size());
+  EXPECT_EQ(s.code(), StatusCode::corrupt_model) << s;
+  EXPECT_NE(s.message().find("dynamics initializer"), std::string::npos) << s;
+  EXPECT_NE(s.message().find("VelocityHeading"), std::string::npos) << s;
+}
+
 TEST_F(ModelLoaderTest, RejectsTrainingOnlyParam) {
   const auto* tensors = mutable_model()->tensors();
   uint32_t training = tensors->size();
