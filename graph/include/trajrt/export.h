@@ -1,7 +1,7 @@
 // TRAJRT_API: marks what libtrajrt.so exports (C and C++).
 //
 // The library is built with -fvisibility=hidden -fvisibility-inlines-hidden, so
-// everything else (the graph internals, the kernels, FlatBuffers, nlohmann_json,
+// everything else (the graph internals, the kernels, the model-format reader, JSON,
 // xsimd, Eigen) stays inside it: an embedding process with its own copies of
 // those libraries cannot clash with trajrt's. One macro, on the public classes
 // and functions of the installed headers only.

@@ -8,7 +8,7 @@
 // lives as long as the Model. Building a Model allocates O(metadata), a few hundred
 // KB at most.
 //
-// This header is part of the installed API: it includes no FlatBuffers or other
+// This header is part of the installed API: it includes no generated or
 // third-party header. Its enums are trajrt's own (model.cpp checks their values
 // against the schema's).
 //
