@@ -123,7 +123,7 @@ TEST_P(OnlineGoldens, WindowEqualsOfflineAtEveryStep) {
       for (size_t k = 0; k < on.num_agents(); ++k)
         if ((*online)->agent_id(on.agent(k).scene_index) == id) b = k;
       ASSERT_LT(b, on.num_agents()) << "t=" << t << " agent " << id << " predicted offline only";
-      const bool uni = model->get()->agents[static_cast<size_t>(off.agent(a).agent_type)].dynamics.kind ==
+      const bool uni = model->get()->graph().agents[static_cast<size_t>(off.agent(a).agent_type)].dynamics.kind ==
                        DynamicsKind::Unicycle;
       const std::string sfx = uni ? "_unicycle" : "";
       for (int k = 0; k < K; ++k) vs_offline.add("pz" + sfx, on.pz(b)[k], off.pz(a)[k]);
