@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "exception_status.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/online_predictor.h"
 #include "trajrt/predictor.h"
 #include "trajrt/version.h"
@@ -131,7 +132,7 @@ void init_outputs(trajrt_outputs& o, trajrt::Prediction out, const trajrt::Model
   o.out = std::move(out);
   o.valid = false;
   o.only_agents.resize(max_agents);
-  for (const trajrt::AgentModel& agent : model.agents) o.condition_size.push_back(trajrt::condition_size(agent));
+  for (const trajrt::AgentModel& agent : model.graph().agents) o.condition_size.push_back(trajrt::condition_size(agent));
   o.last_error.reserve(256);
 }
 
@@ -397,11 +398,11 @@ int32_t trajrt_model_min_history(const trajrt_model* m) {
   return m ? m->model->hyperparameters.minimum_history_length : 0;
 }
 uint32_t trajrt_model_num_agent_types(const trajrt_model* m) {
-  return m ? static_cast<uint32_t>(m->model->agents.size()) : 0;
+  return m ? static_cast<uint32_t>(m->model->graph().agents.size()) : 0;
 }
 const char* trajrt_model_agent_type_name(const trajrt_model* m, uint32_t index) {
-  if (!m || index >= m->model->agents.size()) return nullptr;
-  return m->model->agents[index].node_type.c_str();
+  if (!m || index >= m->model->graph().agents.size()) return nullptr;
+  return m->model->graph().agents[index].node_type.c_str();
 }
 int32_t trajrt_model_state_dim(const trajrt_model* m, const char* node_type) {
   if (!m || !node_type) return -1;

@@ -6,7 +6,7 @@
 #include "arg_parser.h"
 #include "commands.h"
 #include "trajrt/inspect.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 
 namespace trajrt::cli {
 namespace {

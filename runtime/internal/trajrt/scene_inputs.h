@@ -30,7 +30,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/neighbor_grid.h"
 #include "trajrt/predictor.h"
 #include "trajrt/scene.h"
