@@ -23,7 +23,14 @@ foreach(set goldens goldens_online goldens_config)
         add_test(NAME ${name}
                  COMMAND trajrt check-golden --model ${TRAJRT_TEST_MODELS_DIR}/${model}.trajrt
                          --golden ${golden} --kernels ${path})
-        set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED convert_models LABELS golden)
+        # The numeric contract is checked on every path in the Release stage; the sanitizer
+        # stage (-LE long) runs the avx512 path only: the op tests (tests/ops) cover each
+        # path's kernels under ASan at every tile size, and three paths tripled its cost.
+        set(labels golden)
+        if(NOT path STREQUAL "avx512")
+          list(APPEND labels golden_other_path_long)
+        endif()
+        set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED convert_models LABELS "${labels}")
         if("${set}/${model}" IN_LIST TRAJRT_GOLDEN_PENDING)
           set_tests_properties(${name} PROPERTIES DISABLED TRUE)
         endif()
