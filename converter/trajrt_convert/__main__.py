@@ -1,5 +1,5 @@
 """trajrt-convert CKPT CONFIG --env eth_ucy|nuscenes|ENV.json -o OUT.trajrt
-trajrt-convert CKPT CONFIG --env eth_ucy --export-onnx OUT.onnx [--onnx-variant plain|hoisted]
+trajrt-convert CKPT CONFIG --env eth_ucy --export-onnx OUT.onnx [--onnx-variant plain|hoisted|gathered]
                [--onnx-output modes|ml|samples] [--samples 20]
 
 Converts a Trajectron++ model registrar checkpoint and its config.json into a .trajrt file,
@@ -29,9 +29,11 @@ def main(argv=None):
     p.add_argument("--export-onnx", metavar="OUT.onnx",
                    help="write an ONNX graph of the pedestrian (single-integrator) model instead, batched "
                         "over N agents (converter/trajrt_convert/onnx_export.py)")
-    p.add_argument("--onnx-variant", choices=("plain", "hoisted"), default="hoisted",
+    p.add_argument("--onnx-variant", choices=("plain", "hoisted", "gathered"), default="hoisted",
                    help="plain: the original graph as written; hoisted: z/x parts of the GRU input "
-                        "computed once per row, fused GMM heads (default hoisted)")
+                        "computed once per row, fused GMM heads (default hoisted); gathered: hoisted "
+                        "as trajrt hoists it, z as a gather of W_z rows with the biases folded in, "
+                        "W_x x once per agent, only the action term per step, one fused head")
     p.add_argument("--onnx-output", choices=("modes", "ml", "samples"), default="modes",
                    help="rows decoded per agent: all latent modes, the most likely z, or samples")
     p.add_argument("--samples", type=int, default=20, help="samples per agent for --onnx-output samples")

@@ -19,7 +19,12 @@ Variants:
   hoisted  W_ih [z; x] and W_h0 [z; x] once per row outside the step loop (one-hot z as a gather of
            W_z columns, W_x x once per agent shared by its rows), one matmul for the GMM heads, only
            W_ih_a a and W_hh h per step.
-Both use native ONNX LSTM ops (with sequence_lens) for the encoder LSTMs: the front-padded histories
+  gathered hoisted the way trajrt hoists: z enters as a Gather of rows of a [K, .] table that
+           already holds the z columns of W_h0 / W_ih plus every bias that is a plain sum (b_h0;
+           b_ih and the r, u parts of b_hh), W_x x once per agent without bias, per step only W_ih_a a
+           and W_hh h (+ the n-gate part of b_hh, which r multiplies), r and u as one sigmoid over
+           2H, and all GMM head linears as one MatMul.
+All use native ONNX LSTM ops (with sequence_lens) for the encoder LSTMs: the front-padded histories
 are shifted to start at row 0 first, which is what run_lstm_on_variable_length_seqs does.
 """
 import json
@@ -31,7 +36,7 @@ from .environments import EnvironmentError_, load_environment
 from .graph_builder import refuse_unrunnable, state_layout
 from .params import ConversionError
 
-VARIANTS = ("plain", "hoisted")
+VARIANTS = ("plain", "hoisted", "gathered")
 OUTPUTS = ("modes", "ml", "samples")
 OPSET = 14
 
@@ -182,7 +187,7 @@ def _make_modules():
         def __init__(self, spec, variant, output, samples):
             super().__init__()
             if variant not in VARIANTS:
-                raise ConversionError(f"--onnx-variant {variant}: not plain or hoisted")
+                raise ConversionError(f"--onnx-variant {variant}: not one of {', '.join(VARIANTS)}")
             if output not in OUTPUTS:
                 raise ConversionError(f"--onnx-output {output}: not modes, ml or samples")
             s = spec
@@ -226,6 +231,8 @@ def _make_modules():
                 self.initial_h = Linear(w0, b0)
                 self.w_ih = Linear(w_ih, b_ih)
                 self.heads = nn.ModuleList([Linear(w, b) for w, b in heads])
+            elif variant == "gathered":
+                self._init_gathered(w0, b0, w_ih, b_ih, w_hh, b_hh, heads, K, X)
             else:
                 self.h0_x = Linear(w0[:, K:], b0)               # once per agent
                 self.register_buffer("h0_z", const(w0[:, :K].T))  # [K, H]: gather a row per z
@@ -233,6 +240,33 @@ def _make_modules():
                 self.register_buffer("gi_z", const(w_ih[:, :K].T))  # [K, 3H]
                 self.gi_a = Linear(w_ih[:, K + X:])              # per step
                 self.heads = Linear(np.concatenate([w for w, _ in heads]), np.concatenate([b for _, b in heads]))
+
+        def _init_gathered(self, w0, b0, w_ih, b_ih, w_hh, b_hh, heads, K, X):
+            """Tables for the gathered variant: the z one-hot times W is a row of W_z^T, so each
+            table row is that row plus the biases, and no per-row bias add remains."""
+            H = self.H
+            b_rz = np.concatenate([b_hh[:2 * H], np.zeros(H, np.float32)])
+            self.h0_x = Linear(w0[:, K:])                                   # once per agent
+            self.register_buffer("h0_table", const(w0[:, :K].T + b0))       # [K, H]
+            self.gi_x = Linear(w_ih[:, K:K + X])                            # once per agent
+            self.register_buffer("gi_table", const(w_ih[:, :K].T + b_ih + b_rz))  # [K, 3H]
+            self.gi_a = Linear(w_ih[:, K + X:])                             # per step
+            self.w_hh = Linear(w_hh, np.concatenate([np.zeros(2 * H, np.float32), b_hh[2 * H:]]))
+            self.heads = Linear(np.concatenate([w for w, _ in heads]), np.concatenate([b for _, b in heads]))
+
+        def gru_step(self, gi, h):
+            """One GRUCell step from the input term gi [rows, 3H] (torch gate order r, u, n)."""
+            torch = _torch()
+            H = self.H
+            gh = self.w_hh(h)
+            if self.variant == "gathered":
+                ru = torch.sigmoid(gi[:, :2 * H] + gh[:, :2 * H])
+                r, u = ru[:, :H], ru[:, H:]
+            else:
+                r = torch.sigmoid(gi[:, :H] + gh[:, :H])
+                u = torch.sigmoid(gi[:, H:2 * H] + gh[:, H:2 * H])
+            cand = torch.tanh(gi[:, 2 * H:] + r * gh[:, 2 * H:])
+            return (1 - u) * cand + u * h
 
         # -- encoder: x and p(z|x) --
         def encode(self, hist, neighbors, edge_mask, fhi):
@@ -297,23 +331,21 @@ def _make_modules():
                 xr = x.unsqueeze(1).expand(-1, R, -1).reshape(-1, x.shape[1])
                 zx = torch.cat([z, xr], dim=1)
                 h = self.initial_h(zx)
+            elif self.variant == "gathered":
+                h = (self.h0_x(x).unsqueeze(1) + self.h0_table[zi]).reshape(-1, self.H)
+                gi_const = (self.gi_x(x).unsqueeze(1) + self.gi_table[zi]).reshape(-1, 3 * self.H)
             else:
                 h = (self.h0_x(x).unsqueeze(1) + self.h0_z[zi]).reshape(-1, self.H)
                 gi_const = (self.gi_x(x).unsqueeze(1) + self.gi_z[zi]).reshape(-1, 3 * self.H)
             if eps_a is not None:
                 eps_a = eps_a.reshape(-1, self.PH, 2)
-            H = self.H
             mus, log_sigmas, corrs = [], [], []
             for step in range(self.PH):
                 if self.variant == "plain":
                     gi = self.w_ih(torch.cat([z, xr, a], dim=1))
                 else:
                     gi = gi_const + self.gi_a(a)
-                gh = self.w_hh(h)
-                r = torch.sigmoid(gi[:, :H] + gh[:, :H])
-                u = torch.sigmoid(gi[:, H:2 * H] + gh[:, H:2 * H])
-                cand = torch.tanh(gi[:, 2 * H:] + r * gh[:, 2 * H:])
-                h = (1 - u) * cand + u * h
+                h = self.gru_step(gi, h)
                 if self.variant == "plain":
                     mu, ls, cr = (head(h) for head in self.heads)
                 else:

@@ -17,7 +17,7 @@ import tempfile
 import numpy as np
 
 from trajrt_convert.bench_io import golden_inputs, model_files, read_tensors, write_tensors
-from trajrt_convert.onnx_export import export_onnx
+from trajrt_convert.onnx_export import VARIANTS, export_onnx
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
@@ -69,7 +69,7 @@ def main():
             inp = os.path.join(d, f"{model}_golden.bin")
             write_tensors(inp, inputs, agents=len(inputs["first_history_index"]))
             print(f"{model} ({os.path.basename(goldens[0])}, {len(inputs['first_history_index'])} cases) vs goldens:")
-            for variant in ("plain", "hoisted"):
+            for variant in VARIANTS:
                 for output in ("modes", "ml"):
                     onnx = os.path.join(d, f"{model}_{variant}_{output}.onnx")
                     export_onnx(ckpt, config, "eth_ucy", onnx, variant, output)
@@ -91,7 +91,7 @@ def main():
                             "--iterations", "1", "--dump-inputs", dump], check=True, stdout=subprocess.DEVNULL)
             _, ref = read_tensors(dump)
             print("eth_vel on trajrt bench --dump-inputs (50 agents) vs trajrt:")
-            for variant in ("plain", "hoisted"):
+            for variant in VARIANTS:
                 for output in ("modes", "ml"):
                     onnx = os.path.join(d, f"eth_vel_{variant}_{output}.onnx")
                     export_onnx(ckpt, config, "eth_ucy", onnx, variant, output)

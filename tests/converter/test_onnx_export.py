@@ -10,7 +10,7 @@ import unittest
 import numpy as np
 
 from trajrt_convert.bench_io import golden_inputs, model_files
-from trajrt_convert.onnx_export import build_module, input_names
+from trajrt_convert.onnx_export import VARIANTS, build_module, input_names
 
 SHARED = os.environ.get("TRAJRT_SHARED_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared"))
 MODELS = ("eth_vel", "zara1_attention_radius_3")
@@ -42,7 +42,7 @@ class OnnxExportGoldenTest(unittest.TestCase):
         if ckpt is None or not goldens:
             self.skipTest(f"no checkpoint or goldens for {model} under {SHARED}")
         inputs, expected = golden_inputs(goldens[0])
-        for variant in ("plain", "hoisted"):
+        for variant in VARIANTS:
             for output in ("modes", "ml"):
                 module, spec = build_module(ckpt, config, "eth_ucy", variant, output)
                 pz, pos, mus, log_sigmas, corrs = run_eager(module, spec, output, inputs)
@@ -79,7 +79,7 @@ class OnnxExportGoldenTest(unittest.TestCase):
             self.skipTest(f"no eth_vel checkpoint under {SHARED}")
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
         with tempfile.TemporaryDirectory() as d:
-            for variant, output in (("hoisted", "modes"), ("plain", "samples")):
+            for variant, output in (("hoisted", "modes"), ("plain", "samples"), ("gathered", "ml")):
                 out = os.path.join(d, f"{variant}_{output}.onnx")
                 r = subprocess.run([sys.executable, "-m", "trajrt_convert", ckpt, config, "--env", "eth_ucy",
                                     "--export-onnx", out, "--onnx-variant", variant, "--onnx-output", output,
