@@ -8,8 +8,10 @@ import sys
 def main():
     path = sys.argv[1] if len(sys.argv) > 1 else "build/side_by_side.json"
     j = json.load(open(path))
-    cols = [("trajrt", ""), ("onnxruntime", "hoisted"), ("onnxruntime", "plain"), ("pytorch", "plain")]
-    names = ["trajrt", "ORT hoisted", "ORT plain", "PyTorch eager"]
+    cols = [("trajrt", ""), ("onnxruntime", "gathered"), ("onnxruntime", "hoisted"), ("onnxruntime", "plain"),
+            ("pytorch", "plain")]
+    names = ["trajrt", "ORT gathered", "ORT hoisted", "ORT plain", "PyTorch eager"]
+    ort_cols = [c for c in cols if c[0] == "onnxruntime"]
     by = {}
     for r in j["results"]:
         by[(r["output"], r["agents"], r["engine"], r["variant"])] = r
@@ -25,8 +27,9 @@ def main():
     for out in outputs:
         label = out if out != "samples" else f"samples ({j['samples']})"
         print(f"**{label}**: µs per agent, median (p99)\n")
-        print("| agents | threads | " + " | ".join(names) + " | ORT hoisted / trajrt | ORT plain / trajrt | PyTorch / trajrt |")
-        print("|---|---|" + "---|" * (len(names) + 3))
+        print("| agents | threads | " + " | ".join(names) + " | best ORT export | best ORT / trajrt | "
+              + " | ".join(f"{n} / trajrt" for n in names[1:]) + " |")
+        print("|---|---|" + "---|" * (2 * len(names) + 1))
         for n in agents:
             cells, med = [], {}
             threads = ""
@@ -40,7 +43,10 @@ def main():
                 cells.append(f"{r['median_us_per_agent']:.1f} ({r['p99_us_per_agent']:.1f})")
             base = med.get(("trajrt", ""))
             ratios = [f"{med[c] / base:.2f}×" if base and c in med else "—" for c in cols[1:]]
-            print(f"| {n} | {threads} | " + " | ".join(cells) + " | " + " | ".join(ratios) + " |")
+            present = [c for c in ort_cols if c in med]
+            best = min(present, key=lambda c: med[c]) if present else None
+            best_cells = [best[1], f"**{med[best] / base:.2f}×**" if base else "—"] if best else ["—", "—"]
+            print(f"| {n} | {threads} | " + " | ".join(cells + best_cells + ratios) + " |")
         print()
 
 

@@ -6,8 +6,9 @@ For each agent count N: `trajrt bench --dump-inputs` writes the synthetic bench 
 samples graphs. Then, per output (modes, ml, samples) it times
   trajrt      trajrt bench --json (threads 2, 1 for a lone agent): whole predict() calls, scene graph
               and encoder-input building included;
-  ORT         bench/ort_bench.js on the hoisted and the plain export (CPU EP, 2 intra-op threads,
-              graph optimizations all): the graph only, inputs prepared;
+  ORT         bench/ort_bench.js on the gathered, hoisted and plain exports (CPU EP, 2 intra-op
+              threads, graph optimizations all): the graph only, inputs prepared; the table compares
+              trajrt with the fastest export at each agent count and output, and names it;
   PyTorch     the plain export module evaluated eagerly (torch.set_num_threads(2), inference_mode);
 checks each engine's outputs against trajrt's (modes/ml: p(z|x) and paths; samples: p(z|x) vs trajrt,
 paths vs the PyTorch run on the same noise, since trajrt samples from its own generator), prints a
@@ -29,7 +30,7 @@ REPO = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(REPO, "converter"))
 
 from trajrt_convert.bench_io import model_files, read_tensors, write_tensors  # noqa: E402
-from trajrt_convert.onnx_export import build_module, export_onnx, input_names  # noqa: E402
+from trajrt_convert.onnx_export import VARIANTS, build_module, export_onnx, input_names  # noqa: E402
 
 TOL = 1e-4  # m / probability; the engines agree to ~1e-6
 
@@ -123,8 +124,8 @@ def main():
         subprocess.run([os.path.join(build, "bin", "trajrt-convert"), ckpt, config, "--env", "eth_ucy",
                         "-o", model_file, "-q"], check=True, env=child_env)
     onnx = {}
-    log(f"exporting {args.model} to ONNX (plain, hoisted x {', '.join(outputs)})")
-    for variant in ("hoisted", "plain"):
+    log(f"exporting {args.model} to ONNX ({', '.join(VARIANTS)} x {', '.join(outputs)})")
+    for variant in VARIANTS:
         for output in outputs:
             path = os.path.join(work, f"{args.model}_{variant}_{output}.onnx")
             export_onnx(ckpt, config, "eth_ucy", path, variant, output, args.samples)
@@ -185,7 +186,7 @@ def main():
             torch_named = dict(zip(["pz", "positions", "mus", "log_sigmas", "corrs"], torch_out))
             engines_out = {("pytorch", "plain"): torch_named}
             # ONNX Runtime
-            for variant in ("hoisted", "plain"):
+            for variant in VARIANTS:
                 out_path = os.path.join(work, f"ort_out_{variant}_{output}_{n}.bin")
                 r = subprocess.run(["node", os.path.join(HERE, "ort_bench.js"), "--model", onnx[variant, output],
                                     "--inputs", feeds, "--iterations", str(iters), "--threads", str(threads),
@@ -231,24 +232,29 @@ def main():
     ratios = []
     lines = [f"us per agent (median; p99 in the JSON), {args.model}, {info['machine']['cpu']}, "
              f"load {info['machine']['loadavg_start'][0]:.1f}; {args.threads} threads (1 for N = 1); "
-             f"trajrt times whole predict() calls, ORT and PyTorch the graph only",
-             f"{'output':11s} {'N':>4s} {'trajrt':>9s} {'ORT-hoist':>10s} {'ORT-plain':>10s} {'torch':>9s} "
-             f"{'hoist/trt':>9s} {'plain/trt':>9s} {'torch/trt':>9s}"]
+             f"trajrt times whole predict() calls, ORT and PyTorch the graph only; "
+             f"ORT-best is the fastest export at that N (named), all ratios from this one run",
+             f"{'output':11s} {'N':>4s} {'trajrt':>9s} {'ORT-best':>18s} {'ORT-gath':>9s} {'ORT-hoist':>10s} "
+             f"{'ORT-plain':>10s} {'torch':>9s} {'best/trt':>9s} {'plain/trt':>9s} {'torch/trt':>9s}"]
     for output in outputs:
         for n in agents:
             t = find("trajrt", "", output, n)
-            h = find("onnxruntime", "hoisted", output, n)
-            pl = find("onnxruntime", "plain", output, n)
+            ort = {v: find("onnxruntime", v, output, n) for v in VARIANTS}
+            best = min(VARIANTS, key=lambda v: ort[v]["median_us"])
             pt = find("pytorch", "plain", output, n)
             base = t["median_us_per_agent"]
-            rr = {"output": output, "agents": n, "ort_hoisted_over_trajrt": h["median_us"] / t["median_us"],
-                  "ort_plain_over_trajrt": pl["median_us"] / t["median_us"],
+            rr = {"output": output, "agents": n, "ort_best_variant": best,
+                  "ort_best_over_trajrt": ort[best]["median_us"] / t["median_us"],
                   "torch_over_trajrt": pt["median_us"] / t["median_us"]}
+            for v in VARIANTS:
+                rr[f"ort_{v}_over_trajrt"] = ort[v]["median_us"] / t["median_us"]
             ratios.append(rr)
             label = f"{output}" + (f"({args.samples})" if output == "samples" else "")
-            lines.append(f"{label:11s} {n:4d} {base:9.1f} {h['median_us_per_agent']:10.1f} "
-                         f"{pl['median_us_per_agent']:10.1f} {pt['median_us_per_agent']:9.1f} "
-                         f"{rr['ort_hoisted_over_trajrt']:9.2f} {rr['ort_plain_over_trajrt']:9.2f} "
+            best_cell = f"{ort[best]['median_us_per_agent']:.1f} ({best})"
+            lines.append(f"{label:11s} {n:4d} {base:9.1f} {best_cell:>18s} "
+                         f"{ort['gathered']['median_us_per_agent']:9.1f} {ort['hoisted']['median_us_per_agent']:10.1f} "
+                         f"{ort['plain']['median_us_per_agent']:10.1f} {pt['median_us_per_agent']:9.1f} "
+                         f"{rr['ort_best_over_trajrt']:9.2f} {rr['ort_plain_over_trajrt']:9.2f} "
                          f"{rr['torch_over_trajrt']:9.2f}")
     info["ratios"] = ratios
     info["table"] = lines

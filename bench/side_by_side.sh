@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # bench/side_by_side.sh [--model eth_vel] [--agents "1 10 50 200"] [--iterations K] [--outputs "modes ml samples"]
 #                       [--samples 20] [--build DIR] [--json FILE] [--torch-blas openblas|system]
-# One command: trajrt vs ONNX Runtime (hoisted and plain exports) vs PyTorch eager, on the same
-# inputs (trajrt bench --dump-inputs), checked against trajrt, as a table and BUILD/side_by_side.json.
+# One command: trajrt vs ONNX Runtime (gathered, hoisted and plain exports; the table names the
+# fastest per agent count) vs PyTorch eager, on the same inputs (trajrt bench --dump-inputs), checked
+# against trajrt, as a table and BUILD/side_by_side.json.
 # Configures and builds `trajrt` in BUILD (default build/) if missing, installs onnxruntime-node into
 # BUILD/ort if missing (tools/ort_install.sh, the version pinned in tools/ort/package-lock.json).
 # PyTorch: Debian's torch links libblas.so.3, which is the reference (netlib) BLAS unless OpenBLAS is
@@ -21,7 +22,7 @@ while [[ $# -gt 0 ]]; do
     --build) build=$(realpath -m "$2"); shift 2 ;;
     --torch-blas) torch_blas=$2; shift 2 ;;
     --model|--agents|--iterations|--outputs|--samples|--json) py_args+=("$1" "$2"); shift 2 ;;
-    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "side_by_side.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
