@@ -235,9 +235,9 @@ def _make_modules():
                 self._init_gathered(w0, b0, w_ih, b_ih, w_hh, b_hh, heads, K, X)
             else:
                 self.h0_x = Linear(w0[:, K:], b0)               # once per agent
-                self.register_buffer("h0_z", const(w0[:, :K].T))  # [K, H]: gather a row per z
+                self.register_buffer("h0_table", const(w0[:, :K].T))  # [K, H]: gather a row per z
                 self.gi_x = Linear(w_ih[:, K:K + X], b_ih)       # once per agent
-                self.register_buffer("gi_z", const(w_ih[:, :K].T))  # [K, 3H]
+                self.register_buffer("gi_table", const(w_ih[:, :K].T))  # [K, 3H]
                 self.gi_a = Linear(w_ih[:, K + X:])              # per step
                 self.heads = Linear(np.concatenate([w for w, _ in heads]), np.concatenate([b for _, b in heads]))
 
@@ -331,12 +331,9 @@ def _make_modules():
                 xr = x.unsqueeze(1).expand(-1, R, -1).reshape(-1, x.shape[1])
                 zx = torch.cat([z, xr], dim=1)
                 h = self.initial_h(zx)
-            elif self.variant == "gathered":
+            else:  # hoisted and gathered differ in where the biases sit (see __init__)
                 h = (self.h0_x(x).unsqueeze(1) + self.h0_table[zi]).reshape(-1, self.H)
                 gi_const = (self.gi_x(x).unsqueeze(1) + self.gi_table[zi]).reshape(-1, 3 * self.H)
-            else:
-                h = (self.h0_x(x).unsqueeze(1) + self.h0_z[zi]).reshape(-1, self.H)
-                gi_const = (self.gi_x(x).unsqueeze(1) + self.gi_z[zi]).reshape(-1, 3 * self.H)
             if eps_a is not None:
                 eps_a = eps_a.reshape(-1, self.PH, 2)
             mus, log_sigmas, corrs = [], [], []
