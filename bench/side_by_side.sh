@@ -22,7 +22,7 @@ while [[ $# -gt 0 ]]; do
     --build) build=$(realpath -m "$2"); shift 2 ;;
     --torch-blas) torch_blas=$2; shift 2 ;;
     --model|--agents|--iterations|--outputs|--samples|--json) py_args+=("$1" "$2"); shift 2 ;;
-    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "side_by_side.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
