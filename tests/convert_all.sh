@@ -84,12 +84,15 @@ done
 # two edge types (the incremental online mode's edge-type order, online_birnn_test).
 for name in birnn_two_edge_types; do
   src="$repo_dir/tests/data/$name" out="$out_dir/$name.trajrt"
-  if [[ -f "$out" && "$out" -nt "$src/config.json" && "$out" -nt "$src/env.json" &&
+  if [[ -f "$out" && -f "$out_dir/$name.dump" && "$out" -nt "$src/config.json" && "$out" -nt "$src/env.json" &&
         "$(stat -c '%Y' "$out")" -gt "${newest_tool%.*}" ]]; then
     echo "convert_all: $name up to date"
     continue
   fi
-  if "$convert" "$src/config.json" --env "$src/env.json" --random-init --seed 7 -o "$out.tmp" -q; then
+  # With its tensor dump, like every converted model (the bit-exactness test reads them all).
+  if "$convert" "$src/config.json" --env "$src/env.json" --random-init --seed 7 -o "$out.tmp" \
+       --dump-tensors "$out_dir/$name.dump.tmp" -q; then
+    mv "$out_dir/$name.dump.tmp" "$out_dir/$name.dump"
     mv "$out.tmp" "$out"
     echo "convert_all: $name converted"
   else

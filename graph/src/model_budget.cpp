@@ -4,7 +4,7 @@
 #include <limits>
 #include <variant>
 
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 
 namespace trajrt {
 namespace {
@@ -83,7 +83,7 @@ ModelBudget agent_budget(const Model& model, const AgentModel& a) {
 
 ModelBudget compute_model_budget(const Model& model) {
   ModelBudget most;
-  for (const AgentModel& a : model.agents) {
+  for (const AgentModel& a : model.graph().agents) {
     const ModelBudget b = agent_budget(model, a);
     if (most.agent_type.empty() || b.flops_per_agent > most.flops_per_agent) most = b;
   }
@@ -91,7 +91,7 @@ ModelBudget compute_model_budget(const Model& model) {
 }
 
 Status check_model_budget(const Model& model, const LoadOptions& options) {
-  for (const AgentModel& a : model.agents) TRAJRT_RETURN_IF_ERROR(check_model_budget(agent_budget(model, a), options));
+  for (const AgentModel& a : model.graph().agents) TRAJRT_RETURN_IF_ERROR(check_model_budget(agent_budget(model, a), options));
   return Status::Ok();
 }
 

@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "graph_executor.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/status.h"
 
 namespace trajrt::detail {

@@ -64,6 +64,9 @@ class OpValidationTest : public ::testing::Test {
   Bytes bytes_;
 };
 
+// The role checks (graph/src/validate_roles.cpp) run before the per-op checks, so the files whose
+// damage breaks a role input's size against the environment are refused there first, naming the
+// value and both shapes; the op's own check of the same sizes is covered by tests/ops.
 constexpr const char* kNeighbors = "PEDESTRIAN->PEDESTRIAN/neighbors_st";
 constexpr const char* kJoint = "PEDESTRIAN->PEDESTRIAN/joint_history";
 
@@ -71,25 +74,25 @@ constexpr const char* kJoint = "PEDESTRIAN->PEDESTRIAN/joint_history";
 TEST_F(OpValidationTest, NeighborHistoryWithNoRowsIsRefused) {
   load("eth_vel");
   set_dims(kNeighbors, {0, 6});
-  expect_refused(StatusCode::corrupt_model, {"Concat op", "neighbors_st' [0,6]", "leading dims", "joint_history' [8,12]", "[8]"});
+  expect_refused(StatusCode::corrupt_model, {"neighbors_st' has shape [0, 6]", "zero dim"});
 }
 
 TEST_F(OpValidationTest, NeighborHistoryWithFewerRowsIsRefused) {
   load("eth_vel");
   set_dims(kNeighbors, {7, 6});
-  expect_refused(StatusCode::corrupt_model, {"Concat op", "neighbors_st' [7,6]", "joint_history' [8,12]"});
+  expect_refused(StatusCode::corrupt_model, {"EdgeNeighbors value", "neighbors_st' has shape [7, 6]", "is [8, 6]"});
 }
 
 TEST_F(OpValidationTest, DynamicNeighborStateDimIsRefused) {
   load("eth_vel");
   set_dims(kNeighbors, {8, -1});
-  expect_refused(StatusCode::corrupt_model, {"neighbors_st'", "[8,-1]", "dynamic dim"});
+  expect_refused(StatusCode::corrupt_model, {"EdgeNeighbors value", "neighbors_st' has shape [8, -1]", "is [8, 6]"});
 }
 
 TEST_F(OpValidationTest, DynamicConditionSizeIsRefused) {  // the zx [89] -> [-1], on eth_vel's x [64]
   load("eth_vel");
   set_dims("x", {-1});
-  expect_refused(StatusCode::corrupt_model, {"value 'x'", "[-1]", "dynamic dim"});
+  expect_refused(StatusCode::corrupt_model, {"Condition value 'x' has shape [-1]", "fixed, non-zero size"});
 }
 
 TEST_F(OpValidationTest, DynamicJointHistoryLengthIsRefused) {
@@ -137,7 +140,7 @@ TEST_F(OpValidationTest, ConvKernelLargerThanInputIsRefused) {
   auto* x = values->GetMutableObject(static_cast<flatbuffers::uoffset_t>(conv->inputs()->Get(0)))->mutable_shape();
   ASSERT_EQ(x->size(), 3u);
   x->Mutate(1, kh - 1);
-  expect_refused(StatusCode::corrupt_model, {"Conv2d op", "smaller than the kernel", std::to_string(kh - 1) + " < " + std::to_string(kh)});
+  expect_refused(StatusCode::corrupt_model, {"MapPatch value 'map_patch' has shape [3, " + std::to_string(kh - 1) + ", ", "of the map encoder spec is"});
 }
 
 }  // namespace

@@ -114,13 +114,15 @@ TEST_P(LstmOp, DirectionsOutputsAndCarriedState) {
   check_lstm(k, {rows, 1, 6, H, false, false, false, true}, rng);   // one step from a carried state (online)
 }
 
-TEST(LstmOpPrepare, RefusesBidirectionalFromFirstHistoryIndex) {
+// The incremental bi-rnn influence reads a packed sequence from first_history_index in both
+// directions (runtime/src/online_birnn.cpp; its values are checked by online_birnn_test).
+TEST(LstmOpPrepare, AcceptsBidirectionalFromFirstHistoryIndex) {
   OpRunner op(OpKind::LSTM, LstmAttrs{2, 2, true, LstmStart::FirstHistoryIndex, LstmOutput::LastHidden, false});
   for (int i = 0; i < 8; ++i) op.add_param({8, 2}, std::vector<float>(16));
   op.add_input({3, 2}, std::vector<float>(6));
   op.set_output({4});
   const Status s = op.prepare(kernels::scalar_kernels(), 1);
-  EXPECT_EQ(s.code(), StatusCode::unsupported) << s;
+  EXPECT_TRUE(s.ok()) << s;
 }
 
 TRAJRT_ON_EVERY_KERNEL_PATH(LstmOp);

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "trajrt/kernels/kernel_table.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/ops/op.h"
 
 namespace trajrt::testing {

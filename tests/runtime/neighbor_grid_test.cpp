@@ -93,13 +93,13 @@ void expect_same_graph(const char* model_name, bool two_types) {
       ASSERT_TRUE(grid.indexes(scene, t));
       for (size_t node = 0; node < kAgents; ++node) {
         int agent = -1;
-        for (size_t ai = 0; ai < model.agents.size(); ++ai)
-          if (model.agents[ai].node_type == rs.tracks[node].type) agent = static_cast<int>(ai);
+        for (size_t ai = 0; ai < model.graph().agents.size(); ++ai)
+          if (model.graph().agents[ai].node_type == rs.tracks[node].type) agent = static_cast<int>(ai);
         const float mask_scan = inputs.edge_mask(scene, type_of.data(), node, t);
         const float mask_grid = inputs.edge_mask(scene, type_of.data(), node, t, &grid);
         EXPECT_EQ(std::memcmp(&mask_scan, &mask_grid, sizeof(float)), 0) << seed << " " << t << " " << node;
         if (agent < 0) continue;
-        const size_t edges = model.agents[static_cast<size_t>(agent)].edge_types.size();
+        const size_t edges = model.graph().agents[static_cast<size_t>(agent)].edge_types.size();
         std::vector<std::vector<float>> blocks_scan(edges), blocks_grid(edges), blocks_ref(edges);
         std::vector<float*> ptr_scan(edges), ptr_grid(edges);
         for (size_t e = 0; e < edges; ++e) {
@@ -115,7 +115,7 @@ void expect_same_graph(const char* model_name, bool two_types) {
             EXPECT_EQ(i_scan[k], i_grid[k]);
             EXPECT_EQ(std::memcmp(&s_scan[k], &s_grid[k], sizeof(float)), 0);
           }
-          const size_t n = static_cast<size_t>(T) * model.agents[static_cast<size_t>(agent)].edge_types[e].neighbor_state_dim;
+          const size_t n = static_cast<size_t>(T) * model.graph().agents[static_cast<size_t>(agent)].edge_types[e].neighbor_state_dim;
           blocks_scan[e].assign(n, -1.f), blocks_grid[e].assign(n, -1.f);
           // The reference combine: the scan's neighbours' histories summed in its order.
           blocks_ref[e].assign(n, 0.f);

@@ -180,7 +180,7 @@ struct CheckedStream {
     auto m = Model::load(testing::model_path(name));
     ASSERT_TRUE(m.ok()) << m.status();
     model = *m;
-    ref = std::make_unique<BiRnnReference>(model->agents[0]);
+    ref = std::make_unique<BiRnnReference>(model->graph().agents[0]);
     ASSERT_TRUE(ref->ok());
     OnlineOptions oo;
     oo.encoder = OnlineEncoder::incremental;
@@ -243,7 +243,7 @@ TEST(OnlineBiRnn, TwoEdgeTypesRunInTheCountersOrder) {
   CheckedStream s;
   s.open("birnn_two_edge_types");
   if (HasFatalFailure()) return;
-  const AgentModel& ped = s.model->agents[0];
+  const AgentModel& ped = s.model->graph().agents[0];
   ASSERT_EQ(ped.edge_types.size(), 2u);
   ASSERT_EQ(ped.edge_types[0].name, "PEDESTRIAN->PEDESTRIAN");
   ASSERT_EQ(ped.edge_types[1].name, "PEDESTRIAN->CYCLIST");

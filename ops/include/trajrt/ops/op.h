@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "trajrt/kernels/kernel_table.h"
-#include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/status.h"
 
 namespace trajrt {
