@@ -21,7 +21,11 @@ packages=(
 missing=()
 for pkg in "${packages[@]}"; do
   status=$(dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null || true)
-  [[ "$status" == "install ok installed" ]] || missing+=("$pkg")
+  [[ "$status" == "install ok installed" ]] && continue
+  # A machine whose Node.js comes from elsewhere (NodeSource's nodejs bundles npm and
+  # conflicts with Debian's npm package) already has what these two packages give.
+  [[ ( "$pkg" == nodejs && -n "$(command -v node)" ) || ( "$pkg" == npm && -n "$(command -v npm)" ) ]] && continue
+  missing+=("$pkg")
 done
 
 if ((${#missing[@]} == 0)); then
