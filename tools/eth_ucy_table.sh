@@ -65,5 +65,7 @@ family_runs vel &
 vel=$!
 wait "$attention"
 wait "$vel"
-/usr/bin/python3 tools/render_eth_ucy.py "$out" "$shared/docs/published.md" > docs/results/eth_ucy.md
+# Rendered to a temporary file first: a renderer that fails leaves the page as it was.
+/usr/bin/python3 tools/render_eth_ucy.py "$out" "$shared/docs/published.md" > "$out/eth_ucy.md.tmp"
+mv "$out/eth_ucy.md.tmp" docs/results/eth_ucy.md
 echo "wrote docs/results/eth_ucy.md"
