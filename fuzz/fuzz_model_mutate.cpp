@@ -16,6 +16,7 @@
 
 #include "fuzz_common.h"
 #include "trajrt/model.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/predictor.h"
 #include "trajrt_generated.h"
 
@@ -34,9 +35,9 @@ const std::vector<Seed>& seeds() {
     std::vector<Seed> s;
     for (const char* name : {"eth_vel", "int_ee_me", "robot", "ped_n2k5"}) {
       const auto model = trajrt::fuzz::load_model_or_die(name);
-      const size_t n = model->file().size();
+      const size_t n = model->graph().file().size();
       Seed seed{Bytes((n + 7) / 8), n};
-      std::memcpy(seed.words.data(), model->file().data(), n);
+      std::memcpy(seed.words.data(), model->graph().file().data(), n);
       s.push_back(std::move(seed));
     }
     return s;

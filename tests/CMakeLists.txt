@@ -365,10 +365,15 @@ target_include_directories(worker_pool_test PRIVATE ${PROJECT_SOURCE_DIR}/runtim
 # ---------------------------------------------------------------- online
 # Streaming prediction: incremental mode against the original's online goldens, window
 # mode equal to offline at every step, bad frames, zero allocations per step.
-# The whole-scene window test of the config variants takes 7 min each under ASan: unit_long.
+# The whole-scene window tests take 7-12 min each under ASan: unit_long (the sanitizer stage
+# runs the window mode on the online goldens, OnlineGoldens.WindowEqualsOfflineAtEveryStep).
+# The zero-allocation stream (12 runs of 250 steps, 13 min under ASan) is unit_long too:
+# counting allocations is the Release build's job, and the same step and predict code runs
+# under ASan in the online golden, bad-frame and two-thread tests.
 trajrt_runtime_gtest(online_predictor_test runtime/online_predictor_test.cpp
-                     LONG_TESTS "Models/OnlineWindow.WholeEthSceneEqualsOffline/ped_*")
-trajrt_runtime_gtest(online_no_allocation_test runtime/online_no_allocation_test.cpp)
+                     LONG_TESTS "Models/OnlineWindow.WholeEthSceneEqualsOffline/*")
+trajrt_runtime_gtest(online_no_allocation_test runtime/online_no_allocation_test.cpp
+                     LONG_TESTS "OnlineNoAllocation.*")
 # The incremental bi-rnn influence against the model's bi-rnn op run offline over the
 # edge types in the original's Counter order (ped_birnn; two edge types on a synthetic model).
 trajrt_runtime_gtest(online_birnn_test runtime/online_birnn_test.cpp)
