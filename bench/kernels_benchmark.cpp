@@ -30,9 +30,10 @@ void run_linear(benchmark::State& state, const KernelTable* k, size_t M, size_t 
     benchmark::DoNotOptimize(y.data());
     benchmark::ClobberMemory();
   }
-  state.counters["GFLOP/s"] = benchmark::Counter(2.0 * M * K * N * 1e-9 * state.iterations(),
-                                                 benchmark::Counter::kIsRate);
-  state.counters["rows/s"] = benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(2.0 * M * K * N * 1e-9 * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["rows/s"] =
+      benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 void BM_LinearPacked(benchmark::State& state, const KernelTable* k) {
@@ -51,7 +52,8 @@ void BM_GruCell(benchmark::State& state, const KernelTable* k) {
     k->gru_cell(gi.data(), gh.data(), M, H, h.data());
     benchmark::DoNotOptimize(h.data());
   }
-  state.counters["rows/s"] = benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["rows/s"] =
+      benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 // The decoder's per-step cell: gi from the hoisted part plus the 2-column action.
@@ -63,7 +65,8 @@ void BM_GruCellHoisted(benchmark::State& state, const KernelTable* k) {
     k->gru_cell_hoisted(base.data(), a.data(), 2, Wa.data(), gh.data(), M, H, h.data());
     benchmark::DoNotOptimize(h.data());
   }
-  state.counters["rows/s"] = benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["rows/s"] =
+      benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
 }
 
 // One registration per available path (unavailable paths are not listed).
@@ -72,7 +75,9 @@ int register_all() {
   const KernelTable* const* t = trajrt::kernels::available_kernels(&n);
   for (size_t i = 0; i < n; ++i) {
     benchmark::RegisterBenchmark((std::string("linear_packed_384x128/") + t[i]->name).c_str(), BM_LinearPacked, t[i])
-        ->Arg(25)->Arg(250)->Arg(1000);
+        ->Arg(25)
+        ->Arg(250)
+        ->Arg(1000);
     benchmark::RegisterBenchmark((std::string("gru_cell_h128/") + t[i]->name).c_str(), BM_GruCell, t[i])->Arg(250);
     benchmark::RegisterBenchmark((std::string("gru_cell_hoisted_h128/") + t[i]->name).c_str(), BM_GruCellHoisted, t[i])
         ->Arg(250);

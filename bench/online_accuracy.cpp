@@ -93,8 +93,10 @@ int main(int argc, char** argv) {
           FrameAgent f;
           f.id = a.id;
           f.type = a.type;
-          if (d == data::Derivative::central) f.state = row, f.state_dim = 6;
-          else f.x = row[0], f.y = row[1];
+          if (d == data::Derivative::central)
+            f.state = row, f.state_dim = 6;
+          else
+            f.x = row[0], f.y = row[1];
           frame.push_back(f);
         }
         if (!online.step(t, Frame{frame.data(), frame.size()}).ok()) return 3;

@@ -120,7 +120,10 @@ void BM_Offline(benchmark::State& state) {
 }  // namespace
 
 // Args: {agents, decoder threads}.
+// One line reads as the list it is:
+// clang-format off
 #define TRAJRT_ONLINE_ARGS ->ArgNames({"agents", "threads"})->Args({1, 1})->Args({1, 2})->Args({10, 1})->Args({10, 2})->Args({50, 1})->Args({50, 2})
+// clang-format on
 BENCHMARK_CAPTURE(BM_Online, window, trajrt::OnlineEncoder::window)
 TRAJRT_ONLINE_ARGS->UseRealTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Online, incremental, trajrt::OnlineEncoder::incremental)

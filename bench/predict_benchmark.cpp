@@ -60,9 +60,9 @@ void BM_Predict(benchmark::State& state) {
     if (!s.ok()) state.SkipWithError(s.message().c_str());
     benchmark::DoNotOptimize(out);
   }
-  state.counters["s_per_agent"] = benchmark::Counter(static_cast<double>(state.iterations()) * agents,
-                                                      benchmark::Counter::kIsIterationInvariantRate |
-                                                          benchmark::Counter::kInvert);
+  state.counters["s_per_agent"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * agents,
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.SetLabel((*predictor)->kernel_path());
 }
 

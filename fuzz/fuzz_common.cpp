@@ -35,10 +35,14 @@ data::OwnedAgent walker(std::string id, const std::string& type, size_t state_di
   for (int t = 0; t < steps; ++t)
     for (size_t d = 0; d < state_dim; ++d) {
       double v = 0;
-      if (d == 0) v = x0 + 0.5 * t;
-      else if (d == 1) v = y0 + 0.1 * t;
-      else if (d == 2) v = 1.25;
-      else if (d == 3) v = 0.25;
+      if (d == 0)
+        v = x0 + 0.5 * t;
+      else if (d == 1)
+        v = y0 + 0.1 * t;
+      else if (d == 2)
+        v = 1.25;
+      else if (d == 3)
+        v = 0.25;
       a.states.push_back(v);
     }
   return a;
@@ -58,8 +62,8 @@ data::OwnedScene small_scene(const Model& model, int steps) {
   if (!model.environment.robot_type.empty()) {
     const NodeTypeDef* rt = model.find_node_type(model.environment.robot_type);
     if (rt) {
-      data::OwnedAgent r = walker("robot", rt->name, rt->state.size(), 0,
-                                  steps + model.hyperparameters.prediction_horizon, -2.0, -2.0);
+      data::OwnedAgent r =
+          walker("robot", rt->name, rt->state.size(), 0, steps + model.hyperparameters.prediction_horizon, -2.0, -2.0);
       r.is_robot = true;
       s.agents.push_back(std::move(r));
     }

@@ -64,10 +64,14 @@ void edit_int_vector(flatbuffers::Vector<int32_t>* v, uint8_t index, uint8_t pic
 
 fb::Graph* graph_of(fb::AgentGraph* a, uint8_t which) {
   switch (which % 4) {
-    case 0: return a->mutable_encoder();
-    case 1: return a->mutable_decoder_initial();
-    case 2: return a->mutable_decoder_step();
-    default: return a->mutable_dynamics() ? a->mutable_dynamics()->mutable_initializer() : nullptr;
+    case 0:
+      return a->mutable_encoder();
+    case 1:
+      return a->mutable_decoder_initial();
+    case 2:
+      return a->mutable_decoder_step();
+    default:
+      return a->mutable_dynamics() ? a->mutable_dynamics()->mutable_initializer() : nullptr;
   }
 }
 
@@ -96,10 +100,15 @@ void edit_attrs(fb::Op* op, uint8_t field, uint8_t pick) {
     }
     case fb::OpAttrs::Conv2dAttrs: {
       auto* a = static_cast<fb::Conv2dAttrs*>(attrs);
-      if (f == 0) (void)a->mutate_in_channels(new_int(a->in_channels(), pick));
-      else if (f == 1) (void)a->mutate_out_channels(new_int(a->out_channels(), pick));
-      else edit_int_vector(pick % 3 == 0 ? a->mutable_kernel() : pick % 3 == 1 ? a->mutable_stride() : a->mutable_padding(),
-                           pick >> 2, pick);
+      if (f == 0)
+        (void)a->mutate_in_channels(new_int(a->in_channels(), pick));
+      else if (f == 1)
+        (void)a->mutate_out_channels(new_int(a->out_channels(), pick));
+      else
+        edit_int_vector(pick % 3 == 0   ? a->mutable_kernel()
+                        : pick % 3 == 1 ? a->mutable_stride()
+                                        : a->mutable_padding(),
+                        pick >> 2, pick);
       break;
     }
     case fb::OpAttrs::AttentionAttrs: {
@@ -109,7 +118,8 @@ void edit_attrs(fb::Op* op, uint8_t field, uint8_t pick) {
                       : a->mutate_hidden_size(new_int(a->hidden_size(), pick)));
       break;
     }
-    default: break;
+    default:
+      break;
   }
 }
 
@@ -118,14 +128,21 @@ void edit_op(fb::Graph* g, const uint8_t* r) {
   if (ops->size() == 0) return;
   fb::Op* op = ops->GetMutableObject(r[2] % ops->size());
   switch (r[3] % 4) {
-    case 0: edit_int_vector(op->mutable_inputs(), r[4], r[5]); break;
-    case 1: edit_int_vector(op->mutable_outputs(), r[4], r[5]); break;
+    case 0:
+      edit_int_vector(op->mutable_inputs(), r[4], r[5]);
+      break;
+    case 1:
+      edit_int_vector(op->mutable_outputs(), r[4], r[5]);
+      break;
     case 2:
       if (op->mutable_params() && op->params()->size() > 0)
-        op->mutable_params()->Mutate(r[4] % op->params()->size(),
-                                     static_cast<uint32_t>(new_int(static_cast<int32_t>(op->params()->Get(r[4] % op->params()->size())), r[5])));
+        op->mutable_params()->Mutate(
+            r[4] % op->params()->size(),
+            static_cast<uint32_t>(new_int(static_cast<int32_t>(op->params()->Get(r[4] % op->params()->size())), r[5])));
       break;
-    default: edit_attrs(op, r[4], r[5]); break;
+    default:
+      edit_attrs(op, r[4], r[5]);
+      break;
   }
 }
 
@@ -135,8 +152,12 @@ void edit_value(fb::Graph* g, const uint8_t* r) {
   fb::Value* v = values->GetMutableObject(r[2] % values->size());
   switch (r[3] % 4) {
     case 0:
-    case 1: edit_int_vector(v->mutable_shape(), r[4], r[5]); break;
-    case 2: (void)v->mutate_role(static_cast<fb::ValueRole>(r[5] % (static_cast<int>(fb::ValueRole::MAX) + 2))); break;
+    case 1:
+      edit_int_vector(v->mutable_shape(), r[4], r[5]);
+      break;
+    case 2:
+      (void)v->mutate_role(static_cast<fb::ValueRole>(r[5] % (static_cast<int>(fb::ValueRole::MAX) + 2)));
+      break;
     default:
       if (!v->mutate_edge_type(new_int(v->edge_type(), r[5]))) shrink(v->mutable_shape(), r[5]);
       break;
@@ -154,25 +175,44 @@ void edit_environment(fb::Model* m, const uint8_t* r) {
       flatbuffers::WriteScalar(reinterpret_cast<uint8_t*>(nt->mutable_standardization_std()), n);
       for (flatbuffers::uoffset_t i = 0; i < m->agents()->size(); ++i)
         if (m->agents()->Get(i)->node_type()->str() == nt->name()->str())
-          flatbuffers::WriteScalar(reinterpret_cast<uint8_t*>(m->mutable_agents()->GetMutableObject(i)->mutable_state()), n);
+          flatbuffers::WriteScalar(
+              reinterpret_cast<uint8_t*>(m->mutable_agents()->GetMutableObject(i)->mutable_state()), n);
       break;
     }
-    case 1: shrink(nt->mutable_standardization_std(), r[5]); break;
-    case 2: nt->mutable_standardization_std()->Mutate(r[4] % nt->standardization_std()->size(),
-                                                      static_cast<float>(new_int(1, r[5])) * 0.5f); break;
-    default: shrink(m->mutable_robot_state(), r[5]); break;
+    case 1:
+      shrink(nt->mutable_standardization_std(), r[5]);
+      break;
+    case 2:
+      nt->mutable_standardization_std()->Mutate(r[4] % nt->standardization_std()->size(),
+                                                static_cast<float>(new_int(1, r[5])) * 0.5f);
+      break;
+    default:
+      shrink(m->mutable_robot_state(), r[5]);
+      break;
   }
 }
 
 void edit_hyperparameter(fb::Model* m, const uint8_t* r) {
   fb::Hyperparameters* h = m->mutable_hyperparameters();
   switch (r[2] % 6) {
-    case 0: (void)h->mutate_prediction_horizon(new_int(h->prediction_horizon(), r[5])); break;
-    case 1: (void)h->mutate_maximum_history_length(new_int(h->maximum_history_length(), r[5])); break;
-    case 2: (void)h->mutate_minimum_history_length(new_int(h->minimum_history_length(), r[5])); break;
-    case 3: (void)h->mutate_latent_k(new_int(h->latent_k(), r[5])); break;
-    case 4: (void)h->mutate_latent_n(new_int(h->latent_n(), r[5])); break;
-    default: shrink(h->mutable_edge_addition_filter(), r[5]); break;
+    case 0:
+      (void)h->mutate_prediction_horizon(new_int(h->prediction_horizon(), r[5]));
+      break;
+    case 1:
+      (void)h->mutate_maximum_history_length(new_int(h->maximum_history_length(), r[5]));
+      break;
+    case 2:
+      (void)h->mutate_minimum_history_length(new_int(h->minimum_history_length(), r[5]));
+      break;
+    case 3:
+      (void)h->mutate_latent_k(new_int(h->latent_k(), r[5]));
+      break;
+    case 4:
+      (void)h->mutate_latent_n(new_int(h->latent_n(), r[5]));
+      break;
+    default:
+      shrink(h->mutable_edge_addition_filter(), r[5]);
+      break;
   }
 }
 
@@ -185,10 +225,18 @@ void edit_agent(fb::AgentGraph* a, const uint8_t* r) {
   fb::MapEncoderSpec* spec = a->mutable_map_encoder();
   if (!spec) return;
   switch (r[3] % 4) {
-    case 0: (void)spec->mutate_map_channels(new_int(spec->map_channels(), r[5])); break;
-    case 1: edit_int_vector(spec->mutable_patch_size(), r[4], r[5]); break;
-    case 2: (void)spec->mutate_heading_state_index(new_int(spec->heading_state_index(), r[5])); break;
-    default: edit_int_vector(spec->mutable_kernel_sizes(), r[4], r[5]); break;
+    case 0:
+      (void)spec->mutate_map_channels(new_int(spec->map_channels(), r[5]));
+      break;
+    case 1:
+      edit_int_vector(spec->mutable_patch_size(), r[4], r[5]);
+      break;
+    case 2:
+      (void)spec->mutate_heading_state_index(new_int(spec->heading_state_index(), r[5]));
+      break;
+    default:
+      edit_int_vector(spec->mutable_kernel_sizes(), r[4], r[5]);
+      break;
   }
 }
 
@@ -210,9 +258,15 @@ void apply(fb::Model* m, const uint8_t* r) {
       edit_int_vector(tensors->GetMutableObject((r[2] | r[3] << 8) % tensors->size())->mutable_shape(), r[4], r[5]);
       break;
     }
-    case 4: edit_environment(m, r); break;
-    case 5: edit_hyperparameter(m, r); break;
-    default: edit_agent(a, r); break;
+    case 4:
+      edit_environment(m, r);
+      break;
+    case 5:
+      edit_hyperparameter(m, r);
+      break;
+    default:
+      edit_agent(a, r);
+      break;
   }
 }
 

@@ -112,10 +112,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const int last = online.last_t();
     int t = last < 0 ? 0 : last + 1;
     switch (op % 8) {
-      case 5: t = last + 2; break;
-      case 6: t = last < 0 ? 0 : last; break;
-      case 7: online.reset(); t = 0; break;
-      default: break;
+      case 5:
+        t = last + 2;
+        break;
+      case 6:
+        t = last < 0 ? 0 : last;
+        break;
+      case 7:
+        online.reset();
+        t = 0;
+        break;
+      default:
+        break;
     }
     for (size_t i = 0; i < n; ++i) {
       const uint8_t id = in.u8(), flags = in.u8();
@@ -124,10 +132,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       a = trajrt::FrameAgent{};
       a.id = ids[i];
       switch (flags & 3) {
-        case 0: a.type = model.environment.node_types[0].name; break;
-        case 1: a.type = "PEDESTRIAN"; break;
-        case 2: a.type = "VEHICLE"; break;
-        default: a.type = "ALIEN"; break;
+        case 0:
+          a.type = model.environment.node_types[0].name;
+          break;
+        case 1:
+          a.type = "PEDESTRIAN";
+          break;
+        case 2:
+          a.type = "VEHICLE";
+          break;
+        default:
+          a.type = "ALIEN";
+          break;
       }
       a.is_robot = flags & 8;
       a.x = in.i16() / 100.0;

@@ -35,6 +35,10 @@ function(trajrt_gtest name)
   endif()
 endfunction()
 
+# Every C and C++ source is formatted with .clang-format (tools/format.sh rewrites them).
+add_test(NAME format COMMAND ${PROJECT_SOURCE_DIR}/tools/format.sh --check)
+set_tests_properties(format PROPERTIES LABELS lint)
+
 trajrt_gtest(status_test SOURCES graph/status_test.cpp)
 trajrt_gtest(model_loader_test SOURCES graph/model_loader_test.cpp MODELS)
 trajrt_gtest(op_validation_test SOURCES graph/op_validation_test.cpp MODELS)

@@ -15,7 +15,7 @@ packages=(
   python3-dev pybind11-dev python3-pytest python3-distributed
   nlohmann-json3-dev libcli11-dev
   nodejs npm
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-format
 )
 
 missing=()

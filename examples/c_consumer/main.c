@@ -9,7 +9,7 @@
 #include "trajrt/trajrt.h"
 
 #define NUM_AGENTS 4
-#define STEPS 8     /* history t = 0..7, predicted from t = 7 */
+#define STEPS 8 /* history t = 0..7, predicted from t = 7 */
 #define MAX_DIM 8
 
 int main(int argc, char** argv) {
@@ -106,8 +106,7 @@ int main(int argc, char** argv) {
         fprintf(stderr, "c_consumer: %s\n", trajrt_predictor_last_error(predictor));
         goto free_buffers;
       }
-      printf("%s most likely (z=%d, p=%.3f):", agents[info.scene_index].id, info.most_likely_z,
-             pz[info.most_likely_z]);
+      printf("%s most likely (z=%d, p=%.3f):", agents[info.scene_index].id, info.most_likely_z, pz[info.most_likely_z]);
       for (k = 0; k < horizon; ++k) {
         if (!isfinite(path[2 * k]) || !isfinite(path[2 * k + 1])) {
           fprintf(stderr, "c_consumer: non-finite prediction\n");

@@ -20,11 +20,14 @@ int main(int argc, char** argv) {
     return 1;
   }
   const double dt = (*model)->environment.dt;
-  const int steps = 8;       // history t = 0..7, predicted from t = 7
-  const int state_dim = 6;   // PEDESTRIAN: x, y, vx, vy, ax, ay
+  const int steps = 8;      // history t = 0..7, predicted from t = 7
+  const int state_dim = 6;  // PEDESTRIAN: x, y, vx, vy, ax, ay
 
   // Four pedestrians walking in straight lines at 1-1.5 m/s, two crossing the others.
-  struct Walker { const char* id; double x0, y0, vx, vy; };
+  struct Walker {
+    const char* id;
+    double x0, y0, vx, vy;
+  };
   const Walker walkers[] = {{"ped-1", 0.0, 0.0, 1.2, 0.0},
                             {"ped-2", 0.0, 1.5, 1.1, 0.1},
                             {"ped-3", 6.0, -3.0, 0.0, 1.0},

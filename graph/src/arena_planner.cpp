@@ -28,8 +28,10 @@ int ArenaPlanner::add_buffer(size_t bytes, int first_use, int last_use) {
 }
 
 void ArenaPlanner::plan() {
-  if (red_zone_ > 0) plan_apart();
-  else plan_shared();
+  if (red_zone_ > 0)
+    plan_apart();
+  else
+    plan_shared();
 }
 
 // Each buffer in bytes of its own, a red zone after it.
@@ -52,7 +54,7 @@ void ArenaPlanner::plan_shared() {
                    [&](size_t a, size_t b) { return buffers_[a].bytes > buffers_[b].bytes; });
   auto round_up = [&](size_t v) { return (v + alignment_ - 1) / alignment_ * alignment_; };
 
-  std::vector<size_t> placed;  // ids already placed
+  std::vector<size_t> placed;                    // ids already placed
   std::vector<std::pair<size_t, size_t>> taken;  // [begin, end) of lifetime-overlapping placed buffers
   arena_bytes_ = 0;
   for (size_t id : order) {

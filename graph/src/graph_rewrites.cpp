@@ -62,7 +62,8 @@ GraphRewrites plan_rewrites(const GraphDef& g, const std::vector<int>& loop_inva
     if (op.kind != OpKind::GRUCell) continue;
     const int in = op.inputs[0];
     const int c = producer[static_cast<size_t>(in)];
-    if (c < 0 || g.ops[static_cast<size_t>(c)].kind != OpKind::Concat || readers[static_cast<size_t>(in)] != 1) continue;
+    if (c < 0 || g.ops[static_cast<size_t>(c)].kind != OpKind::Concat || readers[static_cast<size_t>(in)] != 1)
+      continue;
     const OpNode& cat = g.ops[static_cast<size_t>(c)];
     GruInputHoist h;
     h.op = i;

@@ -63,8 +63,8 @@ std::string attrs_str(const OpAttrs& attrs) {
                  [&](const LeakyReluAttrs& a) { os << "negative_slope " << a.negative_slope; },
                  [&](const Conv2dAttrs& a) {
                    os << "in " << a.in_channels << ", out " << a.out_channels << ", kernel " << a.kernel[0] << "x"
-                      << a.kernel[1] << ", stride " << a.stride[0] << "x" << a.stride[1] << ", padding "
-                      << a.padding[0] << "x" << a.padding[1];
+                      << a.kernel[1] << ", stride " << a.stride[0] << "x" << a.stride[1] << ", padding " << a.padding[0]
+                      << "x" << a.padding[1];
                  },
                  [&](const AttentionAttrs& a) {
                    os << "key " << a.key_size << ", query " << a.query_size << ", hidden " << a.hidden_size;
@@ -105,7 +105,6 @@ void print_graph(const char* title, const GraphDef& g, std::ostream& os, const s
   for (const std::string& line : rw.describe(g)) os << "    rewrite at load: " << line << "\n";
 }
 
-
 // ---------------------------------------------------------------- options in words
 
 std::string lower(std::string s) {
@@ -122,9 +121,12 @@ std::string seconds_str(int steps, float dt) {
 
 std::string edge_influence_words(EdgeInfluenceCombine c) {
   switch (c) {
-    case EdgeInfluenceCombine::Attention: return "attention";
-    case EdgeInfluenceCombine::BiRnn: return "bi-rnn";
-    default: return lower(edge_influence_combine_name(c));
+    case EdgeInfluenceCombine::Attention:
+      return "attention";
+    case EdgeInfluenceCombine::BiRnn:
+      return "bi-rnn";
+    default:
+      return lower(edge_influence_combine_name(c));
   }
 }
 
@@ -206,7 +208,8 @@ std::string robot_future_words(const Model& m) {
 std::string dynamics_words(const DynamicsDef& d) {
   std::ostringstream os;
   os << fb::EnumNameDynamicsKind(d.kind) << " (distribution " << (d.distribution ? "true" : "false") << ")";
-  for (size_t i = 0; i < d.limits.size(); ++i) os << (i ? ", " : ", limits ") << d.limits[i].name << " " << d.limits[i].value;
+  for (size_t i = 0; i < d.limits.size(); ++i)
+    os << (i ? ", " : ", limits ") << d.limits[i].name << " " << d.limits[i].value;
   if (!d.limits.empty()) os << " (recorded, never applied)";
   return os.str();
 }
@@ -227,8 +230,8 @@ std::string map_encoder_words(const AgentModel& a) {
     for (size_t i = 0; i < shape.size(); ++i) patch += (i ? "x" : "") + std::to_string(shape[i]);
     patch += " patch";
   }
-  return patch + " around the agent, turned by its heading (state " + std::to_string(me.heading_state_index) +
-         "), " + std::to_string(me.hidden_channels.size()) + " convolutions (channels " + list_str(me.hidden_channels) +
+  return patch + " around the agent, turned by its heading (state " + std::to_string(me.heading_state_index) + "), " +
+         std::to_string(me.hidden_channels.size()) + " convolutions (channels " + list_str(me.hidden_channels) +
          ", kernels " + list_str(me.kernel_sizes) + ", strides " + list_str(me.strides) + ") to " +
          std::to_string(me.output_size) + ", patch_size " + list_str(me.patch_size) + ", dropout " +
          dropout_str(me.dropout) + " in training";
@@ -261,13 +264,16 @@ std::vector<ModelOption> describe_model_options(const Model& m) {
   out.push_back({"history", "up to " + std::to_string(h.maximum_history_length) + " steps before t (" +
                                 seconds_str(h.maximum_history_length, dt) + "), at least " +
                                 std::to_string(h.minimum_history_length)});
-  out.push_back({"horizon", std::to_string(h.prediction_horizon) + " steps (" + seconds_str(h.prediction_horizon, dt) + ")"});
+  out.push_back(
+      {"horizon", std::to_string(h.prediction_horizon) + " steps (" + seconds_str(h.prediction_horizon, dt) + ")"});
   out.push_back({"edge encoding", yes_no(h.edge_encoding)});
-  out.push_back({"edge state combine", h.edge_encoding ? lower(edge_state_combine_name(h.edge_state_combine)) : no_edges});
+  out.push_back(
+      {"edge state combine", h.edge_encoding ? lower(edge_state_combine_name(h.edge_state_combine)) : no_edges});
   out.push_back({"edge influence", h.edge_encoding ? edge_influence_words(h.edge_influence_combine) : no_edges});
-  out.push_back({"dynamic edges", !h.edge_encoding ? no_edges : h.dynamic_edges ? "yes (addition filter " + list_str(h.edge_addition_filter) +
-                                                        ", removal filter " + list_str(h.edge_removal_filter) + ")"
-                                                  : "no"});
+  out.push_back({"dynamic edges", !h.edge_encoding  ? no_edges
+                                  : h.dynamic_edges ? "yes (addition filter " + list_str(h.edge_addition_filter) +
+                                                          ", removal filter " + list_str(h.edge_removal_filter) + ")"
+                                                    : "no"});
   out.push_back({"p(z|x)", p_z_x_words(m)});
   out.push_back({"decoder", "GRU, hidden " + std::to_string(h.dec_rnn_dim) + ", GMM of " +
                                 std::to_string(h.gmm_components) + " component" + (h.gmm_components == 1 ? "" : "s")});
@@ -288,8 +294,8 @@ void print_model_summary(const Model& m, std::ostream& os) {
      << "  checkpoint: " << p.checkpoint_file << " sha256 " << p.checkpoint_sha256 << "\n"
      << "  config:     " << p.config_file << " sha256 " << p.config_sha256 << "\n"
      << "  converter:  " << p.converter_version << "\n"
-     << "  weights:    " << (p.random_init_seed >= 0 ? "random init, seed " + std::to_string(p.random_init_seed) : "trained")
-     << "\n";
+     << "  weights:    "
+     << (p.random_init_seed >= 0 ? "random init, seed " + std::to_string(p.random_init_seed) : "trained") << "\n";
 
   const EnvironmentDef& env = m.environment;
   os << "environment '" << env.name << "': dt " << env.dt << " s, robot type "
@@ -338,8 +344,8 @@ void print_model_summary(const Model& m, std::ostream& os) {
        << "  pred_state: " << state_str(a.pred_state) << "\n";
     for (size_t i = 0; i < a.edge_types.size(); ++i) {
       const EdgeTypeDef& e = a.edge_types[i];
-      os << "  edge type " << i << ": " << e.name << " (" << e.src << "->" << e.dst << "), radius " << e.attention_radius
-         << ", neighbor state dim " << e.neighbor_state_dim << "\n";
+      os << "  edge type " << i << ": " << e.name << " (" << e.src << "->" << e.dst << "), radius "
+         << e.attention_radius << ", neighbor state dim " << e.neighbor_state_dim << "\n";
     }
     print_options(describe_agent_options(a), "  ", os);
     print_graph("encoder", a.encoder, os);
@@ -382,15 +388,25 @@ json attrs_json(const OpAttrs& attrs) {
             return json{{"in_features", a.in_features}, {"out_features", a.out_features}, {"bias", a.bias}};
           },
           [](const LstmAttrs& a) {
-            return json{{"input_size", a.input_size},       {"hidden_size", a.hidden_size},
-                        {"bidirectional", a.bidirectional}, {"start", fb::EnumNameLstmStart(a.start)},
-                        {"output", fb::EnumNameLstmOutput(a.output)}, {"initial_state", a.initial_state}};
+            return json{{"input_size", a.input_size},
+                        {"hidden_size", a.hidden_size},
+                        {"bidirectional", a.bidirectional},
+                        {"start", fb::EnumNameLstmStart(a.start)},
+                        {"output", fb::EnumNameLstmOutput(a.output)},
+                        {"initial_state", a.initial_state}};
           },
-          [](const GruCellAttrs& a) { return json{{"input_size", a.input_size}, {"hidden_size", a.hidden_size}}; },
-          [](const LeakyReluAttrs& a) { return json{{"negative_slope", a.negative_slope}}; },
+          [](const GruCellAttrs& a) {
+            return json{{"input_size", a.input_size}, {"hidden_size", a.hidden_size}};
+          },
+          [](const LeakyReluAttrs& a) {
+            return json{{"negative_slope", a.negative_slope}};
+          },
           [](const Conv2dAttrs& a) {
-            return json{{"in_channels", a.in_channels}, {"out_channels", a.out_channels}, {"kernel", a.kernel},
-                        {"stride", a.stride},           {"padding", a.padding}};
+            return json{{"in_channels", a.in_channels},
+                        {"out_channels", a.out_channels},
+                        {"kernel", a.kernel},
+                        {"stride", a.stride},
+                        {"padding", a.padding}};
           },
           [](const AttentionAttrs& a) {
             return json{{"key_size", a.key_size}, {"query_size", a.query_size}, {"hidden_size", a.hidden_size}};
@@ -410,11 +426,15 @@ json graph_json(const GraphDef& g, const std::vector<int>& loop_invariant = {}) 
   for (const OpNode& op : g.ops) {
     json params = json::array();
     for (const TensorView* t : op.params) params.push_back({{"name", t->name}, {"shape", t->shape}});
-    ops.push_back({{"kind", fb::EnumNameOpKind(op.kind)}, {"name", op.name}, {"inputs", op.inputs},
-                   {"outputs", op.outputs}, {"params", params}, {"attrs", attrs_json(op.attrs)}});
+    ops.push_back({{"kind", fb::EnumNameOpKind(op.kind)},
+                   {"name", op.name},
+                   {"inputs", op.inputs},
+                   {"outputs", op.outputs},
+                   {"params", params},
+                   {"attrs", attrs_json(op.attrs)}});
   }
-  return {{"name", g.name}, {"values", values}, {"ops", ops}, {"inputs", g.inputs}, {"outputs", g.outputs},
-          {"rewrites", plan_rewrites(g, loop_invariant).describe(g)}};
+  return {{"name", g.name},     {"values", values},     {"ops", ops},
+          {"inputs", g.inputs}, {"outputs", g.outputs}, {"rewrites", plan_rewrites(g, loop_invariant).describe(g)}};
 }
 
 // {"latent": "N=1 x K=25 (25 joint modes)", ...}, the option lines of the text summary.
@@ -428,11 +448,15 @@ json options_json(const std::vector<ModelOption>& options) {
 
 void print_model_summary_json(const Model& m, std::ostream& os) {
   json j;
-  j["file"] = {{"source", m.graph().file().source()}, {"bytes", m.graph().file().size()}, {"schema_version", m.schema_version}};
+  j["file"] = {
+      {"source", m.graph().file().source()}, {"bytes", m.graph().file().size()}, {"schema_version", m.schema_version}};
   const Provenance& p = m.provenance;
-  j["provenance"] = {{"checkpoint_file", p.checkpoint_file}, {"checkpoint_sha256", p.checkpoint_sha256},
-                     {"config_file", p.config_file},         {"config_sha256", p.config_sha256},
-                     {"converter_version", p.converter_version}, {"random_init_seed", p.random_init_seed}};
+  j["provenance"] = {{"checkpoint_file", p.checkpoint_file},
+                     {"checkpoint_sha256", p.checkpoint_sha256},
+                     {"config_file", p.config_file},
+                     {"config_sha256", p.config_sha256},
+                     {"converter_version", p.converter_version},
+                     {"random_init_seed", p.random_init_seed}};
 
   json node_types = json::array();
   for (const NodeTypeDef& nt : m.environment.node_types) {
@@ -442,8 +466,11 @@ void print_model_summary_json(const Model& m, std::ostream& os) {
   for (const AttentionRadiusDef& r : m.environment.attention_radii) {
     radii.push_back({{"src", r.src}, {"dst", r.dst}, {"radius", r.radius}});
   }
-  j["environment"] = {{"name", m.environment.name}, {"dt", m.environment.dt}, {"node_types", node_types},
-                      {"attention_radii", radii}, {"robot_type", m.environment.robot_type}};
+  j["environment"] = {{"name", m.environment.name},
+                      {"dt", m.environment.dt},
+                      {"node_types", node_types},
+                      {"attention_radii", radii},
+                      {"robot_type", m.environment.robot_type}};
 
   const Hyperparameters& h = m.hyperparameters;
   j["hyperparameters"] = {
@@ -480,24 +507,33 @@ void print_model_summary_json(const Model& m, std::ostream& os) {
   for (const AgentModel& a : m.graph().agents) {
     json edges = json::array();
     for (const EdgeTypeDef& e : a.edge_types) {
-      edges.push_back({{"name", e.name}, {"src", e.src}, {"dst", e.dst}, {"attention_radius", e.attention_radius},
+      edges.push_back({{"name", e.name},
+                       {"src", e.src},
+                       {"dst", e.dst},
+                       {"attention_radius", e.attention_radius},
                        {"neighbor_state_dim", e.neighbor_state_dim}});
     }
     json limits = json::object();
     for (const DynamicsLimit& l : a.dynamics.limits) limits[l.name] = l.value;
-    json dyn = {{"kind", fb::EnumNameDynamicsKind(a.dynamics.kind)}, {"distribution", a.dynamics.distribution},
+    json dyn = {{"kind", fb::EnumNameDynamicsKind(a.dynamics.kind)},
+                {"distribution", a.dynamics.distribution},
                 {"limits", limits}};
     if (a.dynamics.initializer) dyn["initializer"] = graph_json(*a.dynamics.initializer);
-    json ja = {{"node_type", a.node_type}, {"state", state_json(a.state)}, {"pred_state", state_json(a.pred_state)},
-               {"edge_types", edges}, {"encoder", graph_json(a.encoder)}, {"decoder_initial", graph_json(a.decoder_initial)},
-               {"decoder_step", graph_json(a.decoder_step, decoder_loop_invariants(a.decoder_step))}, {"dynamics", dyn}};
+    json ja = {{"node_type", a.node_type},
+               {"state", state_json(a.state)},
+               {"pred_state", state_json(a.pred_state)},
+               {"edge_types", edges},
+               {"encoder", graph_json(a.encoder)},
+               {"decoder_initial", graph_json(a.decoder_initial)},
+               {"decoder_step", graph_json(a.decoder_step, decoder_loop_invariants(a.decoder_step))},
+               {"dynamics", dyn}};
     ja["options"] = options_json(describe_agent_options(a));
     if (a.map_encoder) {
       const MapEncoderDef& me = *a.map_encoder;
       ja["map_encoder"] = {{"map_channels", me.map_channels}, {"hidden_channels", me.hidden_channels},
-                           {"kernel_sizes", me.kernel_sizes}, {"strides", me.strides}, {"patch_size", me.patch_size},
-                           {"heading_state_index", me.heading_state_index}, {"output_size", me.output_size},
-                           {"dropout", me.dropout}};
+                           {"kernel_sizes", me.kernel_sizes}, {"strides", me.strides},
+                           {"patch_size", me.patch_size},     {"heading_state_index", me.heading_state_index},
+                           {"output_size", me.output_size},   {"dropout", me.dropout}};
     }
     agents.push_back(std::move(ja));
   }
@@ -505,8 +541,10 @@ void print_model_summary_json(const Model& m, std::ostream& os) {
 
   size_t training_tensors = 0;
   for (const TensorView& t : m.graph().tensors) training_tensors += t.training_only ? 1 : 0;
-  j["parameters"] = {{"inference", m.inference_parameter_count()}, {"total", m.total_parameter_count()},
-                     {"tensors", m.graph().tensors.size()}, {"training_only_tensors", training_tensors}};
+  j["parameters"] = {{"inference", m.inference_parameter_count()},
+                     {"total", m.total_parameter_count()},
+                     {"tensors", m.graph().tensors.size()},
+                     {"training_only_tensors", training_tensors}};
   j["budget"] = {{"agent_type", m.budget.agent_type},
                  {"bytes_per_agent", m.budget.bytes_per_agent},
                  {"flops_per_agent", m.budget.flops_per_agent},

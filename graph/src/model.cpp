@@ -11,7 +11,8 @@ static_assert(static_cast<int>(EdgeStateCombine::Sum) == static_cast<int>(fb::Ed
 static_assert(static_cast<int>(EdgeStateCombine::Mean) == static_cast<int>(fb::EdgeStateCombine::Mean));
 static_assert(static_cast<int>(EdgeStateCombine::Max) == static_cast<int>(fb::EdgeStateCombine::Max) &&
               fb::EdgeStateCombine::Max == fb::EdgeStateCombine::MAX);
-static_assert(static_cast<int>(EdgeInfluenceCombine::Attention) == static_cast<int>(fb::EdgeInfluenceCombine::Attention));
+static_assert(static_cast<int>(EdgeInfluenceCombine::Attention) ==
+              static_cast<int>(fb::EdgeInfluenceCombine::Attention));
 static_assert(static_cast<int>(EdgeInfluenceCombine::Sum) == static_cast<int>(fb::EdgeInfluenceCombine::Sum));
 static_assert(static_cast<int>(EdgeInfluenceCombine::Mean) == static_cast<int>(fb::EdgeInfluenceCombine::Mean));
 static_assert(static_cast<int>(EdgeInfluenceCombine::Max) == static_cast<int>(fb::EdgeInfluenceCombine::Max));
@@ -59,7 +60,8 @@ OpAttrs ModelBuilder::attrs(const fb::Op& op) const {
     }
     case fb::OpAttrs::LstmAttrs: {
       const auto* a = op.attrs_as_LstmAttrs();
-      return LstmAttrs{a->input_size(), a->hidden_size(), a->bidirectional(), a->start(), a->output(), a->initial_state()};
+      return LstmAttrs{a->input_size(), a->hidden_size(), a->bidirectional(),
+                       a->start(),      a->output(),      a->initial_state()};
     }
     case fb::OpAttrs::GruCellAttrs: {
       const auto* a = op.attrs_as_GruCellAttrs();
@@ -175,7 +177,8 @@ void ModelBuilder::build() {
     agent.state = state(a->state());
     agent.pred_state = state(a->pred_state());
     for (const fb::EdgeType* e : *a->edge_types()) {
-      agent.edge_types.push_back({e->name()->str(), e->src()->str(), e->dst()->str(), e->attention_radius(), e->neighbor_state_dim()});
+      agent.edge_types.push_back(
+          {e->name()->str(), e->src()->str(), e->dst()->str(), e->attention_radius(), e->neighbor_state_dim()});
     }
     agent.encoder = graph(*a->encoder());
     agent.decoder_initial = graph(*a->decoder_initial());
@@ -188,9 +191,9 @@ void ModelBuilder::build() {
     }
     if (d.initializer()) agent.dynamics.initializer = graph(*d.initializer());
     if (const fb::MapEncoderSpec* m = a->map_encoder()) {
-      agent.map_encoder = MapEncoderDef{m->map_channels(), ints(m->hidden_channels()), ints(m->kernel_sizes()),
-                                        ints(m->strides()), ints(m->patch_size()), m->heading_state_index(),
-                                        m->output_size(), m->dropout()};
+      agent.map_encoder =
+          MapEncoderDef{m->map_channels(),     ints(m->hidden_channels()), ints(m->kernel_sizes()), ints(m->strides()),
+                        ints(m->patch_size()), m->heading_state_index(),   m->output_size(),        m->dropout()};
     }
     graph_.agents.push_back(std::move(agent));
   }

@@ -35,7 +35,8 @@ uint64_t op_flops(const GraphDef& g, const OpNode& op, uint64_t sequence) {
   const uint64_t out = op.outputs.empty() ? 0 : numel(value(op.outputs[0]), sequence);
   const uint64_t in = op.inputs.empty() ? 0 : numel(value(op.inputs[0]), sequence);
   if (const auto* a = std::get_if<LinearAttrs>(&op.attrs)) {
-    return mul(mul(2, mul(u(a->in_features), u(a->out_features))), std::max<uint64_t>(1, in / std::max(1, a->in_features)));
+    return mul(mul(2, mul(u(a->in_features), u(a->out_features))),
+               std::max<uint64_t>(1, in / std::max(1, a->in_features)));
   }
   if (const auto* a = std::get_if<LstmAttrs>(&op.attrs)) {
     const uint64_t steps = std::max<uint64_t>(1, in / std::max(1, a->input_size));
@@ -91,7 +92,8 @@ ModelBudget compute_model_budget(const Model& model) {
 }
 
 Status check_model_budget(const Model& model, const LoadOptions& options) {
-  for (const AgentModel& a : model.graph().agents) TRAJRT_RETURN_IF_ERROR(check_model_budget(agent_budget(model, a), options));
+  for (const AgentModel& a : model.graph().agents)
+    TRAJRT_RETURN_IF_ERROR(check_model_budget(agent_budget(model, a), options));
   return Status::Ok();
 }
 

@@ -25,8 +25,8 @@ constexpr flatbuffers::uoffset_t kVerifierMaxTables = 1u << 20;
 constexpr size_t kHeaderBytes = sizeof(flatbuffers::uoffset_t) + flatbuffers::kFileIdentifierLength;
 
 Status truncated_status(size_t size) {
-  return Status::CorruptModel("truncated file: " + std::to_string(size) +
-                              " bytes, a model file has at least " + std::to_string(kHeaderBytes));
+  return Status::CorruptModel("truncated file: " + std::to_string(size) + " bytes, a model file has at least " +
+                              std::to_string(kHeaderBytes));
 }
 
 Status too_large_status(size_t size) {
@@ -42,13 +42,13 @@ Status check_structure(const uint8_t* data, size_t size) {
     for (char& c : got) {
       if (c < 0x20 || c > 0x7e) c = '?';
     }
-    return Status::CorruptModel(std::string("wrong file identifier '") + got + "', expected '" +
-                                fb::ModelIdentifier() + "' (not a trajrt model)");
+    return Status::CorruptModel(std::string("wrong file identifier '") + got + "', expected '" + fb::ModelIdentifier() +
+                                "' (not a trajrt model)");
   }
   if (size > kMaxModelFileBytes) return too_large_status(size);
   if (size % kBufferAlignment != 0) {
-    return Status::CorruptModel("truncated file: size " + std::to_string(size) +
-                                " is not a multiple of " + std::to_string(kBufferAlignment));
+    return Status::CorruptModel("truncated file: size " + std::to_string(size) + " is not a multiple of " +
+                                std::to_string(kBufferAlignment));
   }
   flatbuffers::Verifier::Options options;
   options.max_depth = kVerifierMaxDepth;
@@ -56,8 +56,10 @@ Status check_structure(const uint8_t* data, size_t size) {
   options.check_alignment = true;
   flatbuffers::Verifier verifier(data, size, options);
   if (!fb::VerifyModelBuffer(verifier)) {
-    return Status::CorruptModel("FlatBuffers verification failed (truncated or damaged file, "
-                                "an offset points outside the " + std::to_string(size) + " bytes)");
+    return Status::CorruptModel(
+        "FlatBuffers verification failed (truncated or damaged file, "
+        "an offset points outside the " +
+        std::to_string(size) + " bytes)");
   }
   const fb::Model* model = fb::GetModel(data);
   if (model->schema_version() != kSchemaVersion) {
@@ -135,8 +137,7 @@ Result<std::unique_ptr<ModelFile>> ModelFile::open(const std::string& path) {
   if (mapping == MAP_FAILED) {
     return Status::IoError("cannot mmap '" + path + "': " + std::strerror(map_err));
   }
-  std::unique_ptr<ModelFile> file(
-      new ModelFile(Storage::mapped, static_cast<const uint8_t*>(mapping), size, path));
+  std::unique_ptr<ModelFile> file(new ModelFile(Storage::mapped, static_cast<const uint8_t*>(mapping), size, path));
   Status status = check_structure(file->data_, file->size_);
   if (!status.ok()) return status.with_context(path);
   file->root_ = fb::GetModel(file->data_);

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "trajrt/model_graph.h"
 #include "trajrt/model_file.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/ops/op.h"
 #include "trajrt/ops/op_check.h"
 #include "trajrt_generated.h"
@@ -41,8 +41,7 @@ Status validate_buffers(const fb::Model& model, const uint8_t* file_start, size_
       return corrupt(cat("buffer ", i, " extends past the end of the file"));
     }
     if (offset % kBufferAlignment != 0) {
-      return corrupt(cat("buffer ", i, " data at file offset ", offset, " is not ", kBufferAlignment,
-                         "-byte aligned"));
+      return corrupt(cat("buffer ", i, " data at file offset ", offset, " is not ", kBufferAlignment, "-byte aligned"));
     }
   }
   return Status::Ok();
@@ -58,7 +57,8 @@ Status validate_tensors(const fb::Model& model) {
     const std::string label = cat("tensor ", i, " '", name, "'");
     if (!names.insert(name).second) return corrupt(cat(label, " has the same name as an earlier tensor"));
     if (t->dtype() != fb::DType::Float32) {
-      return Status::Unsupported(cat(label, " has dtype ", static_cast<int>(t->dtype()), ", only Float32 is supported"));
+      return Status::Unsupported(
+          cat(label, " has dtype ", static_cast<int>(t->dtype()), ", only Float32 is supported"));
     }
     if (t->buffer() >= buffers.size()) {
       return corrupt(cat(label, " buffer ", t->buffer(), " out of range (", buffers.size(), " buffers)"));
@@ -70,8 +70,8 @@ Status validate_tensors(const fb::Model& model) {
     const fb::Buffer* b = buffers.Get(t->buffer());
     const uint64_t bytes = b->data() ? b->data()->size() : 0;
     if (static_cast<uint64_t>(numel(shape)) * sizeof(float) != bytes) {
-      return corrupt(cat(label, " shape ", shape_str(shape), " does not match its buffer size (buffer ",
-                         t->buffer(), " holds ", bytes, " bytes, the shape needs ",
+      return corrupt(cat(label, " shape ", shape_str(shape), " does not match its buffer size (buffer ", t->buffer(),
+                         " holds ", bytes, " bytes, the shape needs ",
                          static_cast<uint64_t>(numel(shape)) * sizeof(float), ")"));
     }
   }
@@ -109,7 +109,8 @@ Status validate_environment(const fb::Environment& env) {
       const float mean = nt->standardization_mean()->Get(i);
       const float sd = nt->standardization_std()->Get(i);
       if (!finite(mean)) return corrupt(cat(label, " standardization mean ", i, " is not finite"));
-      if (!finite(sd) || sd <= 0) return corrupt(cat(label, " standardization std ", i, " = ", sd, " must be finite and > 0"));
+      if (!finite(sd) || sd <= 0)
+        return corrupt(cat(label, " standardization std ", i, " = ", sd, " must be finite and > 0"));
     }
   }
   for (const fb::AttentionRadius* r : *env.attention_radii()) {
@@ -117,7 +118,8 @@ Status validate_environment(const fb::Environment& env) {
     if (!find_node_type(env, r->src()->str()) || !find_node_type(env, r->dst()->str())) {
       return corrupt(cat(label, " names an unknown node type"));
     }
-    if (!finite(r->radius()) || r->radius() <= 0) return corrupt(cat(label, " = ", r->radius(), " must be finite and > 0"));
+    if (!finite(r->radius()) || r->radius() <= 0)
+      return corrupt(cat(label, " = ", r->radius(), " must be finite and > 0"));
   }
   if (env.robot_type() && env.robot_type()->size() > 0 && !find_node_type(env, env.robot_type()->str())) {
     return corrupt(cat("environment robot_type '", env.robot_type()->str(), "' is not a node type"));
@@ -141,8 +143,9 @@ Status validate_filter(const char* field, const flatbuffers::Vector<float>& f) {
 }
 
 Status no_reference(const std::string& option, const char* why) {
-  return Status::Unsupported(cat("model declares ", option, ", which the original Trajectron++ code cannot run at inference (",
-                                 why, "): there is no reference to match"));
+  return Status::Unsupported(cat("model declares ", option,
+                                 ", which the original Trajectron++ code cannot run at inference (", why,
+                                 "): there is no reference to match"));
 }
 
 // The option values on which the original fails at inference (GOLDEN_FORMAT_CONFIG.md); the
@@ -160,10 +163,11 @@ Status refuse_unrunnable_options(const fb::Hyperparameters& h) {
   if (h.edge_state_combine() == fb::EdgeStateCombine::Max) {
     return no_reference("edge_state_combine Max", "torch.stack of torch.max's (values, indices)");
   }
-  if (!h.dynamic_edges()) return no_reference("dynamic_edges false", "the edge values stay empty and are indexed by edge type");
+  if (!h.dynamic_edges())
+    return no_reference("dynamic_edges false", "the edge values stay empty and are indexed by edge type");
   if (h.edge_influence_combine() == C::Attention && h.enc_rnn_dim_edge() != h.enc_rnn_dim_edge_influence()) {
-    return no_reference(cat("attention with enc_rnn_dim_edge = ", h.enc_rnn_dim_edge(), " != enc_rnn_dim_edge_influence = ",
-                            h.enc_rnn_dim_edge_influence()),
+    return no_reference(cat("attention with enc_rnn_dim_edge = ", h.enc_rnn_dim_edge(),
+                            " != enc_rnn_dim_edge_influence = ", h.enc_rnn_dim_edge_influence()),
                         "AdditiveAttention is built for enc_rnn_dim_edge_influence inputs");
   }
   return Status::Ok();
@@ -196,7 +200,8 @@ Status validate_hyperparameters(const fb::Hyperparameters& h) {
   TRAJRT_RETURN_IF_ERROR(validate_filter("edge_addition_filter", *h.edge_addition_filter()));
   TRAJRT_RETURN_IF_ERROR(validate_filter("edge_removal_filter", *h.edge_removal_filter()));
   if (!finite(h.edge_connection_threshold()) || h.edge_connection_threshold() < 0) {
-    return corrupt(cat("hyperparameter edge_connection_threshold = ", h.edge_connection_threshold(), " must be finite and >= 0"));
+    return corrupt(
+        cat("hyperparameter edge_connection_threshold = ", h.edge_connection_threshold(), " must be finite and >= 0"));
   }
   if (!finite(h.log_p_yt_xz_max())) return corrupt("hyperparameter log_p_yt_xz_max is not finite");
   return Status::Ok();
@@ -224,7 +229,9 @@ class GraphValidator {
  private:
   Status check_values(const fb::Graph& g);
   Status check_op(const fb::Op& op, int index);
-  std::string value_desc(int v) const { return cat("'", names_[static_cast<size_t>(v)], "' ", shape_str(shapes_[static_cast<size_t>(v)])); }
+  std::string value_desc(int v) const {
+    return cat("'", names_[static_cast<size_t>(v)], "' ", shape_str(shapes_[static_cast<size_t>(v)]));
+  }
   std::string op_label(const fb::Op& op) const {
     return cat(fb::EnumNameOpKind(op.kind()), " op '", str(op.name()), "'");
   }
@@ -255,7 +262,9 @@ Status GraphValidator::check_values(const fb::Graph& g) {
     const Shape shape = to_shape(v->shape());
     const std::string vlabel = cat(label_, ": value '", v->name()->str(), "'");
     for (int d : shape) {
-      if (d == -1) return corrupt(cat(vlabel, " shape ", shape_str(shape), " has a dynamic dim (-1): every value size must be fixed in the file"));
+      if (d == -1)
+        return corrupt(cat(vlabel, " shape ", shape_str(shape),
+                           " has a dynamic dim (-1): every value size must be fixed in the file"));
       if (d < 0) return corrupt(cat(vlabel, " shape ", shape_str(shape), " has a negative dim"));
     }
     if (v->role() > fb::ValueRole::MAX) {
@@ -280,8 +289,10 @@ Status GraphValidator::run(const fb::Graph& g, const GraphRequirements& req) {
 
   for (flatbuffers::uoffset_t i = 0; i < g.inputs()->size(); ++i) {
     const int v = g.inputs()->Get(i);
-    if (v < 0 || v >= n_values) return corrupt(cat(label_, ": graph input ", i, " refers to value ", v, " out of range (", n_values, " values)"));
-    if (available_[static_cast<size_t>(v)]) return corrupt(cat(label_, ": graph input ", i, " repeats value ", value_desc(v)));
+    if (v < 0 || v >= n_values)
+      return corrupt(cat(label_, ": graph input ", i, " refers to value ", v, " out of range (", n_values, " values)"));
+    if (available_[static_cast<size_t>(v)])
+      return corrupt(cat(label_, ": graph input ", i, " repeats value ", value_desc(v)));
     available_[static_cast<size_t>(v)] = 1;
     inputs_.push_back(v);
   }
@@ -290,8 +301,11 @@ Status GraphValidator::run(const fb::Graph& g, const GraphRequirements& req) {
   }
   for (flatbuffers::uoffset_t i = 0; i < g.outputs()->size(); ++i) {
     const int v = g.outputs()->Get(i);
-    if (v < 0 || v >= n_values) return corrupt(cat(label_, ": graph output ", i, " refers to value ", v, " out of range (", n_values, " values)"));
-    if (!available_[static_cast<size_t>(v)]) return corrupt(cat(label_, ": graph output ", i, " value ", value_desc(v), " is never produced"));
+    if (v < 0 || v >= n_values)
+      return corrupt(
+          cat(label_, ": graph output ", i, " refers to value ", v, " out of range (", n_values, " values)"));
+    if (!available_[static_cast<size_t>(v)])
+      return corrupt(cat(label_, ": graph output ", i, " value ", value_desc(v), " is never produced"));
     outputs_.push_back(v);
   }
   for (fb::ValueRole role : req.inputs) {
@@ -305,19 +319,23 @@ Status GraphValidator::run(const fb::Graph& g, const GraphRequirements& req) {
 
 Status GraphValidator::check_op(const fb::Op& op, int index) {
   if (op.kind() > fb::OpKind::MAX) {
-    return Status::Unsupported(cat(label_, ": op ", index, " '", str(op.name()), "' has unknown kind ", static_cast<int>(op.kind())));
+    return Status::Unsupported(
+        cat(label_, ": op ", index, " '", str(op.name()), "' has unknown kind ", static_cast<int>(op.kind())));
   }
   const auto n_values = static_cast<int>(shapes_.size());
   for (flatbuffers::uoffset_t i = 0; i < op.inputs()->size(); ++i) {
     const int v = op.inputs()->Get(i);
-    if (v < 0 || v >= n_values) return op_error(op, cat("input ", i, " refers to value ", v, " out of range (", n_values, " values)"));
+    if (v < 0 || v >= n_values)
+      return op_error(op, cat("input ", i, " refers to value ", v, " out of range (", n_values, " values)"));
     if (!available_[static_cast<size_t>(v)]) {
-      return op_error(op, cat("input ", i, " refers to value ", v, " ", value_desc(v), " that is not produced before it"));
+      return op_error(op,
+                      cat("input ", i, " refers to value ", v, " ", value_desc(v), " that is not produced before it"));
     }
   }
   for (flatbuffers::uoffset_t i = 0; i < op.outputs()->size(); ++i) {
     const int v = op.outputs()->Get(i);
-    if (v < 0 || v >= n_values) return op_error(op, cat("output ", i, " refers to value ", v, " out of range (", n_values, " values)"));
+    if (v < 0 || v >= n_values)
+      return op_error(op, cat("output ", i, " refers to value ", v, " out of range (", n_values, " values)"));
     if (available_[static_cast<size_t>(v)]) {
       return op_error(op, cat("output ", i, " writes value ", v, " ", value_desc(v), " that already has a producer"));
     }
@@ -326,14 +344,17 @@ Status GraphValidator::check_op(const fb::Op& op, int index) {
   if (op.params()) {
     for (flatbuffers::uoffset_t i = 0; i < op.params()->size(); ++i) {
       const uint32_t t = op.params()->Get(i);
-      if (t >= n_tensors) return op_error(op, cat("param ", i, " refers to tensor ", t, " out of range (", n_tensors, " tensors)"));
+      if (t >= n_tensors)
+        return op_error(op, cat("param ", i, " refers to tensor ", t, " out of range (", n_tensors, " tensors)"));
       if (model_.tensors()->Get(t)->training_only()) {
-        return op_error(op, cat("param ", i, " refers to training-only tensor '", model_.tensors()->Get(t)->name()->str(), "'"));
+        return op_error(
+            op, cat("param ", i, " refers to training-only tensor '", model_.tensors()->Get(t)->name()->str(), "'"));
       }
     }
   }
   if (op.attrs_type() > fb::OpAttrs::MAX) {
-    return Status::Unsupported(cat(label_, ": ", op_label(op), " has unknown attrs type ", static_cast<int>(op.attrs_type())));
+    return Status::Unsupported(
+        cat(label_, ": ", op_label(op), " has unknown attrs type ", static_cast<int>(op.attrs_type())));
   }
   // The kind's own rules: ops/src/<kind>_op.cpp.
   TRAJRT_RETURN_IF_ERROR(op_registration(op.kind())->check(OpCheck(op, model_, shapes_, names_, label_)));
@@ -354,22 +375,26 @@ Status expect_numel(const std::string& label, const Shape* shape, const char* ro
 
 // As expect_numel, and the shape must be static (no dynamic dim).
 Status expect_static_numel(const std::string& label, const Shape* shape, const char* role, int64_t expected) {
-  if (shape && numel(*shape) == -1) return corrupt(cat(label, ": ", role, " ", shape_str(*shape), " has a dynamic dim"));
+  if (shape && numel(*shape) == -1)
+    return corrupt(cat(label, ": ", role, " ", shape_str(*shape), " has a dynamic dim"));
   return expect_numel(label, shape, role, expected);
 }
 
 Status validate_map_encoder(const fb::MapEncoderSpec& m, const std::string& label) {
   const size_t layers = m.hidden_channels()->size();
-  if (m.map_channels() <= 0 || m.output_size() <= 0) return corrupt(cat(label, ": map encoder has non-positive channels or output size"));
+  if (m.map_channels() <= 0 || m.output_size() <= 0)
+    return corrupt(cat(label, ": map encoder has non-positive channels or output size"));
   if (layers == 0 || m.kernel_sizes()->size() != layers || m.strides()->size() != layers) {
-    return corrupt(cat(label, ": map encoder hidden_channels, kernel_sizes and strides must be non-empty and equally long"));
+    return corrupt(
+        cat(label, ": map encoder hidden_channels, kernel_sizes and strides must be non-empty and equally long"));
   }
   for (flatbuffers::uoffset_t i = 0; i < layers; ++i) {
     if (m.hidden_channels()->Get(i) <= 0 || m.kernel_sizes()->Get(i) <= 0 || m.strides()->Get(i) <= 0) {
       return corrupt(cat(label, ": map encoder layer ", i, " has a non-positive size"));
     }
   }
-  if (m.patch_size()->size() != 4) return corrupt(cat(label, ": map encoder patch_size has ", m.patch_size()->size(), " entries, expected 4"));
+  if (m.patch_size()->size() != 4)
+    return corrupt(cat(label, ": map encoder patch_size has ", m.patch_size()->size(), " entries, expected 4"));
   if (!finite(m.dropout())) return corrupt(cat(label, ": map encoder dropout is not finite"));
   return Status::Ok();
 }
@@ -378,7 +403,9 @@ bool same_state(const flatbuffers::Vector<flatbuffers::Offset<fb::StateDim>>& a,
                 const flatbuffers::Vector<flatbuffers::Offset<fb::StateDim>>& b) {
   if (a.size() != b.size()) return false;
   for (flatbuffers::uoffset_t i = 0; i < a.size(); ++i) {
-    if (a.Get(i)->quantity()->str() != b.Get(i)->quantity()->str() || a.Get(i)->axis()->str() != b.Get(i)->axis()->str()) return false;
+    if (a.Get(i)->quantity()->str() != b.Get(i)->quantity()->str() ||
+        a.Get(i)->axis()->str() != b.Get(i)->axis()->str())
+      return false;
   }
   return true;
 }
@@ -391,14 +418,16 @@ Status validate_agent(const fb::Model& model, const fb::AgentGraph& agent) {
   const std::string label = cat("agent '", type, "'");
   const fb::NodeType* nt = find_node_type(env, type);
   if (!nt) return corrupt(cat(label, " is not an environment node type"));
-  if (!same_state(*agent.state(), *nt->state())) return corrupt(cat(label, " state layout differs from its environment node type"));
+  if (!same_state(*agent.state(), *nt->state()))
+    return corrupt(cat(label, " state layout differs from its environment node type"));
   TRAJRT_RETURN_IF_ERROR(validate_state(*agent.pred_state(), label + " pred_state"));
   for (const fb::EdgeType* e : *agent.edge_types()) {
     const std::string elabel = cat(label, " edge type '", e->name()->str(), "'");
     if (!find_node_type(env, e->src()->str()) || !find_node_type(env, e->dst()->str())) {
       return corrupt(cat(elabel, " references an unknown node type (", e->src()->str(), "->", e->dst()->str(), ")"));
     }
-    if (!finite(e->attention_radius()) || e->attention_radius() <= 0) return corrupt(cat(elabel, " attention radius must be finite and > 0"));
+    if (!finite(e->attention_radius()) || e->attention_radius() <= 0)
+      return corrupt(cat(elabel, " attention radius must be finite and > 0"));
     if (e->neighbor_state_dim() <= 0) return corrupt(cat(elabel, " neighbor_state_dim must be > 0"));
   }
 
@@ -408,35 +437,43 @@ Status validate_agent(const fb::Model& model, const fb::AgentGraph& agent) {
 
   GraphValidator encoder(model, agent, label + " encoder");
   TRAJRT_RETURN_IF_ERROR(encoder.run(*agent.encoder(), {{R::NodeHistory}, {R::Condition, R::LatentLogits}}));
-  TRAJRT_RETURN_IF_ERROR(expect_numel(label + " encoder", encoder.output_shape(R::LatentLogits), "LatentLogits", latent));
-  if (encoder.reads(R::MapPatch) && !agent.map_encoder()) return corrupt(cat(label, " encoder reads a MapPatch but has no map_encoder spec"));
+  TRAJRT_RETURN_IF_ERROR(
+      expect_numel(label + " encoder", encoder.output_shape(R::LatentLogits), "LatentLogits", latent));
+  if (encoder.reads(R::MapPatch) && !agent.map_encoder())
+    return corrupt(cat(label, " encoder reads a MapPatch but has no map_encoder spec"));
   if (agent.map_encoder()) TRAJRT_RETURN_IF_ERROR(validate_map_encoder(*agent.map_encoder(), label));
 
   GraphValidator initial(model, agent, label + " decoder_initial");
   TRAJRT_RETURN_IF_ERROR(initial.run(*agent.decoder_initial(), {{}, {R::DecoderHidden, R::DecoderAction}}));
   GraphValidator step(model, agent, label + " decoder_step");
-  TRAJRT_RETURN_IF_ERROR(step.run(*agent.decoder_step(), {{R::DecoderAction, R::DecoderHidden},
-                                                           {R::DecoderHidden, R::GmmLogPis, R::GmmMus, R::GmmLogSigmas, R::GmmCorrs}}));
+  TRAJRT_RETURN_IF_ERROR(
+      step.run(*agent.decoder_step(), {{R::DecoderAction, R::DecoderHidden},
+                                       {R::DecoderHidden, R::GmmLogPis, R::GmmMus, R::GmmLogSigmas, R::GmmCorrs}}));
   const std::string step_label = label + " decoder_step";
   TRAJRT_RETURN_IF_ERROR(expect_numel(step_label, step.output_shape(R::GmmLogPis), "GmmLogPis", m));
   TRAJRT_RETURN_IF_ERROR(expect_numel(step_label, step.output_shape(R::GmmMus), "GmmMus", m * p));
   TRAJRT_RETURN_IF_ERROR(expect_numel(step_label, step.output_shape(R::GmmLogSigmas), "GmmLogSigmas", m * p));
   TRAJRT_RETURN_IF_ERROR(expect_numel(step_label, step.output_shape(R::GmmCorrs), "GmmCorrs", m));
   TRAJRT_RETURN_IF_ERROR(expect_numel(step_label, step.input_shape(R::LatentSample), "LatentSample", latent));
-  TRAJRT_RETURN_IF_ERROR(expect_numel(label + " decoder_initial", initial.input_shape(R::LatentSample), "LatentSample", latent));
+  TRAJRT_RETURN_IF_ERROR(
+      expect_numel(label + " decoder_initial", initial.input_shape(R::LatentSample), "LatentSample", latent));
   // The step body is a loop: what it carries must have the same size on both sides.
   const int64_t hidden = numel(*step.input_shape(R::DecoderHidden));
   if (hidden >= 0) {
-    TRAJRT_RETURN_IF_ERROR(expect_numel(step_label, step.output_shape(R::DecoderHidden), "output DecoderHidden", hidden));
-    TRAJRT_RETURN_IF_ERROR(expect_numel(label + " decoder_initial", initial.output_shape(R::DecoderHidden), "DecoderHidden", hidden));
+    TRAJRT_RETURN_IF_ERROR(
+        expect_numel(step_label, step.output_shape(R::DecoderHidden), "output DecoderHidden", hidden));
+    TRAJRT_RETURN_IF_ERROR(
+        expect_numel(label + " decoder_initial", initial.output_shape(R::DecoderHidden), "DecoderHidden", hidden));
   }
   const int64_t action = numel(*step.input_shape(R::DecoderAction));
   if (action >= 0) {
-    TRAJRT_RETURN_IF_ERROR(expect_numel(label + " decoder_initial", initial.output_shape(R::DecoderAction), "DecoderAction", action));
+    TRAJRT_RETURN_IF_ERROR(
+        expect_numel(label + " decoder_initial", initial.output_shape(R::DecoderAction), "DecoderAction", action));
   }
 
   const fb::Dynamics& dyn = *agent.dynamics();
-  if (dyn.kind() > fb::DynamicsKind::MAX) return Status::Unsupported(cat(label, " has unknown dynamics kind ", static_cast<int>(dyn.kind())));
+  if (dyn.kind() > fb::DynamicsKind::MAX)
+    return Status::Unsupported(cat(label, " has unknown dynamics kind ", static_cast<int>(dyn.kind())));
   if (dyn.limits()) {
     for (const fb::DynamicsLimit* l : *dyn.limits()) {
       if (!finite(l->value())) return corrupt(cat(label, " dynamics limit '", l->name()->str(), "' is not finite"));
@@ -457,8 +494,10 @@ Status validate_agent(const fb::Model& model, const fb::AgentGraph& agent) {
     TRAJRT_RETURN_IF_ERROR(init.run(*dyn.initializer(), req));
     TRAJRT_RETURN_IF_ERROR(expect_numel(init_label, init.output_shape(R::HeadingCorrection), "HeadingCorrection", 1));
     if (unicycle) {
-      TRAJRT_RETURN_IF_ERROR(expect_static_numel(init_label, init.output_shape(R::HeadingCorrection), "HeadingCorrection", 1));
-      TRAJRT_RETURN_IF_ERROR(expect_static_numel(init_label, init.input_shape(R::VelocityHeading), "VelocityHeading", 1));
+      TRAJRT_RETURN_IF_ERROR(
+          expect_static_numel(init_label, init.output_shape(R::HeadingCorrection), "HeadingCorrection", 1));
+      TRAJRT_RETURN_IF_ERROR(
+          expect_static_numel(init_label, init.input_shape(R::VelocityHeading), "VelocityHeading", 1));
       const int64_t x = numel(*encoder.output_shape(R::Condition));
       TRAJRT_RETURN_IF_ERROR(expect_static_numel(init_label, init.input_shape(R::Condition), "Condition", x));
     }

@@ -80,13 +80,17 @@ std::optional<Expected> expected_for(const RoleSizes& s, const fb::Value& v) {
       if (v.edge_type() < 0 || static_cast<size_t>(v.edge_type()) >= s.edge_dims.size()) return std::nullopt;
       const int64_t dn = s.edge_dims[static_cast<size_t>(v.edge_type())];
       if (dn < 0) return std::nullopt;
-      return Expected{{s.T, dn}, true,
-                      "maximum_history_length + 1 rows of the " + std::to_string(dn) + "-dim neighbour state"};
+      return Expected{
+          {s.T, dn}, true, "maximum_history_length + 1 rows of the " + std::to_string(dn) + "-dim neighbour state"};
     }
-    case R::EdgeMask: return Expected{{1}, false, "one mask value"};
-    case R::VelocityHeading: return Expected{{1}, false, "one heading"};
-    case R::HeadingCorrection: return Expected{{1}, false, "one heading correction"};
-    case R::NodeCurrentState: return Expected{{s.D}, false, "the " + node};
+    case R::EdgeMask:
+      return Expected{{1}, false, "one mask value"};
+    case R::VelocityHeading:
+      return Expected{{1}, false, "one heading"};
+    case R::HeadingCorrection:
+      return Expected{{1}, false, "one heading correction"};
+    case R::NodeCurrentState:
+      return Expected{{s.D}, false, "the " + node};
     case R::RobotPresent:
     case R::RobotStep:
       if (s.robot < 0) return std::nullopt;
@@ -100,8 +104,10 @@ std::optional<Expected> expected_for(const RoleSizes& s, const fb::Value& v) {
     case R::Condition:
       if (s.X < 0) return std::nullopt;
       return Expected{{s.X}, false, "the encoder's Condition"};
-    case R::LatentSample: return Expected{{s.latent}, false, "latent_n * latent_k"};
-    default: return std::nullopt;
+    case R::LatentSample:
+      return Expected{{s.latent}, false, "latent_n * latent_k"};
+    default:
+      return std::nullopt;
   }
 }
 
@@ -163,8 +169,7 @@ Status check_state_layouts(const fb::Environment& env) {
   for (const fb::NodeType* nt : *env.node_types()) {
     if (nt->state()->size() < 2)
       return Status::CorruptModel("node type '" + nt->name()->str() + "' state layout has " +
-                                  std::to_string(nt->state()->size()) +
-                                  " dims; the position needs 2 (x, y first)");
+                                  std::to_string(nt->state()->size()) + " dims; the position needs 2 (x, y first)");
   }
   return Status::Ok();
 }

@@ -8,14 +8,12 @@
 // arena slot), so every role value whose size the environment, the hyperparameters or a
 // map encoder spec fixes is compared here, dim by dim, before anything is planned.
 //
-// Checked: no value of any graph has a zero dim; every node type's state has at least the 2 position dims the front end reads
-// (and Unicycle agents the 2 velocity dims after them); NodeHistory is
-// [maximum_history_length + 1, D_node]; EdgeNeighbors [same T, D_dst] and its edge
-// type's neighbor_state_dim is D_dst; EdgeMask, VelocityHeading and HeadingCorrection
-// hold 1 float; RobotPresent and RobotStep D_robot, RobotFuture [prediction_horizon,
-// D_robot] with D_robot the environment robot type's; MapPatch [map_channels,
-// patch[1] + patch[3], patch[0] + patch[2]] and the heading index inside the state;
-// NodeCurrentState D_node; Condition the encoder's X; LatentSample N * K. Dynamic dims
+// Checked: no value of any graph has a zero dim; every node type's state has at least the 2 position dims the front end
+// reads (and Unicycle agents the 2 velocity dims after them); NodeHistory is [maximum_history_length + 1, D_node];
+// EdgeNeighbors [same T, D_dst] and its edge type's neighbor_state_dim is D_dst; EdgeMask, VelocityHeading and
+// HeadingCorrection hold 1 float; RobotPresent and RobotStep D_robot, RobotFuture [prediction_horizon, D_robot] with
+// D_robot the environment robot type's; MapPatch [map_channels, patch[1] + patch[3], patch[0] + patch[2]] and the
+// heading index inside the state; NodeCurrentState D_node; Condition the encoder's X; LatentSample N * K. Dynamic dims
 // are refused for these values. Each error names the graph, the value, its shape and
 // the size the environment implies. Types the environment does not know are left to
 // validate_model's agent checks.

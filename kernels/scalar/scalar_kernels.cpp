@@ -7,8 +7,8 @@
 namespace trajrt::kernels {
 namespace {
 
-void linear(const float* x, size_t ldx, size_t rows, size_t in, const float* W, const float* bias, size_t out,
-            float* y, size_t ldy, bool accumulate) {
+void linear(const float* x, size_t ldx, size_t rows, size_t in, const float* W, const float* bias, size_t out, float* y,
+            size_t ldy, bool accumulate) {
   for (size_t r = 0; r < rows; ++r) {
     const float* xr = x + r * ldx;
     float* yr = y + r * ldy;
@@ -81,8 +81,8 @@ void tanh_inplace(float* x, size_t n) {
   for (size_t i = 0; i < n; ++i) x[i] = std::tanh(x[i]);
 }
 
-void conv2d(const float* x, size_t cin, size_t h, size_t w, const float* W, const float* bias, size_t cout,
-            size_t kh, size_t kw, size_t sh, size_t sw, float* y) {
+void conv2d(const float* x, size_t cin, size_t h, size_t w, const float* W, const float* bias, size_t cout, size_t kh,
+            size_t kw, size_t sh, size_t sw, float* y) {
   const size_t ho = (h - kh) / sh + 1, wo = (w - kw) / sw + 1;
   for (size_t co = 0; co < cout; ++co) {
     for (size_t oy = 0; oy < ho; ++oy) {
@@ -102,9 +102,7 @@ void conv2d(const float* x, size_t cin, size_t h, size_t w, const float* W, cons
 
 // The scalar path keeps PyTorch's [out, in] layout as its "packed" form.
 size_t packed_floats(size_t out, size_t in) { return out * in; }
-void pack_linear(const float* W, size_t out, size_t in, float* dst) {
-  std::copy(W, W + out * in, dst);
-}
+void pack_linear(const float* W, size_t out, size_t in, float* dst) { std::copy(W, W + out * in, dst); }
 void linear_packed(const float* x, size_t ldx, size_t rows, size_t in, const float* packed, const float* bias,
                    size_t out, float* y, size_t ldy, bool accumulate) {
   linear(x, ldx, rows, in, packed, bias, out, y, ldy, accumulate);
@@ -113,9 +111,8 @@ void linear_packed(const float* x, size_t ldx, size_t rows, size_t in, const flo
 }  // namespace
 
 const KernelTable& scalar_kernels() {
-  static const KernelTable table{"scalar", linear,     packed_floats, pack_linear,  linear_packed,
-                                 lstm_cell, gru_cell,  gru_cell_hoisted, relu,      leaky_relu,
-                                 tanh_inplace, conv2d};
+  static const KernelTable table{"scalar", linear,           packed_floats, pack_linear, linear_packed, lstm_cell,
+                                 gru_cell, gru_cell_hoisted, relu,          leaky_relu,  tanh_inplace,  conv2d};
   return table;
 }
 

@@ -30,7 +30,8 @@ Status check(const OpCheck& c) {
 
 Status prepare(const OpNode& op, OpPlan& plan) {
   // query projection, one key's projection, one score per key
-  plan.scratch_floats_per_row = 2 * static_cast<size_t>(std::get<AttentionAttrs>(op.attrs).hidden_size) + op.inputs.size();
+  plan.scratch_floats_per_row =
+      2 * static_cast<size_t>(std::get<AttentionAttrs>(op.attrs).hidden_size) + op.inputs.size();
   plan.packed_params = {0, 1};
   return Status::Ok();
 }

@@ -18,8 +18,8 @@ Status check(const OpCheck& c) {
     const Shape& s = c.in(i);
     if (s.empty()) return c.error(cat(c.in_desc(i), " is a scalar"));
     if (Shape(s.begin(), s.end() - 1) != leading)
-      return c.error(cat(c.in_desc(i), " leading dims do not match ", c.out_desc(), " (expected ",
-                         shape_str(leading), ")"));
+      return c.error(
+          cat(c.in_desc(i), " leading dims do not match ", c.out_desc(), " (expected ", shape_str(leading), ")"));
     sum += s.back();
   }
   if (y.back() != sum)

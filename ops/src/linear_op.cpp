@@ -13,8 +13,8 @@ Status check(const OpCheck& c) {
   TRAJRT_RETURN_IF_ERROR(c.expect_io(1, 1, 1));
   TRAJRT_RETURN_IF_ERROR(c.expect_params(a->bias() ? 2 : 1));
   if (c.param_shape(0) != Shape{a->out_features(), a->in_features()})
-    return c.error(cat("weight ", c.param_desc(0), " does not match attrs in ", a->in_features(), "/out ",
-                       a->out_features()));
+    return c.error(
+        cat("weight ", c.param_desc(0), " does not match attrs in ", a->in_features(), "/out ", a->out_features()));
   if (a->bias()) TRAJRT_RETURN_IF_ERROR(c.expect_param_shape(1, "bias", {a->out_features()}));
   const Shape& x = c.in(0);
   if (x.empty() || x.back() != a->in_features())

@@ -39,7 +39,8 @@ Status check(const OpCheck& c) {
   if (x.size() != 2 || x[0] < 1 || x[1] != in_size)
     return c.error(cat(c.in_desc(0), " is not a [T, ", in_size, "] sequence with T >= 1"));
   for (size_t i = 1; i < n_in; ++i) {
-    if (numel(c.in(i)) != h) return c.error(cat("initial state ", c.in_desc(i), " does not have hidden_size ", h, " elements"));
+    if (numel(c.in(i)) != h)
+      return c.error(cat("initial state ", c.in_desc(i), " does not have hidden_size ", h, " elements"));
   }
   const int expected = static_cast<int>(dirs) * h * (a->output() == fb::LstmOutput::FinalStates ? 2 : 1);
   if (c.out(0) != Shape{expected})

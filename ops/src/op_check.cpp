@@ -42,9 +42,7 @@ Status OpCheck::error(const std::string& what) const {
   return Status::CorruptModel(cat(label_, ": ", fb::EnumNameOpKind(op_.kind()), " op '", name, "' ", what));
 }
 
-Status OpCheck::unsupported(const std::string& what) const {
-  return Status::Unsupported(error(what).message());
-}
+Status OpCheck::unsupported(const std::string& what) const { return Status::Unsupported(error(what).message()); }
 
 Status OpCheck::expect_io(size_t n_in_min, size_t n_in_max, size_t n_out) const {
   const size_t n_in = inputs();
@@ -69,7 +67,8 @@ Status OpCheck::expect_param_shape(size_t i, const char* what, const Shape& expe
 }
 
 Status OpCheck::expect_no_attrs() const {
-  if (op_.attrs_type() != fb::OpAttrs::NONE) return error(cat("takes no attrs, has ", fb::EnumNameOpAttrs(op_.attrs_type())));
+  if (op_.attrs_type() != fb::OpAttrs::NONE)
+    return error(cat("takes no attrs, has ", fb::EnumNameOpAttrs(op_.attrs_type())));
   return Status::Ok();
 }
 

@@ -13,11 +13,21 @@ namespace trajrt {
 
 const OpRegistration* op_registration(OpKind kind) {
   static const OpRegistration* const table[] = {
-      &register_linear(),       &register_lstm(),  &register_gru_cell(),
-      &register_concat(),       &register_relu(),  &register_leaky_relu(),
-      &register_tanh(),         &register_scale(), &register_additive_attention(),
-      &register_conv2d(),       &register_flatten(), &register_edge_influence_sum(),
-      &register_edge_influence_mean(), &register_edge_influence_max(), &register_stack(),
+      &register_linear(),
+      &register_lstm(),
+      &register_gru_cell(),
+      &register_concat(),
+      &register_relu(),
+      &register_leaky_relu(),
+      &register_tanh(),
+      &register_scale(),
+      &register_additive_attention(),
+      &register_conv2d(),
+      &register_flatten(),
+      &register_edge_influence_sum(),
+      &register_edge_influence_mean(),
+      &register_edge_influence_max(),
+      &register_stack(),
   };
   static_assert(sizeof(table) / sizeof(table[0]) == static_cast<size_t>(OpKind::MAX) + 1,
                 "every OpKind has one registration");

@@ -11,8 +11,7 @@ Status check(const OpCheck& c) {
   if (y.size() != 2 || y[0] != static_cast<int>(c.inputs()))
     return c.error(cat(c.out_desc(), " is not [", c.inputs(), ", D]"));
   for (size_t i = 0; i < c.inputs(); ++i) {
-    if (c.in(i) != Shape{y[1]})
-      return c.error(cat(c.in_desc(i), " is not a row [", y[1], "] of ", c.out_desc()));
+    if (c.in(i) != Shape{y[1]}) return c.error(cat(c.in_desc(i), " is not a row [", y[1], "] of ", c.out_desc()));
   }
   return Status::Ok();
 }

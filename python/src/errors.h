@@ -26,7 +26,9 @@ T take(Result<T> r) {
   return std::move(r).value();
 }
 
-[[noreturn]] inline void invalid(std::string message) { throw StatusError{Status::InvalidArgument(std::move(message))}; }
+[[noreturn]] inline void invalid(std::string message) {
+  throw StatusError{Status::InvalidArgument(std::move(message))};
+}
 
 void register_errors(pybind11::module_& m);
 

@@ -32,10 +32,14 @@ eval::EvalOptions eval_options(const std::vector<std::string>& metrics, uint64_t
   eval::EvalOptions o;
   o.ml = o.bo20 = o.kde = false;
   for (const std::string& m : metrics) {
-    if (m == "ml") o.ml = true;
-    else if (m == "bo20") o.bo20 = true;
-    else if (m == "kde") o.kde = true;
-    else invalid("unknown metric '" + m + "' (ml, bo20, kde)");
+    if (m == "ml")
+      o.ml = true;
+    else if (m == "bo20")
+      o.bo20 = true;
+    else if (m == "kde")
+      o.kde = true;
+    else
+      invalid("unknown metric '" + m + "' (ml, bo20, kde)");
   }
   o.seed = seed;
   o.prune_mass = prune_mass;
@@ -89,7 +93,8 @@ class Evaluator {
   Status evaluate_into(const std::vector<Timestep>& timesteps, std::vector<double>& rows) {
     std::vector<eval::NodeMetrics> nodes;
     for (const auto& [scene, t] : timesteps) {
-      if (scene >= scenes_.size()) return Status::InvalidArgument("scene index " + std::to_string(scene) + " out of range");
+      if (scene >= scenes_.size())
+        return Status::InvalidArgument("scene index " + std::to_string(scene) + " out of range");
       TRAJRT_RETURN_IF_ERROR(eval::evaluate_timestep(*predictor_, out_, scenes_[scene], scene, t, options_, nodes));
       for (const eval::NodeMetrics& n : nodes)
         rows.insert(rows.end(), {static_cast<double>(scene), static_cast<double>(t), static_cast<double>(n.scene_index),
@@ -112,7 +117,8 @@ std::string reduce(const std::vector<py::array_t<double, py::array::c_style | py
                    const eval::EvalOptions& options) {
   std::vector<const double*> rows;
   for (const auto& shard : shards) {
-    if (shard.ndim() != 2 || shard.shape(1) != kColumns) invalid("records must be [n, " + std::to_string(kColumns) + "]");
+    if (shard.ndim() != 2 || shard.shape(1) != kColumns)
+      invalid("records must be [n, " + std::to_string(kColumns) + "]");
     for (py::ssize_t r = 0; r < shard.shape(0); ++r) rows.push_back(shard.data(r, 0));
   }
   // Stable: within one timestep the rows keep the order evaluate_timestep gave them.
@@ -145,18 +151,24 @@ void bind_evaluator(py::module_& m) {
            py::arg("prune_mass") = 0.0, py::arg("prune_topk") = 0)
       .def("timesteps", &Evaluator::timesteps)
       .def("evaluate", &Evaluator::evaluate, py::arg("timesteps"));
-  m.def("reduce_records", [](const std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>>& shards,
-                             const std::vector<std::string>& metrics, uint64_t seed, double prune_mass, int prune_topk) {
-    return reduce(shards, eval_options(metrics, seed, prune_mass, prune_topk));
-  }, py::arg("shards"), py::arg("metrics"), py::arg("seed") = 0, py::arg("prune_mass") = 0.0, py::arg("prune_topk") = 0);
-  m.def("find_datasets", [](const std::string& path) {
-    std::string error;
-    std::vector<eval::Dataset> found = eval::find_datasets(path, error);
-    if (found.empty()) throw StatusError{Status::NotFound(error)};
-    std::vector<std::pair<std::string, std::vector<std::string>>> out;
-    for (auto& d : found) out.emplace_back(d.name, d.files);
-    return out;
-  }, py::arg("path"));
+  m.def(
+      "reduce_records",
+      [](const std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>>& shards,
+         const std::vector<std::string>& metrics, uint64_t seed, double prune_mass,
+         int prune_topk) { return reduce(shards, eval_options(metrics, seed, prune_mass, prune_topk)); },
+      py::arg("shards"), py::arg("metrics"), py::arg("seed") = 0, py::arg("prune_mass") = 0.0,
+      py::arg("prune_topk") = 0);
+  m.def(
+      "find_datasets",
+      [](const std::string& path) {
+        std::string error;
+        std::vector<eval::Dataset> found = eval::find_datasets(path, error);
+        if (found.empty()) throw StatusError{Status::NotFound(error)};
+        std::vector<std::pair<std::string, std::vector<std::string>>> out;
+        for (auto& d : found) out.emplace_back(d.name, d.files);
+        return out;
+      },
+      py::arg("path"));
 }
 
 }  // namespace trajrt::python

@@ -67,7 +67,7 @@ RequestArgs make_request(bool most_likely, bool all_modes, bool most_likely_dist
   return r;
 }
 
-#define TRAJRT_REQUEST_ARGS                                                                                    \
+#define TRAJRT_REQUEST_ARGS                                                                                 \
   py::arg("most_likely") = true, py::arg("all_modes") = false, py::arg("most_likely_distribution") = false, \
   py::arg("full_distribution") = false, py::arg("num_samples") = 0, py::arg("seed") = 0,                    \
   py::arg("keep_condition") = false, py::arg("prune_mass") = 0.0, py::arg("prune_topk") = 0,                \
@@ -130,7 +130,8 @@ class PyOnlinePredictor {
                     std::optional<std::string> kernel_path)
       : model_(std::move(model)), kernel_path_(std::move(kernel_path)) {
     OnlineOptions o;
-    if (!parse_online_encoder(encoder, o.encoder)) invalid("encoder must be 'window' or 'incremental', not '" + encoder + "'");
+    if (!parse_online_encoder(encoder, o.encoder))
+      invalid("encoder must be 'window' or 'incremental', not '" + encoder + "'");
     set_common_options(o, max_agents, max_neighbors, max_samples, threads, decoder_tile_rows, kernel_path_);
     o.max_id_length = max_id_length;
     online_ = take(OnlinePredictor::create(model_, o));
@@ -180,62 +181,81 @@ class PyOnlinePredictor {
 
 void bind_model(py::module_& m) {
   py::class_<Model, PyModelPtr>(m, "Model")
-      .def_static("load", [](const std::string& path) { return std::const_pointer_cast<Model>(take(Model::load(path))); },
-                   py::arg("path"))
+      .def_static(
+          "load", [](const std::string& path) { return std::const_pointer_cast<Model>(take(Model::load(path))); },
+          py::arg("path"))
       .def_property_readonly("dt", [](const Model& m) { return m.environment.dt; })
       .def_property_readonly("prediction_horizon", [](const Model& m) { return m.hyperparameters.prediction_horizon; })
-      .def_property_readonly("minimum_history_length", [](const Model& m) { return m.hyperparameters.minimum_history_length; })
-      .def_property_readonly("maximum_history_length", [](const Model& m) { return m.hyperparameters.maximum_history_length; })
+      .def_property_readonly("minimum_history_length",
+                             [](const Model& m) { return m.hyperparameters.minimum_history_length; })
+      .def_property_readonly("maximum_history_length",
+                             [](const Model& m) { return m.hyperparameters.maximum_history_length; })
       .def_property_readonly("latent_n", [](const Model& m) { return m.hyperparameters.latent_n; })
       .def_property_readonly("latent_k", [](const Model& m) { return m.hyperparameters.latent_k; })
       .def_property_readonly("environment", [](const Model& m) { return m.environment.name; })
       .def_property_readonly("robot_type", [](const Model& m) { return m.environment.robot_type; })
-      .def_property_readonly("agent_types", [](const Model& m) {
-        std::vector<std::string> out;
-        for (const AgentModel& a : m.graph().agents) out.push_back(a.node_type);
-        return out;
-      })
-      .def_property_readonly("node_types", [](const Model& m) {
-        std::vector<std::string> out;
-        for (const NodeTypeDef& n : m.environment.node_types) out.push_back(n.name);
-        return out;
-      })
-      .def("state_dim", [](const Model& m, const std::string& type) {
-        const NodeTypeDef* n = m.find_node_type(type);
-        if (!n) throw StatusError{Status::NotFound("node type '" + type + "' is not in the model's environment")};
-        return n->state.size();
-      }, py::arg("node_type"));
+      .def_property_readonly("agent_types",
+                             [](const Model& m) {
+                               std::vector<std::string> out;
+                               for (const AgentModel& a : m.graph().agents) out.push_back(a.node_type);
+                               return out;
+                             })
+      .def_property_readonly("node_types",
+                             [](const Model& m) {
+                               std::vector<std::string> out;
+                               for (const NodeTypeDef& n : m.environment.node_types) out.push_back(n.name);
+                               return out;
+                             })
+      .def(
+          "state_dim",
+          [](const Model& m, const std::string& type) {
+            const NodeTypeDef* n = m.find_node_type(type);
+            if (!n) throw StatusError{Status::NotFound("node type '" + type + "' is not in the model's environment")};
+            return n->state.size();
+          },
+          py::arg("node_type"));
 }
 
 void bind_scene(py::module_& m) {
   py::class_<PyScene, std::shared_ptr<PyScene>>(m, "Scene")
-      .def_static("from_json", [](const std::string& text, const std::string& base_dir, const std::string& source) {
-        return std::make_shared<PyScene>(PyScene{take(data::parse_json_scene(text, base_dir, source))});
-      }, py::arg("text"), py::arg("base_dir") = ".", py::arg("source") = "<dict>")
-      .def_static("read_json", [](const std::string& path) {
-        return std::make_shared<PyScene>(PyScene{take(data::read_json_scene(path))});
-      }, py::arg("path"))
-      .def_static("read_eth_ucy", [](const std::string& path, const std::string& derivative, double dt,
-                                     const PyModelPtr& model) {
-        data::Derivative d;
-        if (!data::parse_derivative(derivative, d)) invalid("derivative must be 'central' or 'causal'");
-        // The model's PEDESTRIAN state layout (the released one without a model).
-        const auto& layout = model ? data::pedestrian_state(*model) : data::released_pedestrian_state();
-        return std::make_shared<PyScene>(PyScene{take(data::read_eth_ucy(path, d, dt, layout))});
-      }, py::arg("path"), py::arg("derivative") = "central", py::arg("dt") = 0.4, py::arg("model") = py::none())
-      .def_static("from_agents", [](const py::sequence& agents, double dt, const py::object& map) {
-        return std::make_shared<PyScene>(PyScene{scene_from_agents(agents, dt, map)});
-      }, py::arg("agents"), py::arg("dt"), py::arg("map") = py::none())
+      .def_static(
+          "from_json",
+          [](const std::string& text, const std::string& base_dir, const std::string& source) {
+            return std::make_shared<PyScene>(PyScene{take(data::parse_json_scene(text, base_dir, source))});
+          },
+          py::arg("text"), py::arg("base_dir") = ".", py::arg("source") = "<dict>")
+      .def_static(
+          "read_json",
+          [](const std::string& path) { return std::make_shared<PyScene>(PyScene{take(data::read_json_scene(path))}); },
+          py::arg("path"))
+      .def_static(
+          "read_eth_ucy",
+          [](const std::string& path, const std::string& derivative, double dt, const PyModelPtr& model) {
+            data::Derivative d;
+            if (!data::parse_derivative(derivative, d)) invalid("derivative must be 'central' or 'causal'");
+            // The model's PEDESTRIAN state layout (the released one without a model).
+            const auto& layout = model ? data::pedestrian_state(*model) : data::released_pedestrian_state();
+            return std::make_shared<PyScene>(PyScene{take(data::read_eth_ucy(path, d, dt, layout))});
+          },
+          py::arg("path"), py::arg("derivative") = "central", py::arg("dt") = 0.4, py::arg("model") = py::none())
+      .def_static(
+          "from_agents",
+          [](const py::sequence& agents, double dt, const py::object& map) {
+            return std::make_shared<PyScene>(PyScene{scene_from_agents(agents, dt, map)});
+          },
+          py::arg("agents"), py::arg("dt"), py::arg("map") = py::none())
       .def_property_readonly("dt", [](const PyScene& s) { return s.owned.dt; })
       .def_property_readonly("timesteps", [](const PyScene& s) { return s.owned.timesteps; })
-      .def_property_readonly("agent_ids", [](const PyScene& s) {
-        std::vector<std::string> out;
-        for (const data::OwnedAgent& a : s.owned.agents) out.push_back(a.id);
-        return out;
-      })
-      .def("mismatches", [](const PyScene& s, const PyModelPtr& model) {
-        return data::scene_model_mismatches(*model, s.owned);
-      }, py::arg("model"))
+      .def_property_readonly("agent_ids",
+                             [](const PyScene& s) {
+                               std::vector<std::string> out;
+                               for (const data::OwnedAgent& a : s.owned.agents) out.push_back(a.id);
+                               return out;
+                             })
+      .def(
+          "mismatches",
+          [](const PyScene& s, const PyModelPtr& model) { return data::scene_model_mismatches(*model, s.owned); },
+          py::arg("model"))
       .def("__len__", [](const PyScene& s) { return s.owned.agents.size(); })
       .def("to_json", [](const PyScene& s) { return data::scene_to_json(s.owned); });
 }
@@ -245,24 +265,32 @@ void bind_predictors(py::module_& m) {
       .def(py::init<PyModelPtr, size_t, size_t, int, int, size_t, std::optional<std::string>>(), py::arg("model"),
            py::arg("max_agents") = 256, py::arg("max_neighbors") = 64, py::arg("max_samples") = 2000,
            py::arg("threads") = 1, py::arg("decoder_tile_rows") = 256, py::arg("kernel_path") = py::none())
-      .def("predict", [](PyPredictor& p, const PyScene& scene, int t, bool ml, bool modes, bool mld, bool full, int ns,
-                         uint64_t seed, bool cond, double pm, int pk, bool ps, const std::optional<std::vector<size_t>>& only,
-                         int64_t deadline) {
-        return p.predict(scene, t, make_request(ml, modes, mld, full, ns, seed, cond, pm, pk, ps, only, deadline));
-      }, py::arg("scene"), py::arg("t"), TRAJRT_REQUEST_ARGS)
-      .def_property_readonly("kernel_path", [](const PyPredictor& p) { return std::string(p.predictor().kernel_path()); })
+      .def(
+          "predict",
+          [](PyPredictor& p, const PyScene& scene, int t, bool ml, bool modes, bool mld, bool full, int ns,
+             uint64_t seed, bool cond, double pm, int pk, bool ps, const std::optional<std::vector<size_t>>& only,
+             int64_t deadline) {
+            return p.predict(scene, t, make_request(ml, modes, mld, full, ns, seed, cond, pm, pk, ps, only, deadline));
+          },
+          py::arg("scene"), py::arg("t"), TRAJRT_REQUEST_ARGS)
+      .def_property_readonly("kernel_path",
+                             [](const PyPredictor& p) { return std::string(p.predictor().kernel_path()); })
       .def_property_readonly("arena_bytes", [](const PyPredictor& p) { return p.predictor().arena_bytes(); });
 
   py::class_<PyOnlinePredictor>(m, "OnlinePredictor")
-      .def(py::init<PyModelPtr, const std::string&, size_t, size_t, int, size_t, int, size_t, std::optional<std::string>>(),
+      .def(py::init<PyModelPtr, const std::string&, size_t, size_t, int, size_t, int, size_t,
+                    std::optional<std::string>>(),
            py::arg("model"), py::arg("encoder") = "window", py::arg("max_agents") = 256, py::arg("max_neighbors") = 64,
            py::arg("max_samples") = 100, py::arg("decoder_tile_rows") = 256, py::arg("threads") = 1,
            py::arg("max_id_length") = 64, py::arg("kernel_path") = py::none())
       .def("step", &PyOnlinePredictor::step, py::arg("t"), py::arg("frame"))
-      .def("predict", [](PyOnlinePredictor& p, bool ml, bool modes, bool mld, bool full, int ns, uint64_t seed, bool cond,
-                         double pm, int pk, bool ps, const std::optional<std::vector<size_t>>& only, int64_t deadline) {
-        return p.predict(make_request(ml, modes, mld, full, ns, seed, cond, pm, pk, ps, only, deadline));
-      }, TRAJRT_REQUEST_ARGS)
+      .def(
+          "predict",
+          [](PyOnlinePredictor& p, bool ml, bool modes, bool mld, bool full, int ns, uint64_t seed, bool cond,
+             double pm, int pk, bool ps, const std::optional<std::vector<size_t>>& only, int64_t deadline) {
+            return p.predict(make_request(ml, modes, mld, full, ns, seed, cond, pm, pk, ps, only, deadline));
+          },
+          TRAJRT_REQUEST_ARGS)
       .def("reset", &PyOnlinePredictor::reset)
       .def_property_readonly("num_tracked", [](PyOnlinePredictor& p) { return p.online().num_tracked(); })
       .def_property_readonly("last_t", [](PyOnlinePredictor& p) { return p.online().last_t(); });

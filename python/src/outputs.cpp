@@ -43,7 +43,8 @@ void add_modes(py::dict& d, const Prediction& out, size_t A) {
   d["pz_unpruned"] = gather_floats(A, m, {n, M}, [&](size_t a) { return out.pz_unpruned(a); });
   const auto N = static_cast<py::ssize_t>(out.latent_n()), K = static_cast<py::ssize_t>(out.latent_k());
   d["latent_pz"] = gather_floats(A, static_cast<size_t>(N * K), {n, N, K}, [&](size_t a) { return out.latent_pz(a); });
-  d["modes"] = gather_floats(A, m * static_cast<size_t>(PH) * 2, {n, M, PH, 2}, [&](size_t a) { return out.mode(a, 0); });
+  d["modes"] =
+      gather_floats(A, m * static_cast<size_t>(PH) * 2, {n, M, PH, 2}, [&](size_t a) { return out.mode(a, 0); });
   d["mode_controls"] = gather_floats(A, m * static_cast<size_t>(PH) * 5, {n, M, PH, 5},
                                      [&](size_t a) { return &out.mode_controls(a, 0)->mu[0]; });
   py::array_t<bool> kept = empty<bool>({n, M});
@@ -65,7 +66,8 @@ void add_full_distribution(py::dict& d, const Prediction& out, size_t A) {
   const auto M = static_cast<py::ssize_t>(out.num_modes()), PH = static_cast<py::ssize_t>(out.horizon());
   const auto n = static_cast<py::ssize_t>(A);
   const size_t rows = static_cast<size_t>(PH * M);
-  py::array_t<float> w = empty<float>({n, PH, M}), mus = empty<float>({n, PH, M, 2}), covs = empty<float>({n, PH, M, 2, 2});
+  py::array_t<float> w = empty<float>({n, PH, M}), mus = empty<float>({n, PH, M, 2}),
+                     covs = empty<float>({n, PH, M, 2, 2});
   py::array_t<bool> in_position = empty<bool>({n});
   for (size_t a = 0; a < A; ++a) {
     const MixtureComponent* c = out.full_distribution(a, 0);  // [PH][M] contiguous per agent
@@ -96,7 +98,8 @@ void add_ml_distribution(py::dict& d, const Prediction& out, size_t A) {
   }
   d["ml_mus"] = mus;
   d["ml_covs"] = covs;
-  d["ml_controls"] = gather_floats(A, ph * 5, {n, PH, 5}, [&](size_t a) { return &out.most_likely_controls(a)->mu[0]; });
+  d["ml_controls"] =
+      gather_floats(A, ph * 5, {n, PH, 5}, [&](size_t a) { return &out.most_likely_controls(a)->mu[0]; });
 }
 
 }  // namespace
@@ -135,7 +138,8 @@ py::dict prediction_to_dict(const Model& model, const Prediction& out, const Pre
   if (request.full_distribution) add_full_distribution(d, out, A);
   if (request.num_samples > 0) {
     const auto S = static_cast<py::ssize_t>(out.num_samples());
-    d["samples"] = gather_floats(A, static_cast<size_t>(S * PH * 2), {n, S, PH, 2}, [&](size_t a) { return out.sample(a, 0); });
+    d["samples"] =
+        gather_floats(A, static_cast<size_t>(S * PH * 2), {n, S, PH, 2}, [&](size_t a) { return out.sample(a, 0); });
   }
   if (request.keep_condition) {
     py::list cond;

@@ -33,7 +33,7 @@ struct AgentRuntime {
   bool unicycle = false;
   bool linear = false;  // Linear dynamics: the decoder output is the prediction (dynamics.h)
   int D = 0, X = 0, K = 0, P = 0, T = 0, Dr = 0, H = 0;  // K: the z width N * K
-  int latent_n = 1, latent_k = 0, modes = 0;              // N latents of latent_k values; modes = K^N
+  int latent_n = 1, latent_k = 0, modes = 0;             // N latents of latent_k values; modes = K^N
   // encoder bindings
   int in_history = -1, in_mask = -1, out_condition = -1, out_logits = -1;
   int in_robot_present = -1, in_robot_future = -1, in_map = -1;

@@ -103,8 +103,10 @@ trajrt_status on_outputs(trajrt_outputs* o, F&& body) noexcept {
   if (!o) return TRAJRT_INVALID_ARGUMENT;
   Status s = guarded(body);
   try {
-    if (s.ok()) o->last_error.clear();
-    else o->last_error = s.message().empty() ? std::string(trajrt::status_code_name(s.code())) : s.message();
+    if (s.ok())
+      o->last_error.clear();
+    else
+      o->last_error = s.message().empty() ? std::string(trajrt::status_code_name(s.code())) : s.message();
   } catch (...) {
     o->last_error.clear();  // clear() never allocates
   }
@@ -132,7 +134,8 @@ void init_outputs(trajrt_outputs& o, trajrt::Prediction out, const trajrt::Model
   o.out = std::move(out);
   o.valid = false;
   o.only_agents.resize(max_agents);
-  for (const trajrt::AgentModel& agent : model.graph().agents) o.condition_size.push_back(trajrt::condition_size(agent));
+  for (const trajrt::AgentModel& agent : model.graph().agents)
+    o.condition_size.push_back(trajrt::condition_size(agent));
   o.last_error.reserve(256);
 }
 
@@ -192,14 +195,15 @@ Status check_capacity(size_t capacity, size_t needed, const char* what) {
 }
 
 Status check_requested(bool requested, const char* what, const char* flag) {
-  if (!requested) return Status::InvalidArgument(std::string(what) + ": the last predict did not request it (" + flag + ")");
+  if (!requested)
+    return Status::InvalidArgument(std::string(what) + ": the last predict did not request it (" + flag + ")");
   return {};
 }
 
 Status check_mode(const trajrt_outputs& o, int32_t k) {
   if (k < 0 || k >= o.out.num_modes())
-    return Status::InvalidArgument("mode " + std::to_string(k) + " out of range (K^N = " +
-                                   std::to_string(o.out.num_modes()) + " joint modes)");
+    return Status::InvalidArgument("mode " + std::to_string(k) +
+                                   " out of range (K^N = " + std::to_string(o.out.num_modes()) + " joint modes)");
   return {};
 }
 
@@ -265,8 +269,8 @@ Status check_path(const trajrt_outputs& o, uint32_t a, bool requested, const cha
 
 trajrt_status get_most_likely(trajrt_outputs* o, uint32_t a, float* out, size_t capacity) {
   return on_outputs(o, [&]() -> Status {
-    TRAJRT_RETURN_IF_ERROR(check_path(*o, a, o->last_request.most_likely, "most_likely", "most_likely",
-                                      out ? capacity : 0, 2));
+    TRAJRT_RETURN_IF_ERROR(
+        check_path(*o, a, o->last_request.most_likely, "most_likely", "most_likely", out ? capacity : 0, 2));
     copy_out(out, o->out.most_likely(a), static_cast<size_t>(o->out.horizon()) * 2);
     return {};
   });
@@ -314,8 +318,8 @@ trajrt_status get_most_likely_controls(trajrt_outputs* o, uint32_t a, trajrt_con
 trajrt_status get_mode_controls(trajrt_outputs* o, uint32_t a, int32_t k, trajrt_control_gaussian* out,
                                 size_t capacity) {
   return on_outputs(o, [&]() -> Status {
-    TRAJRT_RETURN_IF_ERROR(check_path(*o, a, o->last_request.all_modes, "mode_controls", "all_modes",
-                                      out ? capacity : 0, 1));
+    TRAJRT_RETURN_IF_ERROR(
+        check_path(*o, a, o->last_request.all_modes, "mode_controls", "all_modes", out ? capacity : 0, 1));
     TRAJRT_RETURN_IF_ERROR(check_mode(*o, k));
     copy_out(out, o->out.mode_controls(a, k), static_cast<size_t>(o->out.horizon()));
     return {};
@@ -326,10 +330,11 @@ trajrt_status get_full_distribution(trajrt_outputs* o, uint32_t a, int32_t step,
                                     size_t capacity) {
   return on_outputs(o, [&]() -> Status {
     TRAJRT_RETURN_IF_ERROR(check_agent(*o, a));
-    TRAJRT_RETURN_IF_ERROR(check_requested(o->last_request.full_distribution, "full_distribution", "full_distribution"));
+    TRAJRT_RETURN_IF_ERROR(
+        check_requested(o->last_request.full_distribution, "full_distribution", "full_distribution"));
     if (step < 0 || step >= o->out.horizon())
-      return Status::InvalidArgument("step " + std::to_string(step) + " out of range (PH = " +
-                                     std::to_string(o->out.horizon()) + ")");
+      return Status::InvalidArgument("step " + std::to_string(step) +
+                                     " out of range (PH = " + std::to_string(o->out.horizon()) + ")");
     const size_t n = static_cast<size_t>(o->out.num_modes());
     TRAJRT_RETURN_IF_ERROR(check_capacity(out ? capacity : 0, n, "full_distribution"));
     copy_out(out, o->out.full_distribution(a, step), n);
@@ -389,9 +394,7 @@ double trajrt_model_dt(const trajrt_model* m) { return m ? m->model->environment
 int32_t trajrt_model_prediction_horizon(const trajrt_model* m) {
   return m ? m->model->hyperparameters.prediction_horizon : 0;
 }
-int32_t trajrt_model_latent_k(const trajrt_model* m) {
-  return m ? m->model->hyperparameters.latent_k : 0;
-}
+int32_t trajrt_model_latent_k(const trajrt_model* m) { return m ? m->model->hyperparameters.latent_k : 0; }
 int32_t trajrt_model_latent_n(const trajrt_model* m) { return m ? m->model->hyperparameters.latent_n : 0; }
 int32_t trajrt_model_num_modes(const trajrt_model* m) { return m ? m->model->hyperparameters.joint_modes() : 0; }
 int32_t trajrt_model_min_history(const trajrt_model* m) {
@@ -450,9 +453,7 @@ void trajrt_predictor_destroy(trajrt_predictor* predictor) { delete predictor; }
 
 const char* trajrt_predictor_last_error(const trajrt_predictor* p) { return p ? p->outputs.last_error.c_str() : ""; }
 
-const char* trajrt_predictor_kernel_path(const trajrt_predictor* p) {
-  return p ? p->predictor->kernel_path() : "";
-}
+const char* trajrt_predictor_kernel_path(const trajrt_predictor* p) { return p ? p->predictor->kernel_path() : ""; }
 
 uint64_t trajrt_predictor_arena_bytes(const trajrt_predictor* p) { return p ? p->predictor->arena_bytes() : 0; }
 
@@ -479,7 +480,8 @@ trajrt_status trajrt_predict(trajrt_predictor* p, const trajrt_scene* scene, int
   return on_outputs(outputs_of(p), [&]() -> Status {
     return predict_into(p->outputs, request, [&](const trajrt::PredictRequest& r) -> Status {
       if (!scene) return Status::InvalidArgument("trajrt_predict: scene is NULL");
-      if (scene->num_agents > 0 && !scene->agents) return Status::InvalidArgument("trajrt_predict: scene.agents is NULL");
+      if (scene->num_agents > 0 && !scene->agents)
+        return Status::InvalidArgument("trajrt_predict: scene.agents is NULL");
       if (scene->num_agents > p->tracks.size())
         return Status::CapacityExceeded("scene has " + std::to_string(scene->num_agents) +
                                         " agents, the predictor's max_agents is " + std::to_string(p->tracks.size()));
@@ -513,53 +515,53 @@ trajrt_status trajrt_predict(trajrt_predictor* p, const trajrt_scene* scene, int
 
 // The output accessors of one handle type, trajrt_<prefix>_*: each calls the shared
 // implementation above on the handle's outputs, so both predictor kinds read theirs alike.
-#define TRAJRT_DEFINE_ACCESSORS(prefix, Handle)                                                                  \
-  uint32_t trajrt_##prefix##_num_agents(const Handle* p) { return num_agents(outputs_of(p)); }                   \
-  int32_t trajrt_##prefix##_horizon(const Handle* p) { return p ? p->outputs.out.horizon() : 0; }                \
-  int32_t trajrt_##prefix##_latent_k(const Handle* p) { return p ? p->outputs.out.latent_k() : 0; }              \
-  int32_t trajrt_##prefix##_latent_n(const Handle* p) { return p ? p->outputs.out.latent_n() : 0; }              \
-  int32_t trajrt_##prefix##_num_modes(const Handle* p) { return p ? p->outputs.out.num_modes() : 0; }            \
-  int32_t trajrt_##prefix##_num_samples(const Handle* p) { return num_samples(outputs_of(p)); }                  \
-  trajrt_status trajrt_##prefix##_get_agent_info(Handle* p, uint32_t a, trajrt_agent_info* out) {                \
-    return get_agent_info(outputs_of(p), a, out);                                                                \
-  }                                                                                                              \
-  trajrt_status trajrt_##prefix##_get_pz(Handle* p, uint32_t a, float* out, size_t capacity) {                   \
-    return get_pz(outputs_of(p), a, out, capacity);                                                              \
-  }                                                                                                              \
-  trajrt_status trajrt_##prefix##_get_latent_pz(Handle* p, uint32_t a, float* out, size_t capacity) {            \
-    return get_latent_pz(outputs_of(p), a, out, capacity);                                                       \
-  }                                                                                                              \
-  trajrt_status trajrt_##prefix##_get_covered_mass(Handle* p, uint32_t a, float* out) {                          \
-    return get_covered_mass(outputs_of(p), a, out);                                                              \
-  }                                                                                                              \
-  trajrt_status trajrt_##prefix##_get_most_likely(Handle* p, uint32_t a, float* out, size_t capacity) {          \
-    return get_most_likely(outputs_of(p), a, out, capacity);                                                     \
-  }                                                                                                              \
-  trajrt_status trajrt_##prefix##_get_mode(Handle* p, uint32_t a, int32_t k, float* out, size_t capacity) {      \
-    return get_mode(outputs_of(p), a, k, out, capacity);                                                         \
-  }                                                                                                              \
-  trajrt_status trajrt_##prefix##_get_sample(Handle* p, uint32_t a, int32_t s, float* out, size_t capacity) {    \
-    return get_sample(outputs_of(p), a, s, out, capacity);                                                       \
-  }                                                                                                              \
-  trajrt_status trajrt_##prefix##_get_most_likely_distribution(Handle* p, uint32_t a, trajrt_gaussian2* out,     \
-                                                               size_t capacity) {                                \
-    return get_most_likely_distribution(outputs_of(p), a, out, capacity);                                        \
-  }                                                                                                              \
-  trajrt_status trajrt_##prefix##_get_most_likely_controls(Handle* p, uint32_t a, trajrt_control_gaussian* out,  \
-                                                           size_t capacity) {                                    \
-    return get_most_likely_controls(outputs_of(p), a, out, capacity);                                            \
-  }                                                                                                              \
-  trajrt_status trajrt_##prefix##_get_mode_controls(Handle* p, uint32_t a, int32_t k,                            \
-                                                    trajrt_control_gaussian* out, size_t capacity) {             \
-    return get_mode_controls(outputs_of(p), a, k, out, capacity);                                                \
-  }                                                                                                              \
-  trajrt_status trajrt_##prefix##_get_full_distribution(Handle* p, uint32_t a, int32_t step,                     \
-                                                        trajrt_mixture_component* out, size_t capacity) {        \
-    return get_full_distribution(outputs_of(p), a, step, out, capacity);                                         \
-  }                                                                                                              \
+#define TRAJRT_DEFINE_ACCESSORS(prefix, Handle)                                                                      \
+  uint32_t trajrt_##prefix##_num_agents(const Handle* p) { return num_agents(outputs_of(p)); }                       \
+  int32_t trajrt_##prefix##_horizon(const Handle* p) { return p ? p->outputs.out.horizon() : 0; }                    \
+  int32_t trajrt_##prefix##_latent_k(const Handle* p) { return p ? p->outputs.out.latent_k() : 0; }                  \
+  int32_t trajrt_##prefix##_latent_n(const Handle* p) { return p ? p->outputs.out.latent_n() : 0; }                  \
+  int32_t trajrt_##prefix##_num_modes(const Handle* p) { return p ? p->outputs.out.num_modes() : 0; }                \
+  int32_t trajrt_##prefix##_num_samples(const Handle* p) { return num_samples(outputs_of(p)); }                      \
+  trajrt_status trajrt_##prefix##_get_agent_info(Handle* p, uint32_t a, trajrt_agent_info* out) {                    \
+    return get_agent_info(outputs_of(p), a, out);                                                                    \
+  }                                                                                                                  \
+  trajrt_status trajrt_##prefix##_get_pz(Handle* p, uint32_t a, float* out, size_t capacity) {                       \
+    return get_pz(outputs_of(p), a, out, capacity);                                                                  \
+  }                                                                                                                  \
+  trajrt_status trajrt_##prefix##_get_latent_pz(Handle* p, uint32_t a, float* out, size_t capacity) {                \
+    return get_latent_pz(outputs_of(p), a, out, capacity);                                                           \
+  }                                                                                                                  \
+  trajrt_status trajrt_##prefix##_get_covered_mass(Handle* p, uint32_t a, float* out) {                              \
+    return get_covered_mass(outputs_of(p), a, out);                                                                  \
+  }                                                                                                                  \
+  trajrt_status trajrt_##prefix##_get_most_likely(Handle* p, uint32_t a, float* out, size_t capacity) {              \
+    return get_most_likely(outputs_of(p), a, out, capacity);                                                         \
+  }                                                                                                                  \
+  trajrt_status trajrt_##prefix##_get_mode(Handle* p, uint32_t a, int32_t k, float* out, size_t capacity) {          \
+    return get_mode(outputs_of(p), a, k, out, capacity);                                                             \
+  }                                                                                                                  \
+  trajrt_status trajrt_##prefix##_get_sample(Handle* p, uint32_t a, int32_t s, float* out, size_t capacity) {        \
+    return get_sample(outputs_of(p), a, s, out, capacity);                                                           \
+  }                                                                                                                  \
+  trajrt_status trajrt_##prefix##_get_most_likely_distribution(Handle* p, uint32_t a, trajrt_gaussian2* out,         \
+                                                               size_t capacity) {                                    \
+    return get_most_likely_distribution(outputs_of(p), a, out, capacity);                                            \
+  }                                                                                                                  \
+  trajrt_status trajrt_##prefix##_get_most_likely_controls(Handle* p, uint32_t a, trajrt_control_gaussian* out,      \
+                                                           size_t capacity) {                                        \
+    return get_most_likely_controls(outputs_of(p), a, out, capacity);                                                \
+  }                                                                                                                  \
+  trajrt_status trajrt_##prefix##_get_mode_controls(Handle* p, uint32_t a, int32_t k, trajrt_control_gaussian* out,  \
+                                                    size_t capacity) {                                               \
+    return get_mode_controls(outputs_of(p), a, k, out, capacity);                                                    \
+  }                                                                                                                  \
+  trajrt_status trajrt_##prefix##_get_full_distribution(Handle* p, uint32_t a, int32_t step,                         \
+                                                        trajrt_mixture_component* out, size_t capacity) {            \
+    return get_full_distribution(outputs_of(p), a, step, out, capacity);                                             \
+  }                                                                                                                  \
   int32_t trajrt_##prefix##_condition_size(const Handle* p, uint32_t a) { return condition_size(outputs_of(p), a); } \
-  trajrt_status trajrt_##prefix##_get_condition(Handle* p, uint32_t a, float* out, size_t capacity) {            \
-    return get_condition(outputs_of(p), a, out, capacity);                                                       \
+  trajrt_status trajrt_##prefix##_get_condition(Handle* p, uint32_t a, float* out, size_t capacity) {                \
+    return get_condition(outputs_of(p), a, out, capacity);                                                           \
   }
 
 TRAJRT_DEFINE_ACCESSORS(predictor, trajrt_predictor)
@@ -617,7 +619,8 @@ trajrt_status trajrt_online_predictor_step(trajrt_online_predictor* p, int32_t t
     if (num_agents > 0 && !agents) return Status::InvalidArgument("trajrt_online_predictor_step: agents is NULL");
     if (num_agents > p->frame.size())
       return Status::CapacityExceeded("the frame has " + std::to_string(num_agents) +
-                                      " agents, the online predictor's max_agents is " + std::to_string(p->frame.size()));
+                                      " agents, the online predictor's max_agents is " +
+                                      std::to_string(p->frame.size()));
     for (uint32_t i = 0; i < num_agents; ++i) {
       const trajrt_frame_agent& a = agents[i];
       if (!a.id || !a.type) return Status::InvalidArgument("frame agent " + std::to_string(i) + ": id or type is NULL");
@@ -634,8 +637,7 @@ trajrt_status trajrt_online_predictor_predict(trajrt_online_predictor* p, const 
   });
 }
 
-trajrt_status trajrt_online_predictor_get_agent_id(trajrt_online_predictor* p, uint32_t a, char* out,
-                                                   size_t capacity) {
+trajrt_status trajrt_online_predictor_get_agent_id(trajrt_online_predictor* p, uint32_t a, char* out, size_t capacity) {
   return on_outputs(outputs_of(p), [&]() -> Status {
     TRAJRT_RETURN_IF_ERROR(check_agent(p->outputs, a));
     const std::string_view id = p->online->agent_id(p->outputs.out.agent(a).scene_index);

@@ -9,8 +9,8 @@
 #include <Eigen/Core>
 
 #include "prediction_access.h"
-#include "worker_pool.h"
 #include "trajrt/scene_inputs.h"
+#include "worker_pool.h"
 
 namespace trajrt::detail {
 namespace {
@@ -27,8 +27,8 @@ void sample_gaussian(const StepGaussian& g, RowRandom& rng, float out[2]) {
   const float sx = step_sigma(g.log_sigma[0]), sy = step_sigma(g.log_sigma[1]);
   const float r = g.corr, rc = std::sqrt(std::max(0.f, 1.f - r * r));
   const Eigen::Matrix2f L = (Eigen::Matrix2f() << sx, 0.f, r * sy, rc * sy).finished();
-  const Eigen::Vector2f x = Eigen::Vector2f(g.mu[0], g.mu[1]) +
-                            L * Eigen::Vector2f(static_cast<float>(e0), static_cast<float>(e1));
+  const Eigen::Vector2f x =
+      Eigen::Vector2f(g.mu[0], g.mu[1]) + L * Eigen::Vector2f(static_cast<float>(e0), static_cast<float>(e1));
   out[0] = x[0];
   out[1] = x[1];
 }
@@ -73,8 +73,10 @@ DecoderRollout::Step0 DecoderRollout::build_step0(const AgentModel& def, const k
       for (size_t c = 0; c < w; ++c, ++col) {
         double acc = 0;
         for (size_t i = 0; i < H; ++i) acc += double(wr[i]) * W0[i * in0 + col];
-        if (plan.is_z[s]) t.table_z[(zc++) * H3 + j] = static_cast<float>(acc);
-        else Ux[j * t.X + xc++] = static_cast<float>(acc);
+        if (plan.is_z[s])
+          t.table_z[(zc++) * H3 + j] = static_cast<float>(acc);
+        else
+          Ux[j * t.X + xc++] = static_cast<float>(acc);
       }
     }
   }
@@ -142,8 +144,7 @@ void DecoderRollout::bind(unsigned char* arena) {
   }
 }
 
-void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const DecodeJob& job, float dt,
-                            Prediction& out) {
+void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const DecodeJob& job, float dt, Prediction& out) {
   using PA = PredictionAccess;
   const AgentRuntime& ar = agents[job.agent_type];
   GraphExecutor& init = exec_[job.agent_type].initial;
@@ -207,8 +208,8 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
       const float* x_rows = init.value(ar.di_x);
       for (size_t g = 0; g < groups; ++g)
         std::memcpy(&group_x_[g * X], x_rows + group_begin_[g] * X, X * sizeof(float));
-      kernels_->linear_packed(group_x_.data(), X, groups, X, s0.packed_x.data(), s0.bias.data(), H3,
-                              group_sum_.data(), H3, false);
+      kernels_->linear_packed(group_x_.data(), X, groups, X, s0.packed_x.data(), s0.bias.data(), H3, group_sum_.data(),
+                              H3, false);
       for (size_t g = 0; g < groups; ++g)
         for (size_t r = group_begin_[g]; r < group_begin_[g + 1]; ++r) {
           const float* u = &group_sum_[g * H3];
@@ -229,9 +230,9 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
         const size_t Dr = static_cast<size_t>(ar.Dr);
         for (size_t r = 0; r < rows; ++r) {
           const size_t b = row_agent_[r];
-          const float* src = step == 0 ? ar.encoder.value(ar.in_robot_present) + b * Dr
-                                       : ar.encoder.value(ar.in_robot_future) + b * Dr * PHs +
-                                             static_cast<size_t>(step - 1) * Dr;
+          const float* src =
+              step == 0 ? ar.encoder.value(ar.in_robot_present) + b * Dr
+                        : ar.encoder.value(ar.in_robot_future) + b * Dr * PHs + static_cast<size_t>(step - 1) * Dr;
           std::memcpy(step_body.value(ar.ds_robot) + r * Dr, src, Dr * sizeof(float));
         }
       }
@@ -262,14 +263,20 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
       const float p0[2] = {static_cast<float>(cur[0]), static_cast<float>(cur[1])};
       const StepGaussian* g = &step_gmm_[r * PHs];
       auto integrate = [&](const float* controls, float* positions) {
-        if (ar.unicycle) integrate_unicycle(ar.start[b], controls, PH, dt, positions);
-        else if (ar.linear) integrate_linear(controls, PH, positions);
-        else integrate_single_integrator(p0, controls, PH, dt, positions);
+        if (ar.unicycle)
+          integrate_unicycle(ar.start[b], controls, PH, dt, positions);
+        else if (ar.linear)
+          integrate_linear(controls, PH, positions);
+        else
+          integrate_single_integrator(p0, controls, PH, dt, positions);
       };
       auto integrate_distribution = [&](Gaussian2* dist) {
-        if (ar.unicycle) integrate_unicycle_distribution(ar.start[b], g, PH, dt, dist);
-        else if (ar.linear) integrate_linear_distribution(g, PH, dist);
-        else integrate_single_integrator_distribution(p0, g, PH, dt, dist);
+        if (ar.unicycle)
+          integrate_unicycle_distribution(ar.start[b], g, PH, dt, dist);
+        else if (ar.linear)
+          integrate_linear_distribution(g, PH, dist);
+        else
+          integrate_single_integrator_distribution(p0, g, PH, dt, dist);
       };
       float* act = &actions_[r * PHs * 2];
       if (job.kind == RowKind::sample) {

@@ -26,10 +26,10 @@ namespace trajrt::detail {
 struct DecodeJob {
   size_t agent_type = 0;
   RowKind kind = RowKind::mode;
-  size_t per_agent = 0;             // rows per agent
+  size_t per_agent = 0;               // rows per agent
   size_t row_begin = 0, row_end = 0;  // the rows of one claim (agent-major; see decode_on_workers)
-  bool all_modes = false;           // rows are the joint modes 0..K^N-1 (else the most likely, for kind == mode)
-  bool table = false;               // mode rows from the mode table (AgentRuntime::table_*)
+  bool all_modes = false;             // rows are the joint modes 0..K^N-1 (else the most likely, for kind == mode)
+  bool table = false;                 // mode rows from the mode table (AgentRuntime::table_*)
   // Under a deadline: no claim starts after it has passed, except of the table's
   // required rows (the most likely modes).
   const Deadline* deadline = nullptr;
@@ -71,13 +71,13 @@ class DecoderRollout {
   size_t tile_ = 0;
   int horizon_ = 0;
   const kernels::KernelTable* kernels_ = nullptr;
-  std::vector<StepGaussian> step_gmm_;  // [tile][PH]
-  std::vector<float> actions_;          // [tile][PH][2]
-  std::vector<size_t> row_agent_;       // batch entry per row
+  std::vector<StepGaussian> step_gmm_;   // [tile][PH]
+  std::vector<float> actions_;           // [tile][PH][2]
+  std::vector<size_t> row_agent_;        // batch entry per row
   std::vector<int> row_z_, row_sample_;  // row_z_: the joint mode
   std::vector<int> row_hot_;             // [tile][N]: where joint mode row_z_ has its ones in z
   std::vector<RowRandom> row_rng_;
-  std::vector<size_t> group_begin_;  // [tile + 1]
+  std::vector<size_t> group_begin_;               // [tile + 1]
   std::vector<float> group_x_, group_sum_, gh0_;  // [tile][X], [tile][3H], [tile][3H]
 };
 
@@ -94,7 +94,8 @@ constexpr size_t kDeadlineClaimRows = 8;
 // advance, so that a thread the scheduler has not run yet leaves its share to the others.
 // Returns how many rows were decoded: all of them, or under job.deadline a prefix of the
 // mode table (claims are handed out in table order and every claim made is finished).
-size_t decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool, const std::vector<AgentRuntime>& agents,
-                       const DecodeJob& job, size_t count, float dt, Prediction& out);
+size_t decode_on_workers(std::vector<DecoderRollout>& rollouts, WorkerPool& pool,
+                         const std::vector<AgentRuntime>& agents, const DecodeJob& job, size_t count, float dt,
+                         Prediction& out);
 
 }  // namespace trajrt::detail

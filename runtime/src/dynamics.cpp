@@ -81,7 +81,7 @@ struct State64 {
   double x, y, phi, v;
 };
 
-using Jacobian = Eigen::Matrix4d;                      // d next state / d state
+using Jacobian = Eigen::Matrix4d;                     // d next state / d state
 using ControlJacobian = Eigen::Matrix<double, 4, 2>;  // d next state / d (omega, a)
 
 // One step of Unicycle.dynamic; also the Jacobians F (state) and G (control) at the
@@ -104,11 +104,11 @@ State64 unicycle_step(const State64& s, double omega, double a, double dt, Jacob
       f(0, 3) = dsin;
       f(1, 2) = s.v * dsin + (a / w) * dcos + (a / w) * sin_w * dt;
       f(1, 3) = -dcos;
-      g(0, 0) = (s.v / w) * cos_w * dt - (s.v / w) * dsin - (2 * a / (w * w)) * sin_w * dt -
-                (2 * a / (w * w)) * dcos + (a / w) * cos_w * dt * dt;
+      g(0, 0) = (s.v / w) * cos_w * dt - (s.v / w) * dsin - (2 * a / (w * w)) * sin_w * dt - (2 * a / (w * w)) * dcos +
+                (a / w) * cos_w * dt * dt;
       g(0, 1) = (1 / w) * dcos + (1 / w) * sin_w * dt;
-      g(1, 0) = (s.v / w) * dcos - (2 * a / (w * w)) * dsin + (2 * a / (w * w)) * cos_w * dt +
-                (s.v / w) * sin_w * dt + (a / w) * sin_w * dt * dt;
+      g(1, 0) = (s.v / w) * dcos - (2 * a / (w * w)) * dsin + (2 * a / (w * w)) * cos_w * dt + (s.v / w) * sin_w * dt +
+                (a / w) * sin_w * dt * dt;
       g(1, 1) = (1 / w) * dsin - (1 / w) * cos_w * dt;
       g(2, 0) = dt;
       g(3, 1) = dt;
@@ -126,8 +126,8 @@ State64 unicycle_step(const State64& s, double omega, double a, double dt, Jacob
     return {s.x + (a / w) * dcos + s.v * dsin + (a / w) * sin_w * dt,
             s.y - s.v * dcos + (a / w) * dsin - (a / w) * cos_w * dt, s.phi + w * dt, s.v + a * dt};
   }
-  return {s.x + s.v * cos_p * dt + (a / 2) * cos_p * dt * dt, s.y + s.v * sin_p * dt + (a / 2) * sin_p * dt * dt,
-          s.phi, s.v + a * dt};
+  return {s.x + s.v * cos_p * dt + (a / 2) * cos_p * dt * dt, s.y + s.v * sin_p * dt + (a / 2) * sin_p * dt * dt, s.phi,
+          s.v + a * dt};
 }
 
 }  // namespace

@@ -75,7 +75,6 @@ UnicycleState unicycle_initial_state(const float p0[2], const float v0[2], float
 void integrate_unicycle(UnicycleState s, const float* controls, int horizon, float dt, float* positions);
 
 // Position Gaussians [horizon] from control Gaussians [horizon].
-void integrate_unicycle_distribution(UnicycleState s, const StepGaussian* steps, int horizon, float dt,
-                                     Gaussian2* out);
+void integrate_unicycle_distribution(UnicycleState s, const StepGaussian* steps, int horizon, float dt, Gaussian2* out);
 
 }  // namespace trajrt

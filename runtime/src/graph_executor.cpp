@@ -64,7 +64,7 @@ void GraphExecutor::plan_values() {
 
   value_buffer_.assign(nv, -1);
   for (size_t v = 0; v < nv; ++v) {
-    if (first[v] == -2) continue;  // never produced nor an input: unused
+    if (first[v] == -2) continue;                                       // never produced nor an input: unused
     const int lo = first[v] + 1, hi = std::max(last[v], first[v]) + 1;  // shift so inputs start at 0
     value_buffer_[v] = planner_.add_buffer(sizes_[v] * max_rows_ * sizeof(float), lo, hi);
   }
@@ -83,8 +83,8 @@ Status GraphExecutor::plan_ops() {
     const OpNode& op = graph.ops[i];
     const OpRegistration* reg = op_registration(op.kind);
     if (!reg || !reg->run)
-      return Status::Unsupported("graph '" + graph.name + "': op '" + op.name + "' of kind " +
-                                 kind_name(op.kind) + " is not implemented by this runtime");
+      return Status::Unsupported("graph '" + graph.name + "': op '" + op.name + "' of kind " + kind_name(op.kind) +
+                                 " is not implemented by this runtime");
     OpPlan plan;
     TRAJRT_RETURN_IF_ERROR(reg->prepare(op, plan));
     regs_[i] = reg;
@@ -128,7 +128,8 @@ void GraphExecutor::plan_fusions() {
       const TensorView* W = op.params[0];
       stacked.insert(stacked.end(), W->data, W->data + W->size);
       const size_t o = static_cast<size_t>(std::get<LinearAttrs>(op.attrs).out_features);
-      if (std::get<LinearAttrs>(op.attrs).bias) std::copy(op.params[1]->data, op.params[1]->data + o, bias.begin() + static_cast<long>(row));
+      if (std::get<LinearAttrs>(op.attrs).bias)
+        std::copy(op.params[1]->data, op.params[1]->data + o, bias.begin() + static_cast<long>(row));
       row += o;
       if (i != f.ops[0]) skip_op_[i] = 1;
     }
@@ -197,7 +198,8 @@ void GraphExecutor::plan_hoists() {
     }
     h.view.fused_cell = h.fused_cell;
     h.buffer = planner_.add_buffer(max_rows_ * H3 * sizeof(float), 0, static_cast<int>(nops) + 1);
-    h.group_in = planner_.add_buffer(std::max<size_t>(widest, 1) * max_rows_ * sizeof(float), 0, static_cast<int>(nops) + 1);
+    h.group_in =
+        planner_.add_buffer(std::max<size_t>(widest, 1) * max_rows_ * sizeof(float), 0, static_cast<int>(nops) + 1);
     h.group_out = planner_.add_buffer(max_rows_ * H3 * sizeof(float), 0, static_cast<int>(nops) + 1);
     hoist_of_op_[plan.op] = static_cast<int>(hoists_.size());
     skip_op_[plan.concat] = 1;
@@ -215,8 +217,7 @@ void GraphExecutor::pack_matrix(size_t op_index, size_t param, size_t out, size_
 
 void GraphExecutor::bind(unsigned char* arena) {
   for (size_t v = 0; v < values_.size(); ++v)
-    values_[v] = value_buffer_[v] < 0 ? nullptr
-                                      : reinterpret_cast<float*>(arena + planner_.offset(value_buffer_[v]));
+    values_[v] = value_buffer_[v] < 0 ? nullptr : reinterpret_cast<float*>(arena + planner_.offset(value_buffer_[v]));
   for (Hoist& h : hoists_) {
     h.data = reinterpret_cast<float*>(arena + planner_.offset(h.buffer));
     h.group_x = reinterpret_cast<float*>(arena + planner_.offset(h.group_in));
@@ -238,8 +239,8 @@ void GraphExecutor::bind_ops(unsigned char* arena) {
     const OpNode& op = *r.op;
     for (size_t j = 0; j < op.inputs.size(); ++j) r.in[j] = value(op.inputs[j]);
     r.out = value(op.outputs[0]);
-    r.scratch = scratch_buffer_[i] < 0 ? nullptr
-                                       : reinterpret_cast<float*>(arena + planner_.offset(scratch_buffer_[i]));
+    r.scratch =
+        scratch_buffer_[i] < 0 ? nullptr : reinterpret_cast<float*>(arena + planner_.offset(scratch_buffer_[i]));
     for (size_t p = 0; p < op.params.size(); ++p)
       r.packed[p] = packed_offset_[i][p] == kNotPacked ? nullptr : packed_storage_.data() + packed_offset_[i][p];
   }
@@ -268,8 +269,8 @@ void GraphExecutor::begin_loop(size_t rows, const LoopRows& shared) {
       for (size_t g = 0; g < G; ++g)
         std::memcpy(h.group_x + g * seg.width, value(seg.value) + shared.group_begin[g] * seg.width,
                     seg.width * sizeof(float));
-      k_->linear_packed(h.group_x, seg.width, G, seg.width, packed_storage_.data() + seg.packed,
-                        first ? b_ih : nullptr, H3, h.group_sum, H3, !first);
+      k_->linear_packed(h.group_x, seg.width, G, seg.width, packed_storage_.data() + seg.packed, first ? b_ih : nullptr,
+                        H3, h.group_sum, H3, !first);
       first = false;
     }
     if (first)
@@ -294,8 +295,10 @@ void GraphExecutor::begin_loop(size_t rows, const LoopRows& shared) {
 void GraphExecutor::run_ops(size_t rows, const int* first_history_index, size_t begin, size_t end) {
   for (size_t i = begin; i < std::min(end, runs_.size()); ++i) {
     if (skip_op_[i]) continue;
-    if (fusion_of_op_[i] >= 0) run_fusion(fusions_[static_cast<size_t>(fusion_of_op_[i])], rows);
-    else regs_[i]->run(runs_[i], rows, first_history_index);
+    if (fusion_of_op_[i] >= 0)
+      run_fusion(fusions_[static_cast<size_t>(fusion_of_op_[i])], rows);
+    else
+      regs_[i]->run(runs_[i], rows, first_history_index);
   }
 }
 

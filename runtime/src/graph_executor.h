@@ -112,9 +112,9 @@ class GraphExecutor {
   const kernels::KernelTable* k_ = nullptr;
   size_t max_rows_ = 0;
   ArenaPlanner planner_;
-  std::vector<size_t> sizes_;          // floats per row, per value
-  std::vector<int> value_buffer_;      // planner id per value
-  std::vector<int> scratch_buffer_;    // planner id per op (-1: none)
+  std::vector<size_t> sizes_;        // floats per row, per value
+  std::vector<int> value_buffer_;    // planner id per value
+  std::vector<int> scratch_buffer_;  // planner id per op (-1: none)
   std::vector<float*> values_;
   size_t arena_bytes_ = 0;
   // Weights re-laid out for the kernels at prepare(), per op and param index (SIZE_MAX: not packed).
@@ -138,7 +138,7 @@ class GraphExecutor {
     std::vector<Segment> segments;
     int buffer;  // planner id of [max_rows, 3H] W_ih * invariant + b_ih
     float* data = nullptr;
-    bool fused_cell = false;  // the varying segment's columns are stored [width][3H] for gru_cell_hoisted
+    bool fused_cell = false;            // the varying segment's columns are stored [width][3H] for gru_cell_hoisted
     int group_in = -1, group_out = -1;  // planner ids: [max_rows, widest invariant], [max_rows, 3H]
     float* group_x = nullptr;
     float* group_sum = nullptr;
@@ -156,10 +156,10 @@ class GraphExecutor {
   void bind_ops(unsigned char* arena);
   GraphRewrites rewrites_;
   std::vector<Fusion> fusions_;
-  std::vector<int> fusion_of_op_;         // index into fusions_ at a group's first op, or -1
+  std::vector<int> fusion_of_op_;  // index into fusions_ at a group's first op, or -1
   std::vector<Hoist> hoists_;
-  std::vector<int> hoist_of_op_;          // index into hoists_ or -1
-  std::vector<unsigned char> skip_op_;    // Concats whose only reader is hoisted, fused Linears after the first
+  std::vector<int> hoist_of_op_;        // index into hoists_ or -1
+  std::vector<unsigned char> skip_op_;  // Concats whose only reader is hoisted, fused Linears after the first
 };
 
 }  // namespace trajrt

@@ -23,7 +23,8 @@ void crop_map_patch(const SceneMap& map, double x, double y, double heading_rad,
   const long y0 = to_pixel(H[1][0] * x + H[1][1] * y + H[1][2]);
   // Guard: a heading beyond +-1e6 rad is reduced modulo 2 pi first (else cos/sin of the
   // float32-overflowed angle are NaN and the sample index conversion below is UB).
-  if (!(std::fabs(heading_rad) <= 1e6)) heading_rad = std::isfinite(heading_rad) ? std::remainder(heading_rad, 2 * M_PI) : 0.0;
+  if (!(std::fabs(heading_rad) <= 1e6))
+    heading_rad = std::isfinite(heading_rad) ? std::remainder(heading_rad, 2 * M_PI) : 0.0;
   // The original passes the angle through a float32 tensor.
   const double deg = static_cast<double>(static_cast<float>(-heading_rad * 180.0 / M_PI));
   const double a = deg * M_PI / 180.0, ca = std::cos(a), sa = std::sin(a);
@@ -42,7 +43,7 @@ void crop_map_patch(const SceneMap& map, double x, double y, double heading_rad,
   const int row_begin = lng / 2 - ps[1], row_end = lng / 2 + ps[3];
   const int col_begin = lat / 2 - ps[0], col_end = lat / 2 + ps[2];
   const int out_h = row_end - row_begin, out_w = col_end - col_begin;
-  const double col_scale = static_cast<double>(lat) / (lat - 1) , row_scale = static_cast<double>(lng) / (lng - 1);
+  const double col_scale = static_cast<double>(lat) / (lat - 1), row_scale = static_cast<double>(lng) / (lng - 1);
   const double col_norm = static_cast<double>(ws - 1) / ws, row_norm = static_cast<double>(hs - 1) / hs;
   for (int i = row_begin; i < row_end; ++i) {
     const double p_row = (pad_x - lng / 2.0 + i * row_scale) * row_norm;

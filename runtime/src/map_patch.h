@@ -19,7 +19,6 @@
 namespace trajrt {
 
 // Patch values in [0, 1] (before the CNN's `*2-1`), [channels][H][W] into `out`.
-void crop_map_patch(const SceneMap& map, double x, double y, double heading_rad, const MapEncoderDef& spec,
-                    float* out);
+void crop_map_patch(const SceneMap& map, double x, double y, double heading_rad, const MapEncoderDef& spec, float* out);
 
 }  // namespace trajrt

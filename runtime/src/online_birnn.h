@@ -60,13 +60,13 @@ class OnlineBiRnn {
  private:
   bool active_ = false;
   size_t stack_op_ = 0;
-  size_t E_ = 0, D_ = 0;                    // stacked encodings, width of one
-  int seq_ = -1;                            // the Stack output value
-  std::vector<int> encoding_;               // per model edge type: its Stack input value, -1: none
-  std::vector<unsigned char> order_;        // [max_slots][E]: edge types in the Counter's order
-  std::vector<unsigned char> count_;        // [max_slots]
-  std::vector<unsigned char> row_order_;    // [max_rows][E]: this step's order of each row
-  std::vector<int> first_;                  // [max_rows]: E - count
+  size_t E_ = 0, D_ = 0;                  // stacked encodings, width of one
+  int seq_ = -1;                          // the Stack output value
+  std::vector<int> encoding_;             // per model edge type: its Stack input value, -1: none
+  std::vector<unsigned char> order_;      // [max_slots][E]: edge types in the Counter's order
+  std::vector<unsigned char> count_;      // [max_slots]
+  std::vector<unsigned char> row_order_;  // [max_rows][E]: this step's order of each row
+  std::vector<int> first_;                // [max_rows]: E - count
 };
 
 }  // namespace trajrt::detail

@@ -37,9 +37,12 @@ Lineage lineage(const GraphDef& g, int v) {
     visited[static_cast<size_t>(x)] = 1;
     const ValueDef& vd = g.values[static_cast<size_t>(x)];
     if (producer[static_cast<size_t>(x)] < 0) {
-      if (vd.role == ValueRole::NodeHistory) l.history = true;
-      else if (vd.role == ValueRole::EdgeNeighbors) l.edge = vd.edge_type;
-      else l.other = true;
+      if (vd.role == ValueRole::NodeHistory)
+        l.history = true;
+      else if (vd.role == ValueRole::EdgeNeighbors)
+        l.edge = vd.edge_type;
+      else
+        l.other = true;
       continue;
     }
     for (int in : g.ops[static_cast<size_t>(producer[static_cast<size_t>(x)])].inputs) stack.push_back(in);
@@ -56,7 +59,8 @@ Status plan_birnn(const GraphDef& original, GraphDef& g, size_t lstm_op, size_t 
   for (size_t j = 0; j < lstm_op; ++j)
     if (g.ops[j].kind == OpKind::Stack && !g.ops[j].outputs.empty() && g.ops[j].outputs[0] == seq) stack = j;
   if (stack == lstm_op)
-    return Status::Unsupported("LSTM '" + g.ops[lstm_op].name + "' is bidirectional and reads neither the "
+    return Status::Unsupported("LSTM '" + g.ops[lstm_op].name +
+                               "' is bidirectional and reads neither the "
                                "history nor a Stack of edge-type encodings");
   std::vector<int> stack_edge;
   for (int v : g.ops[stack].inputs) stack_edge.push_back(lineage(original, v).edge);
@@ -97,8 +101,9 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
     const std::string who = def.node_type + ": ";
     if (def.edge_types.size() > kMaxEdgeTypes) return Status::Unsupported(who + "too many edge types");
     if (def.encoder.find_input(ValueRole::RobotFuture) >= 0 || def.decoder_step.find_input(ValueRole::RobotStep) >= 0)
-      return Status::Unsupported(who + "the incremental online mode does not run robot-conditioned models "
-                                       "(the original's online scene has no robot); use the window mode");
+      return Status::Unsupported(who +
+                                 "the incremental online mode does not run robot-conditioned models "
+                                 "(the original's online scene has no robot); use the window mode");
     // The one-step graph: sequence values get one row.
     plan.graph = std::make_unique<GraphDef>(def.encoder);
     GraphDef& g = *plan.graph;
@@ -120,7 +125,8 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
     plan.edge_encoding.assign(def.edge_types.size(), -1);
     for (size_t i = 0; i < g.ops.size(); ++i) {
       OpNode& op = g.ops[i];
-      const bool reads_seq = std::any_of(op.inputs.begin(), op.inputs.end(), [&](int v) { return seq[static_cast<size_t>(v)] != 0; });
+      const bool reads_seq =
+          std::any_of(op.inputs.begin(), op.inputs.end(), [&](int v) { return seq[static_cast<size_t>(v)] != 0; });
       if (op.kind == OpKind::LSTM && !reads_seq && std::get<LstmAttrs>(op.attrs).bidirectional) {
         if (Status s = plan_birnn(def.encoder, g, i, def.edge_types.size(), max_rows, plan.birnn, plan.edge_encoding);
             !s.ok())
@@ -151,7 +157,8 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
         m.op = i;
         for (size_t k = 1; k < op.inputs.size(); ++k) {
           const Lineage l = lineage(def.encoder, op.inputs[k]);
-          if (l.edge < 0) return Status::Unsupported(who + "attention key of '" + op.name + "' is not an edge encoding");
+          if (l.edge < 0)
+            return Status::Unsupported(who + "attention key of '" + op.name + "' is not an edge encoding");
           m.key_edge.push_back(l.edge);
           plan.edge_encoding[static_cast<size_t>(l.edge)] = op.inputs[k];
         }
@@ -279,8 +286,8 @@ const float* OnlineEncoder::edge_encoding(size_t agent, size_t view, size_t edge
 
 // Row `row` of agent type `agent`'s batch: the node's one-step inputs, which edge types have
 // neighbours now, and its carried LSTM states.
-void OnlineEncoder::fill_row(size_t agent, size_t row, const Scene& scene, const int* type_of,
-                             const OnlineNode* nodes, int t) {
+void OnlineEncoder::fill_row(size_t agent, size_t row, const Scene& scene, const int* type_of, const OnlineNode* nodes,
+                             int t) {
   AgentRuntime& ar = agents_[agent];
   TypePlan& plan = plans_[agent];
   const size_t D = static_cast<size_t>(ar.D);
@@ -326,8 +333,10 @@ void OnlineEncoder::fill_row(size_t agent, size_t row, const Scene& scene, const
     ar.encoder.value(ar.in_mask)[row] = node.present ? inputs_->edge_mask(scene, type_of, v, t, &grid_) : 0.f;
   if (ar.in_map >= 0) {
     float* m = ar.encoder.value(ar.in_map) + row * ar.encoder.size(ar.in_map);
-    if (node.present && scene.map) inputs_->map_input(*scene.map, track, static_cast<int>(agent), t, m);
-    else std::fill(m, m + ar.encoder.size(ar.in_map), 0.f);
+    if (node.present && scene.map)
+      inputs_->map_input(*scene.map, track, static_cast<int>(agent), t, m);
+    else
+      std::fill(m, m + ar.encoder.size(ar.in_map), 0.f);
   }
   for (AttentionMask& am : plan.attention)
     for (size_t k = 0; k < am.key_edge.size(); ++k)

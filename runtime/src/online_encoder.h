@@ -21,16 +21,16 @@
 #include "agent_runtime.h"
 #include "decoder_rollout.h"
 #include "online_birnn.h"
-#include "worker_pool.h"
 #include "trajrt/online_predictor.h"
 #include "trajrt/scene_inputs.h"
+#include "worker_pool.h"
 
 namespace trajrt::detail {
 
 // One tracked agent as the encoder sees it at this step (indexed like the scene view).
 struct OnlineNode {
-  size_t slot = 0;     // state storage index (stable while the agent is tracked)
-  int agent = -1;      // model agent type, -1: not a predicted type
+  size_t slot = 0;       // state storage index (stable while the agent is tracked)
+  int agent = -1;        // model agent type, -1: not a predicted type
   bool present = false;  // in this step's frame (else kept after leaving: its row is NaN)
   bool robot = false;
   bool fresh = false;  // first step of this agent: zero LSTM states
@@ -62,27 +62,27 @@ class OnlineEncoder {
   OnlineEncoder() = default;
   struct LstmCarry {
     size_t op = 0;
-    int edge = -1;        // -1: the history LSTM
+    int edge = -1;  // -1: the history LSTM
     size_t hidden = 0;
-    size_t offset = 0;    // into a slot's state block
+    size_t offset = 0;        // into a slot's state block
     std::vector<float> h, c;  // [max_rows][hidden] gathered
   };
   struct AttentionMask {
     size_t op = 0;
-    std::vector<int> key_edge;            // edge type per key
-    std::vector<unsigned char> present;   // [max_rows][keys]
+    std::vector<int> key_edge;           // edge type per key
+    std::vector<unsigned char> present;  // [max_rows][keys]
   };
   struct TypePlan {
-    std::unique_ptr<GraphDef> graph;      // the one-step encoder graph
+    std::unique_ptr<GraphDef> graph;  // the one-step encoder graph
     std::vector<LstmCarry> lstms;
     std::vector<AttentionMask> attention;
-    std::vector<float> input_std;         // D: standardization std (positions unused: 0 input)
+    std::vector<float> input_std;              // D: standardization std (positions unused: 0 input)
     std::vector<std::vector<float>> edge_std;  // per edge type, D_nbr (positions: the radius)
-    OnlineBiRnn birnn;                    // the bi-rnn influence (inactive for attention)
-    std::vector<int> edge_encoding;       // per edge type: the encoding value the influence reads, -1: none
-    std::vector<size_t> rows_view;        // batch row -> view index
-    size_t rows = 0;                      // rows at the last encode()
-    std::vector<unsigned char> edge_present;  // [max_rows][edge types]
+    OnlineBiRnn birnn;                         // the bi-rnn influence (inactive for attention)
+    std::vector<int> edge_encoding;            // per edge type: the encoding value the influence reads, -1: none
+    std::vector<size_t> rows_view;             // batch row -> view index
+    size_t rows = 0;                           // rows at the last encode()
+    std::vector<unsigned char> edge_present;   // [max_rows][edge types]
   };
   void fill_row(size_t agent, size_t row, const Scene& scene, const int* type_of, const OnlineNode* nodes, int t);
   void run_encoder(AgentRuntime& ar, TypePlan& plan, const OnlineNode* nodes);
@@ -94,16 +94,16 @@ class OnlineEncoder {
   std::vector<TypePlan> plans_;
   std::vector<DecoderRollout> rollouts_;  // one per decoder thread
   std::unique_ptr<WorkerPool> pool_;
-  std::vector<int> mode_order_;             // [K^N] scratch for mode selection
+  std::vector<int> mode_order_;  // [K^N] scratch for mode selection
   unsigned char* arena_ = nullptr;
-  size_t state_floats_ = 0;                 // per slot
-  std::vector<float> state_;                // [max_agents][state_floats_]
-  std::vector<int> hist_steps_;             // [max_agents]
-  std::vector<int> edge_steps_;             // [max_agents][kMaxEdgeTypes]
+  size_t state_floats_ = 0;      // per slot
+  std::vector<float> state_;     // [max_agents][state_floats_]
+  std::vector<int> hist_steps_;  // [max_agents]
+  std::vector<int> edge_steps_;  // [max_agents][kMaxEdgeTypes]
   std::vector<size_t> nbr_index_;
   std::vector<float> nbr_scaling_;
   std::unique_ptr<SceneInputs> inputs_;
-  NeighborGrid grid_;                       // indexed per encode()
+  NeighborGrid grid_;  // indexed per encode()
   Scene last_scene_{};
   int last_t_ = -1;
   bool encoded_ = false;

@@ -21,9 +21,12 @@ using detail::PredictionAccess;
 const char* online_encoder_name(OnlineEncoder e) { return e == OnlineEncoder::window ? "window" : "incremental"; }
 
 bool parse_online_encoder(std::string_view name, OnlineEncoder& out) {
-  if (name == "window") out = OnlineEncoder::window;
-  else if (name == "incremental") out = OnlineEncoder::incremental;
-  else return false;
+  if (name == "window")
+    out = OnlineEncoder::window;
+  else if (name == "incremental")
+    out = OnlineEncoder::incremental;
+  else
+    return false;
   return true;
 }
 
@@ -47,13 +50,20 @@ DerivedDims derived_dims(const NodeTypeDef& t) {
     const StateDim& s = t.state[i];
     const int k = static_cast<int>(i);
     if (s.quantity == "position" && (s.axis == "x" || s.axis == "y") && k < 2) continue;
-    if (s.quantity == "velocity" && s.axis == "x") d.vx = k;
-    else if (s.quantity == "velocity" && s.axis == "y") d.vy = k;
-    else if (s.quantity == "acceleration" && s.axis == "x") d.ax = k;
-    else if (s.quantity == "acceleration" && s.axis == "y") d.ay = k;
-    else if (s.quantity == "heading" && s.axis == "°") d.heading = k;
-    else if (s.quantity == "heading" && s.axis == "d°") d.heading_rate = k;
-    else d.derivable = false;
+    if (s.quantity == "velocity" && s.axis == "x")
+      d.vx = k;
+    else if (s.quantity == "velocity" && s.axis == "y")
+      d.vy = k;
+    else if (s.quantity == "acceleration" && s.axis == "x")
+      d.ax = k;
+    else if (s.quantity == "acceleration" && s.axis == "y")
+      d.ay = k;
+    else if (s.quantity == "heading" && s.axis == "°")
+      d.heading = k;
+    else if (s.quantity == "heading" && s.axis == "d°")
+      d.heading_rate = k;
+    else
+      d.derivable = false;
   }
   if (t.state.size() < 2 || t.state[0].quantity != "position" || t.state[1].quantity != "position") d.derivable = false;
   return d;
@@ -75,34 +85,34 @@ struct OnlinePredictor::Impl {
     uint64_t hash = 0;
     int env_type = -1, agent = -1, dim = 0;
     bool is_robot = false;
-    int last_seen = -1;    // last t the agent was in a frame
-    int begin_t = 0;       // timestep of buffer row `begin`
+    int last_seen = -1;  // last t the agent was in a frame
+    int begin_t = 0;     // timestep of buffer row `begin`
     int begin = 0, rows = 0;
-    uint64_t seq = 0;      // appearance order
+    uint64_t seq = 0;  // appearance order
   };
 
   Status status;
   const Model* model = nullptr;
   OnlineOptions options;
   double dt = 0;
-  int window_rows = 0;   // rows a track view must hold
-  int cap_rows = 0;      // buffer rows per slot (2 x window: amortised shifting)
-  int keep_steps = 0;    // steps an absent agent is kept: len(removal filter) - 1
+  int window_rows = 0;  // rows a track view must hold
+  int cap_rows = 0;     // buffer rows per slot (2 x window: amortised shifting)
+  int keep_steps = 0;   // steps an absent agent is kept: len(removal filter) - 1
   size_t max_dim = 0;
-  std::vector<DerivedDims> dims;          // per environment type
-  std::vector<int> agent_of_type;         // environment type -> model agent or -1
+  std::vector<DerivedDims> dims;   // per environment type
+  std::vector<int> agent_of_type;  // environment type -> model agent or -1
 
-  std::vector<Slot> slots;                // [max_agents]
-  std::vector<char> ids;                  // [max_agents][max_id_length]
-  std::vector<double> rows;               // [max_agents][cap_rows][max_dim]
-  std::vector<size_t> order;              // used slots in appearance order
+  std::vector<Slot> slots;    // [max_agents]
+  std::vector<char> ids;      // [max_agents][max_id_length]
+  std::vector<double> rows;   // [max_agents][cap_rows][max_dim]
+  std::vector<size_t> order;  // used slots in appearance order
   size_t num_order = 0;
   uint64_t next_seq = 0;
   int last_t = -1;
 
   // Per-step scratch (validated frame).
-  std::vector<int> match;                 // frame agent -> slot or -1
-  std::vector<unsigned char> seen;        // slot present in this frame
+  std::vector<int> match;           // frame agent -> slot or -1
+  std::vector<unsigned char> seen;  // slot present in this frame
   std::vector<size_t> order_scratch;
 
   // The scene view over the buffers.
@@ -144,10 +154,19 @@ OnlinePredictor::OnlinePredictor(std::shared_ptr<const Model> model, const Onlin
   Impl& im = *impl_;
   im.options = options;
   auto fail = [&](Status s) { im.status = std::move(s); };
-  if (!model_) { fail(Status::InvalidArgument("no model")); return; }
+  if (!model_) {
+    fail(Status::InvalidArgument("no model"));
+    return;
+  }
   im.model = model_.get();
-  if (options.max_agents == 0) { fail(Status::InvalidArgument("max_agents must be at least 1")); return; }
-  if (options.max_id_length == 0) { fail(Status::InvalidArgument("max_id_length must be at least 1")); return; }
+  if (options.max_agents == 0) {
+    fail(Status::InvalidArgument("max_agents must be at least 1"));
+    return;
+  }
+  if (options.max_id_length == 0) {
+    fail(Status::InvalidArgument("max_id_length must be at least 1"));
+    return;
+  }
   const Hyperparameters& h = model_->hyperparameters;
   const int la = static_cast<int>(h.edge_addition_filter.size()), lr = static_cast<int>(h.edge_removal_filter.size());
   im.window_rows = std::max(h.maximum_history_length, std::max(la - 1, 0) + std::max(lr - 1, 0)) + 1;
@@ -185,11 +204,17 @@ OnlinePredictor::OnlinePredictor(std::shared_ptr<const Model> model, const Onlin
     po.decoder_tile_rows = options.decoder_tile_rows;
     po.kernel_path = options.kernel_path;
     auto p = Predictor::create(model_, po);
-    if (!p.ok()) { fail(p.status()); return; }
+    if (!p.ok()) {
+      fail(p.status());
+      return;
+    }
     im.predictor = std::move(*p);
   } else {
     auto e = detail::OnlineEncoder::create(*model_, options);
-    if (!e.ok()) { fail(e.status()); return; }
+    if (!e.ok()) {
+      fail(e.status());
+      return;
+    }
     im.encoder = std::move(*e);
   }
 }
@@ -211,12 +236,13 @@ Status OnlinePredictor::Impl::validate(int t, const Frame& frame) {
   if (t < 0) return Status::InvalidArgument("step t = " + std::to_string(t) + " is negative");
   if (last_t >= 0 && t != last_t + 1)
     return Status::InvalidArgument("step t = " + std::to_string(t) + " does not follow the last step " +
-                                   std::to_string(last_t) + " (steps must be consecutive; reset() starts a new stream)");
+                                   std::to_string(last_t) +
+                                   " (steps must be consecutive; reset() starts a new stream)");
   if (frame.num_agents > 0 && !frame.agents) return Status::InvalidArgument("frame has agents but no agent array");
   if (frame.num_agents > options.max_agents)
-    return Status::CapacityExceeded("frame has " + std::to_string(frame.num_agents) +
-                                    " agents; the online predictor was built for max_agents = " +
-                                    std::to_string(options.max_agents));
+    return Status::CapacityExceeded(
+        "frame has " + std::to_string(frame.num_agents) +
+        " agents; the online predictor was built for max_agents = " + std::to_string(options.max_agents));
   const auto& types = model->environment.node_types;
   int robots = 0;
   std::fill(seen.begin(), seen.end(), 0);
@@ -226,8 +252,8 @@ Status OnlinePredictor::Impl::validate(int t, const Frame& frame) {
     auto name = [&]() { return "agent '" + std::string(a.id) + "'"; };
     if (a.id.empty()) return Status::InvalidArgument("frame agent " + std::to_string(i) + " has an empty id");
     if (a.id.size() > options.max_id_length)
-      return Status::CapacityExceeded(name() + ": id longer than max_id_length = " +
-                                      std::to_string(options.max_id_length));
+      return Status::CapacityExceeded(name() +
+                                      ": id longer than max_id_length = " + std::to_string(options.max_id_length));
     int type = -1;
     for (size_t k = 0; k < types.size(); ++k)
       if (types[k].name == a.type) type = static_cast<int>(k);
@@ -241,7 +267,8 @@ Status OnlinePredictor::Impl::validate(int t, const Frame& frame) {
                                        std::to_string(a.state_dim) + " state dims; the model expects " +
                                        std::to_string(dim));
       for (size_t d = 0; d < dim; ++d)
-        if (!std::isfinite(a.state[d])) return Status::InvalidArgument(name() + " has a non-finite state at t = " + std::to_string(t));
+        if (!std::isfinite(a.state[d]))
+          return Status::InvalidArgument(name() + " has a non-finite state at t = " + std::to_string(t));
     } else {
       const DerivedDims& dd = dims[static_cast<size_t>(type)];
       if (!dd.derivable)
@@ -270,9 +297,9 @@ Status OnlinePredictor::Impl::validate(int t, const Frame& frame) {
     if (seen[s] || t - slots[s].last_seen <= keep_steps) ++kept;
   }
   if (kept + fresh > options.max_agents)
-    return Status::CapacityExceeded("tracking " + std::to_string(kept + fresh) +
-                                    " agents (incl. those kept after leaving) exceeds max_agents = " +
-                                    std::to_string(options.max_agents));
+    return Status::CapacityExceeded(
+        "tracking " + std::to_string(kept + fresh) +
+        " agents (incl. those kept after leaving) exceeds max_agents = " + std::to_string(options.max_agents));
   if (encoder) TRAJRT_RETURN_IF_ERROR(encoder->check_frame(frame, map));
   return Status::Ok();
 }
@@ -308,8 +335,8 @@ void OnlinePredictor::Impl::append_row(size_t s, int t, const FrameAgent* a) {
   r[1] = a->y;
   if (dd.heading >= 0) r[dd.heading] = a->heading;
   if (prev && std::isnan(prev[0])) prev = nullptr;  // after a NaN row: start again
-  if (!prev) return;  // first step: velocity not known yet
-  const int steps = sl.rows;  // incl. this row
+  if (!prev) return;                                // first step: velocity not known yet
+  const int steps = sl.rows;                        // incl. this row
   auto diff = [&](int d, int from_dim, bool angle) {
     if (d < 0) return;
     const double delta = angle ? wrap_angle(r[from_dim] - prev[from_dim]) : r[from_dim] - prev[from_dim];
@@ -355,8 +382,10 @@ Status OnlinePredictor::step(int t, const Frame& frame) {
   size_t kept = 0;
   for (size_t k = 0; k < im.num_order; ++k) {
     const size_t s = im.order[k];
-    if (im.seen[s] || t - im.slots[s].last_seen <= im.keep_steps) im.order[kept++] = s;
-    else im.slots[s].used = false;
+    if (im.seen[s] || t - im.slots[s].last_seen <= im.keep_steps)
+      im.order[kept++] = s;
+    else
+      im.slots[s].used = false;
   }
   im.num_order = kept;
   // Present agents: append their row (new agents get a free slot, in frame order).

@@ -20,8 +20,8 @@ void write_latent_outputs(const AgentRuntime& ar, const PredictRequest& request,
     const size_t slot = static_cast<size_t>(ar.out_slot[b]);
     float* pz = PA::pz(out, slot);
     PA::agent(out, slot).most_likely_z =
-        latent_distribution(ar.encoder.value(ar.out_logits) + b * static_cast<size_t>(ar.K), ar.latent_n,
-                            ar.latent_k, PA::latent_pz(out, slot), pz);
+        latent_distribution(ar.encoder.value(ar.out_logits) + b * static_cast<size_t>(ar.K), ar.latent_n, ar.latent_k,
+                            PA::latent_pz(out, slot), pz);
     std::memcpy(PA::pz_unpruned(out, slot), pz, modes * sizeof(float));
     PA::set_distribution_in_position(out, slot, ar.def->dynamics.distribution);
     if (request.keep_condition && ar.X <= PA::max_condition(out))
@@ -109,7 +109,8 @@ void build_mode_table(AgentRuntime& ar, bool by_priority, const Prediction& out)
   for (size_t b = 0; b < ar.count; ++b) {
     const size_t slot = static_cast<size_t>(ar.out_slot[b]);
     for (size_t k = 0; k < K; ++k)
-      if (out.mode_kept(slot, static_cast<int>(k)) && !(by_priority && static_cast<int>(k) == out.agent(slot).most_likely_z))
+      if (out.mode_kept(slot, static_cast<int>(k)) &&
+          !(by_priority && static_cast<int>(k) == out.agent(slot).most_likely_z))
         ar.table_agent[rows++] = b * K + k;  // packed (agent, mode) until sorted
   }
   size_t* ranked = ar.table_agent.data() + first_ranked;
@@ -151,7 +152,9 @@ void decode(std::vector<AgentRuntime>& agents, size_t agent_type, const PredictR
     DecodeJob job;
     job.agent_type = agent_type;
     job.kind = kind;
-    job.per_agent = kind == RowKind::mode ? (all_modes ? static_cast<size_t>(ar.modes) : need_ml ? 1 : 0)
+    job.per_agent = kind == RowKind::mode ? (all_modes ? static_cast<size_t>(ar.modes)
+                                             : need_ml ? 1
+                                                       : 0)
                                           : static_cast<size_t>(request.num_samples);
     if (job.per_agent == 0) continue;
     job.all_modes = all_modes;

@@ -9,10 +9,10 @@
 #include <string>
 
 #include "agent_runtime.h"
-#include "exception_status.h"
 #include "decoder_rollout.h"
-#include "prediction_writer.h"
+#include "exception_status.h"
 #include "prediction_access.h"
+#include "prediction_writer.h"
 #include "trajrt/dcheck.h"
 #include "trajrt/scene_inputs.h"
 #include "worker_pool.h"
@@ -33,8 +33,7 @@ using detail::WorkerPool;
 Prediction::Prediction(size_t max_agents, int latent_k, int horizon, int max_samples, int max_condition)
     : Prediction(max_agents, 1, latent_k, horizon, max_samples, max_condition) {}
 
-Prediction::Prediction(size_t max_agents, int latent_n, int latent_k, int horizon, int max_samples,
-                       int max_condition)
+Prediction::Prediction(size_t max_agents, int latent_n, int latent_k, int horizon, int max_samples, int max_condition)
     : latent_n_(latent_n),
       latent_k_(latent_k),
       num_modes_(static_cast<int>(std::max<int64_t>(0, joint_latent_modes(latent_n, latent_k)))),
@@ -87,7 +86,7 @@ struct Predictor::Impl {
   std::unique_ptr<WorkerPool> pool;
   AlignedArena arena;
   std::vector<int> type_of;
-  std::vector<size_t> id_order;  // scratch of resolve()'s id check
+  std::vector<size_t> id_order;         // scratch of resolve()'s id check
   std::vector<unsigned char> selected;  // per scene agent: requested by only_agents
   std::vector<float> neighbor_scratch;
   std::vector<int> order;  // [K] scratch for mode selection
@@ -193,7 +192,8 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
                                     "] and [prediction_horizon, " + std::to_string(ar.Dr) + "]");
     }
     if (ar.in_map >= 0) {
-      if (!def.map_encoder) return Status::CorruptModel(def.node_type + ": the encoder reads a map but has no map spec");
+      if (!def.map_encoder)
+        return Status::CorruptModel(def.node_type + ": the encoder reads a map but has no map spec");
       const MapEncoderDef& m = *def.map_encoder;
       const auto& shape = enc.values[static_cast<size_t>(ar.in_map)].shape;
       if (m.patch_size.size() != 4 || shape.size() != 3 || shape[0] != m.map_channels ||
@@ -220,8 +220,8 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
       ar.io_correction = ar.initializer.output(ValueRole::HeadingCorrection);
       // The loader's Unicycle rule: the initializer reads [x, heading] and writes one value.
       TRAJRT_DCHECK(ar.ii_x >= 0 && ar.ii_phi >= 0 && ar.io_correction >= 0 &&
-                    ar.initializer.size(ar.ii_x) == static_cast<size_t>(ar.X) &&
-                    ar.initializer.size(ar.ii_phi) == 1 && ar.initializer.size(ar.io_correction) == 1);
+                    ar.initializer.size(ar.ii_x) == static_cast<size_t>(ar.X) && ar.initializer.size(ar.ii_phi) == 1 &&
+                    ar.initializer.size(ar.io_correction) == 1);
     }
     detail::reserve_batch(ar, max_agents);
   }
@@ -327,8 +327,8 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
       if (!map.data || map.channels != m.map_channels || map.size_x <= 0 || map.size_y <= 0 || !finite)
         return Status::InvalidArgument("the scene map has " + std::to_string(map.channels) + " layers of " +
                                        std::to_string(map.size_x) + " x " + std::to_string(map.size_y) +
-                                       (finite ? "" : " with a non-finite homography") + "; the model's map encoder needs " +
-                                       std::to_string(m.map_channels) + " layers");
+                                       (finite ? "" : " with a non-finite homography") +
+                                       "; the model's map encoder needs " + std::to_string(m.map_channels) + " layers");
     }
   }
 
@@ -341,13 +341,13 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
     const size_t n_edges = ar.in_edges.size();
     for (size_t b = 0; b < ar.count; ++b) {
       for (size_t e = 0; e < n_edges; ++e)
-        edge_ptrs[e] = ar.in_edges[e] < 0 ? nullptr
-                                          : ar.encoder.value(ar.in_edges[e]) + b * ar.encoder.size(ar.in_edges[e]);
+        edge_ptrs[e] =
+            ar.in_edges[e] < 0 ? nullptr : ar.encoder.value(ar.in_edges[e]) + b * ar.encoder.size(ar.in_edges[e]);
       float* mask = ar.in_mask < 0 ? nullptr : ar.encoder.value(ar.in_mask) + b;
       TRAJRT_RETURN_IF_ERROR(im.inputs.encoder_inputs(
           scene, im.type_of.data(), ar.scene_index[b], static_cast<int>(&ar - im.agents.data()), t,
-          options_.max_neighbors, ar.encoder.value(ar.in_history) + b * ar.encoder.size(ar.in_history),
-          edge_ptrs, mask, im.neighbor_scratch.data(), &im.grid));
+          options_.max_neighbors, ar.encoder.value(ar.in_history) + b * ar.encoder.size(ar.in_history), edge_ptrs, mask,
+          im.neighbor_scratch.data(), &im.grid));
       const AgentTrack& node = scene.agents[ar.scene_index[b]];
       if (ar.in_robot_future >= 0)
         im.inputs.robot_future(node, scene.agents[robot], agent, t, PH,

@@ -96,8 +96,7 @@ void SceneInputs::index(const Scene& scene, int t, NeighborGrid& grid) const {
 }
 
 template <class Visit>
-bool SceneInputs::for_each_candidate(const Scene& scene, NeighborGrid* grid, size_t node, int t,
-                                     Visit&& visit) const {
+bool SceneInputs::for_each_candidate(const Scene& scene, NeighborGrid* grid, size_t node, int t, Visit&& visit) const {
   // The grid lists the agents with an adjacency at some counted step; all others scale
   // 0, which only a negative threshold would connect.
   if (grid && threshold_ >= 0.f && grid->indexes(scene, t)) {
@@ -110,13 +109,14 @@ bool SceneInputs::for_each_candidate(const Scene& scene, NeighborGrid* grid, siz
   return true;
 }
 
-Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options, int t, int* type_of,
-                            size_t* id_order, int& robot) const {
-  if (scene.num_agents > 0 && scene.agents == nullptr) return Status::InvalidArgument("scene has agents but no agent array");
+Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options, int t, int* type_of, size_t* id_order,
+                            int& robot) const {
+  if (scene.num_agents > 0 && scene.agents == nullptr)
+    return Status::InvalidArgument("scene has agents but no agent array");
   if (scene.num_agents > options.max_agents)
-    return Status::CapacityExceeded("scene has " + std::to_string(scene.num_agents) +
-                                    " agents; the predictor was built for max_agents = " +
-                                    std::to_string(options.max_agents));
+    return Status::CapacityExceeded(
+        "scene has " + std::to_string(scene.num_agents) +
+        " agents; the predictor was built for max_agents = " + std::to_string(options.max_agents));
   // A scene.dt other than the model's is not refused: the states are what they are (m, m/s),
   // the model steps at its own dt. It is most likely a mistake, which the front ends say
   // as a warning (tools/data/scene_model_check.h); issue #17 keeps errors for what cannot run.
@@ -164,7 +164,8 @@ Status SceneInputs::resolve(const Scene& scene, const PredictorOptions& options,
           return Status::InvalidArgument("agent '" + std::string(a.id) + "' has a non-finite state at timestep " +
                                          std::to_string(s));
     }
-    if (i == repeated) return Status::InvalidArgument("agent id '" + std::string(a.id) + "' appears twice in the scene");
+    if (i == repeated)
+      return Status::InvalidArgument("agent id '" + std::string(a.id) + "' appears twice in the scene");
   }
   return Status::Ok();
 }
@@ -291,8 +292,8 @@ void SceneInputs::finish_neighbor_combine(size_t count, float* combined, size_t 
 }
 
 Status SceneInputs::encoder_inputs(const Scene& scene, const int* type_of, size_t node, int agent, int t,
-                                   size_t max_neighbors, float* history, float* const* edge_neighbors,
-                                   float* mask, float* scratch, NeighborGrid* grid) const {
+                                   size_t max_neighbors, float* history, float* const* edge_neighbors, float* mask,
+                                   float* scratch, NeighborGrid* grid) const {
   const AgentTrack& a = scene.agents[node];
   node_history(a, agent, t, history);
   const AgentTables& tab = agents_[static_cast<size_t>(agent)];

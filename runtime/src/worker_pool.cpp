@@ -98,7 +98,8 @@ void WorkerPool::run_with_helpers(Job fn, void* ctx, size_t total_units) {
   // What the caller alone would have taken at its own pace; the helpers did all of the
   // job when the caller did nothing, which paid.
   const auto took = std::chrono::steady_clock::now() - begin;
-  const auto alone = (own_done - begin) * static_cast<double>(total_units) / static_cast<double>(std::max<size_t>(own_units, 1));
+  const auto alone =
+      (own_done - begin) * static_cast<double>(total_units) / static_cast<double>(std::max<size_t>(own_units, 1));
   if (own_units > 0 && took > alone + std::chrono::microseconds(5)) {
     backoff_ = std::min(kMaxBackoff, std::max<uint32_t>(1, backoff_ * 2));
     skip_ = backoff_;

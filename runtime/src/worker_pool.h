@@ -33,9 +33,9 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <thread>
-#include <memory>
 #include <vector>
 
 #include "trajrt/status.h"
@@ -50,8 +50,7 @@ class WorkerPool {
   using BeforeJoin = void (*)(size_t part);
 
   // `threads` participants in all: threads - 1 helper threads plus the caller.
-  explicit WorkerPool(size_t threads, std::chrono::microseconds spin = kDefaultSpin,
-                      BeforeJoin before_join = nullptr);
+  explicit WorkerPool(size_t threads, std::chrono::microseconds spin = kDefaultSpin, BeforeJoin before_join = nullptr);
   // The pool for PredictorOptions / OnlineOptions: threads 1..64, spin_us 0..1e6. A thread
   // that cannot be started is a Status, not an exception.
   static Result<std::unique_ptr<WorkerPool>> create(int threads, int spin_us);

@@ -40,12 +40,11 @@ TEST_P(EthUcyReader, MatchesTheOriginalPreprocessing) {
   EXPECT_LT(max_err, 1e-7);  // the golden prints 9 significant digits
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, EthUcyReader,
-                         ::testing::Values(RawAndGolden{"eth/test/biwi_eth.txt", "eth_vel/eth_test_biwi_eth.json"},
-                                           RawAndGolden{"hotel/test/biwi_hotel.txt",
-                                                        "hotel_vel/hotel_test_biwi_hotel.json"},
-                                           RawAndGolden{"zara1/test/crowds_zara01.txt",
-                                                        "zara1_vel/zara1_test_crowds_zara01.json"}));
+INSTANTIATE_TEST_SUITE_P(
+    Scenes, EthUcyReader,
+    ::testing::Values(RawAndGolden{"eth/test/biwi_eth.txt", "eth_vel/eth_test_biwi_eth.json"},
+                      RawAndGolden{"hotel/test/biwi_hotel.txt", "hotel_vel/hotel_test_biwi_hotel.json"},
+                      RawAndGolden{"zara1/test/crowds_zara01.txt", "zara1_vel/zara1_test_crowds_zara01.json"}));
 
 TEST(Derivatives, CentralIsNumpyGradientAndCausalIsBackward) {
   const double x[] = {0.0, 1.0, 4.0, 9.0};

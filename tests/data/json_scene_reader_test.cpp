@@ -27,9 +27,7 @@ std::string temp_dir() {
   return dir;
 }
 
-void write_file(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
+void write_file(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 TEST(JsonSceneReader, RoundTripIsExact) {
   OwnedScene s;
@@ -99,7 +97,8 @@ TEST(JsonSceneReader, EthSceneMatchesTheRawFile) {
   auto json_scene = read_json_scene(std::string(TRAJRT_TEST_DATA_DIR) + "/eth_t137_scene.json");
   ASSERT_TRUE(json_scene.ok()) << json_scene.status();
   EXPECT_EQ(json_scene->agents.size(), 10u);
-  auto raw = read_eth_ucy(std::string(TRAJRT_SHARED_DIR) + "/trajectron/raw/eth/test/biwi_eth.txt", Derivative::central);
+  auto raw =
+      read_eth_ucy(std::string(TRAJRT_SHARED_DIR) + "/trajectron/raw/eth/test/biwi_eth.txt", Derivative::central);
   ASSERT_TRUE(raw.ok()) << raw.status();
   auto model = Model::load(std::string(TRAJRT_TEST_MODELS_DIR) + "/eth_vel.trajrt");
   ASSERT_TRUE(model.ok()) << model.status();
@@ -133,9 +132,7 @@ struct Malformed {
 
 std::string agent_json(const std::string& fields) { return R"({"dt": 0.4, "agents": [)" + fields + "]}"; }
 const std::string kRows = R"([[0, 0, 1, 0, 0, 0], [0.4, 0, 1, 0, 0, 0]])";
-std::string map_json(const std::string& fields) {
-  return R"({"dt": 0.4, "agents": [], "map": {)" + fields + "}}";
-}
+std::string map_json(const std::string& fields) { return R"({"dt": 0.4, "agents": [], "map": {)" + fields + "}}"; }
 const std::string kH = R"("homography": [[1, 0, 0], [0, 1, 0], [0, 0, 1]])";
 
 class JsonSceneMalformed : public ::testing::TestWithParam<Malformed> {};
@@ -198,10 +195,10 @@ INSTANTIATE_TEST_SUITE_P(
         Malformed{"state_infinite",
                   agent_json(R"({"id": "1", "type": "P", "first_timestep": 0, "states": [[0, -1e999]]})"),
                   "number overflow"},
-        Malformed{"is_robot_int",
-                  agent_json(R"({"id": "1", "type": "P", "first_timestep": 0, "is_robot": 1, "states": )" + kRows +
-                             "}"),
-                  "agents[0].is_robot: expected a boolean"},
+        Malformed{
+            "is_robot_int",
+            agent_json(R"({"id": "1", "type": "P", "first_timestep": 0, "is_robot": 1, "states": )" + kRows + "}"),
+            "agents[0].is_robot: expected a boolean"},
         Malformed{"unknown_agent_field",
                   agent_json(R"({"id": "1", "type": "P", "first_timestep": 0, "state": [], "states": )" + kRows + "}"),
                   "agents[0]: unknown field 'state'"},
@@ -210,23 +207,32 @@ INSTANTIATE_TEST_SUITE_P(
                              R"(}, {"id": "1", "type": "P", "first_timestep": 0, "states": )" + kRows + "}"),
                   "agents[1].id: duplicate id '1'"},
         Malformed{"map_not_object", R"({"dt": 0.4, "agents": [], "map": []})", "map: expected an object, got array"},
-        Malformed{"map_missing_homography", map_json(R"("channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin")"),
+        Malformed{"map_missing_homography",
+                  map_json(R"("channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin")"),
                   "map: missing field 'homography'"},
-        Malformed{"map_homography_2x3",
-                  map_json(R"("homography": [[1, 0, 0], [0, 1, 0]], "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin")"),
-                  "map.homography: expected a 3x3 array"},
-        Malformed{"map_homography_string",
-                  map_json(R"("homography": [[1, 0, 0], [0, "1", 0], [0, 0, 1]], "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin")"),
-                  "map.homography[1][1]: expected a number"},
-        Malformed{"map_channels_zero", map_json(kH + R"(, "channels": 0, "size_x": 3, "size_y": 4, "data_file": "map_24.bin")"),
+        Malformed{
+            "map_homography_2x3",
+            map_json(
+                R"("homography": [[1, 0, 0], [0, 1, 0]], "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin")"),
+            "map.homography: expected a 3x3 array"},
+        Malformed{
+            "map_homography_string",
+            map_json(
+                R"("homography": [[1, 0, 0], [0, "1", 0], [0, 0, 1]], "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin")"),
+            "map.homography[1][1]: expected a number"},
+        Malformed{"map_channels_zero",
+                  map_json(kH + R"(, "channels": 0, "size_x": 3, "size_y": 4, "data_file": "map_24.bin")"),
                   "map.channels: 0 is outside"},
-        Malformed{"map_size_float", map_json(kH + R"(, "channels": 2, "size_x": 3.5, "size_y": 4, "data_file": "map_24.bin")"),
+        Malformed{"map_size_float",
+                  map_json(kH + R"(, "channels": 2, "size_x": 3.5, "size_y": 4, "data_file": "map_24.bin")"),
                   "map.size_x: expected an integer"},
         Malformed{"map_missing_data_file", map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 4)"),
                   "map: missing field 'data_file'"},
-        Malformed{"map_unknown_file", map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 4, "data_file": "nope.bin")"),
+        Malformed{"map_unknown_file",
+                  map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 4, "data_file": "nope.bin")"),
                   "map.data_file: cannot open", StatusCode::not_found},
-        Malformed{"map_wrong_size", map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 5, "data_file": "map_24.bin")"),
+        Malformed{"map_wrong_size",
+                  map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 5, "data_file": "map_24.bin")"),
                   "has 24 bytes, channels * size_x * size_y = 30"},
         Malformed{"map_unknown_field",
                   map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin", "layer": 1)"),
@@ -234,12 +240,15 @@ INSTANTIATE_TEST_SUITE_P(
         Malformed{"map_layers_not_array",
                   map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin", "layers": 1)"),
                   "map.layers: expected an array of strings, got number"},
-        Malformed{"map_layers_count",
-                  map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin", "layers": ["a"])"),
-                  "map.layers: 1 names for 2 channels"},
-        Malformed{"map_layers_empty_name",
-                  map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin", "layers": ["a", ""])"),
-                  "map.layers[1]: empty string"}),
+        Malformed{
+            "map_layers_count",
+            map_json(kH + R"(, "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin", "layers": ["a"])"),
+            "map.layers: 1 names for 2 channels"},
+        Malformed{
+            "map_layers_empty_name",
+            map_json(kH +
+                     R"(, "channels": 2, "size_x": 3, "size_y": 4, "data_file": "map_24.bin", "layers": ["a", ""])"),
+            "map.layers[1]: empty string"}),
     [](const ::testing::TestParamInfo<Malformed>& info) { return std::string(info.param.name); });
 
 TEST(JsonSceneReader, ValidMapIsRead) {

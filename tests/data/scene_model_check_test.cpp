@@ -40,7 +40,8 @@ TEST(SceneModelCheck, TheProcessedDataSetsMatchTheReleasedModel) {
   for (const char* set : {"eth", "hotel", "univ", "zara1", "zara2"}) {
     for (const OwnedScene& scene : processed(set)) {
       EXPECT_EQ(scene.statistics.size(), 6u) << set;  // (position|velocity|acceleration) x (x|y)
-      EXPECT_TRUE(scene_model_mismatches(*model, scene).empty()) << set << ": " << scene_model_mismatches(*model, scene)[0];
+      EXPECT_TRUE(scene_model_mismatches(*model, scene).empty())
+          << set << ": " << scene_model_mismatches(*model, scene)[0];
     }
   }
 }

@@ -85,8 +85,9 @@ class PickleWriter {
   std::vector<uint8_t> bytes_;
 };
 
-const std::vector<std::pair<std::string, std::string>> kHeader = {
-    {"position", "x"}, {"position", "y"}, {"velocity", "x"}, {"velocity", "y"}, {"acceleration", "x"}, {"acceleration", "y"}};
+const std::vector<std::pair<std::string, std::string>> kHeader = {{"position", "x"},     {"position", "y"},
+                                                                  {"velocity", "x"},     {"velocity", "y"},
+                                                                  {"acceleration", "x"}, {"acceleration", "y"}};
 
 // An environment with one scene ("tiny", dt 0.4) holding one PEDESTRIAN node "7"
 // starting at timestep 3 whose data has `header` columns and `values` (rows x 6).
@@ -190,9 +191,13 @@ TEST(TrajectronPickle, StandardizationIsKeptWithEveryScene) {
 }
 
 TEST(TrajectronPickle, RefusesEveryOtherGlobalByName) {
-  for (const auto& [module, name] : std::vector<std::pair<std::string, std::string>>{
-           {"os", "system"}, {"builtins", "eval"}, {"subprocess", "Popen"}, {"numpy", "frombuffer"},
-           {"environment.node", "MultiNode"}, {"dill._dill", "_load_type"}, {"collections", "defaultdict"}}) {
+  for (const auto& [module, name] : std::vector<std::pair<std::string, std::string>>{{"os", "system"},
+                                                                                     {"builtins", "eval"},
+                                                                                     {"subprocess", "Popen"},
+                                                                                     {"numpy", "frombuffer"},
+                                                                                     {"environment.node", "MultiNode"},
+                                                                                     {"dill._dill", "_load_type"},
+                                                                                     {"collections", "defaultdict"}}) {
     PickleWriter w;
     w.global(module, name).str("echo hi").op(0x85).op('R');
     expect_error(w.stop(), "pickle names global '" + module + "." + name +
@@ -208,8 +213,8 @@ TEST(TrajectronPickle, RefusesEveryOtherGlobalByName) {
 TEST(TrajectronPickle, RefusesWhatTheFilesDoNotUse) {
   expect_error(PickleWriter().dtype("f4").stop(), "numpy dtype 'f4' is not supported");
   expect_error(PickleWriter().dtype("f8", ">").stop(), "byte order '>' is not supported");
-  expect_error(PickleWriter().op('P').stop(), "opcode 0x50 is not one");              // PERSID
-  expect_error(PickleWriter().op('i').stop(), "opcode 0x69 is not one");              // INST
+  expect_error(PickleWriter().op('P').stop(), "opcode 0x50 is not one");  // PERSID
+  expect_error(PickleWriter().op('i').stop(), "opcode 0x69 is not one");  // INST
   expect_error(PickleWriter().global("environment.node", "Node").op(')').op('R').stop(), "cannot be called");
   // A list holding itself reads (the arena owns it: no leak, no recursion), then is refused.
   expect_error(PickleWriter().op(']').op(']').op('a').op(0x94).op('h').op(0).op('a').stop(), "is a list");

@@ -150,13 +150,12 @@ TEST_P(PublishedMl, EqualsThePublishedFourDigits) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Released, PublishedMl,
-    ::testing::Combine(::testing::Values("eth", "hotel", "univ", "zara1", "zara2"),
-                       ::testing::Values("vel", "attention_radius_3")),
-    [](const ::testing::TestParamInfo<DatasetFamily>& param) {
-      return std::get<0>(param.param) + "_" + std::get<1>(param.param);
-    });
+INSTANTIATE_TEST_SUITE_P(Released, PublishedMl,
+                         ::testing::Combine(::testing::Values("eth", "hotel", "univ", "zara1", "zara2"),
+                                            ::testing::Values("vel", "attention_radius_3")),
+                         [](const ::testing::TestParamInfo<DatasetFamily>& param) {
+                           return std::get<0>(param.param) + "_" + std::get<1>(param.param);
+                         });
 
 }  // namespace
 }  // namespace trajrt::eval

@@ -39,7 +39,8 @@ TEST(GmmGridMode, BranchAndBoundEqualsExhaustive) {
     const bool b = gmm_grid_mode_exhaustive(c.data(), c.size(), slow);
     ASSERT_EQ(a, b);
     if (!a) continue;
-    EXPECT_EQ(fast[0], slow[0]) << "trial " << trial << std::setprecision(17) << " " << fast[0] - slow[0] << " " << fast[1] - slow[1];
+    EXPECT_EQ(fast[0], slow[0]) << "trial " << trial << std::setprecision(17) << " " << fast[0] - slow[0] << " "
+                                << fast[1] - slow[1];
     EXPECT_EQ(fast[1], slow[1]) << "trial " << trial;
     ++compared;
   }

@@ -47,12 +47,11 @@ std::string shared(const std::string& rest) { return std::string(TRAJRT_SHARED_D
 
 // The raw scenes of a set, in the environment's scene order (sorted file names).
 std::vector<data::OwnedScene> raw_scenes(const std::string& set) {
-  const std::map<std::string, std::vector<std::string>> files = {
-      {"eth", {"biwi_eth.txt"}},
-      {"hotel", {"biwi_hotel.txt"}},
-      {"univ", {"students001.txt", "students003.txt"}},
-      {"zara1", {"crowds_zara01.txt"}},
-      {"zara2", {"crowds_zara02.txt"}}};
+  const std::map<std::string, std::vector<std::string>> files = {{"eth", {"biwi_eth.txt"}},
+                                                                 {"hotel", {"biwi_hotel.txt"}},
+                                                                 {"univ", {"students001.txt", "students003.txt"}},
+                                                                 {"zara1", {"crowds_zara01.txt"}},
+                                                                 {"zara2", {"crowds_zara02.txt"}}};
   std::vector<data::OwnedScene> out;
   for (const std::string& f : files.at(set)) {
     auto s = data::read_eth_ucy(shared("raw/" + set + "/test/" + f), data::Derivative::central);
@@ -148,9 +147,10 @@ TEST_P(PickleVsRaw, SameMlAndBestOf20) {
   const EvalResult p = evaluate(model, pickled), r = evaluate(model, raw);
   ASSERT_EQ(p.n, r.n);
   EXPECT_GT(p.n, 300u);
-  const std::pair<const char*, const MetricStats EvalResult::*> metrics[] = {
-      {"ML ADE", &EvalResult::ml_ade},     {"ML FDE", &EvalResult::ml_fde},
-      {"bo20 ADE", &EvalResult::bo20_ade}, {"bo20 FDE", &EvalResult::bo20_fde}};
+  const std::pair<const char*, const MetricStats EvalResult::*> metrics[] = {{"ML ADE", &EvalResult::ml_ade},
+                                                                             {"ML FDE", &EvalResult::ml_fde},
+                                                                             {"bo20 ADE", &EvalResult::bo20_ade},
+                                                                             {"bo20 FDE", &EvalResult::bo20_fde}};
   for (const auto& [name, field] : metrics) {
     const double a = (p.*field).mean(), b = (r.*field).mean();
     std::printf("%s_%s n %zu %s: pickle %.17g raw %.17g (|diff| %.3g)\n", c.set, c.model_kind, p.n, name, a, b,
@@ -194,14 +194,15 @@ TEST_P(PickleVsRaw, SamePredictions) {
   EXPECT_EQ(differ, 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    AllSets, PickleVsRaw,
-    ::testing::Values(Case{"eth", "vel"}, Case{"eth", "attention_radius_3"}, Case{"hotel", "vel"},
-                      Case{"hotel", "attention_radius_3"}, Case{"univ", "vel", 200, 240},
-                      Case{"univ", "attention_radius_3", 200, 240}, Case{"zara1", "vel"},
-                      Case{"zara1", "attention_radius_3"}, Case{"zara2", "vel", 300, 500},
-                      Case{"zara2", "attention_radius_3", 300, 500}),
-    [](const ::testing::TestParamInfo<Case>& param) { return std::string(param.param.set) + "_" + param.param.model_kind; });
+INSTANTIATE_TEST_SUITE_P(AllSets, PickleVsRaw,
+                         ::testing::Values(Case{"eth", "vel"}, Case{"eth", "attention_radius_3"}, Case{"hotel", "vel"},
+                                           Case{"hotel", "attention_radius_3"}, Case{"univ", "vel", 200, 240},
+                                           Case{"univ", "attention_radius_3", 200, 240}, Case{"zara1", "vel"},
+                                           Case{"zara1", "attention_radius_3"}, Case{"zara2", "vel", 300, 500},
+                                           Case{"zara2", "attention_radius_3", 300, 500}),
+                         [](const ::testing::TestParamInfo<Case>& param) {
+                           return std::string(param.param.set) + "_" + param.param.model_kind;
+                         });
 
 }  // namespace
 }  // namespace trajrt::eval

@@ -28,7 +28,9 @@ std::string summary(const Model& m) {
   return os.str();
 }
 
-bool contains(const std::string& haystack, const std::string& needle) { return haystack.find(needle) != std::string::npos; }
+bool contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
 
 TEST(InspectTest, MapEncoderModelShowsConvolutions) {
   auto m = load("int_ee_me");
@@ -122,14 +124,16 @@ TEST(InspectTest, OptionsInWordsFollowTheGraphs) {
             "the VEHICLE robot's next 6 steps (VEHICLE: bidirectional LSTM, hidden 32, each step fed to the decoder)");
   EXPECT_EQ(option(r, "horizon"), "6 steps (3 s)");
   const auto vehicle = describe_agent_options(robot->graph().agents[0]);
-  EXPECT_EQ(option(vehicle, "map encoder").rfind("3x100x100 patch around the agent", 0), 0u) << option(vehicle, "map encoder");
+  EXPECT_EQ(option(vehicle, "map encoder").rfind("3x100x100 patch around the agent", 0), 0u)
+      << option(vehicle, "map encoder");
   const auto e = describe_model_options(*eth);
   EXPECT_EQ(option(e, "robot future"), "none");
   EXPECT_EQ(option(e, "edge influence"), "attention");
   EXPECT_EQ(option(e, "edge state combine"), "sum");
   EXPECT_EQ(option(e, "p(z|x)"), "MLP, hidden 32");
   EXPECT_EQ(option(e, "history"), "up to 7 steps before t (2.8 s), at least 1");
-  EXPECT_EQ(option(describe_agent_options(eth->graph().agents[0]), "dynamics"), "SingleIntegrator (distribution false)");
+  EXPECT_EQ(option(describe_agent_options(eth->graph().agents[0]), "dynamics"),
+            "SingleIntegrator (distribution false)");
   EXPECT_EQ(option(describe_agent_options(eth->graph().agents[0]), "map encoder"), "none");
 }
 

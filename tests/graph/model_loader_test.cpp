@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "test_files.h"
-#include "trajrt/model_graph.h"
 #include "trajrt/model_file.h"
+#include "trajrt/model_graph.h"
 #include "trajrt/schema_version.h"
 #include "trajrt_generated.h"
 

@@ -28,7 +28,9 @@ class OpValidationTest : public ::testing::Test {
     ASSERT_FALSE(bytes_.empty()) << "missing " << model_path(name) << " (run the convert_models fixture)";
     ASSERT_TRUE(ModelFile::check_bytes(bytes_.data(), bytes_.size()).ok()) << name << " does not load unchanged";
   }
-  fb::Graph* encoder() { return fb::GetMutableModel(bytes_.data())->mutable_agents()->GetMutableObject(0)->mutable_encoder(); }
+  fb::Graph* encoder() {
+    return fb::GetMutableModel(bytes_.data())->mutable_agents()->GetMutableObject(0)->mutable_encoder();
+  }
 
   // The shape of the encoder value named `name` (the test fails when there is none).
   flatbuffers::Vector<int32_t>* value_shape(const std::string& name) {
@@ -57,7 +59,8 @@ class OpValidationTest : public ::testing::Test {
     const Status s = ModelFile::check_bytes(bytes_.data(), bytes_.size());
     ASSERT_FALSE(s.ok()) << "damaged model was accepted";
     EXPECT_EQ(s.code(), code) << s;
-    for (const std::string& n : needles) EXPECT_NE(s.message().find(n), std::string::npos) << "lacks '" << n << "': " << s;
+    for (const std::string& n : needles)
+      EXPECT_NE(s.message().find(n), std::string::npos) << "lacks '" << n << "': " << s;
     EXPECT_FALSE(Model::load_from_bytes(bytes_.data(), bytes_.size()).ok());
   }
 
@@ -110,7 +113,8 @@ TEST_F(OpValidationTest, DynamicJointHistoryWidthIsRefused) {
 TEST_F(OpValidationTest, ConcatLeadingDimsAreComparedWithTheOutput) {
   load("eth_vel");
   set_dims(kJoint, {7, 12});  // both inputs [8,6]: the output's length disagrees with theirs
-  expect_refused(StatusCode::corrupt_model, {"Concat op", "input 0", "neighbors_st' [8,6]", "joint_history' [7,12]", "[7]"});
+  expect_refused(StatusCode::corrupt_model,
+                 {"Concat op", "input 0", "neighbors_st' [8,6]", "joint_history' [7,12]", "[7]"});
 }
 
 TEST_F(OpValidationTest, ConcatLastDimIsTheSumOfTheInputs) {
@@ -140,7 +144,9 @@ TEST_F(OpValidationTest, ConvKernelLargerThanInputIsRefused) {
   auto* x = values->GetMutableObject(static_cast<flatbuffers::uoffset_t>(conv->inputs()->Get(0)))->mutable_shape();
   ASSERT_EQ(x->size(), 3u);
   x->Mutate(1, kh - 1);
-  expect_refused(StatusCode::corrupt_model, {"MapPatch value 'map_patch' has shape [3, " + std::to_string(kh - 1) + ", ", "of the map encoder spec is"});
+  expect_refused(
+      StatusCode::corrupt_model,
+      {"MapPatch value 'map_patch' has shape [3, " + std::to_string(kh - 1) + ", ", "of the map encoder spec is"});
 }
 
 }  // namespace

@@ -50,7 +50,8 @@ class ValidateRolesTest : public ::testing::Test {
   void expect_refused(std::initializer_list<std::string> needles) {
     const Status s = ModelFile::check_bytes(bytes_.data(), bytes_.size());
     ASSERT_EQ(s.code(), StatusCode::corrupt_model) << s;
-    for (const std::string& n : needles) EXPECT_NE(s.message().find(n), std::string::npos) << "lacks '" << n << "': " << s;
+    for (const std::string& n : needles)
+      EXPECT_NE(s.message().find(n), std::string::npos) << "lacks '" << n << "': " << s;
     EXPECT_FALSE(Model::load_from_bytes(bytes_.data(), bytes_.size()).ok());
   }
 

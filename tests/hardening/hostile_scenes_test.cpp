@@ -134,7 +134,11 @@ class HostileScenes : public ::testing::Test {
 TEST_F(HostileScenes, NonFiniteStatesAnywhereInTheReadWindow) {
   const auto present = PresentAt(scene_.scene(), kT);
   ASSERT_GE(present.size(), 3u);
-  struct Case { int dt; int dim; double value; };
+  struct Case {
+    int dt;
+    int dim;
+    double value;
+  };
   for (Case c : {Case{0, 0, kNaN}, Case{0, 1, kInf}, Case{-3, 4, -kInf}, Case{0, 5, kNaN}}) {
     Copy copy(scene_.scene());
     const size_t victim = present[1];

@@ -63,8 +63,16 @@ TEST_P(AdditiveAttentionOp, MatchesReferenceAroundTheTiles) {
   std::mt19937 rng(6);
   for (size_t hid : sizes_around(t.vector))
     for (size_t keys : {1, 2, 5}) {
-      Attention a{t.rows + 1, keys, t.vector + 1, t.vector - 1, hid, random_floats(rng, hid * (t.vector + 1), 0.5f),
-                  random_floats(rng, hid * (t.vector - 1), 0.5f), random_floats(rng, hid), {}, {}};
+      Attention a{t.rows + 1,
+                  keys,
+                  t.vector + 1,
+                  t.vector - 1,
+                  hid,
+                  random_floats(rng, hid * (t.vector + 1), 0.5f),
+                  random_floats(rng, hid * (t.vector - 1), 0.5f),
+                  random_floats(rng, hid),
+                  {},
+                  {}};
       a.query = random_floats(rng, a.rows * a.qs);
       for (size_t i = 0; i < keys; ++i) a.key.push_back(random_floats(rng, a.rows * a.ks));
       check_attention(k, a, nullptr);

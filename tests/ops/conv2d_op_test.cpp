@@ -55,7 +55,7 @@ TEST_P(Conv2dOp, MatchesReference) {
   const size_t W = tiles_of(k).vector;
   std::mt19937 rng(7);
   for (size_t cout : {size_t{1}, W - 1, W, W + 1}) {
-    check_conv(k, {3, 20, 20, cout, 5, 5, 2, 2}, 2, rng);   // the map encoder's first layer, smaller
+    check_conv(k, {3, 20, 20, cout, 5, 5, 2, 2}, 2, rng);  // the map encoder's first layer, smaller
     check_conv(k, {cout, 9, 7, 4, 3, 3, 1, 2}, 1, rng);
   }
   check_conv(k, {2, 4, 5, 3, 4, 5, 1, 1}, 3, rng);  // kernel as large as the input: one output

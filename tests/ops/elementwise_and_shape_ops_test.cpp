@@ -32,10 +32,13 @@ TEST_P(ShapeOps, ActivationsMatchReferenceAroundTheVectorWidth) {
   const kernels::KernelTable& k = *GetParam();
   std::mt19937 rng(8);
   for (size_t n : sizes_around(tiles_of(k).vector)) {
-    check_activation(k, OpKind::Relu, std::monostate{}, n, [](double v) { return v > 0 ? v : 0.0; }, rng);
-    check_activation(k, OpKind::LeakyRelu, LeakyReluAttrs{0.2f}, n,
-                     [](double v) { return v >= 0 ? v : static_cast<double>(0.2f) * v; }, rng);
-    check_activation(k, OpKind::Tanh, std::monostate{}, n, [](double v) { return std::tanh(v); }, rng);
+    check_activation(
+        k, OpKind::Relu, std::monostate{}, n, [](double v) { return v > 0 ? v : 0.0; }, rng);
+    check_activation(
+        k, OpKind::LeakyRelu, LeakyReluAttrs{0.2f}, n,
+        [](double v) { return v >= 0 ? v : static_cast<double>(0.2f) * v; }, rng);
+    check_activation(
+        k, OpKind::Tanh, std::monostate{}, n, [](double v) { return std::tanh(v); }, rng);
   }
 }
 
@@ -76,8 +79,10 @@ TEST_P(ShapeOps, ConcatPerTimeStepAndStack) {
   std::vector<float> expected;
   for (size_t r = 0; r < rows; ++r)
     for (size_t t = 0; t < T; ++t) {
-      expected.insert(expected.end(), xa.begin() + static_cast<long>((r * T + t) * a), xa.begin() + static_cast<long>((r * T + t + 1) * a));
-      expected.insert(expected.end(), xb.begin() + static_cast<long>((r * T + t) * b), xb.begin() + static_cast<long>((r * T + t + 1) * b));
+      expected.insert(expected.end(), xa.begin() + static_cast<long>((r * T + t) * a),
+                      xa.begin() + static_cast<long>((r * T + t + 1) * a));
+      expected.insert(expected.end(), xb.begin() + static_cast<long>((r * T + t) * b),
+                      xb.begin() + static_cast<long>((r * T + t + 1) * b));
     }
   EXPECT_EQ(concat.output(), expected);
 
@@ -92,7 +97,9 @@ TEST_P(ShapeOps, ConcatPerTimeStepAndStack) {
   stack.run();
   expected.clear();
   for (size_t r = 0; r < rows; ++r)
-    for (const auto& in : rows_in) expected.insert(expected.end(), in.begin() + static_cast<long>(r * a), in.begin() + static_cast<long>((r + 1) * a));
+    for (const auto& in : rows_in)
+      expected.insert(expected.end(), in.begin() + static_cast<long>(r * a),
+                      in.begin() + static_cast<long>((r + 1) * a));
   EXPECT_EQ(stack.output(), expected);
 }
 

@@ -19,8 +19,15 @@ struct Gru {
 };
 
 Gru random_gru(std::mt19937& rng, size_t rows, size_t in, size_t H) {
-  return {rows, in, H, random_floats(rng, 3 * H * in, 0.4f), random_floats(rng, 3 * H * H, 0.4f),
-          random_floats(rng, 3 * H), random_floats(rng, 3 * H), random_floats(rng, rows * in), random_floats(rng, rows * H)};
+  return {rows,
+          in,
+          H,
+          random_floats(rng, 3 * H * in, 0.4f),
+          random_floats(rng, 3 * H * H, 0.4f),
+          random_floats(rng, 3 * H),
+          random_floats(rng, 3 * H),
+          random_floats(rng, rows * in),
+          random_floats(rng, rows * H)};
 }
 
 Doubles gru_ref(const Gru& g) {
@@ -85,7 +92,8 @@ void check_gru(const kernels::KernelTable& k, const Gru& g, Input mode) {
   std::vector<float> gh;
   if (mode == Input::Recurrent) {
     for (size_t r = 0; r < g.rows; ++r)
-      for (double v : linear_ref(g.h.data() + r * H, H, g.W_hh, g.b_hh.data(), 3 * H)) gh.push_back(static_cast<float>(v));
+      for (double v : linear_ref(g.h.data() + r * H, H, g.W_hh, g.b_hh.data(), 3 * H))
+        gh.push_back(static_cast<float>(v));
     op.state().recurrent = gh.data();
   }
   Hoist ho;

@@ -18,7 +18,11 @@ void check_linear(const kernels::KernelTable& k, size_t rows, size_t T, size_t i
   op.add_param({static_cast<int>(out), static_cast<int>(in)}, W);
   if (bias) op.add_param({static_cast<int>(out)}, b);
   const std::vector<int> seq = T > 1 ? std::vector<int>{static_cast<int>(T)} : std::vector<int>{};
-  auto shape = [&](size_t last) { auto s = seq; s.push_back(static_cast<int>(last)); return s; };
+  auto shape = [&](size_t last) {
+    auto s = seq;
+    s.push_back(static_cast<int>(last));
+    return s;
+  };
   op.add_input(shape(in), x);
   op.set_output(shape(out));
   ASSERT_TRUE(op.prepare(k, rows).ok());

@@ -40,9 +40,12 @@ struct Case {
 
 void check_lstm(const kernels::KernelTable& k, const Case& cs, std::mt19937& rng) {
   const size_t dirs = cs.bidirectional ? 2 : 1, H = cs.H, in = cs.in;
-  LstmAttrs a{static_cast<int>(in), static_cast<int>(H), cs.bidirectional,
+  LstmAttrs a{static_cast<int>(in),
+              static_cast<int>(H),
+              cs.bidirectional,
               cs.from_fhi ? LstmStart::FirstHistoryIndex : LstmStart::Zero,
-              cs.final_states ? LstmOutput::FinalStates : LstmOutput::LastHidden, false};
+              cs.final_states ? LstmOutput::FinalStates : LstmOutput::LastHidden,
+              false};
   OpRunner op(OpKind::LSTM, a);
   std::vector<Direction> d(dirs);
   for (Direction& di : d) {
@@ -100,7 +103,8 @@ TEST_P(LstmOp, MatchesReferenceAroundTheTiles) {
   const PathTiles t = tiles_of(k);
   std::mt19937 rng(2);
   for (size_t H : sizes_around(t.vector))
-    for (size_t rows : {size_t{1}, t.rows, t.rows + 1}) check_lstm(k, {rows, 4, t.vector + 1, H, false, true, false, false}, rng);
+    for (size_t rows : {size_t{1}, t.rows, t.rows + 1})
+      check_lstm(k, {rows, 4, t.vector + 1, H, false, true, false, false}, rng);
 }
 
 TEST_P(LstmOp, DirectionsOutputsAndCarriedState) {
@@ -108,10 +112,10 @@ TEST_P(LstmOp, DirectionsOutputsAndCarriedState) {
   const PathTiles t = tiles_of(k);
   std::mt19937 rng(3);
   const size_t rows = t.rows + 1, H = t.vector + 1;
-  check_lstm(k, {rows, 5, 6, H, true, false, false, false}, rng);   // bidirectional, last hidden
-  check_lstm(k, {rows, 5, 6, H, true, false, true, false}, rng);    // bidirectional, final states
-  check_lstm(k, {rows, 5, 6, H, false, true, true, false}, rng);    // from first_history_index, final states
-  check_lstm(k, {rows, 1, 6, H, false, false, false, true}, rng);   // one step from a carried state (online)
+  check_lstm(k, {rows, 5, 6, H, true, false, false, false}, rng);  // bidirectional, last hidden
+  check_lstm(k, {rows, 5, 6, H, true, false, true, false}, rng);   // bidirectional, final states
+  check_lstm(k, {rows, 5, 6, H, false, true, true, false}, rng);   // from first_history_index, final states
+  check_lstm(k, {rows, 1, 6, H, false, false, false, true}, rng);  // one step from a carried state (online)
 }
 
 // The incremental bi-rnn influence reads a packed sequence from first_history_index in both

@@ -160,7 +160,7 @@ inline std::vector<const kernels::KernelTable*> kernel_paths() {
 }
 
 // Runs the TEST_Ps of `suite` once per kernel path, named by the path.
-#define TRAJRT_ON_EVERY_KERNEL_PATH(suite)                                                    \
+#define TRAJRT_ON_EVERY_KERNEL_PATH(suite)                                                       \
   INSTANTIATE_TEST_SUITE_P(Paths, suite, ::testing::ValuesIn(::trajrt::testing::kernel_paths()), \
                            [](const auto& path) { return std::string(path.param->name); })
 

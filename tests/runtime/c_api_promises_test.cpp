@@ -170,7 +170,7 @@ TEST(CApiPromises, LatentKMeansTheSameOnModelAndPredictor) {
   ASSERT_EQ(trajrt_predict(p, &scene, 137, &request), TRAJRT_OK) << trajrt_predictor_last_error(p);
   ASSERT_GT(trajrt_predictor_num_agents(p), 0u);
   std::vector<float> buffer(64);
-  EXPECT_EQ(trajrt_predictor_get_latent_pz(p, 0, buffer.data(), 2 * 5), TRAJRT_OK);    // N x K
+  EXPECT_EQ(trajrt_predictor_get_latent_pz(p, 0, buffer.data(), 2 * 5), TRAJRT_OK);     // N x K
   EXPECT_EQ(trajrt_predictor_get_pz(p, 0, buffer.data(), 5), TRAJRT_INVALID_ARGUMENT);  // K^N needed
   EXPECT_EQ(trajrt_predictor_get_pz(p, 0, buffer.data(), 25), TRAJRT_OK);
   EXPECT_EQ(trajrt_predictor_get_mode(p, 0, 24, buffer.data(), buffer.size()), TRAJRT_OK);
@@ -214,8 +214,8 @@ TEST(CApiPromises, OnlineHandleGivesWhatTheCppOnlinePredictorGives) {
       for (const trajrt::FrameAgent& f : frame) {
         ids.emplace_back(f.id);
         types.emplace_back(f.type);
-        c_frame.push_back({ids.back().c_str(), types.back().c_str(), f.state, f.state_dim, f.x, f.y, f.heading,
-                           f.is_robot ? 1 : 0});
+        c_frame.push_back(
+            {ids.back().c_str(), types.back().c_str(), f.state, f.state_dim, f.x, f.y, f.heading, f.is_robot ? 1 : 0});
       }
       ASSERT_EQ(trajrt_online_predictor_step(c, t, c_frame.data(), static_cast<uint32_t>(c_frame.size())), TRAJRT_OK)
           << trajrt_online_predictor_last_error(c);

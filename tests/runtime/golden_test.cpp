@@ -55,11 +55,11 @@ TEST_P(PedestrianGoldens, EveryFieldWithinTolerance) {
 INSTANTIATE_TEST_SUITE_P(
     Models, PedestrianGoldens,
     ::testing::Combine(::testing::Values(GoldenCaseFile{"eth_vel", "eth_test_biwi_eth.json"},
-                      GoldenCaseFile{"eth_attention_radius_3", "eth_test_biwi_eth.json"},
-                      GoldenCaseFile{"hotel_vel", "hotel_test_biwi_hotel.json"},
-                      GoldenCaseFile{"hotel_attention_radius_3", "hotel_test_biwi_hotel.json"},
-                      GoldenCaseFile{"zara1_vel", "zara1_test_crowds_zara01.json"},
-                      GoldenCaseFile{"zara1_attention_radius_3", "zara1_test_crowds_zara01.json"}),
+                                         GoldenCaseFile{"eth_attention_radius_3", "eth_test_biwi_eth.json"},
+                                         GoldenCaseFile{"hotel_vel", "hotel_test_biwi_hotel.json"},
+                                         GoldenCaseFile{"hotel_attention_radius_3", "hotel_test_biwi_hotel.json"},
+                                         GoldenCaseFile{"zara1_vel", "zara1_test_crowds_zara01.json"},
+                                         GoldenCaseFile{"zara1_attention_radius_3", "zara1_test_crowds_zara01.json"}),
                        ::testing::ValuesIn(kernel_paths())),
     [](const ::testing::TestParamInfo<std::tuple<GoldenCaseFile, const char*>>& param) {
       return std::string(std::get<0>(param.param).model) + "_" + std::get<1>(param.param);
@@ -75,7 +75,8 @@ TEST(PedestrianGoldens, DistributionModelsCompareTheirGmm) {
   auto result = golden::check_golden(*model, *golden);
   ASSERT_TRUE(result.ok()) << result.status();
   int gmm_fields = 0;
-  for (const auto& f : result->fields) gmm_fields += (f.name == "ml_gmm_mus" || f.name == "ml_gmm_cov") && f.compared > 0;
+  for (const auto& f : result->fields)
+    gmm_fields += (f.name == "ml_gmm_mus" || f.name == "ml_gmm_cov") && f.compared > 0;
   EXPECT_EQ(gmm_fields, 2);
 }
 

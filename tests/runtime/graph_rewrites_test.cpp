@@ -142,8 +142,10 @@ TEST(GraphRewrites, DescribedForInspect) {
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_NE(lines[0].find("fuse Linear [2], [3], [4], [5] on h_next into one [6,128] product"), std::string::npos)
       << lines[0];
-  EXPECT_NE(lines[1].find("hoist W_ih*[z, x] of GRUCell [1] out of the step loop (z one-hot: a row gather, x once per agent)"),
-            std::string::npos) << lines[1];
+  EXPECT_NE(lines[1].find(
+                "hoist W_ih*[z, x] of GRUCell [1] out of the step loop (z one-hot: a row gather, x once per agent)"),
+            std::string::npos)
+      << lines[1];
   const Step0Table t = plan_step0_table((*model)->graph().agents[0].decoder_initial, g);
   EXPECT_TRUE(t.applies);
   EXPECT_EQ(t.step_gru, 1u);

@@ -141,8 +141,9 @@ TEST(TwoLatents, MostLikelyIsTheModeOfThePerLatentArgmaxes) {
       ml_modes.insert(c);
       // The same decoder row gives the most likely path and its mode's path.
       EXPECT_EQ(std::memcmp(out.most_likely(a), out.mode(a, c), sizeof(float) * 2 * out.horizon()), 0);
-      EXPECT_EQ(std::memcmp(out.most_likely_controls(a), out.mode_controls(a, c),
-                            sizeof(ControlGaussian) * out.horizon()), 0);
+      EXPECT_EQ(
+          std::memcmp(out.most_likely_controls(a), out.mode_controls(a, c), sizeof(ControlGaussian) * out.horizon()),
+          0);
       for (int m = 0; m < 25; ++m) EXPECT_EQ(out.pz(a)[m], lp[m / 5] * lp[5 + m % 5]);
       // Different latent values give different paths (z reaches the decoder in both blocks).
       EXPECT_NE(std::memcmp(out.mode(a, 5 * k0 + (k1 + 1) % 5), out.mode(a, c), sizeof(float) * 2), 0);

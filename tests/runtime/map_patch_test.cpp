@@ -25,7 +25,8 @@ struct RampMap {
     for (int mx = 0; mx < kSize; ++mx)
       for (int my = 0; my < kSize; ++my) {
         bytes[static_cast<size_t>(mx * kSize + my)] = static_cast<uint8_t>(std::clamp(mx - kRampOffset, 0, 255));
-        bytes[static_cast<size_t>((kSize + mx) * kSize + my)] = static_cast<uint8_t>(std::clamp(my - kRampOffset, 0, 255));
+        bytes[static_cast<size_t>((kSize + mx) * kSize + my)] =
+            static_cast<uint8_t>(std::clamp(my - kRampOffset, 0, 255));
       }
     map.data = bytes.data();
     map.channels = 2;
@@ -70,8 +71,8 @@ TEST(MapPatch, NonSquareAndAsymmetricPatchSizesFollowTheGeneralCrop) {
                                                {10, 40, 50, 5}};  // asymmetric both ways
   for (const auto& ps : sizes)
     for (double heading : {0.0, 0.7, M_PI / 2, -2.0}) {
-      SCOPED_TRACE("patch [" + std::to_string(ps[0]) + "," + std::to_string(ps[1]) + "," + std::to_string(ps[2]) +
-                   "," + std::to_string(ps[3]) + "] heading " + std::to_string(heading));
+      SCOPED_TRACE("patch [" + std::to_string(ps[0]) + "," + std::to_string(ps[1]) + "," + std::to_string(ps[2]) + "," +
+                   std::to_string(ps[3]) + "] heading " + std::to_string(heading));
       expect_crop_follows_the_specification(ps, heading);
     }
 }

@@ -38,11 +38,21 @@ struct RandomScene {
       const size_t dim = types[type].state.size();
       double x = 0, y = 0;
       switch (rng() % 6) {
-        case 0: x = 20 * u(rng), y = 20 * u(rng); break;                    // a dense cluster
-        case 1: x = 1.01 * r * static_cast<double>(rng() % 9), y = 0; break;  // on cell borders
-        case 2: x = 1e6 + 30 * u(rng), y = -1e6 + 30 * u(rng); break;        // float32 rounding at 1e6
-        case 3: x = std::ldexp(1.0, 31 + static_cast<int>(rng() % 90)), y = x; break;  // far cells
-        case 4: x = u(rng) < 0.5 ? 1e300 : 3.4e38, y = 1; break;             // beyond float range, float max
+        case 0:
+          x = 20 * u(rng), y = 20 * u(rng);
+          break;  // a dense cluster
+        case 1:
+          x = 1.01 * r * static_cast<double>(rng() % 9), y = 0;
+          break;  // on cell borders
+        case 2:
+          x = 1e6 + 30 * u(rng), y = -1e6 + 30 * u(rng);
+          break;  // float32 rounding at 1e6
+        case 3:
+          x = std::ldexp(1.0, 31 + static_cast<int>(rng() % 90)), y = x;
+          break;  // far cells
+        case 4:
+          x = u(rng) < 0.5 ? 1e300 : 3.4e38, y = 1;
+          break;  // beyond float range, float max
         default:  // at the radius (within float32 rounding) of the previous agent
           if (i > 0) {
             const double* prev = &states[i - 1][0];
@@ -115,7 +125,8 @@ void expect_same_graph(const char* model_name, bool two_types) {
             EXPECT_EQ(i_scan[k], i_grid[k]);
             EXPECT_EQ(std::memcmp(&s_scan[k], &s_grid[k], sizeof(float)), 0);
           }
-          const size_t n = static_cast<size_t>(T) * model.graph().agents[static_cast<size_t>(agent)].edge_types[e].neighbor_state_dim;
+          const size_t n = static_cast<size_t>(T) *
+                           model.graph().agents[static_cast<size_t>(agent)].edge_types[e].neighbor_state_dim;
           blocks_scan[e].assign(n, -1.f), blocks_grid[e].assign(n, -1.f);
           // The reference combine: the scan's neighbours' histories summed in its order.
           blocks_ref[e].assign(n, 0.f);
@@ -130,10 +141,14 @@ void expect_same_graph(const char* model_name, bool two_types) {
         if (!SceneInputs::present(rs.tracks[node], t)) continue;
         std::vector<float> history(static_cast<size_t>(T) * 8), scratch(static_cast<size_t>(T) * 8);
         float m_scan = 0, m_grid = 0;
-        ASSERT_TRUE(inputs.encoder_inputs(scene, type_of.data(), node, agent, t, kAgents, history.data(),
-                                          ptr_scan.data(), &m_scan, scratch.data()).ok());
-        ASSERT_TRUE(inputs.encoder_inputs(scene, type_of.data(), node, agent, t, kAgents, history.data(),
-                                          ptr_grid.data(), &m_grid, scratch.data(), &grid).ok());
+        ASSERT_TRUE(inputs
+                        .encoder_inputs(scene, type_of.data(), node, agent, t, kAgents, history.data(), ptr_scan.data(),
+                                        &m_scan, scratch.data())
+                        .ok());
+        ASSERT_TRUE(inputs
+                        .encoder_inputs(scene, type_of.data(), node, agent, t, kAgents, history.data(), ptr_grid.data(),
+                                        &m_grid, scratch.data(), &grid)
+                        .ok());
         EXPECT_EQ(std::memcmp(&m_scan, &m_grid, sizeof(float)), 0);
         EXPECT_EQ(std::memcmp(&mask_scan, &m_grid, sizeof(float)), 0);  // the one pass gives edge_mask()'s value
         for (size_t e = 0; e < edges; ++e) {

@@ -14,7 +14,6 @@
 #include "tick_clock.h"
 #include "trajrt/predictor.h"
 
-
 namespace trajrt {
 namespace {
 

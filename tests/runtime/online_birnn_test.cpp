@@ -54,8 +54,7 @@ class BiRnnReference {
   std::vector<float> run(const std::vector<const float*>& enc) {
     if (enc.empty()) return std::vector<float>(out_, 0.f);
     Graph& gr = graphs_[enc.size() - 1];
-    for (size_t k = 0; k < enc.size(); ++k)
-      std::copy(enc[k], enc[k] + D_, gr.ex->value(static_cast<int>(k)));
+    for (size_t k = 0; k < enc.size(); ++k) std::copy(enc[k], enc[k] + D_, gr.ex->value(static_cast<int>(k)));
     gr.ex->run(1, nullptr);
     const float* o = gr.ex->value(static_cast<int>(enc.size()) + 1);
     return std::vector<float>(o, o + out_);
@@ -147,8 +146,8 @@ struct StreamCheck {
 };
 
 // One step's predicted agents: x's influence part against the reference over the Counter's order.
-void check_step(const OnlinePredictor& online, const Prediction& out, int t, BiRnnReference& ref,
-                CounterOrder& counter, StreamCheck& check) {
+void check_step(const OnlinePredictor& online, const Prediction& out, int t, BiRnnReference& ref, CounterOrder& counter,
+                StreamCheck& check) {
   for (size_t b = 0; b < out.num_agents(); ++b) {
     const size_t i = out.agent(b).scene_index;
     const std::vector<int>& order = counter.update(online, i, t, ref.stack_inputs());
@@ -274,9 +273,10 @@ TEST(OnlineBiRnn, TwoEdgeTypesRunInTheCountersOrder) {
     }
   }
   const StreamCheck& check = s.check;
-  std::printf("two edge types: %zu agent-steps (%zu with both types), max error %.3e; the model order would be "
-              "off by %.3e\n",
-              check.compared, check.rows_by_count[2], check.max_err, model_order_gap);
+  std::printf(
+      "two edge types: %zu agent-steps (%zu with both types), max error %.3e; the model order would be "
+      "off by %.3e\n",
+      check.compared, check.rows_by_count[2], check.max_err, model_order_gap);
   EXPECT_EQ(seen_expected, expected.size());
   EXPECT_GT(check.rows_by_count[2], 5u);
   EXPECT_LE(check.max_err, 1e-6);

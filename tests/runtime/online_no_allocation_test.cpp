@@ -16,7 +16,6 @@
 #include "test_scenes.h"
 #include "trajrt/online_predictor.h"
 
-
 namespace trajrt {
 namespace {
 
@@ -61,7 +60,8 @@ TEST(OnlineNoAllocation, StepAndPredictAllocateNothing) {
           allocations += testing::g_allocations.load();
           predicted += out.num_agents();
         }
-        EXPECT_EQ(allocations, 0) << name << " " << online_encoder_name(mode) << (positions_only ? " positions" : " states");
+        EXPECT_EQ(allocations, 0) << name << " " << online_encoder_name(mode)
+                                  << (positions_only ? " positions" : " states");
         EXPECT_GT(predicted, 150u);
       }
     }

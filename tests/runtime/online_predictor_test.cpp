@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <string>
 
@@ -77,7 +77,10 @@ struct MaxErr {
     err[f] = std::max(err[f], std::isnan(e) ? INFINITY : e);
     ++n[f];
   }
-  double operator[](const std::string& f) const { auto it = err.find(f); return it == err.end() ? 0 : it->second; }
+  double operator[](const std::string& f) const {
+    auto it = err.find(f);
+    return it == err.end() ? 0 : it->second;
+  }
   void print(const char* what) const {
     for (auto& [f, e] : err) std::printf("  %s %-22s max %.3e (%zu values)\n", what, f.c_str(), e, n.at(f));
   }
@@ -141,7 +144,8 @@ TEST_P(OnlineGoldens, WindowEqualsOfflineAtEveryStep) {
         ASSERT_EQ(ml.data.size(), static_cast<size_t>(PH * 2)) << "t=" << t << " " << id;
         ASSERT_EQ(modes.data.size(), static_cast<size_t>(K * PH * 2)) << "t=" << t << " " << id;
         for (int k = 0; k < K; ++k) vs_golden.add("pz" + sfx, on.pz(b)[k], r.offline_pz.data[static_cast<size_t>(k)]);
-        for (int k = 0; k < PH * 2; ++k) vs_golden.add("ml" + sfx, on.most_likely(b)[k], ml.data[static_cast<size_t>(k)]);
+        for (int k = 0; k < PH * 2; ++k)
+          vs_golden.add("ml" + sfx, on.most_likely(b)[k], ml.data[static_cast<size_t>(k)]);
         for (int z = 0; z < K; ++z)
           for (int k = 0; k < PH * 2; ++k)
             vs_golden.add("modes" + sfx, on.mode(b, z)[k], modes.data[static_cast<size_t>(z * PH * 2 + k)]);
@@ -240,19 +244,22 @@ TEST_P(OnlineWindow, WholeEthSceneEqualsOffline) {
           ++compared;
           for (int k = 0; k < on.latent_n() * on.latent_k(); ++k)
             err = std::max(err, double(std::fabs(on.latent_pz(b)[k] - off.latent_pz(a)[k])) * 10);
-          for (int k = 0; k < on.num_modes(); ++k) err = std::max(err, double(std::fabs(on.pz(b)[k] - off.pz(a)[k])) * 10);
+          for (int k = 0; k < on.num_modes(); ++k)
+            err = std::max(err, double(std::fabs(on.pz(b)[k] - off.pz(a)[k])) * 10);
           for (int k = 0; k < on.horizon() * 2; ++k)
             err = std::max(err, double(std::fabs(on.most_likely(b)[k] - off.most_likely(a)[k])));
           ml_same += on.agent(b).most_likely_z == off.agent(a).most_likely_z;
           for (int z = 0; z < on.num_modes(); ++z)
-            for (int k = 0; k < on.horizon() * 2; ++k) err = std::max(err, double(std::fabs(on.mode(b, z)[k] - off.mode(a, z)[k])));
+            for (int k = 0; k < on.horizon() * 2; ++k)
+              err = std::max(err, double(std::fabs(on.mode(b, z)[k] - off.mode(a, z)[k])));
         }
       }
     }
-    std::printf("%s, ETH %s: %zu agent-steps, max |modes|, |ml| or 10|pz| error %.3e, max state error %.3e, "
-                "%zu steps skipped\n",
-                GetParam(), positions_only ? "positions only (causal)" : "full central states", compared, err,
-                state_err, skipped_steps);
+    std::printf(
+        "%s, ETH %s: %zu agent-steps, max |modes|, |ml| or 10|pz| error %.3e, max state error %.3e, "
+        "%zu steps skipped\n",
+        GetParam(), positions_only ? "positions only (causal)" : "full central states", compared, err, state_err,
+        skipped_steps);
     EXPECT_GT(compared, 1000u);
     EXPECT_EQ(ml_same, compared);
     EXPECT_LE(err, 1e-4);
@@ -260,8 +267,9 @@ TEST_P(OnlineWindow, WholeEthSceneEqualsOffline) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, OnlineWindow, ::testing::Values("eth_vel", "ped_n2k5", "ped_pv_linear", "ped_mean", "ped_birnn",
-                                                                "ped_noedge_h8"),
+INSTANTIATE_TEST_SUITE_P(Models, OnlineWindow,
+                         ::testing::Values("eth_vel", "ped_n2k5", "ped_pv_linear", "ped_mean", "ped_birnn",
+                                           "ped_noedge_h8"),
                          [](const ::testing::TestParamInfo<const char*>& p) { return std::string(p.param); });
 
 // The incremental mode runs the mean, bi-rnn and no-edge variants on the ETH stream with
@@ -288,7 +296,8 @@ TEST(OnlineIncremental, EdgeVariants) {
       ASSERT_TRUE(online.step(t, Frame{frame.data(), frame.size()}).ok()) << name << " t=" << t;
       ASSERT_TRUE(online.predict(request, on).ok()) << name << " t=" << t;
       for (size_t b = 0; b < on.num_agents(); ++b, ++predicted)
-        for (int k = 0; k < on.horizon() * 2; ++k) ASSERT_TRUE(std::isfinite(on.most_likely(b)[k])) << name << " t=" << t;
+        for (int k = 0; k < on.horizon() * 2; ++k)
+          ASSERT_TRUE(std::isfinite(on.most_likely(b)[k])) << name << " t=" << t;
     }
     EXPECT_GT(predicted, 1000u) << name;
   }

@@ -84,12 +84,15 @@ TEST(Threads, TwoWorkersGiveBitIdenticalOutputs) {
     EXPECT_EQ(samples_of(one.out), samples_of(two.out)) << "t " << t;
     for (size_t a = 0; a < one.out.num_agents(); ++a) {
       EXPECT_EQ(std::memcmp(one.out.most_likely(a), two.out.most_likely(a), 24 * sizeof(float)), 0);
-      for (int k = 0; k < 25; ++k) EXPECT_EQ(std::memcmp(one.out.mode(a, k), two.out.mode(a, k), 24 * sizeof(float)), 0);
+      for (int k = 0; k < 25; ++k)
+        EXPECT_EQ(std::memcmp(one.out.mode(a, k), two.out.mode(a, k), 24 * sizeof(float)), 0);
       for (int s = 0; s < 12; ++s)
         EXPECT_EQ(std::memcmp(one.out.full_distribution(a, s), two.out.full_distribution(a, s),
-                              25 * sizeof(MixtureComponent)), 0);
-      EXPECT_EQ(std::memcmp(one.out.most_likely_distribution(a), two.out.most_likely_distribution(a),
-                            12 * sizeof(Gaussian2)), 0);
+                              25 * sizeof(MixtureComponent)),
+                  0);
+      EXPECT_EQ(
+          std::memcmp(one.out.most_likely_distribution(a), two.out.most_likely_distribution(a), 12 * sizeof(Gaussian2)),
+          0);
     }
   }
 }
@@ -110,7 +113,8 @@ TEST(Samples, SpreadAroundTheModes) {
     for (int s = 0; s < 200; ++s) {
       const float* p = r.out.sample(a, s);
       double best = 1e9;
-      for (int k = 0; k < 25; ++k) best = std::min<double>(best, std::hypot(p[22] - r.out.mode(a, k)[22], p[23] - r.out.mode(a, k)[23]));
+      for (int k = 0; k < 25; ++k)
+        best = std::min<double>(best, std::hypot(p[22] - r.out.mode(a, k)[22], p[23] - r.out.mode(a, k)[23]));
       mean_gap += best / 200;
     }
     EXPECT_LT(mean_gap, 0.5 * travelled + 1.0) << "agent slot " << a;

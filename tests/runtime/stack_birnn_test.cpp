@@ -42,7 +42,8 @@ void reference_step(const std::vector<const float*>& w, const double* x, double*
   }
   auto sig = [](double v) { return 1 / (1 + std::exp(-v)); };
   for (int j = 0; j < kH; ++j) {
-    const double i = sig(gates[j]), f = sig(gates[kH + j]), g = std::tanh(gates[2 * kH + j]), o = sig(gates[3 * kH + j]);
+    const double i = sig(gates[j]), f = sig(gates[kH + j]), g = std::tanh(gates[2 * kH + j]),
+                 o = sig(gates[3 * kH + j]);
     c[j] = f * c[j] + i * g;
     h[j] = o * std::tanh(c[j]);
   }
@@ -63,8 +64,10 @@ TEST(StackBiRnn, TwoStepsMatchAReferenceLstm) {
 
   GraphDef g;
   g.name = "birnn";
-  g.values = {{"enc0", {kD}, ValueRole::Intermediate, -1}, {"enc1", {kD}, ValueRole::Intermediate, -1},
-              {"seq", {2, kD}, ValueRole::Intermediate, -1}, {"influence", {4 * kH}, ValueRole::Intermediate, -1}};
+  g.values = {{"enc0", {kD}, ValueRole::Intermediate, -1},
+              {"enc1", {kD}, ValueRole::Intermediate, -1},
+              {"seq", {2, kD}, ValueRole::Intermediate, -1},
+              {"influence", {4 * kH}, ValueRole::Intermediate, -1}};
   g.inputs = {0, 1};
   g.outputs = {3};
   OpNode stack;
@@ -98,12 +101,14 @@ TEST(StackBiRnn, TwoStepsMatchAReferenceLstm) {
     ex.run(kRows, nullptr);
     for (int r = 0; r < kRows; ++r) {
       double hf[kH] = {}, cf[kH] = {}, hb[kH] = {}, cb[kH] = {};
-      const std::vector<const float*> fwd = {params[0].data.get(), params[1].data.get(), params[2].data.get(), params[3].data.get()};
-      const std::vector<const float*> bwd = {params[4].data.get(), params[5].data.get(), params[6].data.get(), params[7].data.get()};
+      const std::vector<const float*> fwd = {params[0].data.get(), params[1].data.get(), params[2].data.get(),
+                                             params[3].data.get()};
+      const std::vector<const float*> bwd = {params[4].data.get(), params[5].data.get(), params[6].data.get(),
+                                             params[7].data.get()};
       const double* row = &x[static_cast<size_t>(r * 2 * kD)];
-      reference_step(fwd, row, hf, cf);        // edge type 0, then 1
+      reference_step(fwd, row, hf, cf);  // edge type 0, then 1
       reference_step(fwd, row + kD, hf, cf);
-      reference_step(bwd, row + kD, hb, cb);   // 1, then 0
+      reference_step(bwd, row + kD, hb, cb);  // 1, then 0
       reference_step(bwd, row, hb, cb);
       const float* out = ex.value(3) + r * 4 * kH;
       for (int j = 0; j < kH; ++j) {

@@ -94,17 +94,21 @@ ArgParser::ArgParser(const char* command, void (*print_help)(std::ostream&), con
 ArgParser::~ArgParser() = default;
 
 void ArgParser::add_flag(const char* names, std::function<void()> on_flag) {
-  app_->add_flag_callback(names, [this, on_flag = std::move(on_flag)] {
-        note_option();
-        on_flag();
-      })->trigger_on_parse();
+  app_->add_flag_callback(names,
+                          [this, on_flag = std::move(on_flag)] {
+                            note_option();
+                            on_flag();
+                          })
+      ->trigger_on_parse();
 }
 
 void ArgParser::add_value(const char* names, std::function<void(const std::string&)> store) {
-  app_->add_option_function<std::string>(names, [this, store = std::move(store)](const std::string& v) {
-        note_option();
-        store(v);
-      })->trigger_on_parse();
+  app_->add_option_function<std::string>(names,
+                                         [this, store = std::move(store)](const std::string& v) {
+                                           note_option();
+                                           store(v);
+                                         })
+      ->trigger_on_parse();
 }
 
 void ArgParser::note_option() {
@@ -129,8 +133,8 @@ void ArgParser::text(const char* names, std::string& out, bool* given) {
 void ArgParser::integer(const char* names, long& out, long lo, long hi, const char* error, bool* given) {
   add_value(names, [&out, lo, hi, error, given, name = long_name(names)](const std::string& v) {
     if (!read_long(v, lo, hi, out))
-      throw BadValue{expand(error, {{"{arg}", name}, {"{value}", v}, {"{lo}", std::to_string(lo)},
-                                    {"{hi}", std::to_string(hi)}})};
+      throw BadValue{
+          expand(error, {{"{arg}", name}, {"{value}", v}, {"{lo}", std::to_string(lo)}, {"{hi}", std::to_string(hi)}})};
     if (given) *given = true;
   });
 }

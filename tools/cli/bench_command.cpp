@@ -49,8 +49,8 @@ DumpTensor dump_tensor(std::string name, const char* dtype, std::vector<size_t> 
 
 int dump_inputs(const std::string& path, const std::string& model_path, const Model& model, Predictor& predictor,
                 const PredictorOptions& options, const Scene& scene, int t) {
-  if (model.graph().agents.size() != 1 || model.hyperparameters.incl_robot_node || model.graph().agents[0].map_encoder ||
-      model.graph().agents[0].dynamics.kind != DynamicsKind::SingleIntegrator) {
+  if (model.graph().agents.size() != 1 || model.hyperparameters.incl_robot_node ||
+      model.graph().agents[0].map_encoder || model.graph().agents[0].dynamics.kind != DynamicsKind::SingleIntegrator) {
     std::cerr << "trajrt bench: --dump-inputs supports models of one single-integrator agent type without "
                  "robot or map (the pedestrian models)\n";
     return kExitUsage;
@@ -80,7 +80,8 @@ int dump_inputs(const std::string& path, const std::string& model_path, const Mo
   }
   const size_t E = h.edge_encoding ? am.edge_types.size() : 0;
   size_t max_nbr_dim = 1;
-  for (const EdgeTypeDef& e : am.edge_types) max_nbr_dim = std::max(max_nbr_dim, static_cast<size_t>(e.neighbor_state_dim));
+  for (const EdgeTypeDef& e : am.edge_types)
+    max_nbr_dim = std::max(max_nbr_dim, static_cast<size_t>(e.neighbor_state_dim));
   std::vector<float> history(N * T * D), mask(N, 0.f), position(N * 2), scratch(T * max_nbr_dim);
   std::vector<int64_t> fhi(N);
   std::vector<std::vector<float>> neighbors(E);
@@ -145,8 +146,8 @@ int dump_inputs(const std::string& path, const std::string& model_path, const Mo
   size_t offset = 0;
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (const DumpTensor& d : tensors) {
-    list.push_back({{"name", d.name}, {"dtype", d.dtype}, {"shape", d.shape}, {"offset", offset},
-                    {"bytes", d.bytes.size()}});
+    list.push_back(
+        {{"name", d.name}, {"dtype", d.dtype}, {"shape", d.shape}, {"offset", offset}, {"bytes", d.bytes.size()}});
     offset += d.bytes.size();
   }
   header["tensors"] = list;
@@ -296,8 +297,8 @@ int run(int argc, char** argv) {
   // not counted as the predict path's page faults.
   std::vector<double> us(static_cast<size_t>(iterations), 0.0);
   std::vector<double> cpu_us(us.size(), 0.0);  // process CPU time: what a loaded machine does not inflate by waiting
-  long faults_before = 0;  // page faults of the timed calls (the arena is touched at warm-up)
-  double covered_sum = 0;  // over the timed calls: each call's mean covered_mass over its agents
+  long faults_before = 0;                      // page faults of the timed calls (the arena is touched at warm-up)
+  double covered_sum = 0;                      // over the timed calls: each call's mean covered_mass over its agents
   for (long i = 0; i < warmup + iterations; ++i) {
     if (i == warmup) faults_before = minor_faults();
     request.seed = static_cast<uint64_t>(i);
@@ -321,10 +322,11 @@ int run(int argc, char** argv) {
   const double median = us[us.size() / 2];
   const double p99 = us[std::min(us.size() - 1, static_cast<size_t>(0.99 * static_cast<double>(us.size())))];
   const size_t n = std::max<size_t>(out.num_agents(), 1);
-  std::printf("%zu agents, output %s, %ld threads, kernels %s: median %.1f us (%.1f us/agent), p99 %.1f us "
-              "(p99/median %.2f), %zu calls, %ld page faults\n",
-              out.num_agents(), output.c_str(), threads, (*predictor)->kernel_path(), median,
-              median / static_cast<double>(n), p99, p99 / median, us.size(), page_faults);
+  std::printf(
+      "%zu agents, output %s, %ld threads, kernels %s: median %.1f us (%.1f us/agent), p99 %.1f us "
+      "(p99/median %.2f), %zu calls, %ld page faults\n",
+      out.num_agents(), output.c_str(), threads, (*predictor)->kernel_path(), median, median / static_cast<double>(n),
+      p99, p99 / median, us.size(), page_faults);
   if (json) {
     nlohmann::ordered_json j{{"median_us", median},
                              {"p99_us", p99},

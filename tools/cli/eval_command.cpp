@@ -4,8 +4,8 @@
 // against the --json output: keep it stable.
 #include <unistd.h>
 
-#include <atomic>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -111,9 +111,12 @@ int run(int argc, char** argv) {
     std::stringstream ss(metrics_arg);
     std::string m;
     while (std::getline(ss, m, ',')) {
-      if (m == "ml") options.ml = true;
-      else if (m == "bo20") options.bo20 = true;
-      else if (m == "kde") options.kde = true;
+      if (m == "ml")
+        options.ml = true;
+      else if (m == "bo20")
+        options.bo20 = true;
+      else if (m == "kde")
+        options.kde = true;
       else {
         std::cerr << "trajrt eval: unknown metric '" << m << "' (ml, bo20, kde)\n";
         return kExitUsage;
@@ -235,9 +238,12 @@ int run(int argc, char** argv) {
           sum_sq += v * v;
         }
         const double k = static_cast<double>(results.size());
-        if (key == "n") j[key] = total_n;
-        else if (key.size() > 3 && key.compare(key.size() - 3, 3, "_se") == 0) j[key] = std::sqrt(sum_sq) / k;
-        else j[key] = sum / k;
+        if (key == "n")
+          j[key] = total_n;
+        else if (key.size() > 3 && key.compare(key.size() - 3, 3, "_se") == 0)
+          j[key] = std::sqrt(sum_sq) / k;
+        else
+          j[key] = sum / k;
       }
       j["datasets"] = per;
     }

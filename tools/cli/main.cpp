@@ -14,12 +14,7 @@ namespace trajrt::cli {
 namespace {
 
 const Command* const kCommands[] = {
-    &kInspectCommand,
-    &kCheckGoldenCommand,
-    &kPredictCommand,
-    &kEvalCommand,
-    &kPlotCommand,
-    &kBenchCommand,
+    &kInspectCommand, &kCheckGoldenCommand, &kPredictCommand, &kEvalCommand, &kPlotCommand, &kBenchCommand,
 };
 
 void print_usage(std::ostream& os) {

@@ -6,8 +6,8 @@
 namespace trajrt::cli {
 
 Status stream_and_predict(const std::shared_ptr<const Model>& model, const Scene& scene, int t, OnlineEncoder mode,
-                          bool positions_only, const PredictRequest& request,
-                          std::unique_ptr<OnlinePredictor>& online, Prediction& out) {
+                          bool positions_only, const PredictRequest& request, std::unique_ptr<OnlinePredictor>& online,
+                          Prediction& out) {
   OnlineOptions options;
   options.encoder = mode;
   options.max_agents = std::max<size_t>(scene.num_agents, 1);
@@ -46,7 +46,8 @@ Status stream_and_predict(const std::shared_ptr<const Model>& model, const Scene
       }
       frame.push_back(f);
     }
-    TRAJRT_RETURN_IF_ERROR(online->step(step, Frame{frame.data(), frame.size()}).with_context("step " + std::to_string(step)));
+    TRAJRT_RETURN_IF_ERROR(
+        online->step(step, Frame{frame.data(), frame.size()}).with_context("step " + std::to_string(step)));
   }
   return online->predict(request, out);
 }

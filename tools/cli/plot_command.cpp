@@ -108,11 +108,16 @@ class Svg {
 std::string xml_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
-    if (c == '&') out += "&amp;";
-    else if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
+    if (c == '&')
+      out += "&amp;";
+    else if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '"')
+      out += "&quot;";
+    else
+      out += c;
   }
   return out;
 }
@@ -137,8 +142,8 @@ bool pixel_to_svg(const SceneMap& map, const Svg& svg, double m[6]) {
     return Point{svg.X(wx), svg.Y(wy)};
   };
   const Point o = to_svg(0, 0), ex = to_svg(1, 0), ey = to_svg(0, 1);
-  const double out[6] = {ex.first - o.first, ex.second - o.second, ey.first - o.first, ey.second - o.second, o.first,
-                         o.second};
+  const double out[6] = {
+      ex.first - o.first, ex.second - o.second, ey.first - o.first, ey.second - o.second, o.first, o.second};
   std::copy(out, out + 6, m);
   return true;
 }
@@ -178,7 +183,10 @@ std::string layer_path(const SceneMap& map, int c, const PixelBox& box, int step
     if (x < box.x1) {
       const uint8_t* row = layer + static_cast<size_t>(x) * map.size_y;
       for (int y = box.y0; y < box.y1;) {
-        if (row[y] < 128) { y += step; continue; }
+        if (row[y] < 128) {
+          y += step;
+          continue;
+        }
         const int y0 = y;
         while (y < box.y1 && row[y] >= 128) y += step;
         next.push_back({y0, std::min(y, box.y1), x});
@@ -298,16 +306,20 @@ void draw_context_agent(Svg& svg, const AgentDrawing& d) {
   const char* color = d.is_robot ? kRobotColor : "#b0b0b0";
   svg.polyline(d.history, color, 2.0, 0.8);
   svg.polyline(d.future, color, 2.0, 0.8, "6,4");
-  if (d.has_heading) draw_vehicle(svg, d, color, d.is_robot ? "#3c096c" : "#808080");
-  else svg.circle(d.history.back().first, d.history.back().second, 3.5, color);
+  if (d.has_heading)
+    draw_vehicle(svg, d, color, d.is_robot ? "#3c096c" : "#808080");
+  else
+    svg.circle(d.history.back().first, d.history.back().second, 3.5, color);
 }
 
 void draw_predicted_agent(Svg& svg, const AgentDrawing& d) {
   svg.polyline(d.history, "#777777", 2.5, 1.0);
   svg.polyline(d.future, "#2a9d3a", 2.0, 1.0, "6,4");
   svg.polyline(d.ml, "#d62828", 2.5, 1.0);
-  if (d.has_heading) draw_vehicle(svg, d, d.is_robot ? kRobotColor : "#264653", d.is_robot ? "#3c096c" : "#10242c");
-  else svg.circle(d.history.back().first, d.history.back().second, 3.5, "#222222");
+  if (d.has_heading)
+    draw_vehicle(svg, d, d.is_robot ? kRobotColor : "#264653", d.is_robot ? "#3c096c" : "#10242c");
+  else
+    svg.circle(d.history.back().first, d.history.back().second, 3.5, "#222222");
 }
 
 // The scale bar and the legend line under the plot (the same as before maps for raw ETH/UCY scenes).
@@ -315,7 +327,8 @@ void draw_scale_and_legend(Svg& svg, long t, size_t num_predicted) {
   const Bounds& b = svg.bounds();
   const double target = (b.x1 - b.x0) / 5;  // the round length closest to a fifth of the width
   double bar = 1;
-  for (double c : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0}) if (c <= target) bar = c;
+  for (double c : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0})
+    if (c <= target) bar = c;
   const double y = svg.height() + svg.margin() + 15, x = svg.margin();
   std::ostringstream sb;
   sb << "<line x1=\"" << x << "\" y1=\"" << y << "\" x2=\"" << x + bar * svg.scale() << "\" y2=\"" << y
@@ -329,7 +342,6 @@ void draw_scale_and_legend(Svg& svg, long t, size_t num_predicted) {
                 t, num_predicted);
   svg.text(x + bar * svg.scale() + 70, y + 4, label, 11);
 }
-
 
 // Legend lines under the scale bar's, for scenes with a map, vehicles or agents the model does
 // not predict: the map layers (by the scene's map.layers names, else by number), then the markers.
@@ -405,7 +417,8 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt plot: " << model.status() << "\n";
     return kExitUsage;
   }
-  auto scene = data::read_scene_file(args.data_path, derivative, (*model)->environment.dt, data::pedestrian_state(**model));
+  auto scene =
+      data::read_scene_file(args.data_path, derivative, (*model)->environment.dt, data::pedestrian_state(**model));
   if (!scene.ok()) {
     std::cerr << "trajrt plot: " << scene.status() << "\n";
     return kExitUsage;
@@ -449,7 +462,8 @@ int run(int argc, char** argv) {
     if (track.is_robot || !m.graph().find_agent(track.type))
       context.push_back(track_drawing(m, track, static_cast<int>(t), hist, PH, b));
   }
-  const bool any_vehicle = std::any_of(predicted.begin(), predicted.end(), [](const AgentDrawing& d) { return d.has_heading; });
+  const bool any_vehicle =
+      std::any_of(predicted.begin(), predicted.end(), [](const AgentDrawing& d) { return d.has_heading; });
   const bool scene_legend = view.map || any_vehicle || !context.empty();
   b.x0 -= 1, b.y0 -= 1, b.x1 += 1, b.y1 += 1;
   Svg svg(b, 900);

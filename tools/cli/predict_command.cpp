@@ -14,9 +14,9 @@
 #include "arg_parser.h"
 #include "commands.h"
 #include "eth_ucy_reader.h"
+#include "online_predict.h"
 #include "scene_file.h"
 #include "scene_model_check.h"
-#include "online_predict.h"
 #include "trajrt/predictor.h"
 
 namespace trajrt::cli {
@@ -43,7 +43,8 @@ void print_help(std::ostream& os) {
         "  --data FILE        FILE.json scene, FILE.pkl environment, or raw ETH/UCY tracker file\n"
         "  --scene I          .pkl only: the environment's scene to predict (default 0)\n"
         "  --t T              scene timestep to predict from\n"
-        "  --derivative D     raw ETH/UCY files only (JSON and .pkl carry their states): central (np.gradient, what the released\n"
+        "  --derivative D     raw ETH/UCY files only (JSON and .pkl carry their states): central (np.gradient, what "
+        "the released\n"
         "                     weights expect; default) or causal (backward differences, the\n"
         "                     only one possible online)\n"
         "  --online MODE      stream the steps up to T through the online predictor: window\n"
@@ -133,8 +134,8 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt predict: --scene picks a scene of a .pkl environment\n";
     return kExitUsage;
   }
-  auto scene = data::read_scene_file(data_path, derivative, (*model)->environment.dt,
-                                     data::pedestrian_state(**model), static_cast<size_t>(scene_index));
+  auto scene = data::read_scene_file(data_path, derivative, (*model)->environment.dt, data::pedestrian_state(**model),
+                                     static_cast<size_t>(scene_index));
   if (!scene.ok()) {
     std::cerr << "trajrt predict: " << scene.status() << "\n";
     return kExitUsage;
@@ -164,10 +165,11 @@ int run(int argc, char** argv) {
   const bool pruning = prune_mass > 0 || prune_topk > 0 || deadline_us > 0;
   Scene view = scene->scene();
   std::unique_ptr<OnlinePredictor> online;  // --online: its scene view names the predicted agents
-  Status s = online_arg.empty() ? (*predictor)->predict(view, static_cast<int>(t), request, out)
-                                : cli::stream_and_predict(*model, view, static_cast<int>(t), online_mode,
-                                                          kind == data::SceneFileKind::raw && derivative == data::Derivative::causal,
-                                                          request, online, out);
+  Status s = online_arg.empty()
+                 ? (*predictor)->predict(view, static_cast<int>(t), request, out)
+                 : cli::stream_and_predict(*model, view, static_cast<int>(t), online_mode,
+                                           kind == data::SceneFileKind::raw && derivative == data::Derivative::causal,
+                                           request, online, out);
   if (s.ok() && online) view = online->scene_view();
   if (!s.ok()) {
     std::cerr << "trajrt predict: " << s << "\n";
@@ -186,18 +188,20 @@ int run(int argc, char** argv) {
     const AgentModel& am = (*model)->graph().agents[static_cast<size_t>(out.agent(a).agent_type)];
     // A Linear model's decoder output is the prediction itself: its paths are velocities.
     const bool velocities = am.dynamics.kind == DynamicsKind::Linear;
-    nlohmann::json agent = {{"id", std::string(track.id)}, {"type", std::string(track.type)},
-                            {"ml", path(out.most_likely(a))}, {"modes", nlohmann::json::array()},
+    nlohmann::json agent = {{"id", std::string(track.id)},
+                            {"type", std::string(track.type)},
+                            {"ml", path(out.most_likely(a))},
+                            {"modes", nlohmann::json::array()},
                             {"paths", velocities ? "velocity" : "position"}};
     // p(z|x) per latent [N][K]; each mode's "p" is its joint probability prod_n pz[n][k_n].
     nlohmann::json latent_pz = nlohmann::json::array();
     for (int n = 0; n < out.latent_n(); ++n)
-      latent_pz.push_back(std::vector<float>(out.latent_pz(a) + n * out.latent_k(),
-                                             out.latent_pz(a) + (n + 1) * out.latent_k()));
+      latent_pz.push_back(
+          std::vector<float>(out.latent_pz(a) + n * out.latent_k(), out.latent_pz(a) + (n + 1) * out.latent_k()));
     agent["latent_pz"] = latent_pz;
     for (int k = 0; k < K; ++k)
-      agent["modes"].push_back({{"p", out.pz(a)[k]},
-                                {"traj", out.mode_kept(a, k) ? path(out.mode(a, k)) : nlohmann::json(nullptr)}});
+      agent["modes"].push_back(
+          {{"p", out.pz(a)[k]}, {"traj", out.mode_kept(a, k) ? path(out.mode(a, k)) : nlohmann::json(nullptr)}});
     if (pruning) {
       agent["kept_modes"] = out.num_kept_modes(a);
       agent["dropped_mass"] = out.dropped_mass(a);

@@ -9,9 +9,12 @@
 namespace trajrt::data {
 
 bool parse_derivative(const std::string& name, Derivative& out) {
-  if (name == "central") out = Derivative::central;
-  else if (name == "causal") out = Derivative::causal;
-  else return false;
+  if (name == "central")
+    out = Derivative::central;
+  else if (name == "causal")
+    out = Derivative::causal;
+  else
+    return false;
   return true;
 }
 
@@ -33,8 +36,8 @@ void derivative_of(const double* x, size_t n, double dt, Derivative d, double* o
 }
 
 const std::vector<StateDim>& released_pedestrian_state() {
-  static const std::vector<StateDim> layout = {{"position", "x"},     {"position", "y"},    {"velocity", "x"},
-                                               {"velocity", "y"},     {"acceleration", "x"}, {"acceleration", "y"}};
+  static const std::vector<StateDim> layout = {{"position", "x"}, {"position", "y"},     {"velocity", "x"},
+                                               {"velocity", "y"}, {"acceleration", "x"}, {"acceleration", "y"}};
   return layout;
 }
 
@@ -52,7 +55,10 @@ Status state_columns(const std::vector<StateDim>& state, std::vector<int>& colum
   columns.clear();
   for (const StateDim& d : state) {
     const int axis = d.axis == "x" ? 0 : d.axis == "y" ? 1 : -1;
-    const int base = d.quantity == "position" ? kPx : d.quantity == "velocity" ? kVx : d.quantity == "acceleration" ? kAx : -1;
+    const int base = d.quantity == "position"       ? kPx
+                     : d.quantity == "velocity"     ? kVx
+                     : d.quantity == "acceleration" ? kAx
+                                                    : -1;
     if (axis < 0 || base < 0)
       return Status::InvalidArgument("the model's pedestrian state names " + d.quantity + "/" + d.axis +
                                      ", which positions alone cannot give");
@@ -92,7 +98,12 @@ Result<OwnedScene> read_eth_ucy(const std::string& path, Derivative derivative, 
   TRAJRT_RETURN_IF_ERROR(state_columns(state, columns));  // refuse a layout before reading the file
   std::ifstream in(path);
   if (!in) return Status::IoError("cannot open " + path);
-  struct Row { long frame; long track; double x, y; size_t order; };
+  struct Row {
+    long frame;
+    long track;
+    double x, y;
+    size_t order;
+  };
   std::vector<Row> rows;
   std::string line;
   size_t line_no = 0;
@@ -122,7 +133,12 @@ Result<OwnedScene> read_eth_ucy(const std::string& path, Derivative derivative, 
 
   std::map<long, std::vector<const Row*>> by_track;
   for (const Row& r : rows) by_track[r.track].push_back(&r);
-  struct Track { long id; long first; size_t order; std::vector<const Row*> rows; };
+  struct Track {
+    long id;
+    long first;
+    size_t order;
+    std::vector<const Row*> rows;
+  };
   std::vector<Track> tracks;
   for (auto& [id, list] : by_track) {
     std::stable_sort(list.begin(), list.end(), [](const Row* a, const Row* b) { return a->frame < b->frame; });

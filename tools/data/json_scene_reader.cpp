@@ -81,7 +81,8 @@ class Reader {
     TRAJRT_RETURN_IF_ERROR(integer(*f, where + ".first_timestep", 0, 100000000, first));
     a.first_timestep = static_cast<int>(first);
     if (auto it = j.find("is_robot"); it != j.end()) {
-      if (!it->is_boolean()) return error(where + ".is_robot", std::string("expected a boolean, got ") + type_name(*it));
+      if (!it->is_boolean())
+        return error(where + ".is_robot", std::string("expected a boolean, got ") + type_name(*it));
       a.is_robot = it->get<bool>();
     }
     TRAJRT_RETURN_IF_ERROR(field(j, where, "states", f));
@@ -100,8 +101,8 @@ class Reader {
         a.state_dim = static_cast<int>(row.size());
         a.states.reserve(f->size() * row.size());
       } else if (row.size() != static_cast<size_t>(a.state_dim)) {
-        return error(rw, std::to_string(row.size()) + " numbers, row 0 has " + std::to_string(a.state_dim) +
-                             " (ragged states)");
+        return error(
+            rw, std::to_string(row.size()) + " numbers, row 0 has " + std::to_string(a.state_dim) + " (ragged states)");
       }
       for (size_t d = 0; d < row.size(); ++d) {
         double v = 0;
@@ -126,7 +127,8 @@ class Reader {
   Status map(const json& j, const std::string& base_dir, OwnedScene& scene) const {
     const std::string where = "map";
     if (!j.is_object()) return error(where, std::string("expected an object, got ") + type_name(j));
-    TRAJRT_RETURN_IF_ERROR(only_fields(j, where, {"homography", "channels", "size_x", "size_y", "data_file", "layers"}));
+    TRAJRT_RETURN_IF_ERROR(
+        only_fields(j, where, {"homography", "channels", "size_x", "size_y", "data_file", "layers"}));
     const json* f = nullptr;
     TRAJRT_RETURN_IF_ERROR(field(j, where, "homography", f));
     if (!f->is_array() || f->size() != 3) return error("map.homography", "expected a 3x3 array of numbers");
@@ -134,8 +136,8 @@ class Reader {
       const json& row = (*f)[r];
       if (!row.is_array() || row.size() != 3) return error("map.homography", "expected a 3x3 array of numbers");
       for (size_t c = 0; c < 3; ++c)
-        TRAJRT_RETURN_IF_ERROR(finite_number(row[c], "map.homography[" + std::to_string(r) + "][" +
-                                                         std::to_string(c) + "]",
+        TRAJRT_RETURN_IF_ERROR(finite_number(row[c],
+                                             "map.homography[" + std::to_string(r) + "][" + std::to_string(c) + "]",
                                              scene.map.homography[r][c]));
     }
     int64_t channels = 0, sx = 0, sy = 0;
@@ -147,8 +149,8 @@ class Reader {
     TRAJRT_RETURN_IF_ERROR(integer(*f, "map.size_y", 1, kMaxMapSide, sy));
     const uint64_t bytes = static_cast<uint64_t>(channels) * static_cast<uint64_t>(sx) * static_cast<uint64_t>(sy);
     if (bytes > kMaxJsonSceneBytes)
-      return error(where, std::to_string(bytes) + " bytes of map, more than the limit of " +
-                              std::to_string(kMaxJsonSceneBytes));
+      return error(
+          where, std::to_string(bytes) + " bytes of map, more than the limit of " + std::to_string(kMaxJsonSceneBytes));
     std::string file;
     TRAJRT_RETURN_IF_ERROR(field(j, where, "data_file", f));
     TRAJRT_RETURN_IF_ERROR(string(*f, "map.data_file", file));
@@ -158,8 +160,8 @@ class Reader {
     const std::streamoff size = in.tellg();
     if (size < 0) return Status::IoError(source_ + ": map.data_file: cannot read '" + path + "'");
     if (static_cast<uint64_t>(size) != bytes)
-      return error("map.data_file", "'" + path + "' has " + std::to_string(size) + " bytes, channels * size_x * size_y = " +
-                                        std::to_string(bytes));
+      return error("map.data_file", "'" + path + "' has " + std::to_string(size) +
+                                        " bytes, channels * size_x * size_y = " + std::to_string(bytes));
     scene.map_data.resize(bytes);
     in.seekg(0);
     in.read(reinterpret_cast<char*>(scene.map_data.data()), static_cast<std::streamsize>(bytes));

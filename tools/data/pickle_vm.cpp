@@ -66,7 +66,8 @@ uint64_t read_le(const uint8_t* p, size_t n) {
 
 // One little-endian element of an integer dtype.
 int64_t decode_integer(const uint8_t* p, DType d) {
-  return d == DType::i8 ? static_cast<int64_t>(read_le(p, 8)) : static_cast<int16_t>(static_cast<uint16_t>(read_le(p, 2)));
+  return d == DType::i8 ? static_cast<int64_t>(read_le(p, 8))
+                        : static_cast<int16_t>(static_cast<uint16_t>(read_le(p, 2)));
 }
 
 // One little-endian element of `d` as a double.
@@ -87,8 +88,8 @@ std::string global_name(Global g) {
 }
 
 const char* kind_name(Kind k) {
-  static const char* const names[] = {"None",   "bool",   "int",    "float",  "str",   "bytes", "tuple",
-                                      "list",   "dict",   "global", "object", "dtype", "ndarray"};
+  static const char* const names[] = {"None", "bool", "int",    "float",  "str",   "bytes",  "tuple",
+                                      "list", "dict", "global", "object", "dtype", "ndarray"};
   return names[static_cast<int>(k)];
 }
 
@@ -245,8 +246,7 @@ Status Machine::resolve_global(const std::string& module, const std::string& nam
       return Status::Ok();
     }
   }
-  return error("pickle names global '" + module + "." + name +
-               "', which a Trajectron++ environment does not contain");
+  return error("pickle names global '" + module + "." + name + "', which a Trajectron++ environment does not contain");
 }
 
 Status Machine::new_object() {
@@ -318,8 +318,7 @@ Status Machine::set_array_state(Value& array, const Value& state) {
   if (array.array_built) return error("numpy array state set twice");
   if (state.kind != Kind::tuple || state.items.size() != 5)
     return error("numpy array state is not (version, shape, dtype, is_fortran, data)");
-  const Value &shape = *state.items[1], &dtype = *state.items[2], &fortran = *state.items[3],
-              &raw = *state.items[4];
+  const Value &shape = *state.items[1], &dtype = *state.items[2], &fortran = *state.items[3], &raw = *state.items[4];
   if (shape.kind != Kind::tuple || shape.items.size() > 8) return error("numpy array shape is not a tuple of <= 8");
   if (dtype.kind != Kind::dtype || !dtype.dtype_built) return error("numpy array without a supported dtype");
   if (fortran.kind != Kind::boolean) return error("numpy array order flag is not a bool");
@@ -403,8 +402,8 @@ Status Machine::build() {
 Status Machine::append_items(std::vector<Value*> items) {
   Value* target = nullptr;
   TRAJRT_RETURN_IF_ERROR(top(target));
-  const bool list_like = target->kind == Kind::list ||
-                         (target->kind == Kind::object && target->global == Global::node_type_enum);
+  const bool list_like =
+      target->kind == Kind::list || (target->kind == Kind::object && target->global == Global::node_type_enum);
   if (!list_like) return error(std::string("APPEND to a ") + kind_name(target->kind));
   target->items.insert(target->items.end(), items.begin(), items.end());
   return Status::Ok();
@@ -422,9 +421,12 @@ Status Machine::set_items(std::vector<Value*> items) {
 Status Machine::memo_put(uint64_t index) {
   Value* v = nullptr;
   TRAJRT_RETURN_IF_ERROR(top(v));
-  if (index < memo_.size()) memo_[static_cast<size_t>(index)] = v;
-  else if (index == memo_.size()) memo_.push_back(v);
-  else return error("memo index " + std::to_string(index) + " skips entries");
+  if (index < memo_.size())
+    memo_[static_cast<size_t>(index)] = v;
+  else if (index == memo_.size())
+    memo_.push_back(v);
+  else
+    return error("memo index " + std::to_string(index) + " skips entries");
   return Status::Ok();
 }
 
@@ -474,21 +476,31 @@ Status Machine::step(uint8_t op, bool& stop) {
       std::memcpy(&v->floating, &bits, sizeof bits);
       return Status::Ok();
     }
-    case 0x8c: return take_text(1, Kind::string);  // SHORT_BINUNICODE
-    case 'X': return take_text(4, Kind::string);   // BINUNICODE
-    case 'C': return take_text(1, Kind::bytes);    // SHORT_BINBYTES
-    case 'B': return take_text(4, Kind::bytes);    // BINBYTES
-    case ')': return push_tuple(0);
-    case 0x85: return push_tuple(1);
-    case 0x86: return push_tuple(2);
-    case 0x87: return push_tuple(3);
+    case 0x8c:
+      return take_text(1, Kind::string);  // SHORT_BINUNICODE
+    case 'X':
+      return take_text(4, Kind::string);  // BINUNICODE
+    case 'C':
+      return take_text(1, Kind::bytes);  // SHORT_BINBYTES
+    case 'B':
+      return take_text(4, Kind::bytes);  // BINBYTES
+    case ')':
+      return push_tuple(0);
+    case 0x85:
+      return push_tuple(1);
+    case 0x86:
+      return push_tuple(2);
+    case 0x87:
+      return push_tuple(3);
     case 't':  // TUPLE
       TRAJRT_RETURN_IF_ERROR(pop_mark(items));
       TRAJRT_RETURN_IF_ERROR(push_new(Kind::tuple, v));
       v->items = std::move(items);
       return Status::Ok();
-    case ']': return push_new(Kind::list, v);
-    case '}': return push_new(Kind::dict, v);
+    case ']':
+      return push_new(Kind::list, v);
+    case '}':
+      return push_new(Kind::dict, v);
     case 'a':  // APPEND
       items.resize(1);
       TRAJRT_RETURN_IF_ERROR(pop(items[0]));
@@ -504,9 +516,10 @@ Status Machine::step(uint8_t op, bool& stop) {
     case 'u':  // SETITEMS
       TRAJRT_RETURN_IF_ERROR(pop_mark(items));
       return set_items(std::move(items));
-    case 0x94: return memo_put(memo_.size());  // MEMOIZE
-    case 'q':                                  // BINPUT
-    case 'r':                                  // LONG_BINPUT
+    case 0x94:
+      return memo_put(memo_.size());  // MEMOIZE
+    case 'q':                         // BINPUT
+    case 'r':                         // LONG_BINPUT
       TRAJRT_RETURN_IF_ERROR(take_uint(op == 'q' ? 1 : 4, n));
       return memo_put(n);
     case 'h':  // BINGET
@@ -526,9 +539,12 @@ Status Machine::step(uint8_t op, bool& stop) {
       TRAJRT_RETURN_IF_ERROR(take_line(name));
       return resolve_global(module, name);
     }
-    case 0x81: return new_object();  // NEWOBJ
-    case 'R': return reduce();
-    case 'b': return build();
+    case 0x81:
+      return new_object();  // NEWOBJ
+    case 'R':
+      return reduce();
+    case 'b':
+      return build();
     default: {
       char hex[8];
       std::snprintf(hex, sizeof hex, "0x%02x", op);

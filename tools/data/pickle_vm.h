@@ -30,18 +30,18 @@ constexpr size_t kMaxPickleBytes = size_t{1} << 30;  // 1 GiB
 // The globals the reader knows (Trajectron++'s environment classes and the
 // numpy/dill/collections helpers their pickles name).
 enum class Global {
-  environment,             // environment.environment.Environment
-  scene,                   // environment.scene.Scene
-  node,                    // environment.node.Node
-  node_type,               // environment.node_type.NodeType
-  node_type_enum,          // environment.node_type.NodeTypeEnum (a list subclass)
-  double_header_array,     // environment.data_structures.DoubleHeaderNumpyArray
-  ordered_dict,            // collections.OrderedDict
-  create_array,            // dill._dill._create_array
-  numpy_reconstruct,       // numpy.core.multiarray._reconstruct
-  numpy_ndarray,           // numpy.ndarray
-  numpy_dtype,             // numpy.dtype
-  numpy_scalar,            // numpy.core.multiarray.scalar
+  environment,          // environment.environment.Environment
+  scene,                // environment.scene.Scene
+  node,                 // environment.node.Node
+  node_type,            // environment.node_type.NodeType
+  node_type_enum,       // environment.node_type.NodeTypeEnum (a list subclass)
+  double_header_array,  // environment.data_structures.DoubleHeaderNumpyArray
+  ordered_dict,         // collections.OrderedDict
+  create_array,         // dill._dill._create_array
+  numpy_reconstruct,    // numpy.core.multiarray._reconstruct
+  numpy_ndarray,        // numpy.ndarray
+  numpy_dtype,          // numpy.dtype
+  numpy_scalar,         // numpy.core.multiarray.scalar
 };
 std::string global_name(Global g);  // "module.name"
 

@@ -48,8 +48,10 @@ std::vector<std::string> scene_model_mismatches(const Model& model, const OwnedS
     if (!scene_has_type(scene, def.name)) continue;
     const std::string diff = statistics_differences(def, scene.statistics);
     if (!diff.empty())
-      warnings.push_back("agent type " + def.name + " is predicted with the standardization of the model's "
-                         "training data set, which differs from this data set's: " + diff);
+      warnings.push_back("agent type " + def.name +
+                         " is predicted with the standardization of the model's "
+                         "training data set, which differs from this data set's: " +
+                         diff);
   }
   return warnings;
 }

@@ -19,16 +19,19 @@ constexpr size_t kMaxHeaderColumns = 64;
 constexpr size_t kMaxStatistics = 1024;
 
 // trajrt's pedestrian state, in its order, as (quantity, axis) header columns.
-constexpr const char* kStateColumns[6][2] = {{"position", "x"},     {"position", "y"},     {"velocity", "x"},
-                                             {"velocity", "y"},     {"acceleration", "x"}, {"acceleration", "y"}};
+constexpr const char* kStateColumns[6][2] = {{"position", "x"}, {"position", "y"},     {"velocity", "x"},
+                                             {"velocity", "y"}, {"acceleration", "x"}, {"acceleration", "y"}};
 
 bool is_object_of(const Value* v, Global g) { return v && v->kind == Kind::object && v->global == g; }
 
 bool as_number(const Value* v, double& out) {
   if (!v) return false;
-  if (v->kind == Kind::floating) out = v->floating;
-  else if (v->kind == Kind::integer) out = static_cast<double>(v->integer);
-  else return false;
+  if (v->kind == Kind::floating)
+    out = v->floating;
+  else if (v->kind == Kind::integer)
+    out = static_cast<double>(v->integer);
+  else
+    return false;
   return true;
 }
 
@@ -65,8 +68,8 @@ Status EnvironmentReader::claim(const Value* v, const std::string& where, const 
 
 Result<std::vector<OwnedScene>> EnvironmentReader::read(const Value& root) {
   if (!is_object_of(&root, Global::environment))
-    return error("top level", std::string("is a ") + pickle::kind_name(root.kind) +
-                                  ", not an environment.environment.Environment");
+    return error("top level",
+                 std::string("is a ") + pickle::kind_name(root.kind) + ", not an environment.environment.Environment");
   const Value* scenes = root.get("scenes");
   if (!scenes || scenes->kind != Kind::list) return error("Environment", "'scenes' is missing or not a list");
   std::vector<StateStatistics> statistics;
@@ -85,7 +88,8 @@ Result<std::vector<OwnedScene>> EnvironmentReader::read(const Value& root) {
 // str (process_data.py's dict). Absent or None: no statistics.
 Status EnvironmentReader::read_statistics(const Value* standardization, std::vector<StateStatistics>& out) const {
   if (!standardization || standardization->kind == Kind::none) return Status::Ok();
-  const Status bad = error("Environment", "'standardization' is not a dict {type: {quantity: {axis: {'mean', 'std'}}}}");
+  const Status bad =
+      error("Environment", "'standardization' is not a dict {type: {quantity: {axis: {'mean', 'std'}}}}");
   auto is_dict = [](const Value* v) { return v && v->kind == Kind::dict; };
   auto is_str = [](const Value* v) { return v && v->kind == Kind::string; };
   if (!is_dict(standardization)) return bad;
@@ -155,8 +159,9 @@ Status EnvironmentReader::read_node(const Value& node, const std::string& where,
   auto type = type_name(node.get("type"), at);
   if (!type.ok()) return type.status();
   if (*type != "PEDESTRIAN")
-    return error(at, "is a " + *type + "; this reader takes PEDESTRIAN nodes only (their states are "
-                     "(position|velocity|acceleration, x|y))");
+    return error(at, "is a " + *type +
+                         "; this reader takes PEDESTRIAN nodes only (their states are "
+                         "(position|velocity|acceleration, x|y))");
   out.type = *type;
   const Value* first = node.get("first_timestep");
   if (!first || first->kind != Kind::integer || first->integer < 0 || first->integer > kMaxTimestep)

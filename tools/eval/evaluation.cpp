@@ -21,8 +21,12 @@ double MetricStats::standard_error() const {
 }
 
 void EvalResult::merge(const EvalResult& o) {
-  for (auto [a, b] : {std::pair{&ml_ade, &o.ml_ade}, {&ml_fde, &o.ml_fde}, {&mlz_ade, &o.mlz_ade},
-                      {&mlz_fde, &o.mlz_fde}, {&bo20_ade, &o.bo20_ade}, {&bo20_fde, &o.bo20_fde},
+  for (auto [a, b] : {std::pair{&ml_ade, &o.ml_ade},
+                      {&ml_fde, &o.ml_fde},
+                      {&mlz_ade, &o.mlz_ade},
+                      {&mlz_fde, &o.mlz_fde},
+                      {&bo20_ade, &o.bo20_ade},
+                      {&bo20_fde, &o.bo20_fde},
                       {&kde_nll, &o.kde_nll}})
     a->merge(*b);
   n += o.n;
@@ -36,7 +40,8 @@ namespace {
 void path_errors(const float* path, const double* gt, int ph, double& ade, double& fde) {
   double sum = 0, last = 0;
   for (int k = 0; k < ph; ++k) {
-    last = std::hypot(static_cast<double>(path[2 * k]) - gt[2 * k], static_cast<double>(path[2 * k + 1]) - gt[2 * k + 1]);
+    last =
+        std::hypot(static_cast<double>(path[2 * k]) - gt[2 * k], static_cast<double>(path[2 * k + 1]) - gt[2 * k + 1]);
     sum += last;
   }
   ade = sum / ph;
@@ -58,7 +63,8 @@ Status evaluate_timestep(Predictor& predictor, Prediction& out, const data::Owne
   // The metrics compare positions; a Linear model's paths are velocities (dynamics.h).
   for (const AgentModel& am : predictor.model().graph().agents)
     if (am.dynamics.kind == DynamicsKind::Linear)
-      return Status::Unsupported(am.node_type + " has Linear dynamics: its paths are velocities, and the "
+      return Status::Unsupported(am.node_type +
+                                 " has Linear dynamics: its paths are velocities, and the "
                                  "evaluation's ADE/FDE/NLL are position metrics");
   // For N > 1 latents, the mixtures weight the K^N joint modes by prod_n p(z_n|x)
   // (Prediction::pz): the original's full_dist cannot run with N > 1.
@@ -116,8 +122,10 @@ Status evaluate_timestep(Predictor& predictor, Prediction& out, const data::Owne
         for (int z = 0; z < K; ++z) {
           if (!out.mode_kept(a, z)) continue;
           const ControlGaussian& g = out.mode_controls(a, z)[k];
-          mixture.push_back({std::log(static_cast<double>(out.pz(a)[z])), {g.mu[0], g.mu[1]},
-                             {g.log_sigma[0], g.log_sigma[1]}, g.corr});
+          mixture.push_back({std::log(static_cast<double>(out.pz(a)[z])),
+                             {g.mu[0], g.mu[1]},
+                             {g.log_sigma[0], g.log_sigma[1]},
+                             g.corr});
         }
         double mode[2];
         if (!gmm_grid_mode(mixture.data(), mixture.size(), mode, &scratch)) {
@@ -222,11 +230,12 @@ std::vector<std::string> dataset_mismatches(const Model& model, const std::vecto
   return warnings;
 }
 
-Status evaluate_dataset(const std::shared_ptr<const Model>& model, const Dataset& dataset,
-                        data::Derivative derivative, const EvalOptions& options, EvalResult& result,
-                        const Progress& progress, const std::atomic<bool>* stop) {
+Status evaluate_dataset(const std::shared_ptr<const Model>& model, const Dataset& dataset, data::Derivative derivative,
+                        const EvalOptions& options, EvalResult& result, const Progress& progress,
+                        const std::atomic<bool>* stop) {
   std::vector<data::OwnedScene> scenes;
-  TRAJRT_RETURN_IF_ERROR(read_scenes(dataset, derivative, model->environment.dt, data::pedestrian_state(*model), scenes));
+  TRAJRT_RETURN_IF_ERROR(
+      read_scenes(dataset, derivative, model->environment.dt, data::pedestrian_state(*model), scenes));
   size_t total_steps = 0, max_agents = 1;
   for (const data::OwnedScene& scene : scenes) {
     total_steps += static_cast<size_t>(scene.timesteps);
@@ -243,8 +252,8 @@ Status evaluate_dataset(const std::shared_ptr<const Model>& model, const Dataset
   result.warnings = dataset_mismatches(*model, scenes);
   size_t offset = 0;
   for (size_t si = 0; si < scenes.size(); ++si) {
-    if (Status s = evaluate_scene(**predictor, out, scenes[si], si, options, result, progress, stop, offset,
-                                  total_steps);
+    if (Status s =
+            evaluate_scene(**predictor, out, scenes[si], si, options, result, progress, stop, offset, total_steps);
         !s.ok())
       return s;
     offset += static_cast<size_t>(scenes[si].timesteps);

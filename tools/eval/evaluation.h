@@ -73,7 +73,7 @@ struct NodeMetrics {
   size_t scene_index = 0;  // the agent's index in the scene
   double ml_ade = NAN, ml_fde = NAN, mlz_ade = NAN, mlz_fde = NAN;
   double bo20_ade = NAN, bo20_fde = NAN, kde_nll = NAN;
-  int kept_modes = -1;     // latent modes kept (ML pass)
+  int kept_modes = -1;  // latent modes kept (ML pass)
 };
 
 // Evaluates every eligible node at timestep t of one scene into `nodes` (cleared first; in
@@ -103,10 +103,10 @@ std::vector<std::string> dataset_mismatches(const Model& model, const std::vecto
 // Evaluates one ETH/UCY data set (datasets.h): its scenes read by read_scenes (raw files
 // with `derivative` at the model's dt, or a pickle's scenes as stored), all evaluated by
 // one predictor sized for the largest one; `result` gets the data set's name and every
-// scene's node-timesteps, and `result.warnings` its dataset_mismatches. Progress counts timesteps over all its scenes. An unreadable
-// file is an error naming it.
-Status evaluate_dataset(const std::shared_ptr<const Model>& model, const Dataset& dataset,
-                        data::Derivative derivative, const EvalOptions& options, EvalResult& result,
-                        const Progress& progress, const std::atomic<bool>* stop);
+// scene's node-timesteps, and `result.warnings` its dataset_mismatches. Progress counts timesteps over all its scenes.
+// An unreadable file is an error naming it.
+Status evaluate_dataset(const std::shared_ptr<const Model>& model, const Dataset& dataset, data::Derivative derivative,
+                        const EvalOptions& options, EvalResult& result, const Progress& progress,
+                        const std::atomic<bool>* stop);
 
 }  // namespace trajrt::eval

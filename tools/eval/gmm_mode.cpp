@@ -49,7 +49,8 @@ Prepared prepare(const MixtureComponent2& c, double log_total) {
   p.sigma = Eigen::Vector2d(std::exp(c.log_sigma[0]), std::exp(c.log_sigma[1]));  // libm's exp, as before
   p.rho = c.corr;
   p.one_minus_rho2 = std::clamp(1.0 - c.corr * c.corr, 1e-5, 1.0);
-  p.log_norm = -(2.0 * std::log(2.0 * M_PI) + std::log(p.one_minus_rho2) + 2.0 * (c.log_sigma[0] + c.log_sigma[1])) / 2.0;
+  p.log_norm =
+      -(2.0 * std::log(2.0 * M_PI) + std::log(p.one_minus_rho2) + 2.0 * (c.log_sigma[0] + c.log_sigma[1])) / 2.0;
   // In Euclidean units the form is at least (1 - |rho|) / c / max(sigma)^2 times the squared
   // distance: a closed-form bound, safe under rounding where a computed eigenvalue is not.
   const double smax = p.sigma.maxCoeff();

@@ -35,8 +35,10 @@ class FieldTable {
   void compare(const std::string& field, double ours, double ref, const std::string& where, double scale = 1.0) {
     FieldResult& f = add(field, 0);
     double err;
-    if (std::isnan(ref) || std::isnan(ours)) err = (std::isnan(ref) && std::isnan(ours)) ? 0.0 : INFINITY;
-    else err = std::fabs(ours - ref) / scale;
+    if (std::isnan(ref) || std::isnan(ours))
+      err = (std::isnan(ref) && std::isnan(ours)) ? 0.0 : INFINITY;
+    else
+      err = std::fabs(ours - ref) / scale;
     ++f.compared;
     if (err > f.max_error || f.worst_case.empty()) {
       if (err > f.max_error) f.max_error = err;

@@ -17,12 +17,26 @@ namespace {
 // The fields of a golden check in report order, with their tolerances. Unicycle agents'
 // trajectories are judged by the *_f64 fields (see the header).
 FieldTable make_fields() {
-  return FieldTable({{"x_st", 1e-6}, {"states_st", 1e-6}, {"edge_scaling", 1e-6}, {"neighbor_ids", 0.0},
-                     {"x_enc", 1e-5}, {"pz", 1e-5}, {"ml", 1e-4}, {"modes", 1e-4}, {"ml_gmm_mus", 1e-4},
-                     {"ml_gmm_cov", 1e-4}, {"ml_f64", kUnicycleTolerance}, {"modes_f64", kUnicycleTolerance},
-                     {"ml_gmm_mus_f64", kUnicycleTolerance}, {"ml_gmm_cov_f64", kUnicycleTolerance},
-                     {"map_encoding", 1e-5}, {"robot_future_st", 1e-6}, {"map_patch", 1e-4},
-                     {"ml_control_mus", 1e-4}, {"ml_control_log_sigmas", 1e-4}, {"ml_control_corrs", 1e-4}});
+  return FieldTable({{"x_st", 1e-6},
+                     {"states_st", 1e-6},
+                     {"edge_scaling", 1e-6},
+                     {"neighbor_ids", 0.0},
+                     {"x_enc", 1e-5},
+                     {"pz", 1e-5},
+                     {"ml", 1e-4},
+                     {"modes", 1e-4},
+                     {"ml_gmm_mus", 1e-4},
+                     {"ml_gmm_cov", 1e-4},
+                     {"ml_f64", kUnicycleTolerance},
+                     {"modes_f64", kUnicycleTolerance},
+                     {"ml_gmm_mus_f64", kUnicycleTolerance},
+                     {"ml_gmm_cov_f64", kUnicycleTolerance},
+                     {"map_encoding", 1e-5},
+                     {"robot_future_st", 1e-6},
+                     {"map_patch", 1e-4},
+                     {"ml_control_mus", 1e-4},
+                     {"ml_control_log_sigmas", 1e-4},
+                     {"ml_control_corrs", 1e-4}});
 }
 
 std::string where(const GoldenCase& c) { return "t=" + std::to_string(c.t) + " node " + c.node_id; }
@@ -36,7 +50,8 @@ struct TrajectoryRefs {
 // Unicycle agents are held to the float64 twins; a file without them for such an agent is bad input.
 Result<TrajectoryRefs> trajectory_refs(const GoldenFile& golden, const GoldenCase& c, const AgentModel& am,
                                        const std::string& at) {
-  if (am.dynamics.kind != DynamicsKind::Unicycle) return TrajectoryRefs{&c.ml, &c.modes, &c.ml_gmm_mus, &c.ml_gmm_cov, ""};
+  if (am.dynamics.kind != DynamicsKind::Unicycle)
+    return TrajectoryRefs{&c.ml, &c.modes, &c.ml_gmm_mus, &c.ml_gmm_cov, ""};
   const bool needs_modes = !c.modes.empty(), needs_gmm = !c.ml_gmm_mus.empty();
   if (c.ml_f64.empty() || (needs_modes && c.modes_f64.empty()) || (needs_gmm && c.ml_gmm_f64_mus.empty()))
     return Status::InvalidArgument(golden.path + ": " + at +
@@ -76,8 +91,7 @@ std::string CheckResult::to_text() const {
   char line[256];
   for (const FieldResult& f : fields) {
     std::snprintf(line, sizeof line, "  %-14s max error %-12.3e tolerance %-9.1e %-4s (%zu values; worst %s)\n",
-                  f.name.c_str(), f.max_error, f.tolerance, f.ok() ? "ok" : "FAIL", f.compared,
-                  f.worst_case.c_str());
+                  f.name.c_str(), f.max_error, f.tolerance, f.ok() ? "ok" : "FAIL", f.compared, f.worst_case.c_str());
     os << line;
   }
   os << (ok() ? "all fields within tolerance\n" : "SOME FIELDS EXCEED THEIR TOLERANCE\n");
@@ -93,7 +107,9 @@ std::string CheckResult::to_json() const {
   j["ok"] = ok();
   for (const FieldResult& f : fields)
     j["fields"][f.name] = {{"max_error", std::isfinite(f.max_error) ? f.max_error : 1e300},
-                           {"tolerance", f.tolerance}, {"ok", f.ok()}, {"compared", f.compared},
+                           {"tolerance", f.tolerance},
+                           {"ok", f.ok()},
+                           {"compared", f.compared},
                            {"worst", f.worst_case}};
   return j.dump();
 }
@@ -116,7 +132,9 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
   std::vector<int> type_of(tracks.size());
   std::vector<size_t> id_order(tracks.size());
   int robot = -1;
-  TRAJRT_RETURN_IF_ERROR(inputs.resolve(scene, options, SceneInputs::kWholeScene, type_of.data(), id_order.data(), robot).with_context(golden.path));
+  TRAJRT_RETURN_IF_ERROR(
+      inputs.resolve(scene, options, SceneInputs::kWholeScene, type_of.data(), id_order.data(), robot)
+          .with_context(golden.path));
 
   std::map<std::string, size_t> index_of;
   for (size_t i = 0; i < tracks.size(); ++i) index_of[golden.nodes[i].id] = i;
@@ -132,7 +150,8 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
 
   for (const GoldenCase& c : golden.cases) {
     auto it = index_of.find(c.node_id);
-    if (it == index_of.end()) return Status::InvalidArgument(golden.path + ": case node " + c.node_id + " is not in the scene");
+    if (it == index_of.end())
+      return Status::InvalidArgument(golden.path + ": case node " + c.node_id + " is not in the scene");
     const size_t node = it->second;
     const AgentTrack& a = tracks[node];
     int agent = -1;
@@ -180,7 +199,8 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
       } else {  // nuScenes files: scaling of every connected agent, ids in edge_scaling_ids
         for (size_t k = 0; k < c.edge_scaling_ids.size() && k < nb->second.edge_scaling.data.size(); ++k) {
           auto other = index_of.find(c.edge_scaling_ids[k]);
-          const double s = other == index_of.end() ? NAN : inputs.edge_scaling(scene, type_of.data(), node, other->second, c.t);
+          const double s =
+              other == index_of.end() ? NAN : inputs.edge_scaling(scene, type_of.data(), node, other->second, c.t);
           fields.compare("edge_scaling", s, nb->second.edge_scaling.data[k], at);
         }
       }
@@ -196,8 +216,8 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
     }
     // The cropped map patch (before *2-1) against the original's.
     if (c.map_patch_index >= 0 && golden.has_map && am.map_encoder && golden.map_patches.shape.size() == 4) {
-      const size_t per = static_cast<size_t>(golden.map_patches.shape[1] * golden.map_patches.shape[2] *
-                                             golden.map_patches.shape[3]);
+      const size_t per =
+          static_cast<size_t>(golden.map_patches.shape[1] * golden.map_patches.shape[2] * golden.map_patches.shape[3]);
       buf.assign(per, 0.f);
       inputs.map_input(golden.map, a, agent, c.t, buf.data());
       const size_t off = static_cast<size_t>(c.map_patch_index) * per;
@@ -228,7 +248,8 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
       return Status::InvalidArgument(golden.path + ": " + at + " modes has " + std::to_string(c.modes.data.size()) +
                                      " values; the model has K^N = " + std::to_string(K) + " modes of " +
                                      std::to_string(PH) + " steps");
-    for (size_t k = 0; k < c.x_enc.data.size(); ++k) fields.compare("x_enc", pred.condition(slot)[k], c.x_enc.data[k], at);
+    for (size_t k = 0; k < c.x_enc.data.size(); ++k)
+      fields.compare("x_enc", pred.condition(slot)[k], c.x_enc.data[k], at);
     // p(z|x) per latent, [N][K] (the golden's pz is [K] for N = 1).
     for (size_t k = 0; k < c.pz.data.size(); ++k) fields.compare("pz", pred.latent_pz(slot)[k], c.pz.data[k], at);
     TRAJRT_RETURN_IF_ERROR(compare_trajectories(golden, c, am, pred, slot, at, fields));
@@ -243,7 +264,8 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
       fields.compare("ml_control_corrs", u[k].corr, c.ml_control_corrs.data[k], at);
     // The map CNN output is the condition's tail.
     if (!c.map_encoding.empty() && am.map_encoder) {
-      const size_t X = static_cast<size_t>(am.encoder.values[static_cast<size_t>(am.encoder.find_output(ValueRole::Condition))].shape[0]);
+      const size_t X = static_cast<size_t>(
+          am.encoder.values[static_cast<size_t>(am.encoder.find_output(ValueRole::Condition))].shape[0]);
       const size_t n = c.map_encoding.data.size();
       for (size_t k = 0; k < n && n <= X; ++k)
         fields.compare("map_encoding", pred.condition(slot)[X - n + k], c.map_encoding.data[k], at);

@@ -3,8 +3,8 @@
 #include "json_array.h"
 
 #include <cmath>
-#include <fstream>
 #include <cstring>
+#include <fstream>
 #include <functional>
 #include <iterator>
 #include <limits>
@@ -14,7 +14,6 @@ namespace trajrt::golden {
 namespace {
 
 using nlohmann::json;
-
 
 }  // namespace
 
@@ -68,7 +67,8 @@ Status read_golden_scene(const json& j, const std::string& path, GoldenScene& ou
     node.is_robot = n.value("is_robot", false);
     Array states;
     TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("states", json::array()), states, "node " + node.id + " states"));
-    if (states.shape.size() != 2) return Status::InvalidArgument(path + ": node " + node.id + " states are not [steps][dim]");
+    if (states.shape.size() != 2)
+      return Status::InvalidArgument(path + ": node " + node.id + " states are not [steps][dim]");
     node.state_dim = states.shape[1];
     node.states = std::move(states.data);
     out.nodes.push_back(std::move(node));
@@ -112,7 +112,8 @@ Result<GoldenFile> GoldenFile::load_unchecked(const std::string& path) {
   GoldenFile g;
   g.path = path;
   g.format = j.value("format", "");
-  if (g.format != "tpp-golden-1") return Status::InvalidArgument(path + ": format '" + g.format + "' is not tpp-golden-1");
+  if (g.format != "tpp-golden-1")
+    return Status::InvalidArgument(path + ": format '" + g.format + "' is not tpp-golden-1");
   g.model = j.value("model", "");
   g.derivative = j.value("derivative", "");
   TRAJRT_RETURN_IF_ERROR(read_golden_scene(j, path, g));
@@ -124,7 +125,8 @@ Result<GoldenFile> GoldenFile::load_unchecked(const std::string& path) {
     TRAJRT_RETURN_IF_ERROR(flatten_json_array(j["map_patches"].value("shape", json()), shape, "map_patches.shape"));
     size_t n = 1;
     for (double d : shape.data) n *= static_cast<size_t>(d), g.map_patches.shape.push_back(static_cast<int>(d));
-    if (bytes.size() != n * sizeof(float)) return Status::InvalidArgument(path + ": map patches file size does not match its shape");
+    if (bytes.size() != n * sizeof(float))
+      return Status::InvalidArgument(path + ": map patches file size does not match its shape");
     std::vector<float> f(n);
     std::memcpy(f.data(), bytes.data(), bytes.size());
     g.map_patches.data.assign(f.begin(), f.end());
@@ -140,8 +142,10 @@ Result<GoldenFile> GoldenFile::load_unchecked(const std::string& path) {
     TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("pz", json()), gc.pz, what + " pz"));
     TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("ml", json()), gc.ml, what + " ml"));
     TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("modes", json()), gc.modes, what + " modes"));
-    TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("robot_future_st", json()), gc.robot_future_st, what + " robot_future_st"));
-    TRAJRT_RETURN_IF_ERROR(flatten_json_array(c.value("map_encoding", json()), gc.map_encoding, what + " map_encoding"));
+    TRAJRT_RETURN_IF_ERROR(
+        flatten_json_array(c.value("robot_future_st", json()), gc.robot_future_st, what + " robot_future_st"));
+    TRAJRT_RETURN_IF_ERROR(
+        flatten_json_array(c.value("map_encoding", json()), gc.map_encoding, what + " map_encoding"));
     if (c.contains("map_patch_index") && c["map_patch_index"].is_number_integer())
       gc.map_patch_index = c["map_patch_index"].get<int>();
     TRAJRT_RETURN_IF_ERROR(read_gmm(c, "ml_gmm", gc.ml_gmm_mus, gc.ml_gmm_cov, what));
@@ -150,8 +154,10 @@ Result<GoldenFile> GoldenFile::load_unchecked(const std::string& path) {
     TRAJRT_RETURN_IF_ERROR(read_gmm(c, "ml_gmm_f64", gc.ml_gmm_f64_mus, gc.ml_gmm_f64_cov, what));
     if (c.contains("ml_control_gmm") && c["ml_control_gmm"].is_object()) {
       const json& cg = c["ml_control_gmm"];
-      TRAJRT_RETURN_IF_ERROR(flatten_json_array(cg.value("mus", json()), gc.ml_control_mus, what + " ml_control_gmm.mus"));
-      TRAJRT_RETURN_IF_ERROR(flatten_json_array(cg.value("log_sigmas", json()), gc.ml_control_log_sigmas, what + " log_sigmas"));
+      TRAJRT_RETURN_IF_ERROR(
+          flatten_json_array(cg.value("mus", json()), gc.ml_control_mus, what + " ml_control_gmm.mus"));
+      TRAJRT_RETURN_IF_ERROR(
+          flatten_json_array(cg.value("log_sigmas", json()), gc.ml_control_log_sigmas, what + " log_sigmas"));
       TRAJRT_RETURN_IF_ERROR(flatten_json_array(cg.value("corrs", json()), gc.ml_control_corrs, what + " corrs"));
     }
     if (c.contains("edge_scaling_ids"))
@@ -160,8 +166,10 @@ Result<GoldenFile> GoldenFile::load_unchecked(const std::string& path) {
       for (auto it = c["neighbors"].begin(); it != c["neighbors"].end(); ++it) {
         GoldenNeighbors nb;
         for (const json& id : it.value().value("ids", json::array())) nb.ids.push_back(id.get<std::string>());
-        TRAJRT_RETURN_IF_ERROR(flatten_json_array(it.value().value("states_st", json()), nb.states_st, what + " states_st"));
-        TRAJRT_RETURN_IF_ERROR(flatten_json_array(it.value().value("edge_scaling", json()), nb.edge_scaling, what + " edge_scaling"));
+        TRAJRT_RETURN_IF_ERROR(
+            flatten_json_array(it.value().value("states_st", json()), nb.states_st, what + " states_st"));
+        TRAJRT_RETURN_IF_ERROR(
+            flatten_json_array(it.value().value("edge_scaling", json()), nb.edge_scaling, what + " edge_scaling"));
         gc.neighbors[it.key()] = std::move(nb);
       }
     }

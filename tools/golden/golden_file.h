@@ -35,14 +35,14 @@ struct GoldenCase {
   int t = 0;
   std::string node_id;
   int first_history_index = 0;
-  Array x_st;                                      // [T][D]
+  Array x_st;                                        // [T][D]
   std::map<std::string, GoldenNeighbors> neighbors;  // by edge type name
-  std::vector<std::string> edge_scaling_ids;       // nuScenes files
-  Array x_enc, pz, ml, modes;                      // [X], [K], [PH][2], [K][PH][2]
-  Array robot_future_st;                           // [PH + 1][D_robot] (robot model)
-  Array map_encoding;                              // [32] (map models, VEHICLE)
-  int map_patch_index = -1;                        // into GoldenFile::map_patches
-  Array ml_gmm_mus, ml_gmm_cov;                    // [PH][2], [PH][2][2]
+  std::vector<std::string> edge_scaling_ids;         // nuScenes files
+  Array x_enc, pz, ml, modes;                        // [X], [K], [PH][2], [K][PH][2]
+  Array robot_future_st;                             // [PH + 1][D_robot] (robot model)
+  Array map_encoding;                                // [32] (map models, VEHICLE)
+  int map_patch_index = -1;                          // into GoldenFile::map_patches
+  Array ml_gmm_mus, ml_gmm_cov;                      // [PH][2], [PH][2][2]
   // Unicycle cases: the same trajectories with the original's unicycle integration in
   // float64 ("Float64 unicycle twins" of GOLDEN_FORMAT_NUS.md); empty for other cases.
   Array ml_f64, modes_f64, ml_gmm_f64_mus, ml_gmm_f64_cov;

@@ -16,9 +16,12 @@ Status flatten_json_array(const nlohmann::json& j, Array& out, const std::string
   }
   std::function<Status(const nlohmann::json&, size_t)> walk = [&](const nlohmann::json& node, size_t depth) -> Status {
     if (depth == out.shape.size()) {
-      if (node.is_null()) out.data.push_back(std::numeric_limits<double>::quiet_NaN());
-      else if (node.is_number()) out.data.push_back(node.get<double>());
-      else return Status::InvalidArgument(what + ": expected a number or null");
+      if (node.is_null())
+        out.data.push_back(std::numeric_limits<double>::quiet_NaN());
+      else if (node.is_number())
+        out.data.push_back(node.get<double>());
+      else
+        return Status::InvalidArgument(what + ": expected a number or null");
       return Status::Ok();
     }
     if (!node.is_array() || static_cast<int>(node.size()) != out.shape[depth])

@@ -1,8 +1,8 @@
 // Golden files store tensors as nested JSON arrays of numbers, null meaning NaN.
 #pragma once
 
-#include <string>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "golden_file.h"
 #include "trajrt/status.h"

@@ -20,7 +20,6 @@ namespace {
 
 using nlohmann::json;
 
-
 Result<OnlineGoldenFile> load_unchecked(const std::string& path) {
   std::ifstream in(path);
   if (!in) return Status::IoError("cannot open golden file " + path);
@@ -63,10 +62,13 @@ Result<OnlineGoldenFile> load_unchecked(const std::string& path) {
       TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("modes", json()), r.modes, what + " modes"));
       TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("pz", json()), r.pz, what + " pz"));
       TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("offline_ml", json()), r.offline_ml, what + " offline_ml"));
-      TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("offline_modes", json()), r.offline_modes, what + " offline_modes"));
+      TRAJRT_RETURN_IF_ERROR(
+          flatten_json_array(n.value("offline_modes", json()), r.offline_modes, what + " offline_modes"));
       TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value("offline_pz", json()), r.offline_pz, what + " offline_pz"));
-      for (auto [key, out] : {std::pair<const char*, Array*>{"ml_f64", &r.ml_f64}, {"modes_f64", &r.modes_f64},
-                               {"offline_ml_f64", &r.offline_ml_f64}, {"offline_modes_f64", &r.offline_modes_f64}})
+      for (auto [key, out] : {std::pair<const char*, Array*>{"ml_f64", &r.ml_f64},
+                              {"modes_f64", &r.modes_f64},
+                              {"offline_ml_f64", &r.offline_ml_f64},
+                              {"offline_modes_f64", &r.offline_modes_f64}})
         TRAJRT_RETURN_IF_ERROR(flatten_json_array(n.value(key, json()), *out, what + " " + key));
       TRAJRT_RETURN_IF_ERROR(edges(n.value("online_edges", json()), r.online_edges, what + " online_edges"));
       if (n.contains("online_edge_lstm_steps") && n["online_edge_lstm_steps"].is_object())
@@ -80,9 +82,7 @@ Result<OnlineGoldenFile> load_unchecked(const std::string& path) {
   return g;
 }
 
-
 }  // namespace
-
 
 std::vector<FrameAgent> OnlineGoldenFile::frame(int t) const {
   std::vector<FrameAgent> out;
@@ -142,9 +142,16 @@ Result<CheckResult> check_online_golden(const std::shared_ptr<const Model>& mode
   NeighborGrid grid;  // the neighbour sets are checked as the online encoder finds them
   grid.reserve(options.max_agents, inputs.grid_steps());
 
-  FieldTable fields({{"pz", 1e-5}, {"ml", 1e-4}, {"modes", 1e-4}, {"ml_f64", kUnicycleTolerance},
-                     {"modes_f64", kUnicycleTolerance}, {"predicted_nodes", 0}, {"lstm_steps", 0},
-                     {"edge_lstm_steps", 0}, {"neighbor_ids", 0}, {"edge_scaling", 1e-6}});
+  FieldTable fields({{"pz", 1e-5},
+                     {"ml", 1e-4},
+                     {"modes", 1e-4},
+                     {"ml_f64", kUnicycleTolerance},
+                     {"modes_f64", kUnicycleTolerance},
+                     {"predicted_nodes", 0},
+                     {"lstm_steps", 0},
+                     {"edge_lstm_steps", 0},
+                     {"neighbor_ids", 0},
+                     {"edge_scaling", 1e-6}});
   size_t records = 0;
   std::vector<size_t> idx(options.max_agents);
   std::vector<float> scaling(options.max_agents);

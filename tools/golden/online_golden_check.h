@@ -31,7 +31,7 @@ namespace trajrt::golden {
 struct OnlineRecord {
   std::string id, type;
   int history_len = 0, lstm_steps = 0;
-  Array ml, modes, pz;                       // [PH][2], [K][PH][2], [K]
+  Array ml, modes, pz;                          // [PH][2], [K][PH][2], [K]
   Array offline_ml, offline_modes, offline_pz;  // empty when null
   // Unicycle records: the float64 twins of ml, modes, offline_ml, offline_modes.
   Array ml_f64, modes_f64, offline_ml_f64, offline_modes_f64;

@@ -29,8 +29,8 @@
 
 namespace trajrt {
 
-class ModelFile;   // internal: the checked bytes of the file
-struct ModelGraph; // internal: agent graphs, ops, tensors (trajrt/model_graph.h)
+class ModelFile;    // internal: the checked bytes of the file
+struct ModelGraph;  // internal: agent graphs, ops, tensors (trajrt/model_graph.h)
 
 struct StateDim {
   std::string quantity;  // "position"
@@ -44,14 +44,18 @@ struct NodeTypeDef {
   std::vector<float> std_dev;
 };
 
-struct AttentionRadiusDef { std::string src; std::string dst; float radius = 0; };
+struct AttentionRadiusDef {
+  std::string src;
+  std::string dst;
+  float radius = 0;
+};
 
 struct EnvironmentDef {
   std::string name;
   float dt = 0;
-  std::vector<NodeTypeDef> node_types;     // environment order
+  std::vector<NodeTypeDef> node_types;  // environment order
   std::vector<AttentionRadiusDef> attention_radii;
-  std::string robot_type;                  // empty when the model has no robot
+  std::string robot_type;  // empty when the model has no robot
 };
 
 // How an agent's neighbours of one edge type are combined (the schema's values).

@@ -69,7 +69,7 @@ inline std::ostream& operator<<(std::ostream& os, const Status& s) { return os <
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design
+  Result(T value) : value_(std::move(value)) {}         // NOLINT: implicit by design
   Result(Status status) : status_(std::move(status)) {  // NOLINT: implicit by design
     assert(!status_.ok() && "Result constructed from an ok Status without a value");
     if (status_.ok()) status_ = Status::Internal("Result built from ok Status without a value");
@@ -78,9 +78,18 @@ class [[nodiscard]] Result {
   bool ok() const { return value_.has_value(); }
   const Status& status() const { return status_; }
 
-  T& value() & { assert(ok()); return *value_; }
-  const T& value() const& { assert(ok()); return *value_; }
-  T&& value() && { assert(ok()); return std::move(*value_); }
+  T& value() & {
+    assert(ok());
+    return *value_;
+  }
+  const T& value() const& {
+    assert(ok());
+    return *value_;
+  }
+  T&& value() && {
+    assert(ok());
+    return std::move(*value_);
+  }
 
   T* operator->() { return &value(); }
   const T* operator->() const { return &value(); }
@@ -95,8 +104,8 @@ class [[nodiscard]] Result {
 }  // namespace trajrt
 
 // Propagates a non-ok Status from the enclosing function.
-#define TRAJRT_RETURN_IF_ERROR(expr)               \
-  do {                                             \
-    ::trajrt::Status trajrt_status_ = (expr);      \
+#define TRAJRT_RETURN_IF_ERROR(expr)                 \
+  do {                                               \
+    ::trajrt::Status trajrt_status_ = (expr);        \
     if (!trajrt_status_.ok()) return trajrt_status_; \
   } while (0)

@@ -15,8 +15,7 @@
 // sizeof keeps the condition compiled (names checked) without evaluating it.
 #define TRAJRT_DCHECK(cond) static_cast<void>(sizeof(static_cast<bool>(cond)))
 #else
-#define TRAJRT_DCHECK(cond) \
-  ((cond) ? static_cast<void>(0) : ::trajrt::detail::dcheck_failed(#cond, __FILE__, __LINE__))
+#define TRAJRT_DCHECK(cond) ((cond) ? static_cast<void>(0) : ::trajrt::detail::dcheck_failed(#cond, __FILE__, __LINE__))
 #endif
 
 namespace trajrt::detail {

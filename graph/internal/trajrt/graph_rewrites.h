@@ -33,16 +33,16 @@ constexpr size_t kMaxFusedLinearOutputs = 64;
 struct LinearFusion {
   std::vector<size_t> ops;  // execution order; runs at ops[0], the others are skipped
   int input = -1;
-  size_t in = 0, out = 0;   // out: the stacked rows
+  size_t in = 0, out = 0;  // out: the stacked rows
 };
 
 struct GruInputHoist {
-  size_t op = 0;             // the GRUCell
-  size_t concat = 0;         // the Concat feeding it (skipped: nothing else reads it)
-  std::vector<int> segments;       // the Concat's inputs, in order
-  std::vector<bool> invariant;     // per segment
-  std::vector<bool> onehot;        // per segment: the latent z (one-hot in this model family)
-  bool fused_cell = false;   // the single varying segment is folded into the cell kernel
+  size_t op = 0;                // the GRUCell
+  size_t concat = 0;            // the Concat feeding it (skipped: nothing else reads it)
+  std::vector<int> segments;    // the Concat's inputs, in order
+  std::vector<bool> invariant;  // per segment
+  std::vector<bool> onehot;     // per segment: the latent z (one-hot in this model family)
+  bool fused_cell = false;      // the single varying segment is folded into the cell kernel
 };
 
 struct GraphRewrites {
@@ -59,10 +59,10 @@ GraphRewrites plan_rewrites(const GraphDef& g, const std::vector<int>& loop_inva
 
 struct Step0Table {
   bool applies = false;
-  size_t initial_linear = 0;   // the Linear of decoder_initial producing h0
-  std::vector<int> segments;   // its Concat's inputs in order (decoder_initial values: z or x)
-  std::vector<bool> is_z;      // per segment
-  size_t step_gru = 0;         // the GRUCell of decoder_step reading h
+  size_t initial_linear = 0;  // the Linear of decoder_initial producing h0
+  std::vector<int> segments;  // its Concat's inputs in order (decoder_initial values: z or x)
+  std::vector<bool> is_z;     // per segment
+  size_t step_gru = 0;        // the GRUCell of decoder_step reading h
   std::string describe() const;
 };
 Step0Table plan_step0_table(const GraphDef& initial, const GraphDef& step);

@@ -43,7 +43,11 @@ struct TensorView {
 };
 
 // ---------------------------------------------------------------- op attrs
-struct LinearAttrs { int in_features = 0; int out_features = 0; bool bias = true; };
+struct LinearAttrs {
+  int in_features = 0;
+  int out_features = 0;
+  bool bias = true;
+};
 struct LstmAttrs {
   int input_size = 0;
   int hidden_size = 0;
@@ -52,8 +56,13 @@ struct LstmAttrs {
   LstmOutput output = LstmOutput::LastHidden;
   bool initial_state = false;
 };
-struct GruCellAttrs { int input_size = 0; int hidden_size = 0; };
-struct LeakyReluAttrs { float negative_slope = 0.01f; };
+struct GruCellAttrs {
+  int input_size = 0;
+  int hidden_size = 0;
+};
+struct LeakyReluAttrs {
+  float negative_slope = 0.01f;
+};
 struct Conv2dAttrs {
   int in_channels = 0;
   int out_channels = 0;
@@ -61,18 +70,22 @@ struct Conv2dAttrs {
   std::array<int, 2> stride{};
   std::array<int, 2> padding{};
 };
-struct AttentionAttrs { int key_size = 0; int query_size = 0; int hidden_size = 0; };
+struct AttentionAttrs {
+  int key_size = 0;
+  int query_size = 0;
+  int hidden_size = 0;
+};
 
 // monostate for kinds without attrs (Concat, Relu, ...).
-using OpAttrs = std::variant<std::monostate, LinearAttrs, LstmAttrs, GruCellAttrs, LeakyReluAttrs,
-                             Conv2dAttrs, AttentionAttrs>;
+using OpAttrs =
+    std::variant<std::monostate, LinearAttrs, LstmAttrs, GruCellAttrs, LeakyReluAttrs, Conv2dAttrs, AttentionAttrs>;
 
 struct OpNode {
   OpKind kind = OpKind::Linear;
-  std::string name;                        // checkpoint module, e.g. "PEDESTRIAN/p_z_x"
-  std::vector<int> inputs;                 // GraphDef::values indices
-  std::vector<int> outputs;                // GraphDef::values indices
-  std::vector<const TensorView*> params;   // into ModelGraph::tensors, in the op kind's order
+  std::string name;                       // checkpoint module, e.g. "PEDESTRIAN/p_z_x"
+  std::vector<int> inputs;                // GraphDef::values indices
+  std::vector<int> outputs;               // GraphDef::values indices
+  std::vector<const TensorView*> params;  // into ModelGraph::tensors, in the op kind's order
   OpAttrs attrs;
 };
 
@@ -80,15 +93,15 @@ struct ValueDef {
   std::string name;
   std::vector<int> shape;  // per agent, no batch dim; -1 = dynamic length
   ValueRole role = ValueRole::Intermediate;
-  int edge_type = -1;      // AgentModel::edge_types index for EdgeNeighbors
+  int edge_type = -1;  // AgentModel::edge_types index for EdgeNeighbors
 };
 
 struct GraphDef {
   std::string name;
   std::vector<ValueDef> values;
-  std::vector<OpNode> ops;      // execution order
-  std::vector<int> inputs;      // values indices
-  std::vector<int> outputs;     // values indices
+  std::vector<OpNode> ops;   // execution order
+  std::vector<int> inputs;   // values indices
+  std::vector<int> outputs;  // values indices
 
   // First graph input / output with `role`, or -1.
   int find_input(ValueRole role) const;
@@ -103,7 +116,10 @@ struct EdgeTypeDef {
   int neighbor_state_dim = 0;
 };
 
-struct DynamicsLimit { std::string name; float value = 0; };
+struct DynamicsLimit {
+  std::string name;
+  float value = 0;
+};
 
 struct DynamicsDef {
   DynamicsKind kind = DynamicsKind::SingleIntegrator;

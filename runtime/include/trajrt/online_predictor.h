@@ -75,21 +75,21 @@ struct OnlineOptions {
   size_t max_neighbors = 64;  // neighbours of one agent across its edge types
   int max_samples = 100;      // PredictRequest::num_samples limit
   size_t decoder_tile_rows = 256;
-  int threads = 1;            // decoder threads, as PredictorOptions::threads (both encoder modes)
-  int spin_us = 300;          // as PredictorOptions::spin_us
-  size_t max_id_length = 64;  // bytes of an agent id
+  int threads = 1;                    // decoder threads, as PredictorOptions::threads (both encoder modes)
+  int spin_us = 300;                  // as PredictorOptions::spin_us
+  size_t max_id_length = 64;          // bytes of an agent id
   const char* kernel_path = nullptr;  // as PredictorOptions::kernel_path
 };
 
 struct FrameAgent {
-  std::string_view id;       // stable across steps; an agent absent at a step has left
-  std::string_view type;     // a node type of the model's environment
+  std::string_view id;    // stable across steps; an agent absent at a step has left
+  std::string_view type;  // a node type of the model's environment
   // Full state row (state_dim values of the type's layout), or nullptr for positions only.
   const double* state = nullptr;
   int state_dim = 0;
-  double x = 0, y = 0;       // positions-only input (metres)
-  double heading = 0;        // positions-only input for types with a heading (radians)
-  bool is_robot = false;     // the ego robot (not predicted)
+  double x = 0, y = 0;    // positions-only input (metres)
+  double heading = 0;     // positions-only input for types with a heading (radians)
+  bool is_robot = false;  // the ego robot (not predicted)
 };
 
 struct Frame {

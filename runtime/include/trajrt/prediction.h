@@ -33,9 +33,9 @@ struct PredictRequest {
   // The per-step mixture over all z (weights p(z|x)) in the model's output space:
   // position space when the model's dynamics has distribution = true, else pred_state.
   bool full_distribution = false;
-  // N samples: z ~ p(z|x) (each latent drawn from its own row), a GMM sample fed back at every step, the returned path a
-  // second independent draw from the per-step GMMs (as the original). Seeded and
-  // reproducible for a given seed, whatever the thread count.
+  // N samples: z ~ p(z|x) (each latent drawn from its own row), a GMM sample fed back at every step, the returned path
+  // a second independent draw from the per-step GMMs (as the original). Seeded and reproducible for a given seed,
+  // whatever the thread count.
   int num_samples = 0;
   uint64_t seed = 0;
   // Copy the condition vector x of every agent into the Prediction (for checks).
@@ -92,9 +92,9 @@ struct MixtureComponent {
 };
 
 struct AgentPrediction {
-  size_t scene_index = 0;   // index into Scene::agents
-  int agent_type = 0;       // index into the model's agents (Model::agents)
-  int most_likely_z = 0;    // joint mode of the per-latent argmaxes of p(z|x)
+  size_t scene_index = 0;  // index into Scene::agents
+  int agent_type = 0;      // index into the model's agents (Model::agents)
+  int most_likely_z = 0;   // joint mode of the per-latent argmaxes of p(z|x)
   // Unicycle agents: the initial heading the dynamics start from (velocity direction
   // plus the learned correction), radians; 0 for other dynamics.
   float initial_heading = 0.f;
@@ -142,7 +142,7 @@ class TRAJRT_API Prediction {
   // p(z|x) mass of the modes held (decoded, kept): 1 unless pruning or a deadline dropped
   // modes; the sum of pz_unpruned() over the modes with mode_kept().
   float covered_mass(size_t a) const { return covered_mass_[a]; }
-  const float* most_likely(size_t a) const { return &ml_[a * horizon_ * 2]; }          // [PH][2]
+  const float* most_likely(size_t a) const { return &ml_[a * horizon_ * 2]; }                          // [PH][2]
   const float* mode(size_t a, int k) const { return &modes_[((a * num_modes_) + k) * horizon_ * 2]; }  // [PH][2]
   const float* sample(size_t a, int s) const {
     return &samples_[((a * max_samples_) + static_cast<size_t>(s)) * horizon_ * 2];
@@ -155,11 +155,11 @@ class TRAJRT_API Prediction {
   // weights p(z|x) they form the per-step action-space mixture Trajectron's full_dist builds.
   const ControlGaussian* mode_controls(size_t a, int k) const {
     return &mode_controls_[(a * num_modes_ + static_cast<size_t>(k)) * horizon_];
-  }  // [PH]
-  const MixtureComponent* full_distribution(size_t a, int step) const {                 // [num_modes]
+  }                                                                      // [PH]
+  const MixtureComponent* full_distribution(size_t a, int step) const {  // [num_modes]
     return &full_dist_[(a * horizon_ + step) * num_modes_];
   }
-  const float* condition(size_t a) const { return &condition_[a * max_condition_]; }    // [X of its type]
+  const float* condition(size_t a) const { return &condition_[a * max_condition_]; }  // [X of its type]
 
  private:
   friend class Predictor;

@@ -39,10 +39,10 @@
 namespace trajrt {
 
 struct PredictorOptions {
-  size_t max_agents = 256;     // agents in a scene (all types, neighbours included)
-  size_t max_neighbors = 64;   // neighbours of one agent across its edge types
-  int max_samples = 2000;      // PredictRequest::num_samples limit
-  int threads = 1;             // decoder threads, the caller included (see docs/performance.md)
+  size_t max_agents = 256;         // agents in a scene (all types, neighbours included)
+  size_t max_neighbors = 64;       // neighbours of one agent across its edge types
+  int max_samples = 2000;          // PredictRequest::num_samples limit
+  int threads = 1;                 // decoder threads, the caller included (see docs/performance.md)
   size_t decoder_tile_rows = 256;  // rows (agent x mode/sample) one decoder pass holds
   // How long an idle decoder thread spins before it parks (microseconds). Spinning hands
   // back-to-back calls over without a wake-up; 0 parks at once, for callers that care more
@@ -55,8 +55,7 @@ struct PredictorOptions {
 
 class TRAJRT_API Predictor {
  public:
-  static Result<std::unique_ptr<Predictor>> create(std::shared_ptr<const Model> model,
-                                                   const PredictorOptions& options);
+  static Result<std::unique_ptr<Predictor>> create(std::shared_ptr<const Model> model, const PredictorOptions& options);
   ~Predictor();
   Predictor(const Predictor&) = delete;
   Predictor& operator=(const Predictor&) = delete;

@@ -18,13 +18,13 @@
 namespace trajrt {
 
 struct AgentTrack {
-  std::string_view id;          // unique within the scene
-  std::string_view type;        // a node type of the model's environment, e.g. "PEDESTRIAN"
-  int first_timestep = 0;       // scene timestep of states[0]
-  int num_steps = 0;            // rows in `states`
+  std::string_view id;             // unique within the scene
+  std::string_view type;           // a node type of the model's environment, e.g. "PEDESTRIAN"
+  int first_timestep = 0;          // scene timestep of states[0]
+  int num_steps = 0;               // rows in `states`
   const double* states = nullptr;  // num_steps x state_dim, row-major
-  int state_dim = 0;            // must equal the type's state layout size
-  bool is_robot = false;        // the ego robot (at most one per scene)
+  int state_dim = 0;               // must equal the type's state layout size
+  bool is_robot = false;           // the ego robot (at most one per scene)
 };
 
 // A multi-layer raster map (e.g. drivable area, road and lane dividers), uint8
@@ -41,8 +41,8 @@ struct SceneMap {
 };
 
 struct Scene {
-  double dt = 0;                        // seconds per timestep; must match the model's
-  const AgentTrack* agents = nullptr;   // in scene order: this is the neighbour order
+  double dt = 0;                       // seconds per timestep; must match the model's
+  const AgentTrack* agents = nullptr;  // in scene order: this is the neighbour order
   size_t num_agents = 0;
   // The map for agent types whose model encodes one (required for those models).
   const SceneMap* map = nullptr;

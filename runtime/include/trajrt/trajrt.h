@@ -92,18 +92,19 @@ typedef struct trajrt_model trajrt_model;
 TRAJRT_API trajrt_status trajrt_model_load(const char* path, trajrt_model** out, char* error, size_t error_size);
 TRAJRT_API void trajrt_model_destroy(trajrt_model* model);
 
-TRAJRT_API double trajrt_model_dt(const trajrt_model* model);                 /* seconds per step */
-TRAJRT_API int32_t trajrt_model_prediction_horizon(const trajrt_model* model);  /* PH steps */
+TRAJRT_API double trajrt_model_dt(const trajrt_model* model);                  /* seconds per step */
+TRAJRT_API int32_t trajrt_model_prediction_horizon(const trajrt_model* model); /* PH steps */
 /* N categorical latents of K values each; the decoder enumerates K^N joint modes
  * c = sum_n k_n K^(N-1-n) (the first latent varies slowest). N = 1, K = 25 for the
  * released models. */
-TRAJRT_API int32_t trajrt_model_latent_k(const trajrt_model* model);          /* K values per latent */
-TRAJRT_API int32_t trajrt_model_latent_n(const trajrt_model* model);          /* N latents */
-TRAJRT_API int32_t trajrt_model_num_modes(const trajrt_model* model);         /* K^N joint modes */
-TRAJRT_API int32_t trajrt_model_min_history(const trajrt_model* model);       /* minimum_history_length */
+TRAJRT_API int32_t trajrt_model_latent_k(const trajrt_model* model);    /* K values per latent */
+TRAJRT_API int32_t trajrt_model_latent_n(const trajrt_model* model);    /* N latents */
+TRAJRT_API int32_t trajrt_model_num_modes(const trajrt_model* model);   /* K^N joint modes */
+TRAJRT_API int32_t trajrt_model_min_history(const trajrt_model* model); /* minimum_history_length */
 /* Agent types the model predicts (e.g. "PEDESTRIAN"); name pointers live as long as the model. */
 TRAJRT_API uint32_t trajrt_model_num_agent_types(const trajrt_model* model);
-TRAJRT_API const char* trajrt_model_agent_type_name(const trajrt_model* model, uint32_t index); /* NULL if out of range */
+TRAJRT_API const char* trajrt_model_agent_type_name(const trajrt_model* model,
+                                                    uint32_t index); /* NULL if out of range */
 /* State row size of a node type of the environment (6 for PEDESTRIAN), -1 if unknown. */
 TRAJRT_API int32_t trajrt_model_state_dim(const trajrt_model* model, const char* node_type);
 
@@ -113,12 +114,12 @@ typedef struct trajrt_predictor trajrt_predictor;
 
 /* Mirrors trajrt::PredictorOptions. Start from trajrt_predictor_options_default(). */
 typedef struct trajrt_predictor_options {
-  uint32_t max_agents;         /* agents in a scene (all types, neighbours included); default 256 */
-  uint32_t max_neighbors;      /* neighbours of one agent across its edge types; default 64 */
-  int32_t max_samples;         /* trajrt_predict_request.num_samples limit; default 2000 */
-  int32_t threads;             /* decoder worker threads; default 1 */
-  uint32_t decoder_tile_rows;  /* rows (agent x mode/sample) one decoder pass holds; default 256 */
-  const char* kernel_path;     /* NULL: fastest for this CPU; or "avx512", "avx2", "scalar" */
+  uint32_t max_agents;        /* agents in a scene (all types, neighbours included); default 256 */
+  uint32_t max_neighbors;     /* neighbours of one agent across its edge types; default 64 */
+  int32_t max_samples;        /* trajrt_predict_request.num_samples limit; default 2000 */
+  int32_t threads;            /* decoder worker threads; default 1 */
+  uint32_t decoder_tile_rows; /* rows (agent x mode/sample) one decoder pass holds; default 256 */
+  const char* kernel_path;    /* NULL: fastest for this CPU; or "avx512", "avx2", "scalar" */
 } trajrt_predictor_options;
 
 TRAJRT_API trajrt_predictor_options trajrt_predictor_options_default(void);
@@ -143,13 +144,13 @@ TRAJRT_API uint64_t trajrt_predictor_arena_bytes(const trajrt_predictor* predict
 /* One tracked agent: mirrors trajrt::AgentTrack (trajrt/scene.h). The library
  * reads these only during trajrt_predict and keeps no pointer into them. */
 typedef struct trajrt_agent_track {
-  const char* id;          /* NUL-terminated, unique within the scene */
-  const char* type;        /* a node type of the model's environment, e.g. "PEDESTRIAN" */
-  int32_t first_timestep;  /* scene timestep of states[0] */
-  int32_t num_steps;       /* rows in `states` (contiguous timesteps) */
-  const double* states;    /* num_steps x state_dim, row-major (PEDESTRIAN: x, y, vx, vy, ax, ay) */
-  int32_t state_dim;       /* must equal the type's state size (trajrt_model_state_dim) */
-  int32_t is_robot;        /* nonzero: the ego robot (at most one per scene) */
+  const char* id;         /* NUL-terminated, unique within the scene */
+  const char* type;       /* a node type of the model's environment, e.g. "PEDESTRIAN" */
+  int32_t first_timestep; /* scene timestep of states[0] */
+  int32_t num_steps;      /* rows in `states` (contiguous timesteps) */
+  const double* states;   /* num_steps x state_dim, row-major (PEDESTRIAN: x, y, vx, vy, ax, ay) */
+  int32_t state_dim;      /* must equal the type's state size (trajrt_model_state_dim) */
+  int32_t is_robot;       /* nonzero: the ego robot (at most one per scene) */
 } trajrt_agent_track;
 
 /* Mirrors trajrt::SceneMap: uint8 rasters [channels][size_x][size_y]; pixel = H * [x, y, 1]. */
@@ -172,18 +173,18 @@ typedef struct trajrt_scene {
 
 /* Mirrors trajrt::PredictRequest (trajrt/prediction.h); flags are 0 / nonzero. */
 typedef struct trajrt_predict_request {
-  int32_t most_likely;               /* argmax z, GMM mode fed back (default 1) */
-  int32_t all_modes;                 /* one path per latent mode + their controls */
-  int32_t most_likely_distribution;  /* per-step position Gaussians + controls of the most-likely path */
-  int32_t full_distribution;         /* per-step mixture over all z */
-  int32_t num_samples;               /* seeded samples, at most options.max_samples */
+  int32_t most_likely;              /* argmax z, GMM mode fed back (default 1) */
+  int32_t all_modes;                /* one path per latent mode + their controls */
+  int32_t most_likely_distribution; /* per-step position Gaussians + controls of the most-likely path */
+  int32_t full_distribution;        /* per-step mixture over all z */
+  int32_t num_samples;              /* seeded samples, at most options.max_samples */
   uint64_t seed;
-  int32_t keep_condition;            /* copy each agent's condition vector x */
-  const uint32_t* only_agents;       /* NULL: every eligible agent; else indices into scene.agents */
+  int32_t keep_condition;      /* copy each agent's condition vector x */
+  const uint32_t* only_agents; /* NULL: every eligible agent; else indices into scene.agents */
   uint32_t num_only_agents;
-  int64_t deadline_us;               /* time budget from the call's start, 0 = none: the most-likely path
-                                        always, then modes by p(z|x) until it is spent; modes not held
-                                        get pz 0 and NaN paths (trajrt_predictor_get_covered_mass) */
+  int64_t deadline_us; /* time budget from the call's start, 0 = none: the most-likely path
+                          always, then modes by p(z|x) until it is spent; modes not held
+                          get pz 0 and NaN paths (trajrt_predictor_get_covered_mass) */
 } trajrt_predict_request;
 
 TRAJRT_API trajrt_predict_request trajrt_predict_request_default(void);
@@ -202,37 +203,37 @@ TRAJRT_API trajrt_status trajrt_predict(trajrt_predictor* predictor, const trajr
  * every get_* gives TRAJRT_INVALID_ARGUMENT until a predict succeeds. */
 
 typedef struct trajrt_agent_info {
-  uint32_t scene_index;                      /* index into trajrt_scene.agents */
-  int32_t agent_type;                        /* index of trajrt_model_agent_type_name */
-  int32_t most_likely_z;                     /* joint mode of the per-latent argmaxes of p(z|x) */
+  uint32_t scene_index;                        /* index into trajrt_scene.agents */
+  int32_t agent_type;                          /* index of trajrt_model_agent_type_name */
+  int32_t most_likely_z;                       /* joint mode of the per-latent argmaxes of p(z|x) */
   int32_t full_distribution_in_position_space; /* nonzero: full distribution in metres, else pred_state */
 } trajrt_agent_info;
 
-typedef struct trajrt_gaussian2 {          /* mean and covariance [[xx, xy], [xy, yy]] */
+typedef struct trajrt_gaussian2 { /* mean and covariance [[xx, xy], [xy, yy]] */
   float mu[2];
   float cov[4];
 } trajrt_gaussian2;
 
-typedef struct trajrt_control_gaussian {   /* a decoder step's Gaussian in pred_state space */
+typedef struct trajrt_control_gaussian { /* a decoder step's Gaussian in pred_state space */
   float mu[2];
   float log_sigma[2];
   float corr;
 } trajrt_control_gaussian;
 
 typedef struct trajrt_mixture_component {
-  float log_weight;                        /* log p(z = c | x) of joint mode c (trajrt_predictor_get_pz) */
+  float log_weight; /* log p(z = c | x) of joint mode c (trajrt_predictor_get_pz) */
   trajrt_gaussian2 gaussian;
 } trajrt_mixture_component;
 
 TRAJRT_API uint32_t trajrt_predictor_num_agents(const trajrt_predictor* predictor);
-TRAJRT_API int32_t trajrt_predictor_horizon(const trajrt_predictor* predictor);      /* PH */
+TRAJRT_API int32_t trajrt_predictor_horizon(const trajrt_predictor* predictor); /* PH */
 /* K means the values of one latent everywhere in this API: trajrt_model_latent_k and
  * trajrt_predictor_latent_k agree (5 for a model of N = 2 latents of K = 5 values), and
  * the joint modes that get_mode / get_pz / get_full_distribution index are num_modes = K^N. */
-TRAJRT_API int32_t trajrt_predictor_latent_k(const trajrt_predictor* predictor);     /* K values per latent */
-TRAJRT_API int32_t trajrt_predictor_latent_n(const trajrt_predictor* predictor);     /* N latents */
-TRAJRT_API int32_t trajrt_predictor_num_modes(const trajrt_predictor* predictor);    /* K^N joint modes */
-TRAJRT_API int32_t trajrt_predictor_num_samples(const trajrt_predictor* predictor);  /* of the last predict */
+TRAJRT_API int32_t trajrt_predictor_latent_k(const trajrt_predictor* predictor);    /* K values per latent */
+TRAJRT_API int32_t trajrt_predictor_latent_n(const trajrt_predictor* predictor);    /* N latents */
+TRAJRT_API int32_t trajrt_predictor_num_modes(const trajrt_predictor* predictor);   /* K^N joint modes */
+TRAJRT_API int32_t trajrt_predictor_num_samples(const trajrt_predictor* predictor); /* of the last predict */
 
 TRAJRT_API trajrt_status trajrt_predictor_get_agent_info(trajrt_predictor* predictor, uint32_t a,
                                                          trajrt_agent_info* out);
@@ -260,11 +261,11 @@ TRAJRT_API trajrt_status trajrt_predictor_get_most_likely_controls(trajrt_predic
 TRAJRT_API trajrt_status trajrt_predictor_get_mode_controls(trajrt_predictor* predictor, uint32_t a, int32_t k,
                                                             trajrt_control_gaussian* out, size_t capacity);
 /* K^N components (one per joint mode) of step `step` (0 .. PH - 1). */
-TRAJRT_API trajrt_status trajrt_predictor_get_full_distribution(trajrt_predictor* predictor, uint32_t a,
-                                                                int32_t step, trajrt_mixture_component* out,
-                                                                size_t capacity);
+TRAJRT_API trajrt_status trajrt_predictor_get_full_distribution(trajrt_predictor* predictor, uint32_t a, int32_t step,
+                                                                trajrt_mixture_component* out, size_t capacity);
 /* The condition vector x of the agent's type: trajrt_predictor_condition_size floats. */
-TRAJRT_API int32_t trajrt_predictor_condition_size(const trajrt_predictor* predictor, uint32_t a); /* -1 if out of range */
+TRAJRT_API int32_t trajrt_predictor_condition_size(const trajrt_predictor* predictor,
+                                                   uint32_t a); /* -1 if out of range */
 TRAJRT_API trajrt_status trajrt_predictor_get_condition(trajrt_predictor* predictor, uint32_t a, float* out,
                                                         size_t capacity);
 
@@ -278,27 +279,27 @@ typedef struct trajrt_online_predictor trajrt_online_predictor;
 
 /* Mirrors trajrt::OnlineOptions. Start from trajrt_online_options_default(). */
 typedef struct trajrt_online_options {
-  int32_t incremental;         /* 0 (default): window encoder, equal to the offline predictor;
-                                  nonzero: Trajectron++'s incremental online mode */
-  uint32_t max_agents;         /* agents tracked at once, incl. those kept after leaving; default 256 */
-  uint32_t max_neighbors;      /* neighbours of one agent across its edge types; default 64 */
-  int32_t max_samples;         /* trajrt_predict_request.num_samples limit; default 100 */
-  int32_t threads;             /* decoder threads; default 1 */
-  uint32_t decoder_tile_rows;  /* default 256 */
-  uint32_t max_id_length;      /* bytes of an agent id; default 64 */
-  const char* kernel_path;     /* NULL: fastest for this CPU */
+  int32_t incremental;        /* 0 (default): window encoder, equal to the offline predictor;
+                                 nonzero: Trajectron++'s incremental online mode */
+  uint32_t max_agents;        /* agents tracked at once, incl. those kept after leaving; default 256 */
+  uint32_t max_neighbors;     /* neighbours of one agent across its edge types; default 64 */
+  int32_t max_samples;        /* trajrt_predict_request.num_samples limit; default 100 */
+  int32_t threads;            /* decoder threads; default 1 */
+  uint32_t decoder_tile_rows; /* default 256 */
+  uint32_t max_id_length;     /* bytes of an agent id; default 64 */
+  const char* kernel_path;    /* NULL: fastest for this CPU */
 } trajrt_online_options;
 
 /* One agent of a frame: mirrors trajrt::FrameAgent. Either the full state row
  * (state_dim values) or, with state NULL, positions (and the heading for types with one). */
 typedef struct trajrt_frame_agent {
-  const char* id;        /* NUL-terminated, stable across steps */
-  const char* type;      /* a node type of the model's environment */
-  const double* state;   /* NULL: positions only */
+  const char* id;      /* NUL-terminated, stable across steps */
+  const char* type;    /* a node type of the model's environment */
+  const double* state; /* NULL: positions only */
   int32_t state_dim;
-  double x, y;           /* positions-only input, metres */
-  double heading;        /* positions-only input for types with a heading, radians */
-  int32_t is_robot;      /* nonzero: the ego robot (not predicted) */
+  double x, y;      /* positions-only input, metres */
+  double heading;   /* positions-only input for types with a heading, radians */
+  int32_t is_robot; /* nonzero: the ego robot (not predicted) */
 } trajrt_frame_agent;
 
 TRAJRT_API trajrt_online_options trajrt_online_options_default(void);
@@ -315,8 +316,8 @@ TRAJRT_API trajrt_status trajrt_online_predictor_step(trajrt_online_predictor* p
 TRAJRT_API trajrt_status trajrt_online_predictor_predict(trajrt_online_predictor* predictor,
                                                          const trajrt_predict_request* request);
 /* The id of predicted agent `a` (NUL-terminated; capacity in bytes, id length + 1 needed). */
-TRAJRT_API trajrt_status trajrt_online_predictor_get_agent_id(trajrt_online_predictor* predictor, uint32_t a,
-                                                              char* out, size_t capacity);
+TRAJRT_API trajrt_status trajrt_online_predictor_get_agent_id(trajrt_online_predictor* predictor, uint32_t a, char* out,
+                                                              size_t capacity);
 /* The outputs of the last successful trajrt_online_predictor_predict: each is the
  * trajrt_predictor_* accessor of the same name (same arguments, sizes and errors);
  * agent_info.scene_index indexes the last step's agents. */

@@ -77,17 +77,17 @@ class NeighborGrid {
   int t_ = 0;
   bool built_ = false;
   size_t num_steps_ = 0;
-  size_t bucket_mask_ = 0;                // buckets this build - 1 (a power of two)
-  std::vector<Cell> cell_of_;             // [step][agent]
-  std::vector<size_t> bucket_start_;      // [buckets + 1] into sorted_
-  std::vector<size_t> item_bucket_;       // [items] scratch of the counting sort
-  std::vector<size_t> item_agent_;        // [items]
-  std::vector<size_t> sorted_;            // [items] agents grouped by bucket
-  std::vector<size_t> far_;               // [items] far agents grouped by step
-  std::vector<size_t> far_start_;         // [steps + 1] into far_
-  std::vector<uint32_t> stamp_;           // [agent] == generation_: already a candidate
+  size_t bucket_mask_ = 0;            // buckets this build - 1 (a power of two)
+  std::vector<Cell> cell_of_;         // [step][agent]
+  std::vector<size_t> bucket_start_;  // [buckets + 1] into sorted_
+  std::vector<size_t> item_bucket_;   // [items] scratch of the counting sort
+  std::vector<size_t> item_agent_;    // [items]
+  std::vector<size_t> sorted_;        // [items] agents grouped by bucket
+  std::vector<size_t> far_;           // [items] far agents grouped by step
+  std::vector<size_t> far_start_;     // [steps + 1] into far_
+  std::vector<uint32_t> stamp_;       // [agent] == generation_: already a candidate
   uint32_t generation_ = 0;
-  std::vector<size_t> candidates_;        // [max_agents]
+  std::vector<size_t> candidates_;  // [max_agents]
   size_t num_candidates_ = 0;
   size_t cached_node_ = SIZE_MAX;
 };

@@ -78,21 +78,20 @@ class SceneInputs {
 
   // Neighbour `nb` of `node` standardized for edge type `edge` of agent graph `agent`:
   // [T, D_nbr] into `out`.
-  void neighbor_history(const AgentTrack& node, const AgentTrack& nb, int agent, int edge, int t,
-                        float* out) const;
+  void neighbor_history(const AgentTrack& node, const AgentTrack& nb, int agent, int edge, int t, float* out) const;
 
   // Fills every encoder input of `node` (agent graph `agent`) at t:
   // node_history [T, D], edge_neighbors[e] [T, D_nbr(e)] (combined), and the mask.
   // `scratch` holds T * max neighbour dim floats. Fails when the node has more than
   // max_neighbors neighbours.
-  Status encoder_inputs(const Scene& scene, const int* type_of, size_t node, int agent, int t,
-                        size_t max_neighbors, float* history, float* const* edge_neighbors, float* mask,
-                        float* scratch, NeighborGrid* grid = nullptr) const;
+  Status encoder_inputs(const Scene& scene, const int* type_of, size_t node, int agent, int t, size_t max_neighbors,
+                        float* history, float* const* edge_neighbors, float* mask, float* scratch,
+                        NeighborGrid* grid = nullptr) const;
 
   // Connected neighbours of `node` of edge type `edge` (scene indices, in scene order)
   // and their scaling; returns the count (at most `capacity` written).
-  size_t neighbors(const Scene& scene, const int* type_of, size_t node, int agent, int edge, int t,
-                   size_t* indices, float* scaling, size_t capacity, NeighborGrid* grid = nullptr) const;
+  size_t neighbors(const Scene& scene, const int* type_of, size_t node, int agent, int edge, int t, size_t* indices,
+                   float* scaling, size_t capacity, NeighborGrid* grid = nullptr) const;
 
   // Dynamic-edge mask of `node`: min(1, sum (Mean: mean) of the scaling of all connected agents).
   float edge_mask(const Scene& scene, const int* type_of, size_t node, int t, NeighborGrid* grid = nullptr) const;
@@ -105,8 +104,8 @@ class SceneInputs {
   // steps (shared dims), standardized with the robot type's std (position std =
   // radius(node type, robot type)); a step where either is absent is all zeros (the
   // original's NaN -> 0). Row 0 into `present_row` [D_r], rows 1..horizon into `future`.
-  void robot_future(const AgentTrack& node, const AgentTrack& robot, int agent, int t, int horizon,
-                    float* present_row, float* future) const;
+  void robot_future(const AgentTrack& node, const AgentTrack& robot, int agent, int t, int horizon, float* present_row,
+                    float* future) const;
 
   // The map CNN's input for `node` at t: the rotated crop (map_patch.h) as patch * 2 - 1,
   // [channels][H][W] into `out`.
@@ -114,14 +113,14 @@ class SceneInputs {
 
  private:
   struct AgentTables {
-    int node_type = -1;             // environment index of the agent type
+    int node_type = -1;              // environment index of the agent type
     std::vector<float> history_std;  // D, position std = radius(type, type)
     struct Edge {
       int dst_type = -1;
-      std::vector<float> std;       // D_nbr, position std = radius(edge)
+      std::vector<float> std;  // D_nbr, position std = radius(edge)
     };
     std::vector<Edge> edges;
-    std::vector<float> robot_std;   // D_robot, position std = radius(type, robot type)
+    std::vector<float> robot_std;  // D_robot, position std = radius(type, robot type)
   };
   void init_grid();
   float mask_of(double sum, size_t count) const;  // the mask from the connected agents' scaling
@@ -137,11 +136,11 @@ class SceneInputs {
   int max_ht_ = 0;
   std::vector<float> addition_filter_, removal_filter_;
   float threshold_ = 0.01f;
-  bool mean_combine_ = false;  // edge_state_combine Mean (else Sum; the loader refuses Max)
+  bool mean_combine_ = false;               // edge_state_combine Mean (else Sum; the loader refuses Max)
   std::vector<std::vector<float>> radius_;  // [src type][dst type], 0 = no edge
   std::vector<AgentTables> agents_;         // per Model::agents
-  std::vector<int> grid_offsets_;  // t - step of each removal-filter tap != 0 (the steps adjacency counts at)
-  double grid_cell_ = 0;           // NeighborGrid cell width: 1.01 x the largest radius (inf: one cell)
+  std::vector<int> grid_offsets_;           // t - step of each removal-filter tap != 0 (the steps adjacency counts at)
+  double grid_cell_ = 0;                    // NeighborGrid cell width: 1.01 x the largest radius (inf: one cell)
 };
 
 }  // namespace trajrt

@@ -22,8 +22,8 @@ struct KernelTable {
 
   // y[r, o] = bias[o] + sum_i W[o, i] * x[r, i]   (W is [out, in], PyTorch layout;
   // bias may be null). Accumulates onto y instead when `accumulate` is true.
-  void (*linear)(const float* x, size_t ldx, size_t rows, size_t in, const float* W, const float* bias,
-                 size_t out, float* y, size_t ldy, bool accumulate);
+  void (*linear)(const float* x, size_t ldx, size_t rows, size_t in, const float* W, const float* bias, size_t out,
+                 float* y, size_t ldy, bool accumulate);
 
   // The same product with W pre-packed once (at load) into this path's layout:
   // packed_floats(out, in) floats, filled by pack_linear(W, out, in, dst). The layout
@@ -36,8 +36,7 @@ struct KernelTable {
   // LSTM cell update from pre-activations g[r, 4H] (gate order i, f, g, o as PyTorch):
   // c = sigmoid(f) * c + sigmoid(i) * tanh(g);  h = sigmoid(o) * tanh(c). Rows with
   // active[r] == 0 are left unchanged (variable-length sequences); active may be null.
-  void (*lstm_cell)(const float* gates, size_t rows, size_t hidden, const unsigned char* active, float* h,
-                    float* c);
+  void (*lstm_cell)(const float* gates, size_t rows, size_t hidden, const unsigned char* active, float* h, float* c);
 
   // GRU cell update (PyTorch gate order r, z, n): gi = W_ih x + b_ih, gh = W_hh h + b_hh,
   // r = sigmoid(gi_r + gh_r), z = sigmoid(gi_z + gh_z), n = tanh(gi_n + r * gh_n),
@@ -48,8 +47,8 @@ struct KernelTable {
   // decoder's fed-back action): gi[r, :] = base[r, :] + sum_s a[r, s] * Wa[s, :], with
   // base [rows, 3H], a [rows, na], Wa [na, 3H] (the W_ih columns of a, transposed).
   // Saves writing gi to memory and a thin matrix product per step.
-  void (*gru_cell_hoisted)(const float* base, const float* a, size_t na, const float* Wa, const float* gh,
-                           size_t rows, size_t hidden, float* h);
+  void (*gru_cell_hoisted)(const float* base, const float* a, size_t na, const float* Wa, const float* gh, size_t rows,
+                           size_t hidden, float* h);
 
   // In-place elementwise activations on n floats.
   void (*relu)(float* x, size_t n);
@@ -57,8 +56,8 @@ struct KernelTable {
   void (*tanh)(float* x, size_t n);
 
   // Direct convolution, no padding: x [cin, h, w] -> y [cout, ho, wo], W [cout, cin, kh, kw].
-  void (*conv2d)(const float* x, size_t cin, size_t h, size_t w, const float* W, const float* bias,
-                 size_t cout, size_t kh, size_t kw, size_t sh, size_t sw, float* y);
+  void (*conv2d)(const float* x, size_t cin, size_t h, size_t w, const float* W, const float* bias, size_t cout,
+                 size_t kh, size_t kw, size_t sh, size_t sw, float* y);
 };
 
 // The portable scalar path (always available).

@@ -29,7 +29,7 @@ class OpCheck;
 // varying parts (the fed-back action) are multiplied per run.
 struct GruHoistedInput {
   struct Part {
-    const float* x;       // [rows][width] the varying input
+    const float* x;  // [rows][width] the varying input
     size_t width;
     const float* packed;  // its W_ih columns: packed for linear_packed, or [width][3H] if fused_cell
   };
@@ -42,11 +42,11 @@ struct GruHoistedInput {
 // attention key masks), the decoder (a GRUCell's step-0 recurrent table) and the
 // executor's rewrites (a hoisted GRUCell input). Null fields: the op runs as written.
 struct OpState {
-  float* carry_h = nullptr;                   // LSTM: [rows][H] state carried across runs
+  float* carry_h = nullptr;  // LSTM: [rows][H] state carried across runs
   float* carry_c = nullptr;
-  const unsigned char* key_mask = nullptr;    // AdditiveAttention: [rows][keys] present
-  const float* recurrent = nullptr;           // GRUCell: [rows][3H] W_hh h + b_hh given
-  const GruHoistedInput* hoist = nullptr;     // GRUCell: W_ih x computed in parts
+  const unsigned char* key_mask = nullptr;  // AdditiveAttention: [rows][keys] present
+  const float* recurrent = nullptr;         // GRUCell: [rows][3H] W_hh h + b_hh given
+  const GruHoistedInput* hoist = nullptr;   // GRUCell: W_ih x computed in parts
 };
 
 // What an op asks of its executor at prepare.
@@ -59,14 +59,14 @@ struct OpPlan {
 struct OpRun {
   const OpNode* op = nullptr;  // kind, attrs, params (raw weights)
   const kernels::KernelTable* k = nullptr;
-  std::vector<const float*> in;                  // [rows][in_size[i]] each
-  std::vector<size_t> in_size;                   // floats per row
-  std::vector<const std::vector<int>*> in_shape; // per row, no batch dim
-  float* out = nullptr;                          // [rows][out_size]
+  std::vector<const float*> in;                   // [rows][in_size[i]] each
+  std::vector<size_t> in_size;                    // floats per row
+  std::vector<const std::vector<int>*> in_shape;  // per row, no batch dim
+  float* out = nullptr;                           // [rows][out_size]
   size_t out_size = 0;
   const std::vector<int>* out_shape = nullptr;
-  std::vector<const float*> packed;              // per param: its packed layout, or null
-  float* scratch = nullptr;                      // [rows][scratch_floats_per_row]
+  std::vector<const float*> packed;  // per param: its packed layout, or null
+  float* scratch = nullptr;          // [rows][scratch_floats_per_row]
   OpState state;
 };
 

@@ -76,8 +76,12 @@ class OpCheck {
   static constexpr size_t kAnyCount = static_cast<size_t>(-1);
 
  private:
-  size_t value_in(size_t i) const { return static_cast<size_t>(op_.inputs()->Get(static_cast<flatbuffers::uoffset_t>(i))); }
-  size_t value_out(size_t i) const { return static_cast<size_t>(op_.outputs()->Get(static_cast<flatbuffers::uoffset_t>(i))); }
+  size_t value_in(size_t i) const {
+    return static_cast<size_t>(op_.inputs()->Get(static_cast<flatbuffers::uoffset_t>(i)));
+  }
+  size_t value_out(size_t i) const {
+    return static_cast<size_t>(op_.outputs()->Get(static_cast<flatbuffers::uoffset_t>(i)));
+  }
   std::string value_desc(size_t v) const;
 
   const fb::Op& op_;
