@@ -7,7 +7,8 @@
 #      include/, no internal header, libtrajrt.so exports no FlatBuffers, nlohmann, xsimd
 #      or Eigen symbol); build and run examples/cpp_consumer (also with only -I<prefix>/include)
 #      and examples/c_consumer against it; check pkg-config trajrt
-#   4. AddressSanitizer + UBSan build in build-asan/ and its ctest (without the `long` label)
+#   4. AddressSanitizer + UBSan build in build-asan/ and its ctest (without the labels long,
+#      converter and lint)
 #   5. ThreadSanitizer build of the threaded tests in build-tsan/ (only those targets)
 #   6. libFuzzer targets (clang, build-fuzz/), each run TRAJRT_FUZZ_SECONDS (default 30 s);
 #      any crash, leak or sanitizer report fails (tools/fuzz.sh, docs/robustness.md)
@@ -88,11 +89,14 @@ cmake --build build-asan -j"$jobs"
 [[ -e build-asan/ort ]] || ln -sfn "$PWD/build/ort" build-asan/ort
 step "sanitizer tests"
 # Leak checking stays on; abort on the first report so ctest records a failure.
-# -LE long: the tests labelled unit_long (the univ and zara2 ML table checks, ~42 CPU-minutes
-# under ASan, the same code as the eth/hotel/zara1 ones it does run) run in the Release stage only.
+# -LE: the tests labelled unit_long (the univ, zara1 and zara2 ML table checks, the whole-scene
+# window streams, the zero-allocation stream: ~60 CPU-minutes under ASan, the same code as the
+# shorter tests it does run), the Python converter tests (label converter: Python, and the trajrt
+# commands they call run in the C++ tests here too) and the format check run in the Release stage
+# only. convert_models still runs: ctest adds a fixture's setup test to the tests that need it.
 ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1} \
 UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
-  ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE long
+  ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE 'long|converter|lint'
 
 step "ThreadSanitizer build of the threaded tests (build-tsan/)"
 cmake -S . -B build-tsan -DTRAJRT_SANITIZE_THREAD=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
