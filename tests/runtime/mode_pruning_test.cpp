@@ -51,9 +51,14 @@ TEST(ModePruning, ExactWhereItClaims) {
   PredictRequest base;
   base.all_modes = true;
   base.full_distribution = true;
-  for (int t : {137, 300, 600}) {
+  const double kEps[3] = {1e-2, 1e-3, 1e-4};
+  int pruned_something[3] = {0, 0, 0};  // agents with a mode pruned, per eps
+  // Scene timesteps with 4, 8 and 5 predicted agents (ETH has none at many others).
+  for (int t : {137, 400, 900}) {
     ASSERT_TRUE(full.predictor->predict(scene.scene(), t, base, full.out).ok());
-    for (double eps : {1e-2, 1e-3, 1e-4}) {
+    ASSERT_GT(full.out.num_agents(), 0u) << "t = " << t << " predicts nobody: the test shows nothing";
+    for (size_t eps_index = 0; eps_index < 3; ++eps_index) {
+      const double eps = kEps[eps_index];
       PredictRequest req = base;
       req.prune_mass = eps;
       ASSERT_TRUE(pruned.predictor->predict(scene.scene(), t, req, pruned.out).ok());
@@ -81,7 +86,7 @@ TEST(ModePruning, ExactWhereItClaims) {
         EXPECT_GE(kept_mass, 1.0 - eps - 1e-6);
         EXPECT_NEAR(pruned.out.dropped_mass(a), 1.0 - kept_mass, 1e-5);
         EXPECT_NEAR(renormalised, 1.0, 1e-5);
-        EXPECT_LT(kept, 25) << "eps " << eps << " kept everything: the test shows nothing";
+        pruned_something[eps_index] += kept < 25;
       }
     }
     PredictRequest top = base;
@@ -89,6 +94,9 @@ TEST(ModePruning, ExactWhereItClaims) {
     ASSERT_TRUE(pruned.predictor->predict(scene.scene(), t, top, pruned.out).ok());
     for (size_t a = 0; a < pruned.out.num_agents(); ++a) EXPECT_EQ(pruned.out.num_kept_modes(a), 3);
   }
+  // An agent whose p(z|x) is spread keeps all 25 modes at a small eps; across the 17 agents
+  // some must prune, or the checks above compared nothing.
+  for (size_t i = 0; i < 3; ++i) EXPECT_GT(pruned_something[i], 0) << "eps " << kEps[i] << " pruned nothing";
 }
 
 TEST(ModePruning, SamplesFollowTheFullDistributionUnlessAsked) {
