@@ -213,16 +213,17 @@ trajrt_cli_exit2_test(predict_missing_data predict --model ${TRAJRT_TEST_MODELS_
 
 # Evaluation: grid mode, KDE, and the published ML numbers of the 10 released models.
 # univ and zara2 hold 88 % of the node-timesteps: their four models are the long ones
-# (ASan + UBSan runs this test 13x slower than Release: ~42 CPU-minutes for those four).
+# (ASan + UBSan runs this test 13x slower than Release: ~42 CPU-minutes for those four);
+# hotel's two (1 min each) are long too: the sanitizer stage runs the table code on eth.
 trajrt_runtime_gtest(gmm_mode_test eval/gmm_mode_test.cpp)
 trajrt_runtime_gtest(kde_test eval/kde_test.cpp)
-trajrt_runtime_gtest(eth_ucy_ml_test eval/eth_ucy_ml_test.cpp LONG_TESTS "*/univ_*:*/zara1_*:*/zara2_*")
+trajrt_runtime_gtest(eth_ucy_ml_test eval/eth_ucy_ml_test.cpp LONG_TESTS "*/hotel_*:*/univ_*:*/zara1_*:*/zara2_*")
 target_link_libraries(gmm_mode_test PRIVATE trajrt_eval)
 target_link_libraries(kde_test PRIVATE trajrt_eval)
 target_link_libraries(eth_ucy_ml_test PRIVATE trajrt_eval)
 # The evaluation from Trajectron++'s processed .pkl environments against the raw files.
 trajrt_runtime_gtest(pickle_vs_raw_eval_test eval/pickle_vs_raw_eval_test.cpp
-                     LONG_TESTS "*/hotel_*:*/univ_*:*/zara1_*:*/zara2_*")  # 3 min each under ASan
+                     LONG_TESTS "*/eth_attention_radius_3:*/hotel_*:*/univ_*:*/zara1_*:*/zara2_*")  # 1-3 min each under ASan
 target_link_libraries(pickle_vs_raw_eval_test PRIVATE trajrt_eval)
 add_test(NAME cli.eval_json_hotel_ml
          COMMAND trajrt eval --model ${TRAJRT_TEST_MODELS_DIR}/hotel_vel.trajrt
