@@ -325,9 +325,13 @@ namespace {
 // Rows one claim takes: a part's even share when the job fits in one tile per part (so
 // that an idle machine splits it as evenly as a static split would), else a quarter of
 // it, at least 16 rows (narrower claims waste the GEMM's row blocking) and at most a tile.
+// Each claim streams the step's weights through the cache once per step: quartering a
+// share that fits (10 agents x 25 modes on 2 threads: 33-row claims instead of 130) made
+// idle calls 7-9 % slower than the static split. A helper preempted inside its even share
+// is what WorkerPool's backoff is for.
 size_t claim_rows(size_t rows, size_t parts, size_t tile) {
   const size_t share = (rows + parts - 1) / parts;
-  if (share <= tile / 4) return share;
+  if (share <= tile) return share;
   return std::min(tile, std::max<size_t>({(share + 3) / 4, 16}));
 }
 
