@@ -5,6 +5,8 @@ add_library(trajrt_kernels STATIC
   scalar/scalar_kernels.cpp
   simd/avx2_kernels.cpp
   simd/avx512_kernels.cpp
+  simd/avx512_bf16_kernels.cpp
+  scalar/bf16_scalar.cpp
   dispatch.cpp)
 target_include_directories(trajrt_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(trajrt_kernels PRIVATE xsimd)
@@ -12,4 +14,6 @@ target_link_libraries(trajrt_kernels PRIVATE xsimd)
 set_source_files_properties(simd/avx2_kernels.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-Wno-maybe-uninitialized")
 set_source_files_properties(simd/avx512_kernels.cpp PROPERTIES
   COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl;-mavx512bw;-mfma;-Wno-maybe-uninitialized")
+set_source_files_properties(simd/avx512_bf16_kernels.cpp PROPERTIES
+  COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl;-mavx512bw;-mavx512bf16;-Wno-maybe-uninitialized")
 trajrt_enable_warnings(trajrt_kernels)

@@ -6,6 +6,7 @@
 namespace trajrt::kernels {
 
 const KernelTable& avx512_kernels();
+const KernelTable& avx512_bf16_kernels();  // the same path plus the bf16 product
 const KernelTable& avx2_kernels();
 
 namespace {
@@ -17,7 +18,7 @@ struct Available {
     __builtin_cpu_init();
     if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
         __builtin_cpu_supports("avx512bw"))
-      tables[count++] = &avx512_kernels();
+      tables[count++] = __builtin_cpu_supports("avx512bf16") ? &avx512_bf16_kernels() : &avx512_kernels();
     if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) tables[count++] = &avx2_kernels();
     tables[count++] = &scalar_kernels();
   }

@@ -256,6 +256,8 @@ trajrt_gtest(kernel_paths_test SOURCES kernels/kernel_paths_test.cpp)
 trajrt_gtest(op_test SOURCES ops/linear_op_test.cpp ops/lstm_op_test.cpp ops/gru_cell_op_test.cpp
              ops/additive_attention_op_test.cpp ops/conv2d_op_test.cpp ops/elementwise_and_shape_ops_test.cpp)
 target_link_libraries(kernel_paths_test PRIVATE trajrt_kernels)
+trajrt_gtest(bf16_kernel_test SOURCES kernels/bf16_kernel_test.cpp)
+target_link_libraries(bf16_kernel_test PRIVATE trajrt_kernels)
 add_test(NAME cli.plot_svg
          COMMAND sh -c "\"$0\" plot --model \"$1\" --data \"$2\" --t 137 -o \"$3\" && grep -q '<polyline' \"$3\""
                  $<TARGET_FILE:trajrt> ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt

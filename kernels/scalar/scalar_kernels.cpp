@@ -4,6 +4,8 @@
 
 #include "trajrt/kernels/kernel_table.h"
 
+#include "bf16_scalar.h"
+
 namespace trajrt::kernels {
 namespace {
 
@@ -111,8 +113,21 @@ void linear_packed(const float* x, size_t ldx, size_t rows, size_t in, const flo
 }  // namespace
 
 const KernelTable& scalar_kernels() {
-  static const KernelTable table{"scalar", linear,           packed_floats, pack_linear, linear_packed, lstm_cell,
-                                 gru_cell, gru_cell_hoisted, relu,          leaky_relu,  tanh_inplace,  conv2d};
+  static const KernelTable table{"scalar",
+                                 linear,
+                                 packed_floats,
+                                 pack_linear,
+                                 linear_packed,
+                                 lstm_cell,
+                                 gru_cell,
+                                 gru_cell_hoisted,
+                                 relu,
+                                 leaky_relu,
+                                 tanh_inplace,
+                                 conv2d,
+                                 bf16_scalar::packed_words,
+                                 bf16_scalar::pack,
+                                 bf16_scalar::linear};
   return table;
 }
 

@@ -335,6 +335,10 @@ KernelTable make_table(const char* name, const KernelTable& scalar) {
   t.relu = &relu<A>;
   t.leaky_relu = &leaky_relu<A>;
   t.tanh = &tanh_inplace<A>;
+  // The bf16 product is the scalar emulation there; a SIMD path has its own or none.
+  t.packed_bf16_words = nullptr;
+  t.pack_linear_bf16 = nullptr;
+  t.linear_packed_bf16 = nullptr;
   return t;
 }
 

@@ -11,8 +11,12 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 
 namespace trajrt::kernels {
+
+// Largest reduction (in) linear_packed_bf16 takes (it rounds a block of x rows on the stack).
+constexpr size_t kMaxBf16Inner = 1024;
 
 // Largest hidden size gru_cell_hoisted takes (the scalar path keeps one row of gi on the stack).
 constexpr size_t kMaxHoistedGruHidden = 1024;
@@ -58,6 +62,18 @@ struct KernelTable {
   // Direct convolution, no padding: x [cin, h, w] -> y [cout, ho, wo], W [cout, cin, kh, kw].
   void (*conv2d)(const float* x, size_t cin, size_t h, size_t w, const float* W, const float* bias, size_t cout,
                  size_t kh, size_t kw, size_t sh, size_t sw, float* y);
+
+  // The opt-in bf16 product (PredictorOptions::precision, the decoder's W_hh h): y as
+  // linear_packed, with W rounded to bf16 once by pack_linear_bf16 (packed_bf16_words(out,
+  // in) uint16 words) and x rounded to bf16 (bf16.h) as the product's input only; products
+  // summed in fp32, two k at a time as VDPBF16PS does (the odd k first, each sum rounded,
+  // bf16 denormals read as zero and fp32 denormal sums flushed), then bias, then y.
+  // in <= kMaxBf16Inner. Null on paths without it: the "avx512" path has it only on CPUs
+  // with avx512_bf16; "scalar" has the bit-exact emulation (the reference, slow).
+  size_t (*packed_bf16_words)(size_t out, size_t in) = nullptr;
+  void (*pack_linear_bf16)(const float* W, size_t out, size_t in, uint16_t* dst) = nullptr;
+  void (*linear_packed_bf16)(const float* x, size_t ldx, size_t rows, size_t in, const uint16_t* packed,
+                             const float* bias, size_t out, float* y, size_t ldy, bool accumulate) = nullptr;
 };
 
 // The portable scalar path (always available).

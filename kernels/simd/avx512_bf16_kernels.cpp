@@ -1,0 +1,150 @@
+// The bf16 product of the "avx512" path on CPUs with avx512_bf16 (compiled with
+// -mavx512bf16 and the AVX-512 base flags only here; dispatch.cpp lists this table only
+// when the CPU reports the feature).
+//
+// W is packed once into panels of NV x 16 output columns; within a panel each k pair
+// (2p, 2p+1) of a column is one 32-bit word (bf16 of k = 2p low, 2p+1 high), the operand
+// VDPBF16PS multiplies lane by lane: panel[(p * NR + c) * 2 + e] = bf16(W[c][2p + e]).
+// A block of MR rows of x is rounded to bf16 pairs once (integer round-to-nearest-even,
+// bit for bit bf16_round) into a stack buffer and reused by every panel. One k-pair step
+// loads NV vectors of W and broadcasts one x pair per row into MR x NV fp32 accumulators.
+#include <immintrin.h>
+
+#include "trajrt/kernels/bf16.h"
+#include "trajrt/kernels/kernel_table.h"
+
+namespace trajrt::kernels {
+
+const KernelTable& avx512_kernels();
+
+namespace {
+
+constexpr size_t kLanes = 16, kNV = 4, kNR = kNV * kLanes, kMR = 6;
+
+size_t pairs(size_t in) { return (in + 1) / 2; }
+size_t panels(size_t out) { return (out + kNR - 1) / kNR; }
+size_t packed_words(size_t out, size_t in) { return panels(out) * pairs(in) * kNR * 2; }
+
+void pack(const float* W, size_t out, size_t in, uint16_t* dst) {
+  const size_t np = pairs(in);
+  for (size_t pn = 0; pn < panels(out); ++pn)
+    for (size_t p = 0; p < np; ++p)
+      for (size_t c = 0; c < kNR; ++c)
+        for (size_t e = 0; e < 2; ++e) {
+          const size_t o = pn * kNR + c, k = 2 * p + e;
+          dst[((pn * np + p) * kNR + c) * 2 + e] = o < out && k < in ? bf16_round(W[o * in + k]) : 0;
+        }
+}
+
+// bf16_round on 16 floats, as 16-bit values in 32-bit lanes.
+inline __m512i round_bf16(__m512 v) {
+  const __m512i b = _mm512_castps_si512(v);
+  const __m512i hi = _mm512_srli_epi32(b, 16);
+  const __m512i lsb = _mm512_and_si512(hi, _mm512_set1_epi32(1));
+  const __m512i r = _mm512_srli_epi32(_mm512_add_epi32(b, _mm512_add_epi32(lsb, _mm512_set1_epi32(0x7fff))), 16);
+  const __mmask16 nan = _mm512_cmp_ps_mask(v, v, _CMP_UNORD_Q);
+  return _mm512_mask_mov_epi32(r, nan, _mm512_or_si512(hi, _mm512_set1_epi32(0x40)));
+}
+
+// Rows [0, n) of x as bf16 k pairs (k = 2p low, 2p + 1 high), each row padded with zeros
+// to a whole number of 8 pairs; row r starts at dst + r * stride.
+void round_rows(const float* x, size_t ldx, size_t n, size_t in, uint32_t* dst, size_t stride) {
+  for (size_t r = 0; r < n; ++r)
+    for (size_t i = 0; i < in; i += kLanes) {
+      const size_t left = in - i < kLanes ? in - i : kLanes;
+      const __mmask16 m = static_cast<__mmask16>((1u << left) - 1u);
+      const __m512 v = _mm512_maskz_loadu_ps(m, x + r * ldx + i);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + r * stride + i / 2), _mm512_cvtepi32_epi16(round_bf16(v)));
+    }
+}
+
+template <size_t MR>
+void micro_kernel(const uint32_t* xp, size_t xstride, size_t np, const uint16_t* panel, const float* bias, size_t cols,
+                  float* y, size_t ldy, bool accumulate) {
+  __m512 acc[MR][kNV];
+  for (size_t r = 0; r < MR; ++r)
+    for (size_t v = 0; v < kNV; ++v) acc[r][v] = _mm512_setzero_ps();
+  for (size_t p = 0; p < np; ++p) {
+    __m512bh w[kNV];
+    for (size_t v = 0; v < kNV; ++v) w[v] = (__m512bh)_mm512_loadu_si512(panel + (p * kNR + v * kLanes) * 2);
+    for (size_t r = 0; r < MR; ++r) {
+      const __m512bh xr = (__m512bh)_mm512_set1_epi32(static_cast<int>(xp[r * xstride + p]));
+      for (size_t v = 0; v < kNV; ++v) acc[r][v] = _mm512_dpbf16_ps(acc[r][v], xr, w[v]);
+    }
+  }
+  // The same sums in the same order as the scalar twin: acc, + bias, + y.
+  alignas(64) float tmp[kNR];
+  for (size_t r = 0; r < MR; ++r) {
+    float* yr = y + r * ldy;
+    if (cols == kNR) {
+      for (size_t v = 0; v < kNV; ++v) {
+        __m512 o = acc[r][v];
+        if (bias) o = _mm512_add_ps(o, _mm512_loadu_ps(bias + v * kLanes));
+        if (accumulate) o = _mm512_add_ps(o, _mm512_loadu_ps(yr + v * kLanes));
+        _mm512_storeu_ps(yr + v * kLanes, o);
+      }
+      continue;
+    }
+    for (size_t v = 0; v < kNV; ++v) _mm512_store_ps(tmp + v * kLanes, acc[r][v]);
+    for (size_t c = 0; c < cols; ++c) {
+      float out = tmp[c];
+      if (bias) out += bias[c];
+      yr[c] = accumulate ? yr[c] + out : out;
+    }
+  }
+}
+
+void micro_kernel_rows(size_t n, const uint32_t* xp, size_t xstride, size_t np, const uint16_t* panel,
+                       const float* bias, size_t cols, float* y, size_t ldy, bool accumulate) {
+  switch (n) {
+    case 1:
+      micro_kernel<1>(xp, xstride, np, panel, bias, cols, y, ldy, accumulate);
+      break;
+    case 2:
+      micro_kernel<2>(xp, xstride, np, panel, bias, cols, y, ldy, accumulate);
+      break;
+    case 3:
+      micro_kernel<3>(xp, xstride, np, panel, bias, cols, y, ldy, accumulate);
+      break;
+    case 4:
+      micro_kernel<4>(xp, xstride, np, panel, bias, cols, y, ldy, accumulate);
+      break;
+    case 5:
+      micro_kernel<5>(xp, xstride, np, panel, bias, cols, y, ldy, accumulate);
+      break;
+    default:
+      micro_kernel<kMR>(xp, xstride, np, panel, bias, cols, y, ldy, accumulate);
+      break;
+  }
+}
+
+void linear_packed_bf16(const float* x, size_t ldx, size_t rows, size_t in, const uint16_t* packed, const float* bias,
+                        size_t out, float* y, size_t ldy, bool accumulate) {
+  static_assert(kMaxBf16Inner % kLanes == 0, "rows are rounded in whole vectors");
+  alignas(64) uint32_t xp[kMR * kMaxBf16Inner / 2];
+  const size_t stride = (in + kLanes - 1) / kLanes * kLanes / 2, np = pairs(in);
+  for (size_t r = 0; r < rows; r += kMR) {
+    const size_t n = rows - r < kMR ? rows - r : kMR;
+    round_rows(x + r * ldx, ldx, n, in, xp, stride);
+    for (size_t pn = 0; pn < panels(out); ++pn) {
+      const size_t c0 = pn * kNR, cols = out - c0 < kNR ? out - c0 : kNR;
+      micro_kernel_rows(n, xp, stride, np, packed + pn * np * kNR * 2, bias ? bias + c0 : nullptr, cols,
+                        y + r * ldy + c0, ldy, accumulate);
+    }
+  }
+}
+
+}  // namespace
+
+const KernelTable& avx512_bf16_kernels() {
+  static const KernelTable table = [] {
+    KernelTable t = avx512_kernels();
+    t.packed_bf16_words = &packed_words;
+    t.pack_linear_bf16 = &pack;
+    t.linear_packed_bf16 = &linear_packed_bf16;
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace trajrt::kernels
