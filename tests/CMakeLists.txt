@@ -158,6 +158,7 @@ endfunction()
 
 trajrt_runtime_gtest(arena_planner_test graph/arena_planner_test.cpp)
 trajrt_runtime_gtest(golden_test runtime/golden_test.cpp)
+trajrt_runtime_gtest(bf16_predictor_test runtime/bf16_predictor_test.cpp)
 trajrt_runtime_gtest(no_allocation_test runtime/no_allocation_test.cpp)
 target_include_directories(no_allocation_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)  # the deadline's tick clock
 trajrt_runtime_gtest(predictor_input_errors_test runtime/predictor_input_errors_test.cpp)

@@ -3,6 +3,8 @@
 // Op state: `recurrent` replaces W_hh h + b_hh by the caller's table (the decoder's step
 // 0); `hoist` gives W_ih x in parts (GraphExecutor's loop-invariant hoist), either added
 // here to the varying parts' product or, with fused_cell, by the cell kernel itself.
+// Precision: W_hh h may run in bf16 (bf16_params; the opt-in bf16 decoder, precision.h),
+// the rest of the cell stays fp32.
 #include <cstring>
 
 #include "op_registrations.h"
@@ -29,7 +31,16 @@ Status check(const OpCheck& c) {
 Status prepare(const OpNode& op, OpPlan& plan) {
   plan.scratch_floats_per_row = 6 * static_cast<size_t>(std::get<GruCellAttrs>(op.attrs).hidden_size);  // gi, gh
   plan.packed_params = {0, 1};
+  plan.bf16_params = {1};
   return Status::Ok();
+}
+
+// gh = W_hh h + b_hh into `gh`, in bf16 when the executor packed W_hh so.
+void recurrent_gates(const OpRun& r, size_t rows, size_t H, float* gh) {
+  if (const uint16_t* w = packed_bf16_of(r, 1))
+    r.k->linear_packed_bf16(r.in[1], H, rows, H, w, r.op->params[3]->data, 3 * H, gh, 3 * H, false);
+  else
+    r.k->linear_packed(r.in[1], H, rows, H, r.packed[1], r.op->params[3]->data, 3 * H, gh, 3 * H, false);
 }
 
 // gi = W_ih x + b_ih into `gi`, from the hoisted parts when there are.
@@ -51,7 +62,7 @@ void run(const OpRun& r, size_t rows, const int*) {
   const float* gh = r.state.recurrent;
   if (!gh) {
     float* buf = r.scratch + rows * 3 * H;
-    r.k->linear_packed(r.in[1], H, rows, H, r.packed[1], r.op->params[3]->data, 3 * H, buf, 3 * H, false);
+    recurrent_gates(r, rows, H, buf);
     gh = buf;
   }
   std::memcpy(r.out, r.in[1], rows * H * sizeof(float));

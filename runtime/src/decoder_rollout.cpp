@@ -96,7 +96,7 @@ size_t DecoderRollout::group_rows(size_t rows) {
 }
 
 Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, size_t tile_rows, int horizon,
-                               const kernels::KernelTable& kernels) {
+                               const kernels::KernelTable& kernels, Precision precision) {
   tile_ = tile_rows;
   horizon_ = horizon;
   kernels_ = &kernels;
@@ -110,8 +110,8 @@ Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, size_t t
     const AgentModel& def = *agents[ai].def;
     TRAJRT_RETURN_IF_ERROR(exec_[ai].initial.prepare(def.decoder_initial, tile_rows, kernels));
     // z and x stay fixed over a rollout: hoist their part of the GRU input.
-    TRAJRT_RETURN_IF_ERROR(
-        exec_[ai].step.prepare(def.decoder_step, tile_rows, kernels, decoder_loop_invariants(def.decoder_step)));
+    TRAJRT_RETURN_IF_ERROR(exec_[ai].step.prepare(def.decoder_step, tile_rows, kernels,
+                                                  decoder_loop_invariants(def.decoder_step), true, precision));
     step0_.push_back(build_step0(def, kernels));
     widest_x = std::max(widest_x, static_cast<size_t>(agents[ai].X));
     widest_h3 = std::max(widest_h3, 3 * static_cast<size_t>(agents[ai].H));

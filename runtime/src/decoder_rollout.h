@@ -18,6 +18,7 @@
 #include "agent_runtime.h"
 #include "deadline.h"
 #include "random.h"
+#include "trajrt/precision.h"
 #include "trajrt/prediction.h"
 #include "trajrt/scene.h"
 
@@ -40,8 +41,10 @@ struct DecodeJob {
 
 class DecoderRollout {
  public:
+  // `precision` bf16: the step graph's recurrent products in bf16 (GraphExecutor::prepare;
+  // the caller has checked the path has them, choose_precision).
   Status prepare(const std::vector<AgentRuntime>& agents, size_t tile_rows, int horizon,
-                 const kernels::KernelTable& kernels);
+                 const kernels::KernelTable& kernels, Precision precision = Precision::fp32);
   size_t arena_bytes() const { return arena_bytes_; }
   size_t tile_rows() const { return tile_; }
   void bind(unsigned char* arena);

@@ -21,13 +21,15 @@ constexpr size_t kNotPacked = static_cast<size_t>(-1);  // packed_offset_ of a p
 }  // namespace
 
 Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kernels::KernelTable& kernels,
-                              const std::vector<int>& loop_invariant, bool rewrite) {
+                              const std::vector<int>& loop_invariant, bool rewrite, Precision precision) {
   graph_ = &graph;
   k_ = &kernels;
+  precision_ = kernels.linear_packed_bf16 ? precision : Precision::fp32;
   max_rows_ = max_rows;
   rewrites_ = rewrite ? plan_rewrites(graph, loop_invariant) : GraphRewrites{};
   planner_ = ArenaPlanner(64);
   packed_storage_.clear();
+  packed_bf16_storage_.clear();
   plan_values();
   TRAJRT_RETURN_IF_ERROR(plan_ops());
   plan_fusions();
@@ -79,6 +81,7 @@ Status GraphExecutor::plan_ops() {
   runs_.assign(nops, OpRun{});
   scratch_buffer_.assign(nops, -1);
   packed_offset_.assign(nops, {});
+  packed_bf16_offset_.assign(nops, {});
   for (size_t i = 0; i < nops; ++i) {
     const OpNode& op = graph.ops[i];
     const OpRegistration* reg = op_registration(op.kind);
@@ -96,6 +99,9 @@ Status GraphExecutor::plan_ops() {
       const TensorView* t = op.params[param];
       pack_matrix(i, param, static_cast<size_t>(t->shape[0]), t->size / static_cast<size_t>(t->shape[0]));
     }
+    packed_bf16_offset_[i].assign(op.params.size(), kNotPacked);
+    if (precision_ == Precision::bf16)
+      for (size_t param : plan.bf16_params) pack_matrix_bf16(i, param);
     OpRun& r = runs_[i];
     r.op = &op;
     r.k = k_;
@@ -107,6 +113,7 @@ Status GraphExecutor::plan_ops() {
     r.out_size = size(op.outputs[0]);
     r.out_shape = &graph.values[static_cast<size_t>(op.outputs[0])].shape;
     r.packed.assign(op.params.size(), nullptr);
+    r.packed_bf16.assign(op.params.size(), nullptr);
   }
   return Status::Ok();
 }
@@ -215,6 +222,17 @@ void GraphExecutor::pack_matrix(size_t op_index, size_t param, size_t out, size_
   packed_offset_[op_index][param] = at;
 }
 
+// A bf16 packing of param `param`; none (the op stays fp32) past the kernel's reduction limit.
+void GraphExecutor::pack_matrix_bf16(size_t op_index, size_t param) {
+  const TensorView* t = graph_->ops[op_index].params[param];
+  const size_t out = static_cast<size_t>(t->shape[0]), in = t->size / out;
+  if (in > kernels::kMaxBf16Inner) return;
+  const size_t at = packed_bf16_storage_.size();
+  packed_bf16_storage_.resize(at + k_->packed_bf16_words(out, in));
+  k_->pack_linear_bf16(t->data, out, in, packed_bf16_storage_.data() + at);
+  packed_bf16_offset_[op_index][param] = at;
+}
+
 void GraphExecutor::bind(unsigned char* arena) {
   for (size_t v = 0; v < values_.size(); ++v)
     values_[v] = value_buffer_[v] < 0 ? nullptr : reinterpret_cast<float*>(arena + planner_.offset(value_buffer_[v]));
@@ -243,6 +261,9 @@ void GraphExecutor::bind_ops(unsigned char* arena) {
         scratch_buffer_[i] < 0 ? nullptr : reinterpret_cast<float*>(arena + planner_.offset(scratch_buffer_[i]));
     for (size_t p = 0; p < op.params.size(); ++p)
       r.packed[p] = packed_offset_[i][p] == kNotPacked ? nullptr : packed_storage_.data() + packed_offset_[i][p];
+    for (size_t p = 0; p < op.params.size(); ++p)
+      r.packed_bf16[p] =
+          packed_bf16_offset_[i][p] == kNotPacked ? nullptr : packed_bf16_storage_.data() + packed_bf16_offset_[i][p];
   }
 }
 

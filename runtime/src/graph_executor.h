@@ -12,6 +12,8 @@
 //
 // Weights: prepare() packs every matrix an op multiplies by into the kernel
 // path's layout (KernelTable::pack_linear), once; the file's weights stay as they are.
+// With Precision::bf16 the params an op marks bf16 (OpPlan::bf16_params: GRUCell's W_hh)
+// are also packed in bf16 (pack_linear_bf16) and the op multiplies by those instead.
 //
 // Allocation: prepare() allocates its plan tables and packed weights; bind() takes arena memory
 // the owner allocated (arena_bytes()); run() allocates nothing.
@@ -27,6 +29,7 @@
 #include "trajrt/kernels/kernel_table.h"
 #include "trajrt/model_graph.h"
 #include "trajrt/ops/op.h"
+#include "trajrt/precision.h"
 #include "trajrt/status.h"
 
 namespace trajrt {
@@ -53,8 +56,11 @@ class GraphExecutor {
   // and each run() only multiplies the varying columns (the fed-back action): the
   // rewrite "hoist the constant part of the GRU input out of the step loop".
   // `rewrite = false` runs the graph exactly as written (the reference the rewrite tests compare to).
+  // `precision` bf16 runs the ops' bf16 products (see above) when `kernels` has the bf16
+  // product and the product's reduction fits it (in <= kMaxBf16Inner); fp32 otherwise.
   Status prepare(const GraphDef& graph, size_t max_rows, const kernels::KernelTable& kernels,
-                 const std::vector<int>& loop_invariant = {}, bool rewrite = true);
+                 const std::vector<int>& loop_invariant = {}, bool rewrite = true,
+                 Precision precision = Precision::fp32);
   size_t arena_bytes() const { return arena_bytes_; }
   // `arena` must hold arena_bytes() bytes, 64-byte aligned, and outlive the executor's use.
   void bind(unsigned char* arena);
@@ -107,6 +113,7 @@ class GraphExecutor {
   void plan_fusions();
   void plan_hoists();
   void pack_matrix(size_t op_index, size_t param, size_t out, size_t in);
+  void pack_matrix_bf16(size_t op_index, size_t param);
 
   const GraphDef* graph_ = nullptr;
   const kernels::KernelTable* k_ = nullptr;
@@ -120,6 +127,10 @@ class GraphExecutor {
   // Weights re-laid out for the kernels at prepare(), per op and param index (SIZE_MAX: not packed).
   std::vector<float> packed_storage_;
   std::vector<std::vector<size_t>> packed_offset_;
+  // The same for the bf16 packings (Precision::bf16), in uint16 words.
+  Precision precision_ = Precision::fp32;
+  std::vector<uint16_t> packed_bf16_storage_;
+  std::vector<std::vector<size_t>> packed_bf16_offset_;
   // Per op: its kind's registration and its operands (pointers set by bind()).
   std::vector<const OpRegistration*> regs_;
   std::vector<OpRun> runs_;

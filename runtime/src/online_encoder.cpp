@@ -8,6 +8,7 @@
 #include <new>
 #include <string>
 
+#include "precision_choice.h"
 #include "prediction_access.h"
 #include "prediction_writer.h"
 #include "trajrt/dcheck.h"
@@ -242,8 +243,10 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
   e.pool_ = std::move(*pool);
   e.mode_order_.assign(static_cast<size_t>(h.joint_modes()), 0);
   e.rollouts_.resize(static_cast<size_t>(options.threads));
+  std::string precision_note;  // fp32 where the path has no bf16 product (the caller checks the path)
+  const Precision precision = choose_precision(options.precision, *e.k_, &precision_note);
   for (DecoderRollout& r : e.rollouts_) {
-    TRAJRT_RETURN_IF_ERROR(r.prepare(e.agents_, options.decoder_tile_rows, h.prediction_horizon, *e.k_));
+    TRAJRT_RETURN_IF_ERROR(r.prepare(e.agents_, options.decoder_tile_rows, h.prediction_horizon, *e.k_, precision));
     offsets.push_back(total);
     total += (r.arena_bytes() + 63) / 64 * 64;
   }

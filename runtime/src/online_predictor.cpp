@@ -203,6 +203,7 @@ OnlinePredictor::OnlinePredictor(std::shared_ptr<const Model> model, const Onlin
     po.spin_us = options.spin_us;
     po.decoder_tile_rows = options.decoder_tile_rows;
     po.kernel_path = options.kernel_path;
+    po.precision = options.precision;
     auto p = Predictor::create(model_, po);
     if (!p.ok()) {
       fail(p.status());

@@ -11,6 +11,7 @@
 #include "agent_runtime.h"
 #include "decoder_rollout.h"
 #include "exception_status.h"
+#include "precision_choice.h"
 #include "prediction_access.h"
 #include "prediction_writer.h"
 #include "trajrt/dcheck.h"
@@ -90,6 +91,8 @@ struct Predictor::Impl {
   std::vector<unsigned char> selected;  // per scene agent: requested by only_agents
   std::vector<float> neighbor_scratch;
   std::vector<int> order;  // [K] scratch for mode selection
+  Precision precision = Precision::fp32;
+  std::string precision_note;
 
   explicit Impl(const Model& model) : inputs(model) {}
 };
@@ -102,6 +105,8 @@ Predictor::~Predictor() = default;
 size_t Predictor::arena_bytes() const { return impl_->arena.bytes; }
 
 const char* Predictor::kernel_path() const { return impl_->k->name; }
+Precision Predictor::precision() const { return impl_->precision; }
+const std::string& Predictor::precision_note() const { return impl_->precision_note; }
 
 Prediction Predictor::make_prediction() const {
   int max_x = 0;
@@ -131,6 +136,7 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
   im.k = kernels::select_kernels(options.kernel_path);
   if (!im.k)
     return Status::Unsupported(std::string("kernel path '") + options.kernel_path + "' is not available on this CPU");
+  im.precision = choose_precision(options.precision, *im.k, &im.precision_note);
   const size_t max_agents = options.max_agents;
   const int PH = h.prediction_horizon;
 
@@ -232,7 +238,7 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
   im.pool = std::move(*pool);
   im.rollouts.resize(static_cast<size_t>(options.threads));
   for (DecoderRollout& r : im.rollouts) {
-    TRAJRT_RETURN_IF_ERROR(r.prepare(im.agents, options.decoder_tile_rows, PH, *im.k));
+    TRAJRT_RETURN_IF_ERROR(r.prepare(im.agents, options.decoder_tile_rows, PH, *im.k, im.precision));
     offsets.push_back(total);
     total += (r.arena_bytes() + 63) / 64 * 64;
   }

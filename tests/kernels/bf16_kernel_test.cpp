@@ -64,7 +64,8 @@ TEST(Bf16Kernel, ScalarHasTheTwinSimdPathsHaveItOnlyWithTheirOwnKernel) {
   size_t n = 0;
   const KernelTable* const* all = available_kernels(&n);
   for (size_t i = 0; i < n; ++i) {
-    if (all[i] != &s) EXPECT_NE(all[i]->linear_packed_bf16, s.linear_packed_bf16) << all[i]->name;
+    if (all[i] == &s) continue;
+    EXPECT_NE(all[i]->linear_packed_bf16, s.linear_packed_bf16) << all[i]->name;
   }
   __builtin_cpu_init();
   if (__builtin_cpu_supports("avx512bf16") && __builtin_cpu_supports("avx512bw")) {

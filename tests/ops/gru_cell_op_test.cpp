@@ -2,8 +2,13 @@
 // decoder's step-0 recurrent table, and with the hoisted input (GraphExecutor's
 // loop-invariant hoist) both added here and fused into the cell kernel, whose SIMD
 // form walks H in chunks of 4 vectors then a tail of single vectors: hidden sizes
-// below, at, above and multiples of the chunk and of the vector.
+// below, at, above and multiples of the chunk and of the vector. On paths with the bf16
+// product, the op's bf16 W_hh h (Precision::bf16) against the same reference on the
+// bf16-rounded W_hh and h, around that kernel's tiles (k pairs, 16 lanes, 64-column
+// panels, 6-row blocks).
 #include <gtest/gtest.h>
+
+#include "trajrt/kernels/bf16.h"
 
 #include "op_runner.h"
 #include "reference.h"
@@ -30,12 +35,19 @@ Gru random_gru(std::mt19937& rng, size_t rows, size_t in, size_t H) {
           random_floats(rng, rows * H)};
 }
 
-Doubles gru_ref(const Gru& g) {
+std::vector<float> bf16_rounded(std::vector<float> v) {
+  for (float& x : v) x = kernels::bf16_to_float(kernels::bf16_round(x));
+  return v;
+}
+
+// `bf16`: W_hh h on bf16-rounded operands (the products are exact; only the sum rounds).
+Doubles gru_ref(const Gru& g, bool bf16 = false) {
   Doubles out;
   const size_t H = g.H;
+  const std::vector<float> W_hh = bf16 ? bf16_rounded(g.W_hh) : g.W_hh, h = bf16 ? bf16_rounded(g.h) : g.h;
   for (size_t r = 0; r < g.rows; ++r) {
     const Doubles gi = linear_ref(g.x.data() + r * g.in, g.in, g.W_ih, g.b_ih.data(), 3 * H);
-    const Doubles gh = linear_ref(g.h.data() + r * H, H, g.W_hh, g.b_hh.data(), 3 * H);
+    const Doubles gh = linear_ref(h.data() + r * H, H, W_hh, g.b_hh.data(), 3 * H);
     for (size_t j = 0; j < H; ++j) {
       const double rg = sigmoid(gi[j] + gh[j]), z = sigmoid(gi[H + j] + gh[H + j]);
       const double n = std::tanh(gi[2 * H + j] + rg * gh[2 * H + j]);
@@ -78,7 +90,7 @@ void make_hoist(const kernels::KernelTable& k, const Gru& g, size_t na, bool fus
   ho.view.varying = {{ho.xa.data(), na, ho.Wa.data()}};
 }
 
-void check_gru(const kernels::KernelTable& k, const Gru& g, Input mode) {
+void check_gru(const kernels::KernelTable& k, const Gru& g, Input mode, bool bf16 = false) {
   const size_t H = g.H, in = g.in;
   OpRunner op(OpKind::GRUCell, GruCellAttrs{static_cast<int>(in), static_cast<int>(H)});
   op.add_param({static_cast<int>(3 * H), static_cast<int>(in)}, g.W_ih);
@@ -88,7 +100,7 @@ void check_gru(const kernels::KernelTable& k, const Gru& g, Input mode) {
   op.add_input({static_cast<int>(in)}, g.x);
   op.add_input({static_cast<int>(H)}, g.h);
   op.set_output({static_cast<int>(H)});
-  ASSERT_TRUE(op.prepare(k, g.rows).ok());
+  ASSERT_TRUE(op.prepare(k, g.rows, bf16).ok());
   std::vector<float> gh;
   if (mode == Input::Recurrent) {
     for (size_t r = 0; r < g.rows; ++r)
@@ -102,8 +114,9 @@ void check_gru(const kernels::KernelTable& k, const Gru& g, Input mode) {
     op.state().hoist = &ho.view;
   }
   op.run();
-  EXPECT_LE(normalized_error(op.output(), gru_ref(g)), 2e-6)
-      << k.name << " mode " << static_cast<int>(mode) << " rows " << g.rows << " H " << H;
+  // The step-0 table replaces W_hh h: no bf16 product then.
+  EXPECT_LE(normalized_error(op.output(), gru_ref(g, bf16 && mode != Input::Recurrent)), 2e-6)
+      << k.name << " mode " << static_cast<int>(mode) << " rows " << g.rows << " H " << H << " bf16 " << bf16;
 }
 
 class GruCellOp : public ::testing::TestWithParam<const kernels::KernelTable*> {};
@@ -123,6 +136,18 @@ TEST_P(GruCellOp, HoistedInputChunkThenTail) {
   std::mt19937 rng(5);
   for (size_t H : {W - 1, W, W + 1, chunk - 1, chunk, chunk + 1, chunk + W, chunk + W + 3, 2 * chunk})
     for (Input mode : {Input::Hoisted, Input::HoistedFused}) check_gru(k, random_gru(rng, 3, 2 + 25 + 8, H), mode);
+}
+
+TEST_P(GruCellOp, Bf16RecurrentProductAroundItsTiles) {
+  const kernels::KernelTable& k = *GetParam();
+  if (!k.linear_packed_bf16) GTEST_SKIP() << k.name << " has no bf16 product on this CPU";
+  std::mt19937 rng(6);
+  // H: the reduction in k pairs (odd H pads a pair) around the 16-lane row rounding; 3H
+  // output columns below, at and above the 64-column panel.
+  for (size_t H : {1, 2, 15, 16, 17, 21, 22, 32, 33, 43, 64})
+    for (size_t rows : {1, 5, 6, 7, 13})
+      for (Input mode : {Input::Plain, Input::Recurrent, Input::HoistedFused})
+        check_gru(k, random_gru(rng, rows, 2 + 25 + 8, H), mode, true);
 }
 
 TRAJRT_ON_EVERY_KERNEL_PATH(GruCellOp);

@@ -5,7 +5,9 @@
 // prepare() runs the kind's prepare (op_registration(kind)->prepare), packs the params
 // it asks for with the kernel path under test and gives every operand and the scratch
 // its own exactly-sized heap block (so ASan reports a write past any of them), and
-// run() calls the kind's run function on them.
+// run() calls the kind's run function on them. With `bf16` the params the kind marks
+// bf16 (OpPlan::bf16_params) are also packed in bf16, as GraphExecutor does for
+// Precision::bf16 on a path with the bf16 product.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -80,7 +82,7 @@ class OpRunner {
   void set_output(std::vector<int> shape) { out_shape_ = std::move(shape); }
 
   // The kind's prepare, the packing and the buffers for `rows` rows.
-  Status prepare(const kernels::KernelTable& k, size_t rows) {
+  Status prepare(const kernels::KernelTable& k, size_t rows, bool bf16 = false) {
     const OpRegistration* reg = op_registration(node_.kind);
     if (!reg || !reg->run) return Status::Unsupported("no run function");
     reg_ = reg;
@@ -104,6 +106,10 @@ class OpRunner {
     run_.scratch = plan.scratch_floats_per_row ? block(rows * plan.scratch_floats_per_row) : nullptr;
     run_.packed.assign(node_.params.size(), nullptr);
     for (size_t p : plan.packed_params) run_.packed[p] = pack(k, *node_.params[p]);
+    run_.packed_bf16.assign(node_.params.size(), nullptr);
+    if (bf16 && !k.linear_packed_bf16) return Status::Unsupported("the path has no bf16 product");
+    if (bf16)
+      for (size_t p : plan.bf16_params) run_.packed_bf16[p] = pack_bf16(k, *node_.params[p]);
     return Status::Ok();
   }
 
@@ -129,8 +135,16 @@ class OpRunner {
     return p;
   }
 
+  const uint16_t* pack_bf16(const kernels::KernelTable& k, const TensorView& t) {
+    const size_t out = static_cast<size_t>(t.shape[0]), in = t.size / out;
+    bf16_storage_.emplace_back(k.packed_bf16_words(out, in));
+    k.pack_linear_bf16(t.data, out, in, bf16_storage_.back().data());
+    return bf16_storage_.back().data();
+  }
+
   OpNode node_;
   std::vector<std::unique_ptr<TensorView>> tensors_;
+  std::vector<std::vector<uint16_t>> bf16_storage_;
   std::vector<std::unique_ptr<AlignedFloats>> storage_;
   std::vector<std::vector<int>> in_shapes_;
   std::vector<std::vector<float>> in_data_;

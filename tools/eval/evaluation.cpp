@@ -245,11 +245,14 @@ Status evaluate_dataset(const std::shared_ptr<const Model>& model, const Dataset
   po.max_agents = max_agents;
   po.max_neighbors = max_agents;
   po.max_samples = options.kde ? options.kde_samples : options.bo20 ? options.best_of : 0;
+  po.precision = options.precision;
   auto predictor = Predictor::create(model, po);
   if (!predictor.ok()) return predictor.status();
   Prediction out = (*predictor)->make_prediction();
   result.name = dataset.name;
   result.warnings = dataset_mismatches(*model, scenes);
+  result.precision = (*predictor)->precision();
+  result.precision_note = (*predictor)->precision_note();
   size_t offset = 0;
   for (size_t si = 0; si < scenes.size(); ++si) {
     if (Status s =

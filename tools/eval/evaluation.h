@@ -36,6 +36,7 @@ struct EvalOptions {
   // the caller asks for it here, to the sampled metrics' z draws too.
   double prune_mass = 0.0;
   int prune_topk = 0;
+  Precision precision = Precision::fp32;  // PredictorOptions::precision
 };
 
 // Mean and standard error of one metric over node-timesteps.
@@ -64,6 +65,10 @@ struct EvalResult {
   std::vector<size_t> kept_modes_histogram = std::vector<size_t>(65, 0);
   // The data set's mismatches with the model (dataset_mismatches), for the caller to show.
   std::vector<std::string> warnings;
+  // The decoder precision that ran (PredictorOptions::precision: fp32 where bf16 is not
+  // available), and the predictor's note when it differs from the one asked for.
+  Precision precision = Precision::fp32;
+  std::string precision_note;
   void merge(const EvalResult& o);
 };
 

@@ -40,6 +40,7 @@ class FieldTable {
     else
       err = std::fabs(ours - ref) / scale;
     ++f.compared;
+    f.errors.push_back(err);
     if (err > f.max_error || f.worst_case.empty()) {
       if (err > f.max_error) f.max_error = err;
       f.worst_case = where;

@@ -85,6 +85,14 @@ bool CheckResult::ok() const {
   return std::all_of(fields.begin(), fields.end(), [](const FieldResult& f) { return f.ok(); });
 }
 
+double FieldResult::p99_error() const {
+  if (errors.empty()) return max_error;
+  std::vector<double> e = errors;
+  const size_t at = std::min(e.size() - 1, static_cast<size_t>(0.99 * static_cast<double>(e.size())));
+  std::nth_element(e.begin(), e.begin() + static_cast<long>(at), e.end());
+  return e[at];
+}
+
 std::string CheckResult::to_text() const {
   std::ostringstream os;
   os << "golden " << golden << " (model " << model << ", " << cases << " cases, kernels " << kernel_path << ")\n";
@@ -93,6 +101,11 @@ std::string CheckResult::to_text() const {
     std::snprintf(line, sizeof line, "  %-14s max error %-12.3e tolerance %-9.1e %-4s (%zu values; worst %s)\n",
                   f.name.c_str(), f.max_error, f.tolerance, f.ok() ? "ok" : "FAIL", f.compared, f.worst_case.c_str());
     os << line;
+    if (precision != "fp32") {
+      std::snprintf(line, sizeof line, "  %-14s p99 error %-12.3e (%s)\n", f.name.c_str(), f.p99_error(),
+                    precision.c_str());
+      os << line;
+    }
   }
   os << (ok() ? "all fields within tolerance\n" : "SOME FIELDS EXCEED THEIR TOLERANCE\n");
   return os.str();
@@ -104,18 +117,20 @@ std::string CheckResult::to_json() const {
   j["golden"] = golden;
   j["cases"] = cases;
   j["kernel_path"] = kernel_path;
+  j["precision"] = precision;
   j["ok"] = ok();
   for (const FieldResult& f : fields)
     j["fields"][f.name] = {{"max_error", std::isfinite(f.max_error) ? f.max_error : 1e300},
                            {"tolerance", f.tolerance},
                            {"ok", f.ok()},
                            {"compared", f.compared},
-                           {"worst", f.worst_case}};
+                           {"worst", f.worst_case},
+                           {"p99_error", f.p99_error()}};
   return j.dump();
 }
 
 Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, const GoldenFile& golden,
-                                 const char* kernel_path) {
+                                 const char* kernel_path, Precision precision) {
   std::vector<AgentTrack> tracks = golden.tracks();
   const Scene scene = golden.scene(tracks);
   PredictorOptions options;
@@ -123,6 +138,7 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
   options.max_neighbors = std::max<size_t>(tracks.size(), 1);
   options.max_samples = 0;
   options.kernel_path = kernel_path;
+  options.precision = precision;
   auto predictor = Predictor::create(model, options);
   if (!predictor.ok()) return predictor.status();
   Prediction pred = (*predictor)->make_prediction();
@@ -275,6 +291,8 @@ Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, cons
   result.model = golden.model;
   result.golden = golden.path;
   result.kernel_path = (*predictor)->kernel_path();
+  result.precision = precision_name((*predictor)->precision());
+  result.precision_note = (*predictor)->precision_note();
   result.cases = golden.cases.size();
   result.fields = fields.take();
   return result;

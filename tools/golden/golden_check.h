@@ -31,6 +31,7 @@
 
 #include "golden_file.h"
 #include "trajrt/model_graph.h"
+#include "trajrt/precision.h"
 #include "trajrt/status.h"
 
 namespace trajrt::golden {
@@ -42,13 +43,17 @@ struct FieldResult {
   std::string name;
   double tolerance = 0;
   double max_error = 0;
-  size_t compared = 0;     // values compared
-  std::string worst_case;  // "t=12 node 5" of the largest error
+  size_t compared = 0;         // values compared
+  std::string worst_case;      // "t=12 node 5" of the largest error
+  std::vector<double> errors;  // every value's error (for the distribution: p99_error)
+  double p99_error() const;
   bool ok() const { return max_error <= tolerance; }
 };
 
 struct CheckResult {
   std::string model, golden, kernel_path;
+  std::string precision = "fp32";  // the decoder precision that ran (PredictorOptions::precision)
+  std::string precision_note;      // Predictor::precision_note: why bf16 was asked for and fp32 ran
   size_t cases = 0;
   std::vector<FieldResult> fields;
   bool ok() const;
@@ -58,7 +63,9 @@ struct CheckResult {
 
 // Non-ok Status only for unusable input (the golden's scene does not fit the model).
 // `kernel_path` forces a kernel path ("avx512", "avx2", "scalar"); nullptr: the fastest.
+// `precision` bf16 runs the opt-in bf16 decoder: the goldens are the fp32 contract, so it
+// is expected to exceed their tolerances; the errors are its documented distribution.
 Result<CheckResult> check_golden(const std::shared_ptr<const Model>& model, const GoldenFile& golden,
-                                 const char* kernel_path = nullptr);
+                                 const char* kernel_path = nullptr, Precision precision = Precision::fp32);
 
 }  // namespace trajrt::golden

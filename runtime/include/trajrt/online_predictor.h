@@ -75,10 +75,11 @@ struct OnlineOptions {
   size_t max_neighbors = 64;  // neighbours of one agent across its edge types
   int max_samples = 100;      // PredictRequest::num_samples limit
   size_t decoder_tile_rows = 256;
-  int threads = 1;                    // decoder threads, as PredictorOptions::threads (both encoder modes)
-  int spin_us = 300;                  // as PredictorOptions::spin_us
-  size_t max_id_length = 64;          // bytes of an agent id
-  const char* kernel_path = nullptr;  // as PredictorOptions::kernel_path
+  int threads = 1;                        // decoder threads, as PredictorOptions::threads (both encoder modes)
+  int spin_us = 300;                      // as PredictorOptions::spin_us
+  size_t max_id_length = 64;              // bytes of an agent id
+  const char* kernel_path = nullptr;      // as PredictorOptions::kernel_path
+  Precision precision = Precision::fp32;  // as PredictorOptions::precision (both encoder modes)
 };
 
 struct FrameAgent {

@@ -29,9 +29,11 @@
 
 #include <cstddef>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "trajrt/model.h"
+#include "trajrt/precision.h"
 #include "trajrt/prediction.h"
 #include "trajrt/scene.h"
 #include "trajrt/status.h"
@@ -51,6 +53,10 @@ struct PredictorOptions {
   // Kernel path: nullptr picks the fastest this CPU runs ("avx512", "avx2", "scalar");
   // naming one forces it (refused when the CPU lacks it). Every path matches the goldens.
   const char* kernel_path = nullptr;
+  // The decoder's recurrent product (trajrt/precision.h). bf16 needs a kernel path with
+  // the bf16 product ("avx512" on a CPU with avx512_bf16, or "scalar", its emulation);
+  // elsewhere the predictor runs fp32: precision() says which, precision_note() why.
+  Precision precision = Precision::fp32;
 };
 
 class TRAJRT_API Predictor {
@@ -72,6 +78,10 @@ class TRAJRT_API Predictor {
   size_t arena_bytes() const;
   // The kernel path in use ("avx512", "avx2" or "scalar").
   const char* kernel_path() const;
+  // The precision the decoder runs (options.precision, or fp32 where bf16 is unavailable).
+  Precision precision() const;
+  // Empty, or one line saying that bf16 was asked for and fp32 runs instead, and why.
+  const std::string& precision_note() const;
 
   struct Impl;
 

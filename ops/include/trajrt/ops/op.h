@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "trajrt/kernels/kernel_table.h"
@@ -53,6 +54,9 @@ struct OpState {
 struct OpPlan {
   size_t scratch_floats_per_row = 0;  // op-private scratch, live only while the op runs
   std::vector<size_t> packed_params;  // params multiplied by: packed with pack_linear
+  // Of those, the ones whose product may run in bf16 (Precision::bf16, the decoder step's
+  // recurrent W_hh): also packed with pack_linear_bf16 when the executor runs bf16.
+  std::vector<size_t> bf16_params;
 };
 
 // One op's bound operands: every pointer an op's run function uses.
@@ -66,9 +70,17 @@ struct OpRun {
   size_t out_size = 0;
   const std::vector<int>* out_shape = nullptr;
   std::vector<const float*> packed;  // per param: its packed layout, or null
-  float* scratch = nullptr;          // [rows][scratch_floats_per_row]
+  // Per param: its bf16 packing (OpPlan::bf16_params, when the executor runs bf16), or
+  // null; may be empty (read it through packed_bf16_of).
+  std::vector<const uint16_t*> packed_bf16;
+  float* scratch = nullptr;  // [rows][scratch_floats_per_row]
   OpState state;
 };
+
+// Param p's bf16 packing, or null: the op then multiplies in fp32.
+inline const uint16_t* packed_bf16_of(const OpRun& r, size_t p) {
+  return p < r.packed_bf16.size() ? r.packed_bf16[p] : nullptr;
+}
 
 struct OpRegistration {
   OpKind kind;
