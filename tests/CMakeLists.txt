@@ -333,13 +333,15 @@ endfunction()
 add_test(NAME cli.help_flags_main
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_help.sh $<TARGET_FILE:trajrt> -
                  inspect check-golden predict eval plot bench --help --version)
-trajrt_cli_help_test(inspect --json --help)
-trajrt_cli_help_test(predict --model --data --t --derivative --online --top --prune-mass --prune-topk --deadline-us --json --help)
-trajrt_cli_help_test(check-golden --model --golden --kernels --json --help)
-trajrt_cli_help_test(eval --model --data --derivative --metrics --seed --csv --prune-mass --prune-topk --json --help)
+trajrt_cli_help_test(inspect --precision --json --help)
+trajrt_cli_help_test(predict --model --data --t --derivative --online --top --prune-mass --prune-topk --deadline-us --precision
+                     --json --help)
+trajrt_cli_help_test(check-golden --model --golden --kernels --precision --json --help)
+trajrt_cli_help_test(eval --model --data --derivative --metrics --seed --csv --prune-mass --prune-topk --precision --json
+                     --help)
 trajrt_cli_help_test(plot --model --data --t -o --output --derivative --help)
 trajrt_cli_help_test(bench --model --agents --output --samples --threads --iterations --data --t --kernels
-                     --prune-mass --prune-topk --deadline-us --json --help)
+                     --prune-mass --prune-topk --deadline-us --precision --json --help)
 # Every command's --help text and usage errors (unknown flag, missing value, bad
 # number), byte for byte with the exit status, as pinned in tests/cli/usage/<command>.txt
 # (tests/cli/check_usage.sh; its --update writes those files).

@@ -19,6 +19,7 @@
 #include "arg_parser.h"
 #include "commands.h"
 #include "eth_ucy_reader.h"
+#include "precision_flag.h"
 #include "synthetic_scene.h"
 #include "trajrt/predictor.h"
 #include "trajrt/scene_inputs.h"
@@ -186,8 +187,8 @@ double mean_covered_mass(const Prediction& out) {
 void print_help(std::ostream& os) {
   os << "usage: trajrt bench --model M.trajrt --agents N --output ml|modes|samples [--samples S]\n"
         "                    [--threads T] [--spin-us U] [--iterations K] [--data FILE --t T] [--kernels P]\n"
-        "                    [--prune-mass EPS] [--prune-topk K] [--deadline-us D] [--json]\n"
-        "                    [--dump-inputs FILE]\n"
+        "                    [--prune-mass EPS] [--prune-topk K] [--deadline-us D] [--precision fp32|bf16]\n"
+        "                    [--json] [--dump-inputs FILE]\n"
         "\n"
         "Times predict() end to end (scene graph, encoders, decoder rollout, dynamics) on a\n"
         "deterministic synthetic scene of N pedestrians with neighbours, or on --data FILE at\n"
@@ -203,12 +204,15 @@ void print_help(std::ostream& os) {
         "  --spin-us U     how long an idle decoder thread spins before parking (default 300)\n"
         "  --iterations K  timed calls (default 200; warm-up is a tenth of that, at least 5)\n"
         "  --kernels P     force a kernel path (avx512, avx2, scalar)\n"
+        "  --precision P   fp32 (default) or bf16: the decoder's recurrent product in bf16\n"
+        "                  (docs/results/bf16.md; fp32, with a notice, where the CPU lacks avx512_bf16)\n"
         "  --prune-mass E  (modes) decode only the latent modes holding 1 - E of p(z|x)\n"
         "  --prune-topk K  (modes) decode at most the K most probable latent modes\n"
         "  --deadline-us D each call's time budget (PredictRequest::deadline_us): the most-likely\n"
         "                  path always, then modes by p(z|x) until D us after the call began\n"
         "  --json          last line: {\"median_us\", \"p99_us\", \"median_us_per_agent\", \"agents\",\n"
-        "                  \"threads\", \"kernel_path\", \"output\", \"iterations\", \"prune_mass\", \"prune_topk\"}\n"
+        "                  \"threads\", \"kernel_path\", \"output\", \"iterations\", \"prune_mass\", \"prune_topk\",\n"
+        "                  \"precision\" (the one that ran)}\n"
         "                  (and \"page_faults\" of the timed calls, \"spin_us\", \"median_cpu_us\" and\n"
         "                  \"median_cpu_us_per_agent\": the process's CPU time per call, all threads;\n"
         "                  \"kept_modes_mean\" when pruning; \"deadline_us\" and \"covered_mass\", the mean\n"
@@ -225,7 +229,7 @@ constexpr UsageErrors kUsageErrors{{"unknown option '{arg}'"}, {"{arg} needs a v
 constexpr const char* kNotInRange = "{arg} needs an integer in {lo}..{hi}";
 
 int run(int argc, char** argv) {
-  std::string model_path, output = "modes", data_path, kernels, dump_path;
+  std::string model_path, output = "modes", data_path, kernels, dump_path, precision_arg = "fp32";
   long agents = 10, samples = 20, threads = 1, iterations = 200, t = -1, prune_topk = 0, spin_us = 300;
   long deadline_us = 0;
   double prune_mass = 0;
@@ -236,6 +240,7 @@ int run(int argc, char** argv) {
   args.text("--output", output);
   args.text("--data", data_path);
   args.text("--kernels", kernels);
+  args.text("--precision", precision_arg);
   args.text("--dump-inputs", dump_path);
   args.integer("--agents", agents, 1, 100000, kNotInRange);
   args.integer("--samples", samples, 1, 100000, kNotInRange);
@@ -278,11 +283,13 @@ int run(int argc, char** argv) {
   o.threads = static_cast<int>(threads);
   o.spin_us = static_cast<int>(spin_us);
   o.kernel_path = kernels.empty() ? nullptr : kernels.c_str();
+  if (!parse_precision_flag("bench", precision_arg, &o.precision)) return kExitUsage;
   auto predictor = Predictor::create(*model, o);
   if (!predictor.ok()) {
     std::cerr << "trajrt bench: " << predictor.status() << "\n";
     return kExitUsage;
   }
+  print_precision_note("bench", **predictor);
   Prediction out = (*predictor)->make_prediction();
   PredictRequest request;
   request.most_likely = true;
@@ -323,10 +330,10 @@ int run(int argc, char** argv) {
   const double p99 = us[std::min(us.size() - 1, static_cast<size_t>(0.99 * static_cast<double>(us.size())))];
   const size_t n = std::max<size_t>(out.num_agents(), 1);
   std::printf(
-      "%zu agents, output %s, %ld threads, kernels %s: median %.1f us (%.1f us/agent), p99 %.1f us "
+      "%zu agents, output %s, %ld threads, kernels %s, %s: median %.1f us (%.1f us/agent), p99 %.1f us "
       "(p99/median %.2f), %zu calls, %ld page faults\n",
-      out.num_agents(), output.c_str(), threads, (*predictor)->kernel_path(), median, median / static_cast<double>(n),
-      p99, p99 / median, us.size(), page_faults);
+      out.num_agents(), output.c_str(), threads, (*predictor)->kernel_path(), precision_name((*predictor)->precision()),
+      median, median / static_cast<double>(n), p99, p99 / median, us.size(), page_faults);
   if (json) {
     nlohmann::ordered_json j{{"median_us", median},
                              {"p99_us", p99},
@@ -337,7 +344,8 @@ int run(int argc, char** argv) {
                              {"output", output},
                              {"iterations", us.size()},
                              {"prune_mass", prune_mass},
-                             {"prune_topk", prune_topk}};
+                             {"prune_topk", prune_topk},
+                             {"precision", precision_name((*predictor)->precision())}};
     j["page_faults"] = page_faults;
     j["spin_us"] = spin_us;
     j["median_cpu_us"] = cpu_us[cpu_us.size() / 2];  // all threads' CPU time per call

@@ -9,12 +9,14 @@
 #include "commands.h"
 #include "golden_check.h"
 #include "online_golden_check.h"
+#include "precision_flag.h"
 
 namespace trajrt::cli {
 namespace {
 
 void print_help(std::ostream& os) {
-  os << "usage: trajrt check-golden --model M.trajrt --golden FILE.json [--kernels PATH] [--json]\n"
+  os << "usage: trajrt check-golden --model M.trajrt --golden FILE.json [--kernels PATH]\n"
+        "                           [--precision fp32|bf16] [--json]\n"
         "\n"
         "Rebuilds every case of a Trajectron++ golden file (tpp-golden-1) from its scene,\n"
         "runs the model and prints the largest error of every compared field against its\n"
@@ -30,6 +32,8 @@ void print_help(std::ostream& os) {
         "  --model M    the converted model\n"
         "  --golden F   the golden file\n"
         "  --kernels P  force a kernel path: avx512, avx2 or scalar (default: the fastest)\n"
+        "  --precision P  fp32 (default) or bf16 (offline goldens only; the goldens are the\n"
+        "               fp32 contract, which bf16 exceeds: the text adds each field's p99 error)\n"
         "  --json       print the result as one JSON object on the last line\n"
         "  --help       show this help\n"
         "\n"
@@ -40,24 +44,31 @@ constexpr UsageMessage kUnexpected{"unexpected argument '{arg}'", true};
 constexpr UsageErrors kUsageErrors{kUnexpected, {}, {}, kUnexpected};
 
 int run(int argc, char** argv) {
-  std::string model_path, golden_path, kernels;
+  std::string model_path, golden_path, kernels, precision_arg = "fp32";
   bool json = false;
   ArgParser args("check-golden", print_help, kUsageErrors);
   args.flag("--json", json);
   args.text("--model", model_path);
   args.text("--golden", golden_path);
   args.text("--kernels", kernels);
+  args.text("--precision", precision_arg);
   if (auto exit = args.parse(argc, argv)) return *exit;
   if (model_path.empty() || golden_path.empty()) {
     std::cerr << "trajrt check-golden: --model and --golden are required\n";
     return kExitUsage;
   }
+  Precision precision = Precision::fp32;
+  if (!parse_precision_flag("check-golden", precision_arg, &precision)) return kExitUsage;
   auto model = Model::load(model_path);
   if (!model.ok()) {
     std::cerr << "trajrt check-golden: " << model.status() << "\n";
     return kExitUsage;
   }
   if (golden::golden_format(golden_path) == "tpp-online-golden-1") {
+    if (precision != Precision::fp32) {
+      std::cerr << "trajrt check-golden: --precision bf16 checks offline goldens only\n";
+      return kExitUsage;
+    }
     auto online = golden::OnlineGoldenFile::load(golden_path);
     if (!online.ok()) {
       std::cerr << "trajrt check-golden: " << online.status() << "\n";
@@ -76,11 +87,12 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt check-golden: " << golden.status() << "\n";
     return kExitUsage;
   }
-  auto result = golden::check_golden(*model, *golden, kernels.empty() ? nullptr : kernels.c_str());
+  auto result = golden::check_golden(*model, *golden, kernels.empty() ? nullptr : kernels.c_str(), precision);
   if (!result.ok()) {
     std::cerr << "trajrt check-golden: " << result.status() << "\n";
     return kExitUsage;
   }
+  if (!result->precision_note.empty()) std::cerr << "trajrt check-golden: " << result->precision_note << "\n";
   std::cout << (json ? result->to_json() + "\n" : result->to_text());
   return result->ok() ? kExitOk : kExitFailure;
 }

@@ -23,6 +23,7 @@
 #include "eth_ucy_reader.h"
 #include "eval_json.h"
 #include "evaluation.h"
+#include "precision_flag.h"
 #include "trajectron_pickle_reader.h"
 
 namespace trajrt::cli {
@@ -34,7 +35,7 @@ void on_interrupt(int) { g_stop = true; }
 void print_help(std::ostream& os) {
   os << "usage: trajrt eval --model M.trajrt --data DIR_OR_FILE [--derivative central|causal]\n"
         "                   [--metrics ml,bo20,kde] [--seed S] [--csv FILE] [--prune-mass EPS]\n"
-        "                   [--prune-topk K] [--json]\n"
+        "                   [--prune-topk K] [--precision fp32|bf16] [--json]\n"
         "\n"
         "Evaluates a model on ETH/UCY test data as Trajectron++'s evaluate.py does: every\n"
         "node-timestep with >= 7 history and >= 12 future steps; ML ADE/FDE from the grid-search\n"
@@ -55,6 +56,8 @@ void print_help(std::ostream& os) {
         "  --prune-mass E   decode only the latent modes holding 1 - E of p(z|x) (ML mixture and\n"
         "                   the samples' z draws); adds \"kept_modes_mean\" to the JSON\n"
         "  --prune-topk K   decode at most the K most probable latent modes\n"
+        "  --precision P    fp32 (default) or bf16: the decoder's recurrent product in bf16\n"
+        "                   (docs/results/bf16.md); the JSON says which ran (\"precision\")\n"
         "  --json           last line: {\"ml_ade\", \"ml_fde\", \"mlz_ade\", \"mlz_fde\", \"bo20_ade\",\n"
         "                   \"bo20_fde\", \"kde_nll\" (those asked for), \"<key>_se\", \"n\"}; with several\n"
         "                   data sets the keys hold their average and \"datasets\" each one\n"
@@ -82,7 +85,7 @@ void progress_bar(size_t done, size_t total) {
 constexpr UsageErrors kUsageErrors{{"unexpected argument '{arg}'", true}, {}, {}, {"{arg} needs a value"}};
 
 int run(int argc, char** argv) {
-  std::string model_arg, data_arg, derivative_arg, metrics_arg = "ml,bo20,kde", csv_path;
+  std::string model_arg, data_arg, derivative_arg, metrics_arg = "ml,bo20,kde", csv_path, precision_arg = "fp32";
   uint64_t seed = 0;
   double prune_mass = 0;
   long prune_topk = 0;
@@ -94,6 +97,7 @@ int run(int argc, char** argv) {
   args.text("--derivative", derivative_arg);
   args.text("--metrics", metrics_arg);
   args.text("--csv", csv_path);
+  args.text("--precision", precision_arg);
   args.unsigned_integer("--seed", seed, "{arg} needs a non-negative integer");
   args.fraction("--prune-mass", prune_mass, "{arg} needs a number in [0, 1)");
   args.integer("--prune-topk", prune_topk, 0, std::numeric_limits<int>::max(), "{arg} needs a count");
@@ -106,6 +110,7 @@ int run(int argc, char** argv) {
   options.seed = seed;
   options.prune_mass = prune_mass;
   options.prune_topk = static_cast<int>(prune_topk);
+  if (!parse_precision_flag("eval", precision_arg, &options.precision)) return kExitUsage;
   options.ml = options.bo20 = options.kde = false;
   {
     std::stringstream ss(metrics_arg);
@@ -164,6 +169,8 @@ int run(int argc, char** argv) {
     }
     if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\r%*s\r", 60, "");
     for (const std::string& w : result.warnings) std::cerr << "trajrt eval: warning: " << ds.name << ": " << w << "\n";
+    if (results.empty() && !result.precision_note.empty())
+      std::cerr << "trajrt eval: " << result.precision_note << "\n";
     results.push_back(std::move(result));
     if (g_stop) break;
   }
@@ -247,6 +254,7 @@ int run(int argc, char** argv) {
       }
       j["datasets"] = per;
     }
+    j["precision"] = precision_name(results[0].precision);
     std::cout << j.dump() << "\n";
   }
   if (g_stop) {

@@ -6,10 +6,11 @@
 namespace trajrt::cli {
 
 Status stream_and_predict(const std::shared_ptr<const Model>& model, const Scene& scene, int t, OnlineEncoder mode,
-                          bool positions_only, const PredictRequest& request, std::unique_ptr<OnlinePredictor>& online,
-                          Prediction& out) {
+                          bool positions_only, Precision precision, const PredictRequest& request,
+                          std::unique_ptr<OnlinePredictor>& online, Prediction& out) {
   OnlineOptions options;
   options.encoder = mode;
+  options.precision = precision;
   options.max_agents = std::max<size_t>(scene.num_agents, 1);
   options.max_neighbors = options.max_agents;
   options.max_samples = std::max(request.num_samples, 0);

@@ -13,7 +13,7 @@ namespace trajrt::cli {
 // predicts into `out`. `online` is the predictor used (out's scene indices index its
 // scene_view()).
 Status stream_and_predict(const std::shared_ptr<const Model>& model, const Scene& scene, int t, OnlineEncoder mode,
-                          bool positions_only, const PredictRequest& request, std::unique_ptr<OnlinePredictor>& online,
-                          Prediction& out);
+                          bool positions_only, Precision precision, const PredictRequest& request,
+                          std::unique_ptr<OnlinePredictor>& online, Prediction& out);
 
 }  // namespace trajrt::cli

@@ -15,6 +15,7 @@
 #include "commands.h"
 #include "eth_ucy_reader.h"
 #include "online_predict.h"
+#include "precision_flag.h"
 #include "scene_file.h"
 #include "scene_model_check.h"
 #include "trajrt/predictor.h"
@@ -24,7 +25,7 @@ namespace {
 
 void print_help(std::ostream& os) {
   os << "usage: trajrt predict --model M.trajrt --data FILE --t T [--derivative central|causal] [--top N]\n"
-        "                      [--scene I] [--deadline-us D] [--json]\n"
+        "                      [--scene I] [--deadline-us D] [--precision fp32|bf16] [--json]\n"
         "\n"
         "Reads a scene and predicts every agent present at step T with at least the model's\n"
         "minimum history: the most likely path (argmax z, GMM mode) and one path per latent\n"
@@ -57,6 +58,8 @@ void print_help(std::ostream& os) {
         "  --deadline-us D    a time budget for the call: the most-likely path always, then modes\n"
         "                     by p(z|x) until D us have passed; the others as pruned, and each agent\n"
         "                     also \"covered_mass\", the p(z|x) mass of the modes held\n"
+        "  --precision P      fp32 (default) or bf16: the decoder's recurrent product in bf16\n"
+        "                     (docs/results/bf16.md; fp32, with a notice, where the CPU lacks avx512_bf16)\n"
         "  --json             last line: {\"t\": T, \"agents\": [{\"id\", \"type\", \"ml\": [[x, y], ...],\n"
         "                     \"modes\": [{\"p\", \"traj\"}, ...]}, ...]} (modes in latent order)\n"
         "  --help             show this help\n";
@@ -88,7 +91,7 @@ constexpr const char* kNotCount = "{arg} needs a non-negative integer, got '{val
 constexpr long kMaxCount = 100000000;
 
 int run(int argc, char** argv) {
-  std::string model_path, data_path, derivative_arg = "central", online_arg;
+  std::string model_path, data_path, derivative_arg = "central", online_arg, precision_arg = "fp32";
   long t = -1, scene_index = 0, top = 3, prune_topk = 0, deadline_us = 0;
   double prune_mass = 0;
   bool json = false, have_t = false, have_derivative = false, have_scene = false;
@@ -98,6 +101,7 @@ int run(int argc, char** argv) {
   args.text("--data", data_path);
   args.text("--derivative", derivative_arg, &have_derivative);
   args.text("--online", online_arg);
+  args.text("--precision", precision_arg);
   args.integer("--t", t, 0, kMaxCount, kNotCount, &have_t);
   args.integer("--top", top, 0, kMaxCount, kNotCount);
   args.integer("--scene", scene_index, 0, kMaxCount, kNotCount, &have_scene);
@@ -114,6 +118,8 @@ int run(int argc, char** argv) {
     std::cerr << "trajrt predict: --derivative must be central or causal, got '" << derivative_arg << "'\n";
     return kExitUsage;
   }
+  Precision precision = Precision::fp32;
+  if (!parse_precision_flag("predict", precision_arg, &precision)) return kExitUsage;
   OnlineEncoder online_mode = OnlineEncoder::window;
   if (!online_arg.empty() && !parse_online_encoder(online_arg, online_mode)) {
     std::cerr << "trajrt predict: --online must be window or incremental, got '" << online_arg << "'\n";
@@ -151,11 +157,13 @@ int run(int argc, char** argv) {
   options.max_agents = std::max<size_t>(scene->agents.size(), 1);
   options.max_neighbors = options.max_agents;
   options.max_samples = 0;
+  options.precision = precision;
   auto predictor = Predictor::create(*model, options);
   if (!predictor.ok()) {
     std::cerr << "trajrt predict: " << predictor.status() << "\n";
     return kExitUsage;
   }
+  print_precision_note("predict", **predictor);
   Prediction out = (*predictor)->make_prediction();
   PredictRequest request;
   request.all_modes = true;
@@ -169,7 +177,7 @@ int run(int argc, char** argv) {
                  ? (*predictor)->predict(view, static_cast<int>(t), request, out)
                  : cli::stream_and_predict(*model, view, static_cast<int>(t), online_mode,
                                            kind == data::SceneFileKind::raw && derivative == data::Derivative::causal,
-                                           request, online, out);
+                                           precision, request, online, out);
   if (s.ok() && online) view = online->scene_view();
   if (!s.ok()) {
     std::cerr << "trajrt predict: " << s << "\n";
