@@ -94,29 +94,12 @@ void micro_kernel(const uint32_t* xp, size_t xstride, size_t np, const uint16_t*
   }
 }
 
-void micro_kernel_rows(size_t n, const uint32_t* xp, size_t xstride, size_t np, const uint16_t* panel,
-                       const float* bias, size_t cols, float* y, size_t ldy, bool accumulate) {
-  switch (n) {
-    case 1:
-      micro_kernel<1>(xp, xstride, np, panel, bias, cols, y, ldy, accumulate);
-      break;
-    case 2:
-      micro_kernel<2>(xp, xstride, np, panel, bias, cols, y, ldy, accumulate);
-      break;
-    case 3:
-      micro_kernel<3>(xp, xstride, np, panel, bias, cols, y, ldy, accumulate);
-      break;
-    case 4:
-      micro_kernel<4>(xp, xstride, np, panel, bias, cols, y, ldy, accumulate);
-      break;
-    case 5:
-      micro_kernel<5>(xp, xstride, np, panel, bias, cols, y, ldy, accumulate);
-      break;
-    default:
-      micro_kernel<kMR>(xp, xstride, np, panel, bias, cols, y, ldy, accumulate);
-      break;
-  }
-}
+// The micro-kernel for a block of n rows (1..kMR), chosen once per block.
+using MicroKernel = void (*)(const uint32_t*, size_t, size_t, const uint16_t*, const float*, size_t, float*, size_t,
+                             bool);
+constexpr MicroKernel kMicroKernelOfRows[kMR + 1] = {nullptr,         micro_kernel<1>, micro_kernel<2>, micro_kernel<3>,
+                                                     micro_kernel<4>, micro_kernel<5>, micro_kernel<6>};
+static_assert(kMR == 6, "one micro-kernel per row count up to kMR");
 
 void linear_packed_bf16(const float* x, size_t ldx, size_t rows, size_t in, const uint16_t* packed, const float* bias,
                         size_t out, float* y, size_t ldy, bool accumulate) {
@@ -128,8 +111,8 @@ void linear_packed_bf16(const float* x, size_t ldx, size_t rows, size_t in, cons
     round_rows(x + r * ldx, ldx, n, in, xp, stride);
     for (size_t pn = 0; pn < panels(out); ++pn) {
       const size_t c0 = pn * kNR, cols = out - c0 < kNR ? out - c0 : kNR;
-      micro_kernel_rows(n, xp, stride, np, packed + pn * np * kNR * 2, bias ? bias + c0 : nullptr, cols,
-                        y + r * ldy + c0, ldy, accumulate);
+      kMicroKernelOfRows[n](xp, stride, np, packed + pn * np * kNR * 2, bias ? bias + c0 : nullptr, cols,
+                            y + r * ldy + c0, ldy, accumulate);
     }
   }
 }
