@@ -57,7 +57,7 @@ void print_help(std::ostream& os) {
         "                   the samples' z draws); adds \"kept_modes_mean\" to the JSON\n"
         "  --prune-topk K   decode at most the K most probable latent modes\n"
         "  --precision P    fp32 (default) or bf16: the decoder's recurrent product in bf16\n"
-        "                   (docs/results/bf16.md); the JSON says which ran (\"precision\")\n"
+        "                   (docs/results/bf16.md); the JSON then adds \"precision\", the one that ran\n"
         "  --json           last line: {\"ml_ade\", \"ml_fde\", \"mlz_ade\", \"mlz_fde\", \"bo20_ade\",\n"
         "                   \"bo20_fde\", \"kde_nll\" (those asked for), \"<key>_se\", \"n\"}; with several\n"
         "                   data sets the keys hold their average and \"datasets\" each one\n"
@@ -254,7 +254,8 @@ int run(int argc, char** argv) {
       }
       j["datasets"] = per;
     }
-    j["precision"] = precision_name(results[0].precision);
+    // Only when bf16 was asked for: fp32's JSON stays as scripts read it ("n" last).
+    if (options.precision != Precision::fp32) j["precision"] = precision_name(results[0].precision);
     std::cout << j.dump() << "\n";
   }
   if (g_stop) {
