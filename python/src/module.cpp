@@ -88,10 +88,12 @@ void set_common_options(Options& o, size_t max_agents, size_t max_neighbors, int
 class PyPredictor {
  public:
   PyPredictor(PyModelPtr model, size_t max_agents, size_t max_neighbors, int max_samples, int threads,
-              size_t decoder_tile_rows, std::optional<std::string> kernel_path)
+              size_t decoder_tile_rows, std::optional<std::string> kernel_path, const std::string& precision)
       : model_(std::move(model)), kernel_path_(std::move(kernel_path)) {
     PredictorOptions o;
     set_common_options(o, max_agents, max_neighbors, max_samples, threads, decoder_tile_rows, kernel_path_);
+    if (!parse_precision(precision, &o.precision))
+      invalid("precision must be 'fp32' or 'bf16', got '" + precision + "'");
     predictor_ = take(Predictor::create(model_, o));
     out_ = predictor_->make_prediction();
   }
@@ -262,9 +264,10 @@ void bind_scene(py::module_& m) {
 
 void bind_predictors(py::module_& m) {
   py::class_<PyPredictor>(m, "Predictor")
-      .def(py::init<PyModelPtr, size_t, size_t, int, int, size_t, std::optional<std::string>>(), py::arg("model"),
-           py::arg("max_agents") = 256, py::arg("max_neighbors") = 64, py::arg("max_samples") = 2000,
-           py::arg("threads") = 1, py::arg("decoder_tile_rows") = 256, py::arg("kernel_path") = py::none())
+      .def(py::init<PyModelPtr, size_t, size_t, int, int, size_t, std::optional<std::string>, const std::string&>(),
+           py::arg("model"), py::arg("max_agents") = 256, py::arg("max_neighbors") = 64, py::arg("max_samples") = 2000,
+           py::arg("threads") = 1, py::arg("decoder_tile_rows") = 256, py::arg("kernel_path") = py::none(),
+           py::arg("precision") = "fp32")
       .def(
           "predict",
           [](PyPredictor& p, const PyScene& scene, int t, bool ml, bool modes, bool mld, bool full, int ns,
@@ -275,6 +278,9 @@ void bind_predictors(py::module_& m) {
           py::arg("scene"), py::arg("t"), TRAJRT_REQUEST_ARGS)
       .def_property_readonly("kernel_path",
                              [](const PyPredictor& p) { return std::string(p.predictor().kernel_path()); })
+      .def_property_readonly(
+          "precision", [](const PyPredictor& p) { return std::string(precision_name(p.predictor().precision())); })
+      .def_property_readonly("precision_note", [](const PyPredictor& p) { return p.predictor().precision_note(); })
       .def_property_readonly("arena_bytes", [](const PyPredictor& p) { return p.predictor().arena_bytes(); });
 
   py::class_<PyOnlinePredictor>(m, "OnlinePredictor")

@@ -67,6 +67,9 @@ def test_bad_options(model):
         trajrt.Predictor(model, kernel_path="sse1")
     assert "sse1" in e.value.message
     with pytest.raises(trajrt.Error) as e:
+        trajrt.Predictor(model, precision="fp16")
+    assert e.value.code == "invalid_argument" and "fp16" in e.value.message
+    with pytest.raises(trajrt.Error) as e:
         trajrt.OnlinePredictor(model, encoder="psychic")
     assert e.value.code == "invalid_argument" and "psychic" in e.value.message
 

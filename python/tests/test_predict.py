@@ -2,6 +2,7 @@
 the CLI writes each float32 through nlohmann::json, which prints the shortest
 decimal that reads back to the same double, so float32(value) is the exact output."""
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -109,3 +110,19 @@ def test_scene_dict_errors_name_the_field(predictor):
     with pytest.raises(trajrt.Error) as e:
         predictor.predict(bad, 1)
     assert e.value.code == "invalid_argument" and "agents[0].states[1]" in e.value.message
+
+
+def test_bf16_equals_cli_bf16(model, eth_scene):
+    """precision="bf16" is the CLI's --precision bf16, bit for bit; where the kernel path
+    has no bf16 product both run fp32, and the Python side warns (the property says which ran)."""
+    ref = run_cli("predict", "--model", ETH_MODEL, "--data", ETH_SCENE, "--t", "960", "--precision", "bf16", "--json")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        p = trajrt.Predictor(model, max_agents=len(eth_scene), max_neighbors=len(eth_scene), max_samples=0,
+                             precision="bf16")
+    assert p.precision in ("fp32", "bf16")
+    assert (p.precision == "fp32") == any("bf16" in str(w.message) for w in caught)
+    out = p.predict(eth_scene, 960, all_modes=True)
+    np.testing.assert_array_equal(out.ml, np.array([a["ml"] for a in ref["agents"]], dtype=np.float32))
+    np.testing.assert_array_equal(out.modes, np.array([[m["traj"] for m in a["modes"]] for a in ref["agents"]],
+                                                      dtype=np.float32))

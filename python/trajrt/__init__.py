@@ -133,7 +133,7 @@ class Predictor:
     """Runs a loaded model on scenes (trajrt::Predictor).
 
     Predictor(model, *, max_agents=256, max_neighbors=64, max_samples=2000, threads=1,
-              decoder_tile_rows=256, kernel_path=None)
+              decoder_tile_rows=256, kernel_path=None, precision="fp32")
 
         model (trajrt.Model): from trajrt.Model.load(path); shared by any number of predictors.
         max_agents (int): agents in a scene (all types, neighbours included).
@@ -143,6 +143,9 @@ class Predictor:
         decoder_tile_rows (int): rows (agent x mode/sample) one decoder pass holds.
         kernel_path (str or None): None picks the fastest this CPU runs; "avx512", "avx2"
             or "scalar" forces one (refused when the CPU lacks it).
+        precision (str): "fp32" (the goldens' contract) or "bf16": the decoder's recurrent
+            product in bf16 (docs/results/bf16.md); where the kernel path has no bf16
+            product it runs fp32 and warns once (the precision property says which runs).
 
     Creating it plans and allocates all working memory; predict() allocates none in C++.
     One predict() at a time per Predictor (use one per thread); the GIL is released
@@ -150,15 +153,22 @@ class Predictor:
     """
 
     def __init__(self, model, *, max_agents=256, max_neighbors=64, max_samples=2000, threads=1,
-                 decoder_tile_rows=256, kernel_path=None):
+                 decoder_tile_rows=256, kernel_path=None, precision="fp32"):
         self.model = model
         self._impl = _core.Predictor(model, max_agents, max_neighbors, max_samples, threads,
-                                     decoder_tile_rows, kernel_path)
+                                     decoder_tile_rows, kernel_path, precision)
+        if self._impl.precision_note:
+            warnings.warn(self._impl.precision_note, stacklevel=2)
 
     @property
     def kernel_path(self):
         """The kernel path in use ("avx512", "avx2" or "scalar")."""
         return self._impl.kernel_path
+
+    @property
+    def precision(self):
+        """The decoder precision that runs ("fp32" or "bf16")."""
+        return self._impl.precision
 
     @property
     def arena_bytes(self):

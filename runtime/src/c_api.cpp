@@ -429,13 +429,23 @@ trajrt_predictor_options trajrt_predictor_options_default(void) {
 
 trajrt_status trajrt_predictor_create(const trajrt_model* model, const trajrt_predictor_options* options,
                                       trajrt_predictor** out, char* error, size_t error_size) {
+  return trajrt_predictor_create_with_precision(model, options, TRAJRT_PRECISION_FP32, out, error, error_size);
+}
+
+trajrt_status trajrt_predictor_create_with_precision(const trajrt_model* model, const trajrt_predictor_options* options,
+                                                     trajrt_precision precision, trajrt_predictor** out, char* error,
+                                                     size_t error_size) {
   if (out) *out = nullptr;
   trajrt::Status s = guarded([&]() -> trajrt::Status {
     if (!model) return trajrt::Status::InvalidArgument("trajrt_predictor_create: model is NULL");
     if (!out) return trajrt::Status::InvalidArgument("trajrt_predictor_create: out is NULL");
+    if (precision != TRAJRT_PRECISION_FP32 && precision != TRAJRT_PRECISION_BF16)
+      return trajrt::Status::InvalidArgument("trajrt_predictor_create: precision " +
+                                             std::to_string(static_cast<int>(precision)) + " is neither FP32 nor BF16");
     const trajrt_predictor_options o = options ? *options : trajrt_predictor_options_default();
     trajrt::PredictorOptions po;
     copy_shared_options(o, po);
+    po.precision = precision == TRAJRT_PRECISION_BF16 ? trajrt::Precision::bf16 : trajrt::Precision::fp32;
     auto predictor = trajrt::Predictor::create(model->model, po);
     if (!predictor.ok()) return predictor.status();
     auto p = std::make_unique<trajrt_predictor>();
@@ -454,6 +464,10 @@ void trajrt_predictor_destroy(trajrt_predictor* predictor) { delete predictor; }
 const char* trajrt_predictor_last_error(const trajrt_predictor* p) { return p ? p->outputs.last_error.c_str() : ""; }
 
 const char* trajrt_predictor_kernel_path(const trajrt_predictor* p) { return p ? p->predictor->kernel_path() : ""; }
+
+trajrt_precision trajrt_predictor_precision(const trajrt_predictor* p) {
+  return p && p->predictor->precision() == trajrt::Precision::bf16 ? TRAJRT_PRECISION_BF16 : TRAJRT_PRECISION_FP32;
+}
 
 uint64_t trajrt_predictor_arena_bytes(const trajrt_predictor* p) { return p ? p->predictor->arena_bytes() : 0; }
 

@@ -12,6 +12,7 @@
 #include "golden_check.h"
 #include "trajrt/kernels/kernel_table.h"
 #include "trajrt/predictor.h"
+#include "trajrt/trajrt.h"
 
 namespace trajrt {
 namespace {
@@ -70,6 +71,28 @@ TEST(Bf16Predictor, PathWithoutTheBf16ProductRunsFp32WithANote) {
     EXPECT_EQ((*q)->precision(), Precision::fp32);
     EXPECT_TRUE((*q)->precision_note().empty());
   }
+}
+
+TEST(Bf16Predictor, CApiAsksForThePrecisionInItsOwnCall) {
+  trajrt_model* model = nullptr;
+  char error[256] = "";
+  ASSERT_EQ(trajrt_model_load(testing::model_path("eth_vel").c_str(), &model, error, sizeof error), TRAJRT_OK) << error;
+  const bool has = kernels::select_kernels()->linear_packed_bf16 != nullptr;
+  trajrt_predictor* p = nullptr;
+  ASSERT_EQ(trajrt_predictor_create_with_precision(model, nullptr, TRAJRT_PRECISION_BF16, &p, error, sizeof error),
+            TRAJRT_OK)
+      << error;
+  EXPECT_EQ(trajrt_predictor_precision(p), has ? TRAJRT_PRECISION_BF16 : TRAJRT_PRECISION_FP32);
+  trajrt_predictor_destroy(p);
+  ASSERT_EQ(trajrt_predictor_create(model, nullptr, &p, error, sizeof error), TRAJRT_OK) << error;
+  EXPECT_EQ(trajrt_predictor_precision(p), TRAJRT_PRECISION_FP32);  // the default stays the contract
+  trajrt_predictor_destroy(p);
+  EXPECT_EQ(
+      trajrt_predictor_create_with_precision(model, nullptr, static_cast<trajrt_precision>(7), &p, error, sizeof error),
+      TRAJRT_INVALID_ARGUMENT);
+  EXPECT_EQ(p, nullptr);
+  EXPECT_NE(std::string(error).find("precision 7"), std::string::npos) << error;
+  trajrt_model_destroy(model);
 }
 
 }  // namespace

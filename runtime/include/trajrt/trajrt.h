@@ -129,6 +129,21 @@ TRAJRT_API trajrt_status trajrt_predictor_create(const trajrt_model* model, cons
                                                  trajrt_predictor** out, char* error, size_t error_size);
 TRAJRT_API void trajrt_predictor_destroy(trajrt_predictor* predictor);
 
+/* Mirrors trajrt::Precision (trajrt/precision.h): the decoder's recurrent product. */
+typedef enum trajrt_precision {
+  TRAJRT_PRECISION_FP32 = 0, /* the goldens' contract (trajrt_predictor_create) */
+  TRAJRT_PRECISION_BF16 = 1  /* opt-in, docs/results/bf16.md; fp32 where the CPU lacks avx512_bf16 */
+} trajrt_precision;
+
+/* trajrt_predictor_create with a decoder precision (a separate call so that
+ * trajrt_predictor_options keeps its layout). Any other value is invalid_argument. */
+TRAJRT_API trajrt_status trajrt_predictor_create_with_precision(const trajrt_model* model,
+                                                                const trajrt_predictor_options* options,
+                                                                trajrt_precision precision, trajrt_predictor** out,
+                                                                char* error, size_t error_size);
+/* The precision that runs: the one asked for, or FP32 where the kernel path has no bf16 product. */
+TRAJRT_API trajrt_precision trajrt_predictor_precision(const trajrt_predictor* predictor);
+
 /* The message of the last failed call on this predictor, "" after a success.
  * Valid until the next call on the predictor. */
 TRAJRT_API const char* trajrt_predictor_last_error(const trajrt_predictor* predictor);
