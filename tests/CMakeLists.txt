@@ -158,6 +158,7 @@ endfunction()
 
 trajrt_runtime_gtest(arena_planner_test graph/arena_planner_test.cpp)
 trajrt_runtime_gtest(golden_test runtime/golden_test.cpp)
+trajrt_runtime_gtest(bf16_predictor_test runtime/bf16_predictor_test.cpp)
 trajrt_runtime_gtest(no_allocation_test runtime/no_allocation_test.cpp)
 target_include_directories(no_allocation_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)  # the deadline's tick clock
 trajrt_runtime_gtest(predictor_input_errors_test runtime/predictor_input_errors_test.cpp)
@@ -257,6 +258,8 @@ trajrt_gtest(kernel_paths_test SOURCES kernels/kernel_paths_test.cpp)
 trajrt_gtest(op_test SOURCES ops/linear_op_test.cpp ops/lstm_op_test.cpp ops/gru_cell_op_test.cpp
              ops/additive_attention_op_test.cpp ops/conv2d_op_test.cpp ops/elementwise_and_shape_ops_test.cpp)
 target_link_libraries(kernel_paths_test PRIVATE trajrt_kernels)
+trajrt_gtest(bf16_kernel_test SOURCES kernels/bf16_kernel_test.cpp)
+target_link_libraries(bf16_kernel_test PRIVATE trajrt_kernels)
 add_test(NAME cli.plot_svg
          COMMAND sh -c "\"$0\" plot --model \"$1\" --data \"$2\" --t 137 -o \"$3\" && grep -q '<polyline' \"$3\""
                  $<TARGET_FILE:trajrt> ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt
@@ -331,13 +334,15 @@ endfunction()
 add_test(NAME cli.help_flags_main
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_help.sh $<TARGET_FILE:trajrt> -
                  inspect check-golden predict eval plot bench --help --version)
-trajrt_cli_help_test(inspect --json --help)
-trajrt_cli_help_test(predict --model --data --t --derivative --online --top --prune-mass --prune-topk --deadline-us --json --help)
-trajrt_cli_help_test(check-golden --model --golden --kernels --json --help)
-trajrt_cli_help_test(eval --model --data --derivative --metrics --seed --csv --prune-mass --prune-topk --json --help)
+trajrt_cli_help_test(inspect --precision --json --help)
+trajrt_cli_help_test(predict --model --data --t --derivative --online --top --prune-mass --prune-topk --deadline-us --precision
+                     --json --help)
+trajrt_cli_help_test(check-golden --model --golden --kernels --precision --json --help)
+trajrt_cli_help_test(eval --model --data --derivative --metrics --seed --csv --prune-mass --prune-topk --precision --json
+                     --help)
 trajrt_cli_help_test(plot --model --data --t -o --output --derivative --help)
 trajrt_cli_help_test(bench --model --agents --output --samples --threads --iterations --data --t --kernels
-                     --prune-mass --prune-topk --deadline-us --json --help)
+                     --prune-mass --prune-topk --deadline-us --precision --json --help)
 # Every command's --help text and usage errors (unknown flag, missing value, bad
 # number), byte for byte with the exit status, as pinned in tests/cli/usage/<command>.txt
 # (tests/cli/check_usage.sh; its --update writes those files).
