@@ -2,6 +2,14 @@
 # `trajrt_fuzzers` builds them all; tools/fuzz.sh SECONDS builds the seed corpora and
 # runs each target for SECONDS. The converted models are read at run time from
 # $TRAJRT_FUZZ_MODELS (tools/fuzz.sh: build/models), else this build's models/.
+# Numeric loops (the kernels, the decoder's step-0 table products) compare only sizes and
+# loop counters: tracing those comparisons (trace-cmp, part of -fsanitize=fuzzer-no-link)
+# gives the fuzzer nothing to solve and took two thirds of a model target's time. Their
+# edges stay instrumented for coverage, and ASan and UBSan check them as before.
+set_property(TARGET trajrt_kernels APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/runtime/src/decoder_step0.cpp DIRECTORY ${PROJECT_SOURCE_DIR}/runtime
+                            PROPERTIES COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
+
 add_library(trajrt_fuzz_common STATIC fuzz_common.cpp)
 target_link_libraries(trajrt_fuzz_common PUBLIC trajrt_runtime trajrt_data)
 target_compile_definitions(trajrt_fuzz_common PUBLIC TRAJRT_FUZZ_DEFAULT_MODELS_DIR="${CMAKE_BINARY_DIR}/models")

@@ -8,6 +8,7 @@ add_library(trajrt_runtime STATIC
   src/dynamics.cpp
   src/map_patch.cpp
   src/decoder_rollout.cpp
+  src/decoder_step0.cpp
   src/worker_pool.cpp
   src/mode_pruning.cpp
   src/deadline.cpp

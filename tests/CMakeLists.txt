@@ -161,6 +161,7 @@ trajrt_runtime_gtest(golden_test runtime/golden_test.cpp)
 trajrt_runtime_gtest(no_allocation_test runtime/no_allocation_test.cpp)
 target_include_directories(no_allocation_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)  # the deadline's tick clock
 trajrt_runtime_gtest(predictor_input_errors_test runtime/predictor_input_errors_test.cpp)
+trajrt_runtime_gtest(decoder_bindings_test runtime/decoder_bindings_test.cpp)
 trajrt_runtime_gtest(prediction_outputs_test runtime/prediction_outputs_test.cpp)
 trajrt_runtime_gtest(edge_combine_test runtime/edge_combine_test.cpp)
 trajrt_runtime_gtest(neighbor_grid_test runtime/neighbor_grid_test.cpp)
@@ -360,6 +361,9 @@ trajrt_runtime_gtest(stack_birnn_test runtime/stack_birnn_test.cpp)
 # These tests drive GraphExecutor, an internal of the runtime.
 target_include_directories(graph_rewrites_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 target_include_directories(stack_birnn_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
+# The decoder's step-0 tables against the plain products (runtime internals).
+trajrt_runtime_gtest(decoder_step0_test runtime/decoder_step0_test.cpp)
+target_include_directories(decoder_step0_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 trajrt_runtime_gtest(map_patch_test runtime/map_patch_test.cpp)
 target_include_directories(map_patch_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)
 trajrt_gtest(worker_pool_test SOURCES runtime/worker_pool_test.cpp)

@@ -42,6 +42,10 @@ Status bind_decoder(AgentRuntime& ar, const AgentModel& def) {
                             std::tuple{ar.so_log_sigmas, "GmmLogSigmas output", &def.decoder_step},
                             std::tuple{ar.so_corrs, "GmmCorrs output", &def.decoder_step}})
     TRAJRT_RETURN_IF_ERROR(need(v, what, *g));
+  // The step's z is a copy of the initial graph's, row by row (DecoderRollout::decode).
+  if (ar.ds_z >= 0 && ar.di_z < 0)
+    return Status::CorruptModel(def.node_type + ": graph '" + ds.name + "' reads a LatentSample input that graph '" +
+                                di.name + "' does not have");
   ar.P = static_cast<int>(value_floats(di, ar.do_a));
   ar.H = static_cast<int>(value_floats(ds, ar.ds_h));
   if (ar.P != 2 || value_floats(ds, ar.so_mus) != 2 || value_floats(ds, ar.so_log_sigmas) != 2)

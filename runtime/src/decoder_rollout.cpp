@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "prediction_access.h"
+#include "trajrt/dcheck.h"
 #include "trajrt/scene_inputs.h"
 #include "worker_pool.h"
 
@@ -39,54 +40,6 @@ ControlGaussian control_of(const StepGaussian& g) {
 
 }  // namespace
 
-DecoderRollout::Step0 DecoderRollout::build_step0(const AgentModel& def, const kernels::KernelTable& kernels) {
-  Step0 t;
-  const Step0Table plan = plan_step0_table(def.decoder_initial, def.decoder_step);
-  if (!plan.applies) return t;
-  const OpNode& lin = def.decoder_initial.ops[plan.initial_linear];
-  const OpNode& gru = def.decoder_step.ops[plan.step_gru];
-  const size_t H = static_cast<size_t>(std::get<GruCellAttrs>(gru.attrs).hidden_size), H3 = 3 * H;
-  const size_t in0 = static_cast<size_t>(std::get<LinearAttrs>(lin.attrs).in_features);
-  if (static_cast<size_t>(std::get<LinearAttrs>(lin.attrs).out_features) != H) return t;
-  const float* W0 = lin.params[0]->data;
-  const float* b0 = lin.params[1]->data;
-  const float* Whh = gru.params[1]->data;
-  const float* bhh = gru.params[3]->data;
-  size_t K = 0;
-  for (size_t s = 0; s < plan.segments.size(); ++s) {
-    const size_t w = static_cast<size_t>(def.decoder_initial.values[static_cast<size_t>(plan.segments[s])].shape[0]);
-    (plan.is_z[s] ? K : t.X) += w;
-  }
-  if (K + t.X != in0) return t;
-  // Products in double, rounded once: W_hh·W_0 columns and W_hh·b_0 + b_hh.
-  std::vector<float> Ux(H3 * t.X);
-  t.table_z.assign(K * H3, 0.f);
-  t.bias.assign(H3, 0.f);
-  for (size_t j = 0; j < H3; ++j) {
-    const float* wr = Whh + j * H;
-    double bias = bhh[j];
-    for (size_t i = 0; i < H; ++i) bias += double(wr[i]) * b0[i];
-    t.bias[j] = static_cast<float>(bias);
-    size_t zc = 0, xc = 0, col = 0;
-    for (size_t s = 0; s < plan.segments.size(); ++s) {
-      const size_t w = static_cast<size_t>(def.decoder_initial.values[static_cast<size_t>(plan.segments[s])].shape[0]);
-      for (size_t c = 0; c < w; ++c, ++col) {
-        double acc = 0;
-        for (size_t i = 0; i < H; ++i) acc += double(wr[i]) * W0[i * in0 + col];
-        if (plan.is_z[s])
-          t.table_z[(zc++) * H3 + j] = static_cast<float>(acc);
-        else
-          Ux[j * t.X + xc++] = static_cast<float>(acc);
-      }
-    }
-  }
-  t.packed_x.resize(kernels.packed_floats(H3, t.X));
-  kernels.pack_linear(Ux.data(), H3, t.X, t.packed_x.data());
-  t.gru_op = plan.step_gru;
-  t.on = true;
-  return t;
-}
-
 size_t DecoderRollout::group_rows(size_t rows) {
   size_t groups = 0;
   for (size_t r = 0; r < rows; ++r)
@@ -95,14 +48,15 @@ size_t DecoderRollout::group_rows(size_t rows) {
   return groups;
 }
 
-Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, size_t tile_rows, int horizon,
-                               const kernels::KernelTable& kernels) {
+Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, std::shared_ptr<const DecoderStep0> step0,
+                               size_t tile_rows, int horizon, const kernels::KernelTable& kernels) {
+  TRAJRT_DCHECK(step0 && step0->size() == agents.size());
+  step0_ = std::move(step0);
   tile_ = tile_rows;
   horizon_ = horizon;
   kernels_ = &kernels;
   exec_.clear();
   exec_.resize(agents.size());
-  step0_.clear();
   size_t widest_x = 1, widest_h3 = 1, widest_n = 1;
   offsets_.clear();
   arena_bytes_ = 0;
@@ -112,7 +66,6 @@ Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, size_t t
     // z and x stay fixed over a rollout: hoist their part of the GRU input.
     TRAJRT_RETURN_IF_ERROR(
         exec_[ai].step.prepare(def.decoder_step, tile_rows, kernels, decoder_loop_invariants(def.decoder_step)));
-    step0_.push_back(build_step0(def, kernels));
     widest_x = std::max(widest_x, static_cast<size_t>(agents[ai].X));
     widest_h3 = std::max(widest_h3, 3 * static_cast<size_t>(agents[ai].H));
     widest_n = std::max(widest_n, static_cast<size_t>(agents[ai].latent_n));
@@ -201,7 +154,7 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
       std::memcpy(step_body.value(ar.ds_x), init.value(ar.di_x), rows * static_cast<size_t>(ar.X) * sizeof(float));
     const size_t groups = group_rows(rows);
     step_body.begin_loop(rows, LoopRows{row_hot_.data(), group_begin_.data(), groups, Ns});
-    const Step0& s0 = step0_[job.agent_type];
+    const Step0Term& s0 = (*step0_)[job.agent_type];
     if (s0.on) {
       // Step 0's W_hh·h0 + b_hh = T[z] + U·x + c: one product per agent, a gather per row.
       const size_t H3 = 3 * H, X = s0.X;
@@ -318,6 +271,19 @@ void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const Decod
       }
     }
   }
+}
+
+Status prepare_rollouts(std::vector<DecoderRollout>& rollouts, size_t threads, const std::vector<AgentRuntime>& agents,
+                        size_t tile_rows, int horizon, const kernels::KernelTable& kernels,
+                        std::vector<size_t>& offsets, size_t& total) {
+  const auto step0 = std::make_shared<const DecoderStep0>(build_decoder_step0(agents, kernels));
+  rollouts.resize(threads);
+  for (DecoderRollout& r : rollouts) {
+    TRAJRT_RETURN_IF_ERROR(r.prepare(agents, step0, tile_rows, horizon, kernels));
+    offsets.push_back(total);
+    total += (r.arena_bytes() + 63) / 64 * 64;
+  }
+  return Status::Ok();
 }
 
 namespace {

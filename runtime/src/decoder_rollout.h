@@ -4,7 +4,8 @@
 // writes the outputs into the Prediction.
 //
 // Each worker thread owns one DecoderRollout (its own executors, arena region and
-// row scratch); several rollouts read the same encoder outputs and write disjoint
+// row scratch) and reads the step-0 tables (decoder_step0.h) all rollouts of a predictor
+// share, built once at create and read-only after; several rollouts read the same encoder outputs and write disjoint
 // agents' outputs, so they run concurrently without locks. A row's result does not
 // depend on which tile or worker computes it (the kernels treat rows
 // independently; random streams are keyed by (seed, agent, sample)), so outputs are
@@ -13,10 +14,12 @@
 // Allocation: prepare() only; decode() allocates nothing.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "agent_runtime.h"
 #include "deadline.h"
+#include "decoder_step0.h"
 #include "random.h"
 #include "trajrt/prediction.h"
 #include "trajrt/scene.h"
@@ -40,8 +43,9 @@ struct DecodeJob {
 
 class DecoderRollout {
  public:
-  Status prepare(const std::vector<AgentRuntime>& agents, size_t tile_rows, int horizon,
-                 const kernels::KernelTable& kernels);
+  // step0: built by build_decoder_step0 for `agents`, shared with the other rollouts.
+  Status prepare(const std::vector<AgentRuntime>& agents, std::shared_ptr<const DecoderStep0> step0, size_t tile_rows,
+                 int horizon, const kernels::KernelTable& kernels);
   size_t arena_bytes() const { return arena_bytes_; }
   size_t tile_rows() const { return tile_; }
   void bind(unsigned char* arena);
@@ -52,20 +56,11 @@ class DecoderRollout {
   struct Executors {
     GraphExecutor initial, step;
   };
-  // The step-0 recurrent term from tables (graph_rewrites.h, Step0Table), per agent type.
-  struct Step0 {
-    bool on = false;
-    size_t gru_op = 0, X = 0;
-    std::vector<float> table_z;   // [N*K][3H]: W_hh·W_0z, transposed for the row gather
-    std::vector<float> packed_x;  // W_hh·W_0x, [3H][X] in the kernel path's packed layout
-    std::vector<float> bias;      // [3H]: W_hh·b_0 + b_hh
-  };
-  static Step0 build_step0(const AgentModel& def, const kernels::KernelTable& kernels);
   // Rows [group_begin_[g], group_begin_[g + 1]) of a tile belong to one agent.
   size_t group_rows(size_t rows);
 
-  std::vector<Executors> exec_;  // per agent type
-  std::vector<Step0> step0_;     // per agent type
+  std::vector<Executors> exec_;                // per agent type
+  std::shared_ptr<const DecoderStep0> step0_;  // per agent type; shared read-only
   std::vector<size_t> offsets_;
   size_t arena_bytes_ = 0;
   size_t tile_ = 0;
@@ -82,6 +77,12 @@ class DecoderRollout {
 };
 
 class WorkerPool;
+
+// Makes `threads` rollouts sharing one set of step-0 tables (built here, once), and
+// appends each one's arena offset to `offsets`, counting from and growing `total` (bytes).
+Status prepare_rollouts(std::vector<DecoderRollout>& rollouts, size_t threads, const std::vector<AgentRuntime>& agents,
+                        size_t tile_rows, int horizon, const kernels::KernelTable& kernels,
+                        std::vector<size_t>& offsets, size_t& total);
 
 // Rows one claim takes at most under a deadline: the deadline is checked between claims,
 // so this bounds the overrun (about 16 rows' decoder time per thread), while keeping the

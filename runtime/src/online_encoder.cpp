@@ -241,12 +241,9 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
   if (!pool.ok()) return pool.status();
   e.pool_ = std::move(*pool);
   e.mode_order_.assign(static_cast<size_t>(h.joint_modes()), 0);
-  e.rollouts_.resize(static_cast<size_t>(options.threads));
-  for (DecoderRollout& r : e.rollouts_) {
-    TRAJRT_RETURN_IF_ERROR(r.prepare(e.agents_, options.decoder_tile_rows, h.prediction_horizon, *e.k_));
-    offsets.push_back(total);
-    total += (r.arena_bytes() + 63) / 64 * 64;
-  }
+  TRAJRT_RETURN_IF_ERROR(detail::prepare_rollouts(e.rollouts_, static_cast<size_t>(options.threads), e.agents_,
+                                                  options.decoder_tile_rows, h.prediction_horizon, *e.k_, offsets,
+                                                  total));
   e.arena_ = static_cast<unsigned char*>(std::aligned_alloc(64, std::max<size_t>(total, 64)));
   if (!e.arena_) return Status::Internal("cannot allocate the online encoder's arena");
   std::memset(e.arena_, 0, total);

@@ -230,12 +230,8 @@ Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model
   auto pool = WorkerPool::create(options.threads, options.spin_us);
   if (!pool.ok()) return pool.status();
   im.pool = std::move(*pool);
-  im.rollouts.resize(static_cast<size_t>(options.threads));
-  for (DecoderRollout& r : im.rollouts) {
-    TRAJRT_RETURN_IF_ERROR(r.prepare(im.agents, options.decoder_tile_rows, PH, *im.k));
-    offsets.push_back(total);
-    total += (r.arena_bytes() + 63) / 64 * 64;
-  }
+  TRAJRT_RETURN_IF_ERROR(detail::prepare_rollouts(im.rollouts, static_cast<size_t>(options.threads), im.agents,
+                                                  options.decoder_tile_rows, PH, *im.k, offsets, total));
 
   im.arena.allocate(total);
   if (!im.arena.data && total) return Status::Internal("cannot allocate the " + std::to_string(total) + "-byte arena");
