@@ -18,7 +18,8 @@ namespace {
 TEST(DecoderBindings, StepLatentWithoutInitialLatentIsRefusedAtCreate) {
   testing::Bytes bytes = testing::read_bytes(testing::model_path("eth_vel"));
   ASSERT_FALSE(bytes.empty()) << "run the convert_models fixture";
-  fb::Graph* initial = fb::GetMutableModel(bytes.data())->mutable_agents()->GetMutableObject(0)->mutable_decoder_initial();
+  fb::Graph* initial =
+      fb::GetMutableModel(bytes.data())->mutable_agents()->GetMutableObject(0)->mutable_decoder_initial();
   bool edited = false;
   for (flatbuffers::uoffset_t i = 0; i < initial->values()->size(); ++i)
     if (initial->values()->Get(i)->role() == fb::ValueRole::LatentSample)
