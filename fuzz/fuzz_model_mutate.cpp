@@ -182,9 +182,10 @@ void edit_environment(fb::Model* m, const uint8_t* r) {
     case 1:
       shrink(nt->mutable_standardization_std(), r[5]);
       break;
-    case 2:
-      nt->mutable_standardization_std()->Mutate(r[4] % nt->standardization_std()->size(),
-                                                static_cast<float>(new_int(1, r[5])) * 0.5f);
+    case 2:  // an earlier record may have shortened the stds to none
+      if (nt->standardization_std()->size() > 0)
+        nt->mutable_standardization_std()->Mutate(r[4] % nt->standardization_std()->size(),
+                                                  static_cast<float>(new_int(1, r[5])) * 0.5f);
       break;
     default:
       shrink(m->mutable_robot_state(), r[5]);
