@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "exception_status.h"
+#include "shared_options.h"
 #include "trajrt/model_graph.h"
 #include "trajrt/online_predictor.h"
 #include "trajrt/predictor.h"
@@ -117,17 +118,6 @@ trajrt_outputs* outputs_of(trajrt_predictor* p) { return p ? &p->outputs : nullp
 trajrt_outputs* outputs_of(trajrt_online_predictor* p) { return p ? &p->outputs : nullptr; }
 const trajrt_outputs* outputs_of(const trajrt_predictor* p) { return p ? &p->outputs : nullptr; }
 const trajrt_outputs* outputs_of(const trajrt_online_predictor* p) { return p ? &p->outputs : nullptr; }
-
-// The fields trajrt::PredictorOptions and trajrt::OnlineOptions share, from their C mirrors.
-template <typename C, typename Cpp>
-void copy_shared_options(const C& o, Cpp& to) {
-  to.max_agents = o.max_agents;
-  to.max_neighbors = o.max_neighbors;
-  to.max_samples = o.max_samples;
-  to.threads = o.threads;
-  to.decoder_tile_rows = o.decoder_tile_rows;
-  to.kernel_path = o.kernel_path;
-}
 
 // The outputs a handle is created with: nothing predicted yet.
 void init_outputs(trajrt_outputs& o, trajrt::Prediction out, const trajrt::Model& model, size_t max_agents) {
@@ -435,7 +425,7 @@ trajrt_status trajrt_predictor_create(const trajrt_model* model, const trajrt_pr
     if (!out) return trajrt::Status::InvalidArgument("trajrt_predictor_create: out is NULL");
     const trajrt_predictor_options o = options ? *options : trajrt_predictor_options_default();
     trajrt::PredictorOptions po;
-    copy_shared_options(o, po);
+    trajrt::detail::copy_shared_options(o, po);
     auto predictor = trajrt::Predictor::create(model->model, po);
     if (!predictor.ok()) return predictor.status();
     auto p = std::make_unique<trajrt_predictor>();
@@ -592,7 +582,7 @@ trajrt_status trajrt_online_predictor_create(const trajrt_model* model, const tr
     const trajrt_online_options o = options ? *options : trajrt_online_options_default();
     trajrt::OnlineOptions oo;
     oo.encoder = o.incremental ? trajrt::OnlineEncoder::incremental : trajrt::OnlineEncoder::window;
-    copy_shared_options(o, oo);
+    trajrt::detail::copy_shared_options(o, oo);
     oo.max_id_length = o.max_id_length;
     auto online = trajrt::OnlinePredictor::create(model->model, oo);
     if (!online.ok()) return online.status();

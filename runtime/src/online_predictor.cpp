@@ -12,6 +12,7 @@
 #include "exception_status.h"
 #include "online_encoder.h"
 #include "prediction_access.h"
+#include "shared_options.h"
 #include "trajrt/scene_inputs.h"
 
 namespace trajrt {
@@ -196,13 +197,8 @@ OnlinePredictor::OnlinePredictor(std::shared_ptr<const Model> model, const Onlin
 
   if (options.encoder == OnlineEncoder::window) {
     PredictorOptions po;
-    po.max_agents = n;
-    po.max_neighbors = options.max_neighbors;
-    po.max_samples = options.max_samples;
-    po.threads = options.threads;
+    detail::copy_shared_options(options, po);
     po.spin_us = options.spin_us;
-    po.decoder_tile_rows = options.decoder_tile_rows;
-    po.kernel_path = options.kernel_path;
     auto p = Predictor::create(model_, po);
     if (!p.ok()) {
       fail(p.status());
