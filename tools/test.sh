@@ -44,6 +44,9 @@ done
 if nm -D --defined-only -C "$prefix/lib/libtrajrt.so" | grep -Ei 'flatbuffers|nlohmann|xsimd|Eigen'; then
   echo "libtrajrt.so exports third-party symbols" >&2; exit 1
 fi
+if nm -D --defined-only -C "$prefix/lib/libtrajrt.so" | grep -E '::Impl\b'; then
+  echo "libtrajrt.so exports a public class's private Impl (TRAJRT_HIDDEN, export.h)" >&2; exit 1
+fi
 echo "libtrajrt.so exports $(nm -D --defined-only "$prefix/lib/libtrajrt.so" | wc -l) symbols"
 # A C++ consumer with only trajrt's include directory on its path.
 c++ -std=c++17 -I"$prefix/include" -o "$prefix/cpp_consumer_bare" examples/cpp_consumer/main.cpp \

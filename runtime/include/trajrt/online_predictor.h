@@ -144,7 +144,7 @@ class TRAJRT_API OnlinePredictor {
   const Model& model() const { return *model_; }
   const OnlineOptions& options() const { return options_; }
 
-  struct Impl;
+  struct TRAJRT_HIDDEN Impl;
 
  private:
   std::shared_ptr<const Model> model_;

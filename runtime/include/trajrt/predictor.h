@@ -73,7 +73,7 @@ class TRAJRT_API Predictor {
   // The kernel path in use ("avx512", "avx2" or "scalar").
   const char* kernel_path() const;
 
-  struct Impl;
+  struct TRAJRT_HIDDEN Impl;
 
  private:
   Predictor(std::shared_ptr<const Model> model, const PredictorOptions& options);
