@@ -1,18 +1,16 @@
 #include "trajrt/model_budget.h"
 
 #include <algorithm>
-#include <limits>
-#include <variant>
 
 #include "trajrt/model_graph.h"
+#include "trajrt/ops/op.h"
 
 namespace trajrt {
 namespace {
 
-constexpr uint64_t kSaturated = std::numeric_limits<uint64_t>::max();
-
-uint64_t mul(uint64_t a, uint64_t b) { return (b != 0 && a > kSaturated / b) ? kSaturated : a * b; }
-uint64_t add(uint64_t a, uint64_t b) { return a > kSaturated - b ? kSaturated : a + b; }
+constexpr uint64_t kSaturated = kFlopsSaturated;
+uint64_t mul(uint64_t a, uint64_t b) { return flops_mul(a, b); }
+uint64_t add(uint64_t a, uint64_t b) { return flops_add(a, b); }
 
 // Element count of a value; a dynamic (-1) dim counts as the longest sequence, the history.
 uint64_t numel(const ValueDef& v, uint64_t sequence) {
@@ -28,30 +26,14 @@ struct GraphCost {
 
 uint64_t u(int v) { return v < 0 ? 0 : static_cast<uint64_t>(v); }
 
-// FLOPs of one op for one batch row: 2 per multiply-add of its products, one per output
-// element for the elementwise kinds.
+// FLOPs of one op for one batch row, as its op file counts them (OpRegistration::flops).
 uint64_t op_flops(const GraphDef& g, const OpNode& op, uint64_t sequence) {
   auto value = [&](int i) -> const ValueDef& { return g.values[static_cast<size_t>(i)]; };
-  const uint64_t out = op.outputs.empty() ? 0 : numel(value(op.outputs[0]), sequence);
-  const uint64_t in = op.inputs.empty() ? 0 : numel(value(op.inputs[0]), sequence);
-  if (const auto* a = std::get_if<LinearAttrs>(&op.attrs)) {
-    return mul(mul(2, mul(u(a->in_features), u(a->out_features))),
-               std::max<uint64_t>(1, in / std::max(1, a->in_features)));
-  }
-  if (const auto* a = std::get_if<LstmAttrs>(&op.attrs)) {
-    const uint64_t steps = std::max<uint64_t>(1, in / std::max(1, a->input_size));
-    const uint64_t gates = mul(mul(8, u(a->hidden_size)), add(u(a->input_size), u(a->hidden_size)));
-    return mul(mul(gates, steps), a->bidirectional ? 2 : 1);
-  }
-  if (const auto* a = std::get_if<GruCellAttrs>(&op.attrs))
-    return mul(mul(6, u(a->hidden_size)), add(u(a->input_size), u(a->hidden_size)));
-  if (const auto* a = std::get_if<Conv2dAttrs>(&op.attrs))
-    return mul(mul(2, out), mul(u(a->in_channels), mul(u(a->kernel[0]), u(a->kernel[1]))));
-  if (const auto* a = std::get_if<AttentionAttrs>(&op.attrs)) {
-    const uint64_t keys = std::max<uint64_t>(1, in / std::max(1, a->key_size));
-    return mul(mul(2, u(a->hidden_size)), add(mul(keys, add(u(a->key_size), 2)), u(a->query_size)));
-  }
-  return out;
+  OpSize size;
+  size.out = op.outputs.empty() ? 0 : numel(value(op.outputs[0]), sequence);
+  size.in = op.inputs.empty() ? 0 : numel(value(op.inputs[0]), sequence);
+  const OpRegistration* reg = op_registration(op.kind);
+  return reg ? reg->flops(op, size) : size.out;
 }
 
 GraphCost graph_cost(const GraphDef& g, uint64_t sequence) {

@@ -86,10 +86,18 @@ void run(const OpRun& r, size_t rows, const int*) {
   }
 }
 
+// Per key: the key projection and the score; once: the query projection.
+uint64_t flops(const OpNode& op, const OpSize& size) {
+  const auto& a = std::get<AttentionAttrs>(op.attrs);
+  const uint64_t keys = std::max<uint64_t>(1, size.in / static_cast<uint64_t>(std::max(1, a.key_size)));
+  return flops_mul(flops_mul(2, flops_factor(a.hidden_size)),
+                   flops_add(flops_mul(keys, flops_add(flops_factor(a.key_size), 2)), flops_factor(a.query_size)));
+}
+
 }  // namespace
 
 const OpRegistration& register_additive_attention() {
-  static const OpRegistration reg{OpKind::AdditiveAttention, check, prepare, run};
+  static const OpRegistration reg{OpKind::AdditiveAttention, check, prepare, run, flops};
   return reg;
 }
 

@@ -50,7 +50,7 @@ void concat_rows(const OpRun& r, size_t rows, size_t outer) {
 }
 
 const OpRegistration& register_concat() {
-  static const OpRegistration reg{OpKind::Concat, check, prepare_nothing, run};
+  static const OpRegistration reg{OpKind::Concat, check, prepare_nothing, run, flops_per_output};
   return reg;
 }
 

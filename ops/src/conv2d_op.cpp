@@ -59,10 +59,17 @@ void run(const OpRun& r, size_t rows, const int*) {
                 static_cast<size_t>(a.stride[0]), static_cast<size_t>(a.stride[1]), r.out + row * r.out_size);
 }
 
+// Each output element: a product over in_channels x kernel.
+uint64_t flops(const OpNode& op, const OpSize& size) {
+  const auto& a = std::get<Conv2dAttrs>(op.attrs);
+  return flops_mul(flops_mul(2, size.out), flops_mul(flops_factor(a.in_channels),
+                                                     flops_mul(flops_factor(a.kernel[0]), flops_factor(a.kernel[1]))));
+}
+
 }  // namespace
 
 const OpRegistration& register_conv2d() {
-  static const OpRegistration reg{OpKind::Conv2d, check, prepare_nothing, run};
+  static const OpRegistration reg{OpKind::Conv2d, check, prepare_nothing, run, flops};
   return reg;
 }
 

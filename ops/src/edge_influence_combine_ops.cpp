@@ -15,15 +15,15 @@ Status check(const OpCheck& c) {
 }  // namespace
 
 const OpRegistration& register_edge_influence_sum() {
-  static const OpRegistration reg{OpKind::Sum, check, nullptr, nullptr};
+  static const OpRegistration reg{OpKind::Sum, check, nullptr, nullptr, flops_per_output};
   return reg;
 }
 const OpRegistration& register_edge_influence_mean() {
-  static const OpRegistration reg{OpKind::Mean, check, nullptr, nullptr};
+  static const OpRegistration reg{OpKind::Mean, check, nullptr, nullptr, flops_per_output};
   return reg;
 }
 const OpRegistration& register_edge_influence_max() {
-  static const OpRegistration reg{OpKind::Max, check, nullptr, nullptr};
+  static const OpRegistration reg{OpKind::Max, check, nullptr, nullptr, flops_per_output};
   return reg;
 }
 

@@ -17,7 +17,7 @@ void run(const OpRun& r, size_t rows, const int*) { copy_input(r, rows); }
 }  // namespace
 
 const OpRegistration& register_flatten() {
-  static const OpRegistration reg{OpKind::Flatten, check, prepare_nothing, run};
+  static const OpRegistration reg{OpKind::Flatten, check, prepare_nothing, run, flops_per_output};
   return reg;
 }
 

@@ -65,10 +65,17 @@ void run(const OpRun& r, size_t rows, const int*) {
   r.k->gru_cell(gi, gh, rows, H, r.out);
 }
 
+// 3 gates of H outputs, each a product with x and with h.
+uint64_t flops(const OpNode& op, const OpSize&) {
+  const auto& a = std::get<GruCellAttrs>(op.attrs);
+  return flops_mul(flops_mul(6, flops_factor(a.hidden_size)),
+                   flops_add(flops_factor(a.input_size), flops_factor(a.hidden_size)));
+}
+
 }  // namespace
 
 const OpRegistration& register_gru_cell() {
-  static const OpRegistration reg{OpKind::GRUCell, check, prepare, run};
+  static const OpRegistration reg{OpKind::GRUCell, check, prepare, run, flops};
   return reg;
 }
 

@@ -25,7 +25,7 @@ void run(const OpRun& r, size_t rows, const int*) {
 }  // namespace
 
 const OpRegistration& register_leaky_relu() {
-  static const OpRegistration reg{OpKind::LeakyRelu, check, prepare_nothing, run};
+  static const OpRegistration reg{OpKind::LeakyRelu, check, prepare_nothing, run, flops_per_output};
   return reg;
 }
 

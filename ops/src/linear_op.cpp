@@ -1,5 +1,7 @@
 // Linear: y = W x (+ b), W [out_features, in_features]. A sequence input [T, in]
 // applies per time step: y is [T, out].
+#include <algorithm>
+
 #include "op_registrations.h"
 
 namespace trajrt {
@@ -40,10 +42,16 @@ void run(const OpRun& r, size_t rows, const int*) {
                      false);
 }
 
+uint64_t flops(const OpNode& op, const OpSize& size) {
+  const auto& a = std::get<LinearAttrs>(op.attrs);
+  const uint64_t vectors = std::max<uint64_t>(1, size.in / static_cast<uint64_t>(std::max(1, a.in_features)));
+  return flops_mul(flops_mul(2, flops_mul(flops_factor(a.in_features), flops_factor(a.out_features))), vectors);
+}
+
 }  // namespace
 
 const OpRegistration& register_linear() {
-  static const OpRegistration reg{OpKind::Linear, check, prepare, run};
+  static const OpRegistration reg{OpKind::Linear, check, prepare, run, flops};
   return reg;
 }
 

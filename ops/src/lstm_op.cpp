@@ -144,10 +144,19 @@ void run(const OpRun& r, size_t rows, const int* fhi) {
   write_output(r, rows, s);
 }
 
+// Per step and direction: 4 gates of H outputs, each a product with [x, h].
+uint64_t flops(const OpNode& op, const OpSize& size) {
+  const auto& a = std::get<LstmAttrs>(op.attrs);
+  const uint64_t steps = std::max<uint64_t>(1, size.in / static_cast<uint64_t>(std::max(1, a.input_size)));
+  const uint64_t gates = flops_mul(flops_mul(8, flops_factor(a.hidden_size)),
+                                   flops_add(flops_factor(a.input_size), flops_factor(a.hidden_size)));
+  return flops_mul(flops_mul(gates, steps), a.bidirectional ? 2 : 1);
+}
+
 }  // namespace
 
 const OpRegistration& register_lstm() {
-  static const OpRegistration reg{OpKind::LSTM, check, prepare, run};
+  static const OpRegistration reg{OpKind::LSTM, check, prepare, run, flops};
   return reg;
 }
 

@@ -27,6 +27,11 @@ const OpRegistration& register_stack();
 
 // Prepare of the kinds that need no scratch and multiply by no param.
 Status prepare_nothing(const OpNode& op, OpPlan& plan);
+// The FLOPs of the kinds that compute one value per output element.
+uint64_t flops_per_output(const OpNode& op, const OpSize& size);
+// A non-negative attr as a FLOP count factor (a negative one counts 0).
+inline uint64_t flops_factor(int v) { return v < 0 ? 0 : static_cast<uint64_t>(v); }
+
 // out = in[0], row by row (the first half of the in-place activations; Flatten whole).
 void copy_input(const OpRun& r, size_t rows);
 // Concat along the last axis: each input is `outer` blocks of its width, output block t

@@ -1,7 +1,7 @@
 // The one list of op kinds this runtime implements.
 //
 // Adding an op kind (docs/adding_an_op.md): add it to OpKind in schema/trajrt.fbs,
-// write ops/src/<kind>_op.cpp with its check, prepare and run ending in
+// write ops/src/<kind>_op.cpp with its check, prepare, run and flops ending in
 // register_<kind>(), declare that in op_registrations.h, add one line below, add the
 // file to ops/CMakeLists.txt, and test it in tests/ops/<kind>_op_test.cpp with the op
 // runner (tests/ops/op_runner.h) against its scalar reference.
@@ -35,6 +35,12 @@ const OpRegistration* op_registration(OpKind kind) {
   if (i >= sizeof(table) / sizeof(table[0])) return nullptr;
   return table[i];
 }
+
+uint64_t flops_mul(uint64_t a, uint64_t b) { return (b != 0 && a > kFlopsSaturated / b) ? kFlopsSaturated : a * b; }
+
+uint64_t flops_add(uint64_t a, uint64_t b) { return a > kFlopsSaturated - b ? kFlopsSaturated : a + b; }
+
+uint64_t flops_per_output(const OpNode&, const OpSize& size) { return size.out; }
 
 Status prepare_nothing(const OpNode&, OpPlan&) { return Status::Ok(); }
 

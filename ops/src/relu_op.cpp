@@ -14,7 +14,7 @@ void run(const OpRun& r, size_t rows, const int*) {
 }  // namespace
 
 const OpRegistration& register_relu() {
-  static const OpRegistration reg{OpKind::Relu, check, prepare_nothing, run};
+  static const OpRegistration reg{OpKind::Relu, check, prepare_nothing, run, flops_per_output};
   return reg;
 }
 

@@ -22,7 +22,7 @@ void run(const OpRun& r, size_t rows, const int*) {
 }  // namespace
 
 const OpRegistration& register_scale() {
-  static const OpRegistration reg{OpKind::Scale, check, prepare_nothing, run};
+  static const OpRegistration reg{OpKind::Scale, check, prepare_nothing, run, flops_per_output};
   return reg;
 }
 

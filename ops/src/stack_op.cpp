@@ -21,7 +21,7 @@ void run(const OpRun& r, size_t rows, const int*) { concat_rows(r, rows, 1); }
 }  // namespace
 
 const OpRegistration& register_stack() {
-  static const OpRegistration reg{OpKind::Stack, check, prepare_nothing, run};
+  static const OpRegistration reg{OpKind::Stack, check, prepare_nothing, run, flops_per_output};
   return reg;
 }
 

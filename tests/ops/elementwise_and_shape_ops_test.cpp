@@ -112,6 +112,7 @@ TEST(OpRegistry, OneRegistrationPerKindUnderItsKind) {
     ASSERT_NE(reg, nullptr) << fb::EnumNameOpKind(kind);
     EXPECT_EQ(reg->kind, kind) << fb::EnumNameOpKind(kind);
     ASSERT_NE(reg->check, nullptr) << fb::EnumNameOpKind(kind);
+    ASSERT_NE(reg->flops, nullptr) << fb::EnumNameOpKind(kind);  // the load budget counts every op
     const bool refused = kind == OpKind::Sum || kind == OpKind::Mean || kind == OpKind::Max;
     EXPECT_EQ(reg->run == nullptr, refused) << fb::EnumNameOpKind(kind);
   }

@@ -6,7 +6,9 @@
 //            against its input/output values, params and attrs (OpCheck, op_check.h);
 //   prepare  at GraphExecutor::prepare: its scratch floats per row and which params it
 //            multiplies by (the executor packs those into the kernel path's layout);
-//   run      at GraphExecutor::run: the op on rows [0, rows) of its bound operands.
+//   run      at GraphExecutor::run: the op on rows [0, rows) of its bound operands;
+//   flops    at load (model_budget.cpp, LoadOptions::max_flops_per_agent): what one run
+//            costs per batch row.
 // registry.cpp lists them (op_registration(kind)); see docs/adding_an_op.md.
 //
 // Allocation: run() allocates nothing (its OpRun is built and bound before).
@@ -14,6 +16,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "trajrt/kernels/kernel_table.h"
@@ -70,13 +73,28 @@ struct OpRun {
   OpState state;
 };
 
+// What an op's FLOP count is computed from: the element counts per batch row of its first
+// input and its first output (0 where it has none).
+struct OpSize {
+  uint64_t in = 0;
+  uint64_t out = 0;
+};
+
 struct OpRegistration {
   OpKind kind;
   Status (*check)(const OpCheck& c);
   Status (*prepare)(const OpNode& op, OpPlan& plan);
   // `first_history_index[r]`: row r's first valid sequence row, or null.
   void (*run)(const OpRun& r, size_t rows, const int* first_history_index);
+  // FLOPs of one run for one batch row: 2 per multiply-add of its products (saturating:
+  // flops_mul, flops_add), or one per output element for the elementwise kinds.
+  uint64_t (*flops)(const OpNode& op, const OpSize& size);
 };
+
+// Saturating arithmetic for FLOP counts: a hostile file's sizes cannot wrap a budget.
+constexpr uint64_t kFlopsSaturated = ~uint64_t{0};
+uint64_t flops_mul(uint64_t a, uint64_t b);
+uint64_t flops_add(uint64_t a, uint64_t b);
 
 // The registration of `kind`, or null for a kind this build does not know.
 const OpRegistration* op_registration(OpKind kind);
