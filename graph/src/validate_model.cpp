@@ -410,17 +410,7 @@ bool same_state(const flatbuffers::Vector<flatbuffers::Offset<fb::StateDim>>& a,
   return true;
 }
 
-Status validate_agent(const fb::Model& model, const fb::AgentGraph& agent) {
-  using R = fb::ValueRole;
-  const fb::Environment& env = *model.environment();
-  const fb::Hyperparameters& hp = *model.hyperparameters();
-  const std::string type = agent.node_type()->str();
-  const std::string label = cat("agent '", type, "'");
-  const fb::NodeType* nt = find_node_type(env, type);
-  if (!nt) return corrupt(cat(label, " is not an environment node type"));
-  if (!same_state(*agent.state(), *nt->state()))
-    return corrupt(cat(label, " state layout differs from its environment node type"));
-  TRAJRT_RETURN_IF_ERROR(validate_state(*agent.pred_state(), label + " pred_state"));
+Status validate_edge_types(const fb::Environment& env, const fb::AgentGraph& agent, const std::string& label) {
   for (const fb::EdgeType* e : *agent.edge_types()) {
     const std::string elabel = cat(label, " edge type '", e->name()->str(), "'");
     if (!find_node_type(env, e->src()->str()) || !find_node_type(env, e->dst()->str())) {
@@ -430,47 +420,47 @@ Status validate_agent(const fb::Model& model, const fb::AgentGraph& agent) {
       return corrupt(cat(elabel, " attention radius must be finite and > 0"));
     if (e->neighbor_state_dim() <= 0) return corrupt(cat(elabel, " neighbor_state_dim must be > 0"));
   }
+  return Status::Ok();
+}
 
+// The decoder's GMM outputs and latent inputs have the sizes the hyperparameters and the
+// predicted state fix, and what the step graph carries has one size on both sides.
+Status validate_decoder_sizes(const fb::Model& model, const fb::AgentGraph& agent, const std::string& label,
+                              const GraphValidator& initial, const GraphValidator& step) {
+  using R = fb::ValueRole;
+  const fb::Hyperparameters& hp = *model.hyperparameters();
   const int64_t latent = int64_t{hp.latent_n()} * hp.latent_k();
   const int64_t m = hp.gmm_components();
   const int64_t p = agent.pred_state()->size();
-
-  GraphValidator encoder(model, agent, label + " encoder");
-  TRAJRT_RETURN_IF_ERROR(encoder.run(*agent.encoder(), {{R::NodeHistory}, {R::Condition, R::LatentLogits}}));
-  TRAJRT_RETURN_IF_ERROR(
-      expect_numel(label + " encoder", encoder.output_shape(R::LatentLogits), "LatentLogits", latent));
-  if (encoder.reads(R::MapPatch) && !agent.map_encoder())
-    return corrupt(cat(label, " encoder reads a MapPatch but has no map_encoder spec"));
-  if (agent.map_encoder()) TRAJRT_RETURN_IF_ERROR(validate_map_encoder(*agent.map_encoder(), label));
-
-  GraphValidator initial(model, agent, label + " decoder_initial");
-  TRAJRT_RETURN_IF_ERROR(initial.run(*agent.decoder_initial(), {{}, {R::DecoderHidden, R::DecoderAction}}));
-  GraphValidator step(model, agent, label + " decoder_step");
-  TRAJRT_RETURN_IF_ERROR(
-      step.run(*agent.decoder_step(), {{R::DecoderAction, R::DecoderHidden},
-                                       {R::DecoderHidden, R::GmmLogPis, R::GmmMus, R::GmmLogSigmas, R::GmmCorrs}}));
-  const std::string step_label = label + " decoder_step";
+  const std::string step_label = label + " decoder_step", initial_label = label + " decoder_initial";
   TRAJRT_RETURN_IF_ERROR(expect_numel(step_label, step.output_shape(R::GmmLogPis), "GmmLogPis", m));
   TRAJRT_RETURN_IF_ERROR(expect_numel(step_label, step.output_shape(R::GmmMus), "GmmMus", m * p));
   TRAJRT_RETURN_IF_ERROR(expect_numel(step_label, step.output_shape(R::GmmLogSigmas), "GmmLogSigmas", m * p));
   TRAJRT_RETURN_IF_ERROR(expect_numel(step_label, step.output_shape(R::GmmCorrs), "GmmCorrs", m));
   TRAJRT_RETURN_IF_ERROR(expect_numel(step_label, step.input_shape(R::LatentSample), "LatentSample", latent));
-  TRAJRT_RETURN_IF_ERROR(
-      expect_numel(label + " decoder_initial", initial.input_shape(R::LatentSample), "LatentSample", latent));
+  TRAJRT_RETURN_IF_ERROR(expect_numel(initial_label, initial.input_shape(R::LatentSample), "LatentSample", latent));
   // The step body is a loop: what it carries must have the same size on both sides.
   const int64_t hidden = numel(*step.input_shape(R::DecoderHidden));
   if (hidden >= 0) {
     TRAJRT_RETURN_IF_ERROR(
         expect_numel(step_label, step.output_shape(R::DecoderHidden), "output DecoderHidden", hidden));
     TRAJRT_RETURN_IF_ERROR(
-        expect_numel(label + " decoder_initial", initial.output_shape(R::DecoderHidden), "DecoderHidden", hidden));
+        expect_numel(initial_label, initial.output_shape(R::DecoderHidden), "DecoderHidden", hidden));
   }
   const int64_t action = numel(*step.input_shape(R::DecoderAction));
   if (action >= 0) {
     TRAJRT_RETURN_IF_ERROR(
-        expect_numel(label + " decoder_initial", initial.output_shape(R::DecoderAction), "DecoderAction", action));
+        expect_numel(initial_label, initial.output_shape(R::DecoderAction), "DecoderAction", action));
   }
+  return Status::Ok();
+}
 
+// The dynamics kind and limits, and the Unicycle rule, checked here only (the predictors
+// rely on it): its heading correction reads [x, heading], the condition x and one heading,
+// and writes one value.
+Status validate_dynamics(const fb::Model& model, const fb::AgentGraph& agent, const std::string& label,
+                         const GraphValidator& encoder) {
+  using R = fb::ValueRole;
   const fb::Dynamics& dyn = *agent.dynamics();
   if (dyn.kind() > fb::DynamicsKind::MAX)
     return Status::Unsupported(cat(label, " has unknown dynamics kind ", static_cast<int>(dyn.kind())));
@@ -482,30 +472,77 @@ Status validate_agent(const fb::Model& model, const fb::AgentGraph& agent) {
   if (dyn.kind() == fb::DynamicsKind::Unicycle && !dyn.initializer()) {
     return corrupt(cat(label, " has Unicycle dynamics without an initializer graph"));
   }
-  bool reads_robot = encoder.reads(R::RobotPresent) || encoder.reads(R::RobotFuture) || step.reads(R::RobotStep);
-  if (dyn.initializer()) {
-    // The Unicycle rule, checked here only (the predictors rely on it): its heading
-    // correction reads [x, heading], the condition x and one heading, and writes one value.
-    const bool unicycle = dyn.kind() == fb::DynamicsKind::Unicycle;
-    const std::string init_label = label + " dynamics initializer";
-    GraphValidator init(model, agent, init_label);
-    GraphRequirements req{{}, {R::HeadingCorrection}};
-    if (unicycle) req.inputs = {R::Condition, R::VelocityHeading};
-    TRAJRT_RETURN_IF_ERROR(init.run(*dyn.initializer(), req));
-    TRAJRT_RETURN_IF_ERROR(expect_numel(init_label, init.output_shape(R::HeadingCorrection), "HeadingCorrection", 1));
-    if (unicycle) {
-      TRAJRT_RETURN_IF_ERROR(
-          expect_static_numel(init_label, init.output_shape(R::HeadingCorrection), "HeadingCorrection", 1));
-      TRAJRT_RETURN_IF_ERROR(
-          expect_static_numel(init_label, init.input_shape(R::VelocityHeading), "VelocityHeading", 1));
-      const int64_t x = numel(*encoder.output_shape(R::Condition));
-      TRAJRT_RETURN_IF_ERROR(expect_static_numel(init_label, init.input_shape(R::Condition), "Condition", x));
-    }
-  }
-  if (reads_robot && (!model.robot_state() || model.robot_state()->size() == 0)) {
-    return corrupt(cat(label, " reads the robot but the model has no robot_state"));
+  if (!dyn.initializer()) return Status::Ok();
+  const bool unicycle = dyn.kind() == fb::DynamicsKind::Unicycle;
+  const std::string init_label = label + " dynamics initializer";
+  GraphValidator init(model, agent, init_label);
+  GraphRequirements req{{}, {R::HeadingCorrection}};
+  if (unicycle) req.inputs = {R::Condition, R::VelocityHeading};
+  TRAJRT_RETURN_IF_ERROR(init.run(*dyn.initializer(), req));
+  TRAJRT_RETURN_IF_ERROR(expect_numel(init_label, init.output_shape(R::HeadingCorrection), "HeadingCorrection", 1));
+  if (unicycle) {
+    TRAJRT_RETURN_IF_ERROR(
+        expect_static_numel(init_label, init.output_shape(R::HeadingCorrection), "HeadingCorrection", 1));
+    TRAJRT_RETURN_IF_ERROR(expect_static_numel(init_label, init.input_shape(R::VelocityHeading), "VelocityHeading", 1));
+    const int64_t x = numel(*encoder.output_shape(R::Condition));
+    TRAJRT_RETURN_IF_ERROR(expect_static_numel(init_label, init.input_shape(R::Condition), "Condition", x));
   }
   return Status::Ok();
+}
+
+// The robot inputs: the encoder reads the robot's present and future together, the
+// decoder's robot rows come from that future, and the robot is described (robot_state, and
+// an environment robot_type whose layout validate_roles sizes these inputs by).
+Status validate_robot_reads(const fb::Model& model, const std::string& label, const GraphValidator& encoder,
+                            const GraphValidator& step) {
+  using R = fb::ValueRole;
+  if (encoder.reads(R::RobotPresent) != encoder.reads(R::RobotFuture))
+    return corrupt(cat(label, " encoder reads ", encoder.reads(R::RobotPresent) ? "RobotPresent" : "RobotFuture",
+                       " without ", encoder.reads(R::RobotPresent) ? "RobotFuture" : "RobotPresent",
+                       "; the robot future conditions through both"));
+  if (step.reads(R::RobotStep) && !encoder.reads(R::RobotFuture))
+    return corrupt(cat(label, " decoder_step reads RobotStep but the encoder reads no RobotFuture to take it from"));
+  if (!encoder.reads(R::RobotFuture)) return Status::Ok();
+  if (!model.robot_state() || model.robot_state()->size() == 0)
+    return corrupt(cat(label, " reads the robot but the model has no robot_state"));
+  const flatbuffers::String* robot_type = model.environment()->robot_type();
+  if (!robot_type || robot_type->size() == 0)
+    return corrupt(cat(label, " reads the robot but the environment names no robot_type"));
+  return Status::Ok();
+}
+
+Status validate_agent(const fb::Model& model, const fb::AgentGraph& agent) {
+  using R = fb::ValueRole;
+  const fb::Environment& env = *model.environment();
+  const std::string type = agent.node_type()->str();
+  const std::string label = cat("agent '", type, "'");
+  const fb::NodeType* nt = find_node_type(env, type);
+  if (!nt) return corrupt(cat(label, " is not an environment node type"));
+  if (!same_state(*agent.state(), *nt->state()))
+    return corrupt(cat(label, " state layout differs from its environment node type"));
+  TRAJRT_RETURN_IF_ERROR(validate_state(*agent.pred_state(), label + " pred_state"));
+  TRAJRT_RETURN_IF_ERROR(validate_edge_types(env, agent, label));
+
+  const fb::Hyperparameters& hp = *model.hyperparameters();
+  const int64_t latent = int64_t{hp.latent_n()} * hp.latent_k();
+  GraphValidator encoder(model, agent, label + " encoder");
+  TRAJRT_RETURN_IF_ERROR(encoder.run(*agent.encoder(), {{R::NodeHistory}, {R::Condition, R::LatentLogits}}));
+  TRAJRT_RETURN_IF_ERROR(
+      expect_numel(label + " encoder", encoder.output_shape(R::LatentLogits), "LatentLogits", latent));
+  if (encoder.reads(R::MapPatch) && !agent.map_encoder())
+    return corrupt(cat(label, " encoder reads a MapPatch but has no map_encoder spec"));
+  if (agent.map_encoder()) TRAJRT_RETURN_IF_ERROR(validate_map_encoder(*agent.map_encoder(), label));
+
+  GraphValidator initial(model, agent, label + " decoder_initial");
+  TRAJRT_RETURN_IF_ERROR(initial.run(*agent.decoder_initial(),
+                                     {{R::Condition, R::NodeCurrentState}, {R::DecoderHidden, R::DecoderAction}}));
+  GraphValidator step(model, agent, label + " decoder_step");
+  TRAJRT_RETURN_IF_ERROR(
+      step.run(*agent.decoder_step(), {{R::DecoderAction, R::DecoderHidden},
+                                       {R::DecoderHidden, R::GmmLogPis, R::GmmMus, R::GmmLogSigmas, R::GmmCorrs}}));
+  TRAJRT_RETURN_IF_ERROR(validate_decoder_sizes(model, agent, label, initial, step));
+  TRAJRT_RETURN_IF_ERROR(validate_dynamics(model, agent, label, encoder));
+  return validate_robot_reads(model, label, encoder, step);
 }
 
 }  // namespace

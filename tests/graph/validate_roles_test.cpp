@@ -192,5 +192,60 @@ TEST_F(ValidateRolesTest, ValueWithAZeroDim) {
   expect_refused({"value 'PEDESTRIAN->PEDESTRIAN/joint_history' has shape [0, 12] with a zero dim"});
 }
 
+// The rules about which role values a graph reads together (validate_model.cpp,
+// validate_robot_reads and the decoder requirements). Predictor::create refused these
+// with corrupt_model before; they are the file's business, so load refuses them
+// (docs/error_policy.md) and create only re-reads them as debug checks.
+class RoleRulesTest : public ValidateRolesTest {
+ protected:
+  // The robot model's agent whose encoder reads the robot future.
+  flatbuffers::uoffset_t robot_reader() {
+    for (flatbuffers::uoffset_t i = 0; i < model()->agents()->size(); ++i)
+      if (value(agent(i)->mutable_encoder(), fb::ValueRole::RobotFuture)) return i;
+    ADD_FAILURE() << "the robot model reads no RobotFuture";
+    return 0;
+  }
+  // Drops `role` from graph g: its value becomes an intermediate (role defaults stay stored).
+  static void drop_role(fb::Graph* g, fb::ValueRole role) {
+    fb::Value* v = value(g, role);
+    ASSERT_NE(v, nullptr) << fb::EnumNameValueRole(role);
+    ASSERT_TRUE(v->mutate_role(fb::ValueRole::Intermediate));
+  }
+};
+
+TEST_F(RoleRulesTest, RobotPresentWithoutRobotFuture) {
+  open("robot");
+  drop_role(agent(robot_reader())->mutable_encoder(), fb::ValueRole::RobotFuture);
+  expect_refused({"encoder reads RobotPresent without RobotFuture"});
+}
+
+TEST_F(RoleRulesTest, DecoderRobotStepWithoutEncoderRobotFuture) {
+  open("robot");
+  const flatbuffers::uoffset_t a = robot_reader();
+  ASSERT_NE(value(agent(a)->mutable_decoder_step(), fb::ValueRole::RobotStep), nullptr);
+  drop_role(agent(a)->mutable_encoder(), fb::ValueRole::RobotFuture);
+  drop_role(agent(a)->mutable_encoder(), fb::ValueRole::RobotPresent);
+  expect_refused({"decoder_step reads RobotStep but the encoder reads no RobotFuture"});
+}
+
+TEST_F(RoleRulesTest, RobotReaderWithoutRobotType) {
+  open("robot");
+  auto* robot_type = const_cast<flatbuffers::String*>(model()->environment()->robot_type());
+  ASSERT_NE(robot_type, nullptr);
+  ASSERT_GT(robot_type->size(), 0u);
+  // An empty string in place: length 0 and its terminating zero.
+  flatbuffers::WriteScalar(reinterpret_cast<uint8_t*>(robot_type), flatbuffers::uoffset_t{0});
+  *const_cast<char*>(robot_type->c_str()) = '\0';
+  expect_refused({"reads the robot but the environment names no robot_type"});
+}
+
+TEST_F(RoleRulesTest, DecoderInitialWithoutConditionOrCurrentState) {
+  for (fb::ValueRole role : {fb::ValueRole::Condition, fb::ValueRole::NodeCurrentState}) {
+    open("eth_vel");
+    drop_role(agent()->mutable_decoder_initial(), role);
+    expect_refused({"decoder_initial: has no graph input with role", fb::EnumNameValueRole(role)});
+  }
+}
+
 }  // namespace
 }  // namespace trajrt
