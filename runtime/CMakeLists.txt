@@ -12,6 +12,7 @@ add_library(trajrt_runtime STATIC
   src/mode_pruning.cpp
   src/deadline.cpp
   src/prediction_writer.cpp
+  src/predictor_core.cpp
   src/predictor.cpp)
 # include/: the installed API; internal/: the scene front end, for trajrt's own
 # tools and tests (never installed).

@@ -5,17 +5,39 @@
 #include <cstring>
 #include <limits>
 #include <string>
-#include <tuple>
 
+#include "trajrt/dcheck.h"
 #include "trajrt/scene_inputs.h"
 
 namespace trajrt::detail {
 
+void bind_encoder(AgentRuntime& ar, const GraphDef& g, const Hyperparameters& h) {
+  ar.in_history = ar.encoder.input(ValueRole::NodeHistory);
+  ar.in_mask = ar.encoder.input(ValueRole::EdgeMask);
+  ar.out_condition = ar.encoder.output(ValueRole::Condition);
+  ar.out_logits = ar.encoder.output(ValueRole::LatentLogits);
+  ar.in_robot_present = ar.encoder.input(ValueRole::RobotPresent);
+  ar.in_robot_future = ar.encoder.input(ValueRole::RobotFuture);
+  ar.in_map = ar.encoder.input(ValueRole::MapPatch);
+  TRAJRT_DCHECK(ar.in_history >= 0 && ar.out_condition >= 0 && ar.out_logits >= 0);
+  ar.in_edges.assign(ar.def->edge_types.size(), -1);
+  for (int v : g.inputs) {
+    const ValueDef& vd = g.values[static_cast<size_t>(v)];
+    if (vd.role != ValueRole::EdgeNeighbors) continue;
+    TRAJRT_DCHECK(vd.edge_type >= 0 && static_cast<size_t>(vd.edge_type) < ar.in_edges.size());
+    ar.in_edges[static_cast<size_t>(vd.edge_type)] = v;
+  }
+  ar.T = g.values[static_cast<size_t>(ar.in_history)].shape[0];
+  ar.D = g.values[static_cast<size_t>(ar.in_history)].shape[1];
+  ar.X = static_cast<int>(ar.encoder.size(ar.out_condition));
+  ar.K = static_cast<int>(ar.encoder.size(ar.out_logits));
+  TRAJRT_DCHECK(ar.K == h.latent_n * h.latent_k && h.joint_modes() >= 1);
+  ar.latent_n = h.latent_n;
+  ar.latent_k = h.latent_k;
+  ar.modes = h.joint_modes();
+}
+
 Status bind_decoder(AgentRuntime& ar, const AgentModel& def) {
-  auto need = [&](int v, const char* what, const GraphDef& g) -> Status {
-    if (v < 0) return Status::CorruptModel("graph '" + g.name + "' has no " + what);
-    return Status::Ok();
-  };
   const GraphDef& di = def.decoder_initial;
   const GraphDef& ds = def.decoder_step;
   ar.di_z = di.find_input(ValueRole::LatentSample);
@@ -31,33 +53,34 @@ Status bind_decoder(AgentRuntime& ar, const AgentModel& def) {
   ar.so_mus = ds.find_output(ValueRole::GmmMus);
   ar.so_log_sigmas = ds.find_output(ValueRole::GmmLogSigmas);
   ar.so_corrs = ds.find_output(ValueRole::GmmCorrs);
-  for (auto [v, what, g] : {std::tuple{ar.di_x, "Condition input", &def.decoder_initial},
-                            std::tuple{ar.di_state, "NodeCurrentState input", &def.decoder_initial},
-                            std::tuple{ar.do_h, "DecoderHidden output", &def.decoder_initial},
-                            std::tuple{ar.do_a, "DecoderAction output", &def.decoder_initial},
-                            std::tuple{ar.ds_a, "DecoderAction input", &def.decoder_step},
-                            std::tuple{ar.ds_h, "DecoderHidden input", &def.decoder_step},
-                            std::tuple{ar.so_h, "DecoderHidden output", &def.decoder_step},
-                            std::tuple{ar.so_mus, "GmmMus output", &def.decoder_step},
-                            std::tuple{ar.so_log_sigmas, "GmmLogSigmas output", &def.decoder_step},
-                            std::tuple{ar.so_corrs, "GmmCorrs output", &def.decoder_step}})
-    TRAJRT_RETURN_IF_ERROR(need(v, what, *g));
+  ar.ds_robot = ds.find_input(ValueRole::RobotStep);
+  // The loader's decoder rules (validate_model.cpp, validate_agent): these roles exist.
+  TRAJRT_DCHECK(ar.di_x >= 0 && ar.di_state >= 0 && ar.do_h >= 0 && ar.do_a >= 0 && ar.ds_a >= 0 && ar.ds_h >= 0 &&
+                ar.so_h >= 0 && ar.so_mus >= 0 && ar.so_log_sigmas >= 0 && ar.so_corrs >= 0);
   ar.P = static_cast<int>(value_floats(di, ar.do_a));
   ar.H = static_cast<int>(value_floats(ds, ar.ds_h));
   if (ar.P != 2 || value_floats(ds, ar.so_mus) != 2 || value_floats(ds, ar.so_log_sigmas) != 2)
     return Status::Unsupported(def.node_type + ": the decoder predicts " + std::to_string(ar.P) +
                                " dims; the dynamics need 2");
-  if (static_cast<int>(value_floats(di, ar.di_state)) != ar.D ||
-      (ar.di_x >= 0 && static_cast<int>(value_floats(di, ar.di_x)) != ar.X) ||
-      (ar.ds_x >= 0 && static_cast<int>(value_floats(ds, ar.ds_x)) != ar.X) ||
-      (ar.di_z >= 0 && static_cast<int>(value_floats(di, ar.di_z)) != ar.K) ||
-      (ar.ds_z >= 0 && static_cast<int>(value_floats(ds, ar.ds_z)) != ar.K) ||
-      value_floats(ds, ar.ds_h) != value_floats(di, ar.do_h) ||
-      value_floats(ds, ar.so_h) != value_floats(ds, ar.ds_h) || value_floats(ds, ar.ds_a) != 2 ||
-      value_floats(ds, ar.so_corrs) != 1)
-    return Status::CorruptModel(def.node_type + ": decoder graphs disagree with the encoder on value sizes");
-  ar.ds_robot = ds.find_input(ValueRole::RobotStep);
+  // The loader's role sizes (validate_roles.cpp) and decoder loop sizes (validate_agent).
+  TRAJRT_DCHECK(static_cast<int>(value_floats(di, ar.di_state)) == ar.D &&
+                static_cast<int>(value_floats(di, ar.di_x)) == ar.X &&
+                (ar.ds_x < 0 || static_cast<int>(value_floats(ds, ar.ds_x)) == ar.X) &&
+                (ar.di_z < 0 || static_cast<int>(value_floats(di, ar.di_z)) == ar.K) &&
+                (ar.ds_z < 0 || static_cast<int>(value_floats(ds, ar.ds_z)) == ar.K) &&
+                value_floats(ds, ar.ds_h) == value_floats(di, ar.do_h) &&
+                value_floats(ds, ar.so_h) == value_floats(ds, ar.ds_h) && value_floats(ds, ar.ds_a) == 2 &&
+                value_floats(ds, ar.so_corrs) == 1);
   return Status::Ok();
+}
+
+void bind_initializer(AgentRuntime& ar) {
+  ar.ii_x = ar.initializer.input(ValueRole::Condition);
+  ar.ii_phi = ar.initializer.input(ValueRole::VelocityHeading);
+  ar.io_correction = ar.initializer.output(ValueRole::HeadingCorrection);
+  TRAJRT_DCHECK(ar.ii_x >= 0 && ar.ii_phi >= 0 && ar.io_correction >= 0 &&
+                ar.initializer.size(ar.ii_x) == static_cast<size_t>(ar.X) && ar.initializer.size(ar.ii_phi) == 1 &&
+                ar.initializer.size(ar.io_correction) == 1);
 }
 
 void softmax_centered(const float* logits, int n, float* p) {
@@ -76,16 +99,6 @@ int argmax(const float* p, int n) {
   for (int i = 1; i < n; ++i)
     if (p[i] > p[best]) best = i;
   return best;
-}
-
-Status bind_latents(AgentRuntime& ar, const Hyperparameters& h, const std::string& graph_name) {
-  if (ar.K != h.latent_n * h.latent_k || h.joint_modes() < 1)
-    return Status::CorruptModel("graph '" + graph_name + "': LatentLogits has " + std::to_string(ar.K) +
-                                " values; N * K = " + std::to_string(h.latent_n) + " * " + std::to_string(h.latent_k));
-  ar.latent_n = h.latent_n;
-  ar.latent_k = h.latent_k;
-  ar.modes = h.joint_modes();
-  return Status::Ok();
 }
 
 int latent_distribution(const float* logits, int n, int k, float* latent_pz, float* joint_pz) {

@@ -60,14 +60,22 @@ struct AgentRuntime {
   bool needs_robot() const { return in_robot_future >= 0 || ds_robot >= 0; }
 };
 
-// Finds the decoder graphs' values by role (di_*, do_*, ds_*, so_*, and P, H) and checks
-// their sizes against the encoder's D, X, K (set before): what Predictor and the online
-// encoder both need before a DecoderRollout can run them. ds_robot is bound, not checked.
+// The encoder executor's role values (ar.encoder prepared on graph g: the model's encoder
+// or the online one-step rewrite of it) and the sizes they fix: T, D, X, K and the latent
+// shape (latent_n, latent_k, modes). The loader guarantees what is bound here
+// (docs/error_policy.md): the history input and the condition and logits outputs exist,
+// the logits are N * K values, every EdgeNeighbors input names an edge type.
+void bind_encoder(AgentRuntime& ar, const GraphDef& g, const Hyperparameters& h);
+
+// Finds the decoder graphs' values by role (di_*, do_*, ds_*, so_*, and P, H), after
+// bind_encoder. The loader guarantees their presence and that their sizes agree with the
+// encoder's D, X, K (debug checks here); refuses (unsupported) a decoder that predicts other
+// than the 2 dims the dynamics integrate. ds_robot is bound, not checked.
 Status bind_decoder(AgentRuntime& ar, const AgentModel& def);
 
-// Sets the latent shape (latent_n, latent_k, modes) from the hyperparameters once K (the
-// LatentLogits size) is known, refusing a graph whose logits are not N * K values.
-Status bind_latents(AgentRuntime& ar, const Hyperparameters& h, const std::string& graph_name);
+// The Unicycle initializer's bindings (ii_x, ii_phi, io_correction), after bind_encoder:
+// the loader's Unicycle rule guarantees it reads [x, heading] and writes one value.
+void bind_initializer(AgentRuntime& ar);
 
 // Unicycle dynamics: the start state ar.start[b] of rows [0, ar.count) at t, from the
 // agents' states (ar.scene_index) and the initializer graph's heading correction on the

@@ -10,6 +10,7 @@
 
 #include "prediction_access.h"
 #include "prediction_writer.h"
+#include "predictor_core.h"
 #include "trajrt/dcheck.h"
 #include "trajrt/scene_inputs.h"
 
@@ -72,7 +73,7 @@ Status plan_birnn(const GraphDef& original, GraphDef& g, size_t lstm_op, size_t 
 
 }  // namespace
 
-OnlineEncoder::~OnlineEncoder() { std::free(arena_); }
+OnlineEncoder::~OnlineEncoder() = default;
 
 Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model, const OnlineOptions& options) {
   std::unique_ptr<OnlineEncoder> enc(new (std::nothrow) OnlineEncoder());
@@ -80,186 +81,160 @@ Result<std::unique_ptr<OnlineEncoder>> OnlineEncoder::create(const Model& model,
   OnlineEncoder& e = *enc;
   e.model_ = &model;
   e.options_ = options;
-  e.k_ = kernels::select_kernels(options.kernel_path);
-  if (!e.k_)
-    return Status::Unsupported(std::string("kernel path '") + options.kernel_path + "' is not available on this CPU");
   const Hyperparameters& h = model.hyperparameters;
-  if (h.gmm_components != 1) return Status::Unsupported("GMM_components != 1");
-  if (h.prediction_horizon < 1 || h.prediction_horizon > kMaxHorizon) return Status::Unsupported("prediction_horizon");
-  const size_t max_rows = options.max_agents;
-  const int T = h.maximum_history_length + 1;
+  TRAJRT_RETURN_IF_ERROR(PredictorCore::check_supported(h));
+  TRAJRT_RETURN_IF_ERROR(e.core_.select_kernels(options.kernel_path));
   e.inputs_ = std::make_unique<SceneInputs>(model);
-  e.agents_.resize(model.graph().agents.size());
+  e.core_.agents.resize(model.graph().agents.size());
   e.plans_.resize(model.graph().agents.size());
-  std::vector<size_t> offsets;
-  size_t total = 0;
-  for (size_t ai = 0; ai < model.graph().agents.size(); ++ai) {
-    const AgentModel& def = model.graph().agents[ai];
-    AgentRuntime& ar = e.agents_[ai];
-    TypePlan& plan = e.plans_[ai];
-    ar.def = &def;
-    const std::string who = def.node_type + ": ";
-    if (def.edge_types.size() > kMaxEdgeTypes) return Status::Unsupported(who + "too many edge types");
-    if (def.encoder.find_input(ValueRole::RobotFuture) >= 0 || def.decoder_step.find_input(ValueRole::RobotStep) >= 0)
-      return Status::Unsupported(who +
-                                 "the incremental online mode does not run robot-conditioned models "
-                                 "(the original's online scene has no robot); use the window mode");
-    // The one-step graph: sequence values get one row.
-    plan.graph = std::make_unique<GraphDef>(def.encoder);
-    GraphDef& g = *plan.graph;
-    g.name += "/online";
-    std::vector<unsigned char> seq(g.values.size(), 0);
-    auto shorten = [&](int v) -> Status {
-      auto& shape = g.values[static_cast<size_t>(v)].shape;
-      if (shape.size() != 2 || shape[0] != T)
-        return Status::Unsupported(who + "sequence value '" + g.values[static_cast<size_t>(v)].name +
-                                   "' is not [maximum_history_length + 1, D]");
-      shape[0] = 1;
-      seq[static_cast<size_t>(v)] = 1;
-      return Status::Ok();
-    };
-    for (int v : g.inputs) {
-      const ValueRole r = g.values[static_cast<size_t>(v)].role;
-      if (r == ValueRole::NodeHistory || r == ValueRole::EdgeNeighbors) TRAJRT_RETURN_IF_ERROR(shorten(v));
-    }
-    plan.edge_encoding.assign(def.edge_types.size(), -1);
-    for (size_t i = 0; i < g.ops.size(); ++i) {
-      OpNode& op = g.ops[i];
-      const bool reads_seq =
-          std::any_of(op.inputs.begin(), op.inputs.end(), [&](int v) { return seq[static_cast<size_t>(v)] != 0; });
-      if (op.kind == OpKind::LSTM && !reads_seq && std::get<LstmAttrs>(op.attrs).bidirectional) {
-        if (Status s = plan_birnn(def.encoder, g, i, def.edge_types.size(), max_rows, plan.birnn, plan.edge_encoding);
-            !s.ok())
-          return Status(s.code(), who + s.message());
-        continue;
-      }
-      if (op.kind == OpKind::LSTM) {
-        auto& a = std::get<LstmAttrs>(op.attrs);
-        if (!reads_seq) return Status::Unsupported(who + "LSTM '" + op.name + "' does not read the history");
-        if (a.bidirectional || a.output != LstmOutput::LastHidden)
-          return Status::Unsupported(who + "LSTM '" + op.name + "' is bidirectional or returns its states");
-        const Lineage l = lineage(def.encoder, op.inputs[0]);
-        if (l.other) return Status::Unsupported(who + "LSTM '" + op.name + "' reads more than the histories");
-        a.start = LstmStart::Zero;  // one step from the carried state; the run's first indices are the bi-rnn's
-        LstmCarry c;
-        c.op = i;
-        c.edge = l.edge;
-        c.hidden = static_cast<size_t>(a.hidden_size);
-        c.h.assign(max_rows * c.hidden, 0.f);
-        c.c.assign(max_rows * c.hidden, 0.f);
-        plan.lstms.push_back(std::move(c));
-        continue;
-      }
-      if (reads_seq)
-        for (int o : op.outputs) TRAJRT_RETURN_IF_ERROR(shorten(o));
-      if (op.kind == OpKind::AdditiveAttention) {
-        AttentionMask m;
-        m.op = i;
-        for (size_t k = 1; k < op.inputs.size(); ++k) {
-          const Lineage l = lineage(def.encoder, op.inputs[k]);
-          if (l.edge < 0)
-            return Status::Unsupported(who + "attention key of '" + op.name + "' is not an edge encoding");
-          m.key_edge.push_back(l.edge);
-          plan.edge_encoding[static_cast<size_t>(l.edge)] = op.inputs[k];
-        }
-        m.present.assign(max_rows * m.key_edge.size(), 0);
-        plan.attention.push_back(std::move(m));
-      }
-    }
-    // The influence's inputs outlive the run (edge_encoding(), for checks).
-    for (int v : plan.edge_encoding)
-      if (v >= 0 && std::find(g.outputs.begin(), g.outputs.end(), v) == g.outputs.end()) g.outputs.push_back(v);
-    TRAJRT_RETURN_IF_ERROR(ar.encoder.prepare(g, max_rows, *e.k_));
-    ar.unicycle = def.dynamics.kind == DynamicsKind::Unicycle;
-    ar.linear = def.dynamics.kind == DynamicsKind::Linear;
-    if (ar.unicycle) {
-      TRAJRT_DCHECK(def.dynamics.initializer);  // the loader's Unicycle rule
-      TRAJRT_RETURN_IF_ERROR(ar.initializer.prepare(*def.dynamics.initializer, max_rows, *e.k_));
-    }
-    for (GraphExecutor* x : {&ar.encoder, &ar.initializer}) {
-      offsets.push_back(total);
-      total += (x->arena_bytes() + 63) / 64 * 64;
-    }
-    ar.in_history = ar.encoder.input(ValueRole::NodeHistory);
-    ar.in_mask = ar.encoder.input(ValueRole::EdgeMask);
-    ar.out_condition = ar.encoder.output(ValueRole::Condition);
-    ar.out_logits = ar.encoder.output(ValueRole::LatentLogits);
-    ar.in_map = ar.encoder.input(ValueRole::MapPatch);
-    if (ar.in_history < 0 || ar.out_condition < 0 || ar.out_logits < 0)
-      return Status::CorruptModel(who + "the encoder lacks its history input or condition / logits outputs");
-    ar.in_edges.assign(def.edge_types.size(), -1);
-    for (int v : g.inputs) {
-      const ValueDef& vd = g.values[static_cast<size_t>(v)];
-      if (vd.role != ValueRole::EdgeNeighbors) continue;
-      // The loader refuses an EdgeNeighbors value that names no edge type.
-      TRAJRT_DCHECK(vd.edge_type >= 0 && static_cast<size_t>(vd.edge_type) < def.edge_types.size());
-      ar.in_edges[static_cast<size_t>(vd.edge_type)] = v;
-    }
-    ar.T = 1;
-    ar.D = g.values[static_cast<size_t>(ar.in_history)].shape[1];
-    ar.X = static_cast<int>(ar.encoder.size(ar.out_condition));
-    ar.K = static_cast<int>(ar.encoder.size(ar.out_logits));
-    TRAJRT_RETURN_IF_ERROR(bind_latents(ar, model.hyperparameters, g.name));
-    if (Status s = bind_decoder(ar, def); !s.ok()) return Status(s.code(), who + s.message());
-    if (ar.unicycle) {
-      ar.ii_x = ar.initializer.input(ValueRole::Condition);
-      ar.ii_phi = ar.initializer.input(ValueRole::VelocityHeading);
-      ar.io_correction = ar.initializer.output(ValueRole::HeadingCorrection);
-      // The loader's Unicycle rule: the initializer reads [x, heading] and writes one value.
-      TRAJRT_DCHECK(ar.ii_x >= 0 && ar.ii_phi >= 0 && ar.io_correction >= 0);
-    }
-    reserve_batch(ar, max_rows);
+  for (size_t ai = 0; ai < model.graph().agents.size(); ++ai) TRAJRT_RETURN_IF_ERROR(e.prepare_type(ai));
+  e.reserve_state();
+  TRAJRT_RETURN_IF_ERROR(e.core_.prepare_decoders({options.threads, options.spin_us, options.decoder_tile_rows}, h));
+  TRAJRT_RETURN_IF_ERROR(e.core_.allocate_arena());
+  return enc;
+}
 
-    // Standardization of the one-step inputs.
-    const NodeTypeDef* nt = model.find_node_type(def.node_type);
-    if (!nt) return Status::CorruptModel(who + "no environment node type");
-    plan.input_std = nt->std_dev;
-    for (const EdgeTypeDef& et : def.edge_types) {
-      const NodeTypeDef* dst = model.find_node_type(et.dst);
-      if (!dst) return Status::CorruptModel(who + "edge type " + et.name + " names no node type");
-      std::vector<float> s = dst->std_dev;
-      s[0] = s[1] = et.attention_radius;
-      plan.edge_std.push_back(std::move(s));
-    }
-    plan.rows_view.assign(max_rows, 0);
-    plan.edge_present.assign(max_rows * kMaxEdgeTypes, 0);
+// Agent type ai: its one-step encoder graph, the core's executors on it, the standardization.
+Status OnlineEncoder::prepare_type(size_t ai) {
+  const AgentModel& def = model_->graph().agents[ai];
+  TypePlan& plan = plans_[ai];
+  const size_t max_rows = options_.max_agents;
+  // Before the rewrite, which plans per edge type.
+  TRAJRT_RETURN_IF_ERROR(PredictorCore::check_agent_supported(def));
+  if (def.encoder.find_input(ValueRole::RobotFuture) >= 0 || def.decoder_step.find_input(ValueRole::RobotStep) >= 0)
+    return Status::Unsupported(def.node_type +
+                               ": the incremental online mode does not run robot-conditioned models "
+                               "(the original's online scene has no robot); use the window mode");
+  TRAJRT_RETURN_IF_ERROR(plan_one_step_graph(def, max_rows, plan));
+  TRAJRT_RETURN_IF_ERROR(core_.prepare_agent(ai, def, *plan.graph, model_->hyperparameters, max_rows));
+  plan_standardization(*model_, def, plan);
+  plan.rows_view.assign(max_rows, 0);
+  plan.edge_present.assign(max_rows * kMaxEdgeTypes, 0);
+  return Status::Ok();
+}
+
+// The one-step graph: sequence values (the histories and what is computed from them) get
+// one row, every LSTM over them one step from a carried state, the attention over edge
+// types a key mask, the bi-rnn influence its own runner.
+Status OnlineEncoder::plan_one_step_graph(const AgentModel& def, size_t max_rows, TypePlan& plan) {
+  const int T = model_->hyperparameters.maximum_history_length + 1;
+  const std::string who = def.node_type + ": ";
+  plan.graph = std::make_unique<GraphDef>(def.encoder);
+  GraphDef& g = *plan.graph;
+  g.name += "/online";
+  std::vector<unsigned char> seq(g.values.size(), 0);
+  auto shorten = [&](int v) -> Status {
+    auto& shape = g.values[static_cast<size_t>(v)].shape;
+    if (shape.size() != 2 || shape[0] != T)
+      return Status::Unsupported(who + "sequence value '" + g.values[static_cast<size_t>(v)].name +
+                                 "' is not [maximum_history_length + 1, D]");
+    shape[0] = 1;
+    seq[static_cast<size_t>(v)] = 1;
+    return Status::Ok();
+  };
+  for (int v : g.inputs) {
+    const ValueRole r = g.values[static_cast<size_t>(v)].role;
+    if (r == ValueRole::NodeHistory || r == ValueRole::EdgeNeighbors) TRAJRT_RETURN_IF_ERROR(shorten(v));
   }
-  // Carried state per tracked agent: the largest type's block.
-  for (TypePlan& plan : e.plans_) {
+  plan.edge_encoding.assign(def.edge_types.size(), -1);
+  for (size_t i = 0; i < g.ops.size(); ++i) {
+    OpNode& op = g.ops[i];
+    const bool reads_seq =
+        std::any_of(op.inputs.begin(), op.inputs.end(), [&](int v) { return seq[static_cast<size_t>(v)] != 0; });
+    if (op.kind == OpKind::LSTM && !reads_seq && std::get<LstmAttrs>(op.attrs).bidirectional) {
+      if (Status s = plan_birnn(def.encoder, g, i, def.edge_types.size(), max_rows, plan.birnn, plan.edge_encoding);
+          !s.ok())
+        return Status(s.code(), who + s.message());
+      continue;
+    }
+    if (op.kind == OpKind::LSTM) {
+      if (!reads_seq) return Status::Unsupported(who + "LSTM '" + op.name + "' does not read the history");
+      TRAJRT_RETURN_IF_ERROR(plan_lstm_carry(def, i, max_rows, plan));
+      continue;
+    }
+    if (reads_seq)
+      for (int o : op.outputs) TRAJRT_RETURN_IF_ERROR(shorten(o));
+    if (op.kind == OpKind::AdditiveAttention) TRAJRT_RETURN_IF_ERROR(plan_attention_mask(def, i, max_rows, plan));
+  }
+  // The influence's inputs outlive the run (edge_encoding(), for checks).
+  for (int v : plan.edge_encoding)
+    if (v >= 0 && std::find(g.outputs.begin(), g.outputs.end(), v) == g.outputs.end()) g.outputs.push_back(v);
+  return Status::Ok();
+}
+
+// LSTM op i over the history (or one edge type's neighbours): one step from a carried state.
+Status OnlineEncoder::plan_lstm_carry(const AgentModel& def, size_t i, size_t max_rows, TypePlan& plan) {
+  OpNode& op = plan.graph->ops[i];
+  auto& a = std::get<LstmAttrs>(op.attrs);
+  const std::string who = def.node_type + ": ";
+  if (a.bidirectional || a.output != LstmOutput::LastHidden)
+    return Status::Unsupported(who + "LSTM '" + op.name + "' is bidirectional or returns its states");
+  const Lineage l = lineage(def.encoder, op.inputs[0]);
+  if (l.other) return Status::Unsupported(who + "LSTM '" + op.name + "' reads more than the histories");
+  a.start = LstmStart::Zero;  // one step from the carried state; the run's first indices are the bi-rnn's
+  LstmCarry c;
+  c.op = i;
+  c.edge = l.edge;
+  c.hidden = static_cast<size_t>(a.hidden_size);
+  c.h.assign(max_rows * c.hidden, 0.f);
+  c.c.assign(max_rows * c.hidden, 0.f);
+  plan.lstms.push_back(std::move(c));
+  return Status::Ok();
+}
+
+// AdditiveAttention op i over the edge-type encodings: a key is masked while its type has
+// no neighbours.
+Status OnlineEncoder::plan_attention_mask(const AgentModel& def, size_t i, size_t max_rows, TypePlan& plan) {
+  const OpNode& op = plan.graph->ops[i];
+  AttentionMask m;
+  m.op = i;
+  for (size_t k = 1; k < op.inputs.size(); ++k) {
+    const Lineage l = lineage(def.encoder, op.inputs[k]);
+    if (l.edge < 0)
+      return Status::Unsupported(def.node_type + ": attention key of '" + op.name + "' is not an edge encoding");
+    m.key_edge.push_back(l.edge);
+    plan.edge_encoding[static_cast<size_t>(l.edge)] = op.inputs[k];
+  }
+  m.present.assign(max_rows * m.key_edge.size(), 0);
+  plan.attention.push_back(std::move(m));
+  return Status::Ok();
+}
+
+// Standardization of the one-step inputs: the node type's std, and per edge type the
+// neighbour type's with the attention radius for the positions. The loader guarantees
+// both node types are the environment's.
+void OnlineEncoder::plan_standardization(const Model& model, const AgentModel& def, TypePlan& plan) {
+  const NodeTypeDef* nt = model.find_node_type(def.node_type);
+  TRAJRT_DCHECK(nt);
+  plan.input_std = nt->std_dev;
+  for (const EdgeTypeDef& et : def.edge_types) {
+    const NodeTypeDef* dst = model.find_node_type(et.dst);
+    TRAJRT_DCHECK(dst);
+    std::vector<float> s = dst->std_dev;
+    s[0] = s[1] = et.attention_radius;
+    plan.edge_std.push_back(std::move(s));
+  }
+}
+
+// Carried state per tracked agent (the largest type's block) and the per-step scratch.
+void OnlineEncoder::reserve_state() {
+  const size_t max_rows = options_.max_agents;
+  for (TypePlan& plan : plans_) {
     size_t at = 0;
     for (LstmCarry& c : plan.lstms) c.offset = at, at += 2 * c.hidden;
-    e.state_floats_ = std::max(e.state_floats_, at);
+    state_floats_ = std::max(state_floats_, at);
   }
-  e.state_.assign(max_rows * std::max<size_t>(e.state_floats_, 1), 0.f);
-  e.hist_steps_.assign(max_rows, 0);
-  e.edge_steps_.assign(max_rows * kMaxEdgeTypes, 0);
-  e.nbr_index_.assign(max_rows, 0);
-  e.nbr_scaling_.assign(max_rows, 0.f);
-  e.grid_.reserve(max_rows, e.inputs_->grid_steps());
-
-  auto pool = WorkerPool::create(options.threads, options.spin_us);
-  if (!pool.ok()) return pool.status();
-  e.pool_ = std::move(*pool);
-  e.mode_order_.assign(static_cast<size_t>(h.joint_modes()), 0);
-  e.rollouts_.resize(static_cast<size_t>(options.threads));
-  for (DecoderRollout& r : e.rollouts_) {
-    TRAJRT_RETURN_IF_ERROR(r.prepare(e.agents_, options.decoder_tile_rows, h.prediction_horizon, *e.k_));
-    offsets.push_back(total);
-    total += (r.arena_bytes() + 63) / 64 * 64;
-  }
-  e.arena_ = static_cast<unsigned char*>(std::aligned_alloc(64, std::max<size_t>(total, 64)));
-  if (!e.arena_) return Status::Internal("cannot allocate the online encoder's arena");
-  std::memset(e.arena_, 0, total);
-  size_t next = 0;
-  for (AgentRuntime& ar : e.agents_)
-    for (GraphExecutor* x : {&ar.encoder, &ar.initializer}) x->bind(e.arena_ + offsets[next++]);
-  for (DecoderRollout& r : e.rollouts_) r.bind(e.arena_ + offsets[next++]);
-  return enc;
+  state_.assign(max_rows * std::max<size_t>(state_floats_, 1), 0.f);
+  hist_steps_.assign(max_rows, 0);
+  edge_steps_.assign(max_rows * kMaxEdgeTypes, 0);
+  nbr_index_.assign(max_rows, 0);
+  nbr_scaling_.assign(max_rows, 0.f);
+  grid_.reserve(max_rows, inputs_->grid_steps());
 }
 
 Status OnlineEncoder::check_frame(const Frame& frame, const SceneMap* map) const {
   for (size_t i = 0; i < frame.num_agents; ++i)
-    for (const AgentRuntime& ar : agents_)
+    for (const AgentRuntime& ar : core_.agents)
       if (ar.in_map >= 0 && ar.def->node_type == frame.agents[i].type && !frame.agents[i].is_robot) {
         const MapEncoderDef& m = *ar.def->map_encoder;
         if (!map || !map->data || map->channels != m.map_channels || map->size_x <= 0 || map->size_y <= 0)
@@ -280,7 +255,8 @@ const float* OnlineEncoder::edge_encoding(size_t agent, size_t view, size_t edge
   const TypePlan& plan = plans_[agent];
   const int v = plan.edge_encoding[edge];
   for (size_t b = 0; b < plan.rows && v >= 0; ++b)
-    if (plan.rows_view[b] == view) return agents_[agent].encoder.value(v) + b * agents_[agent].encoder.size(v);
+    if (plan.rows_view[b] == view)
+      return core_.agents[agent].encoder.value(v) + b * core_.agents[agent].encoder.size(v);
   return nullptr;
 }
 
@@ -288,7 +264,7 @@ const float* OnlineEncoder::edge_encoding(size_t agent, size_t view, size_t edge
 // neighbours now, and its carried LSTM states.
 void OnlineEncoder::fill_row(size_t agent, size_t row, const Scene& scene, const int* type_of, const OnlineNode* nodes,
                              int t) {
-  AgentRuntime& ar = agents_[agent];
+  AgentRuntime& ar = core_.agents[agent];
   TypePlan& plan = plans_[agent];
   const size_t D = static_cast<size_t>(ar.D);
   const size_t v = plan.rows_view[row];
@@ -383,8 +359,8 @@ void OnlineEncoder::run_encoder(AgentRuntime& ar, TypePlan& plan, const OnlineNo
 
 void OnlineEncoder::encode(const Scene& scene, const int* type_of, const OnlineNode* nodes, int t) {
   inputs_->index(scene, t, grid_);
-  for (size_t ai = 0; ai < agents_.size(); ++ai) {
-    AgentRuntime& ar = agents_[ai];
+  for (size_t ai = 0; ai < core_.agents.size(); ++ai) {
+    AgentRuntime& ar = core_.agents[ai];
     TypePlan& plan = plans_[ai];
     // Rows: the nodes predicted now first (the decoder reads rows 0..count), then the
     // nodes kept after leaving (their LSTMs step on a zero input).
@@ -407,7 +383,7 @@ void OnlineEncoder::encode(const Scene& scene, const int* type_of, const OnlineN
   }
   // Prediction slots: by agent type, then scene order (as the offline Predictor).
   int slot = 0;
-  for (AgentRuntime& ar : agents_)
+  for (AgentRuntime& ar : core_.agents)
     for (size_t b = 0; b < ar.count; ++b) ar.out_slot[b] = slot++;
   last_scene_ = scene;
   last_t_ = t;
@@ -416,7 +392,7 @@ void OnlineEncoder::encode(const Scene& scene, const int* type_of, const OnlineN
 
 Prediction OnlineEncoder::make_prediction() const {
   int max_x = 0;
-  for (const AgentRuntime& a : agents_) max_x = std::max(max_x, a.X);
+  for (const AgentRuntime& a : core_.agents) max_x = std::max(max_x, a.X);
   const Hyperparameters& h = model_->hyperparameters;
   return Prediction(options_.max_agents, h.latent_n, h.latent_k, h.prediction_horizon, options_.max_samples, max_x);
 }
@@ -433,8 +409,8 @@ Status OnlineEncoder::predict(const PredictRequest& request, Prediction& out) {
     return Status::InvalidArgument("the incremental online mode predicts every present agent (no only_agents)");
   if (!encoded_) return Status::InvalidArgument("predict() before the first step()");
   size_t slots = 0;
-  for (size_t ai = 0; ai < agents_.size(); ++ai) {
-    const AgentRuntime& ar = agents_[ai];
+  for (size_t ai = 0; ai < core_.agents.size(); ++ai) {
+    const AgentRuntime& ar = core_.agents[ai];
     for (size_t b = 0; b < ar.count; ++b) {
       const size_t slot = static_cast<size_t>(ar.out_slot[b]);
       AgentPrediction& ap = PA::agent(out, slot);
@@ -445,8 +421,9 @@ Status OnlineEncoder::predict(const PredictRequest& request, Prediction& out) {
       ++slots;
     }
   }
-  DecodeContext ctx{rollouts_, *pool_, last_scene_, last_t_, model_->environment.dt, mode_order_.data(), deadline};
-  finish_prediction(agents_, request, ctx, out);
+  DecodeContext ctx{core_.rollouts,          *core_.pool, last_scene_, last_t_, model_->environment.dt,
+                    core_.mode_order.data(), deadline};
+  finish_prediction(core_.agents, request, ctx, out);
   PA::set_counts(out, slots, request.num_samples);
   return Status::Ok();
 }

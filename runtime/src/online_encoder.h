@@ -19,11 +19,10 @@
 #include <vector>
 
 #include "agent_runtime.h"
-#include "decoder_rollout.h"
 #include "online_birnn.h"
+#include "predictor_core.h"
 #include "trajrt/online_predictor.h"
 #include "trajrt/scene_inputs.h"
-#include "worker_pool.h"
 
 namespace trajrt::detail {
 
@@ -84,18 +83,21 @@ class OnlineEncoder {
     size_t rows = 0;                           // rows at the last encode()
     std::vector<unsigned char> edge_present;   // [max_rows][edge types]
   };
+  // create()'s phases.
+  Status prepare_type(size_t ai);
+  Status plan_one_step_graph(const AgentModel& def, size_t max_rows, TypePlan& plan);
+  static Status plan_lstm_carry(const AgentModel& def, size_t op, size_t max_rows, TypePlan& plan);
+  static Status plan_attention_mask(const AgentModel& def, size_t op, size_t max_rows, TypePlan& plan);
+  static void plan_standardization(const Model& model, const AgentModel& def, TypePlan& plan);
+  void reserve_state();
+
   void fill_row(size_t agent, size_t row, const Scene& scene, const int* type_of, const OnlineNode* nodes, int t);
   void run_encoder(AgentRuntime& ar, TypePlan& plan, const OnlineNode* nodes);
 
   const Model* model_ = nullptr;
   OnlineOptions options_;
-  const kernels::KernelTable* k_ = nullptr;
-  std::vector<AgentRuntime> agents_;
+  PredictorCore core_;  // kernels, per-type executors (on the one-step graphs), decoder workers, arena
   std::vector<TypePlan> plans_;
-  std::vector<DecoderRollout> rollouts_;  // one per decoder thread
-  std::unique_ptr<WorkerPool> pool_;
-  std::vector<int> mode_order_;  // [K^N] scratch for mode selection
-  unsigned char* arena_ = nullptr;
   size_t state_floats_ = 0;      // per slot
   std::vector<float> state_;     // [max_agents][state_floats_]
   std::vector<int> hist_steps_;  // [max_agents]

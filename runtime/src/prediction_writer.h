@@ -22,7 +22,7 @@ class WorkerPool;
 Status check_request(const PredictRequest& request, int max_samples);
 
 // Sizes the per-call batch vectors of `ar` (scene index, slot, first history index,
-// Unicycle start, pruning tables) for up to `max_agents` entries. After bind_latents.
+// Unicycle start, pruning tables) for up to `max_agents` entries. After bind_encoder.
 void reserve_batch(AgentRuntime& ar, size_t max_agents);
 
 struct DecodeContext {

@@ -2,9 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <cstring>
-#include <limits>
 #include <new>
 #include <string>
 
@@ -13,20 +10,15 @@
 #include "exception_status.h"
 #include "prediction_access.h"
 #include "prediction_writer.h"
+#include "predictor_core.h"
 #include "trajrt/dcheck.h"
 #include "trajrt/scene_inputs.h"
-#include "worker_pool.h"
 
 namespace trajrt {
 
 using detail::AgentRuntime;
-using detail::DecodeJob;
-using detail::DecoderRollout;
 using detail::kMaxEdgeTypes;
-using detail::kMaxHorizon;
-using detail::RowKind;
 using detail::value_floats;
-using detail::WorkerPool;
 
 // ------------------------------------------------------------------ Prediction
 
@@ -64,34 +56,88 @@ Prediction::Prediction(size_t max_agents, int latent_n, int latent_k, int horizo
 
 namespace {
 
-struct AlignedArena {
-  unsigned char* data = nullptr;
-  size_t bytes = 0;
-  void allocate(size_t n) {
-    bytes = n;
-    data = static_cast<unsigned char*>(std::aligned_alloc(64, std::max<size_t>(64, (n + 63) / 64 * 64)));
-    if (data) std::memset(data, 0, n);
+Status check_options(const PredictorOptions& options) {
+  if (options.max_agents == 0) return Status::InvalidArgument("max_agents must be at least 1");
+  if (options.max_samples < 0) return Status::InvalidArgument("max_samples must not be negative");
+  if (options.decoder_tile_rows == 0) return Status::InvalidArgument("decoder_tile_rows must be at least 1");
+  return Status::Ok();
+}
+
+// The robot's state size for a type whose encoder reads the robot future. The loader
+// guarantees the rest (validate_model.cpp, validate_roles.cpp): the robot inputs come
+// together, the environment names a robot type, and the robot and map inputs, the
+// decoder's robot rows and the history rows have the sizes the environment fixes.
+void bind_scene_inputs(const Model& model, const SceneInputs& inputs, AgentRuntime& ar) {
+  if (ar.in_robot_future >= 0) {
+    const NodeTypeDef* robot_type = model.find_node_type(model.environment.robot_type);
+    TRAJRT_DCHECK(robot_type);
+    ar.Dr = static_cast<int>(robot_type->state.size());
   }
-  ~AlignedArena() { std::free(data); }
-};
+  TRAJRT_DCHECK((ar.in_robot_present >= 0) == (ar.in_robot_future >= 0));
+  TRAJRT_DCHECK(ar.in_robot_future < 0 || (ar.encoder.size(ar.in_robot_present) == static_cast<size_t>(ar.Dr) &&
+                                           ar.encoder.size(ar.in_robot_future) ==
+                                               static_cast<size_t>(ar.Dr * model.hyperparameters.prediction_horizon)));
+  TRAJRT_DCHECK(ar.ds_robot < 0 || (ar.in_robot_future >= 0 &&
+                                    value_floats(ar.def->decoder_step, ar.ds_robot) == static_cast<size_t>(ar.Dr)));
+  TRAJRT_DCHECK(ar.in_map < 0 || ar.def->map_encoder);
+  TRAJRT_DCHECK(ar.T == inputs.history_steps());
+}
+
+// The robot's track covers [t, t + PH] when the model conditions `ar`'s type on its future.
+Status check_robot_future(const Scene& scene, int t, int PH, int robot, const AgentRuntime& ar) {
+  if (!ar.needs_robot()) return Status::Ok();
+  if (robot < 0)
+    return Status::InvalidArgument("the model conditions " + ar.def->node_type +
+                                   " predictions on the robot's future, but the scene has no robot agent "
+                                   "(AgentTrack::is_robot)");
+  const AgentTrack& r = scene.agents[robot];
+  if (!SceneInputs::present(r, t) || !SceneInputs::present(r, t + PH))
+    return Status::InvalidArgument("robot future missing: the model needs robot '" + std::string(r.id) +
+                                   "' states from t = " + std::to_string(t) + " to t + " + std::to_string(PH) +
+                                   ", its track covers " + std::to_string(r.first_timestep) + ".." +
+                                   std::to_string(r.first_timestep + r.num_steps - 1));
+  return Status::Ok();
+}
+
+// The scene has the map `ar`'s map encoder reads: its layers and a finite homography.
+Status check_scene_map(const Scene& scene, const AgentRuntime& ar) {
+  if (ar.in_map < 0) return Status::Ok();
+  const MapEncoderDef& m = *ar.def->map_encoder;
+  if (!scene.map)
+    return Status::InvalidArgument("map missing: the model encodes a map for " + ar.def->node_type +
+                                   " but the scene has none (Scene::map)");
+  const SceneMap& map = *scene.map;
+  bool finite = true;
+  for (const auto& row : map.homography)
+    for (double v : row) finite = finite && std::isfinite(v);
+  if (!map.data || map.channels != m.map_channels || map.size_x <= 0 || map.size_y <= 0 || !finite)
+    return Status::InvalidArgument("the scene map has " + std::to_string(map.channels) + " layers of " +
+                                   std::to_string(map.size_x) + " x " + std::to_string(map.size_y) +
+                                   (finite ? "" : " with a non-finite homography") +
+                                   "; the model's map encoder needs " + std::to_string(m.map_channels) + " layers");
+  return Status::Ok();
+}
 
 }  // namespace
 
 struct Predictor::Impl {
-  const kernels::KernelTable* k = nullptr;
+  detail::PredictorCore core;  // kernels, per-type executors, decoder workers, arena
   SceneInputs inputs;
   NeighborGrid grid;  // the scene graph's neighbour search, indexed per predict()
-  std::vector<AgentRuntime> agents;
-  std::vector<DecoderRollout> rollouts;  // one per worker thread
-  std::unique_ptr<WorkerPool> pool;
-  AlignedArena arena;
   std::vector<int> type_of;
   std::vector<size_t> id_order;         // scratch of resolve()'s id check
   std::vector<unsigned char> selected;  // per scene agent: requested by only_agents
   std::vector<float> neighbor_scratch;
-  std::vector<int> order;  // [K] scratch for mode selection
 
   explicit Impl(const Model& model) : inputs(model) {}
+
+  Status prepare(const Model& model, const PredictorOptions& options);
+  // predict()'s phases, in order.
+  Status mark_selected(const Scene& scene, const PredictRequest& request);
+  size_t batch_agents(const Scene& scene, int t, const Hyperparameters& h, const PredictRequest& request,
+                      Prediction& out);
+  Status encode(const Scene& scene, int t, int robot, const PredictorOptions& options, int PH, Prediction& out);
+  Status fill_encoder_inputs(AgentRuntime& ar, const Scene& scene, int t, int robot, size_t max_neighbors, int PH);
 };
 
 Predictor::Predictor(std::shared_ptr<const Model> model, const PredictorOptions& options)
@@ -99,13 +145,13 @@ Predictor::Predictor(std::shared_ptr<const Model> model, const PredictorOptions&
 
 Predictor::~Predictor() = default;
 
-size_t Predictor::arena_bytes() const { return impl_->arena.bytes; }
+size_t Predictor::arena_bytes() const { return impl_->core.arena_bytes(); }
 
-const char* Predictor::kernel_path() const { return impl_->k->name; }
+const char* Predictor::kernel_path() const { return impl_->core.k->name; }
 
 Prediction Predictor::make_prediction() const {
   int max_x = 0;
-  for (const auto& a : impl_->agents) max_x = std::max(max_x, a.X);
+  for (const auto& a : impl_->core.agents) max_x = std::max(max_x, a.X);
   const Hyperparameters& h = model_->hyperparameters;
   return Prediction(options_.max_agents, h.latent_n, h.latent_k, h.prediction_horizon, options_.max_samples, max_x);
 }
@@ -115,144 +161,39 @@ Prediction Predictor::make_prediction() const {
 Result<std::unique_ptr<Predictor>> Predictor::create(std::shared_ptr<const Model> model,
                                                      const PredictorOptions& options) try {
   if (!model) return Status::InvalidArgument("no model");
-  if (options.max_agents == 0) return Status::InvalidArgument("max_agents must be at least 1");
-  if (options.max_samples < 0) return Status::InvalidArgument("max_samples must not be negative");
-  if (options.decoder_tile_rows == 0) return Status::InvalidArgument("decoder_tile_rows must be at least 1");
-  const Hyperparameters& h = model->hyperparameters;
-  if (h.prediction_horizon < 1 || h.prediction_horizon > kMaxHorizon)
-    return Status::Unsupported("prediction_horizon = " + std::to_string(h.prediction_horizon) + " (1.." +
-                               std::to_string(kMaxHorizon) + " supported)");
-  if (h.gmm_components != 1)
-    return Status::Unsupported("GMM_components = " + std::to_string(h.gmm_components) + " (only 1 is supported)");
-
+  TRAJRT_RETURN_IF_ERROR(check_options(options));
+  TRAJRT_RETURN_IF_ERROR(detail::PredictorCore::check_supported(model->hyperparameters));
   std::unique_ptr<Predictor> p(new (std::nothrow) Predictor(model, options));
   if (!p) return Status::Internal("out of memory");
-  Impl& im = *p->impl_;
-  im.k = kernels::select_kernels(options.kernel_path);
-  if (!im.k)
-    return Status::Unsupported(std::string("kernel path '") + options.kernel_path + "' is not available on this CPU");
-  const size_t max_agents = options.max_agents;
-  const int PH = h.prediction_horizon;
-
-  size_t total = 0;
-  std::vector<size_t> offsets;
-  im.agents.resize(model->graph().agents.size());
-  size_t max_nbr_dim = 0;
-  for (size_t ai = 0; ai < model->graph().agents.size(); ++ai) {
-    const AgentModel& def = model->graph().agents[ai];
-    AgentRuntime& ar = im.agents[ai];
-    ar.def = &def;
-    if (def.edge_types.size() > kMaxEdgeTypes)
-      return Status::Unsupported(def.node_type + ": " + std::to_string(def.edge_types.size()) +
-                                 " edge types; this runtime handles up to " + std::to_string(kMaxEdgeTypes));
-    ar.unicycle = def.dynamics.kind == DynamicsKind::Unicycle;
-    ar.linear = def.dynamics.kind == DynamicsKind::Linear;
-    TRAJRT_DCHECK(!ar.unicycle || def.dynamics.initializer);  // the loader's Unicycle rule
-    TRAJRT_RETURN_IF_ERROR(ar.encoder.prepare(def.encoder, max_agents, *im.k));
-    if (ar.unicycle) TRAJRT_RETURN_IF_ERROR(ar.initializer.prepare(*def.dynamics.initializer, max_agents, *im.k));
-    for (GraphExecutor* e : {&ar.encoder, &ar.initializer}) {
-      offsets.push_back(total);
-      total += (e->arena_bytes() + 63) / 64 * 64;
-    }
-
-    auto need = [&](int v, const char* what, const GraphDef& g) -> Status {
-      if (v < 0) return Status::CorruptModel("graph '" + g.name + "' has no " + what);
-      return Status::Ok();
-    };
-    const GraphDef& enc = def.encoder;
-    ar.in_history = ar.encoder.input(ValueRole::NodeHistory);
-    ar.in_mask = ar.encoder.input(ValueRole::EdgeMask);
-    ar.out_condition = ar.encoder.output(ValueRole::Condition);
-    ar.out_logits = ar.encoder.output(ValueRole::LatentLogits);
-    TRAJRT_RETURN_IF_ERROR(need(ar.in_history, "NodeHistory input", enc));
-    TRAJRT_RETURN_IF_ERROR(need(ar.out_condition, "Condition output", enc));
-    TRAJRT_RETURN_IF_ERROR(need(ar.out_logits, "LatentLogits output", enc));
-    ar.in_edges.assign(def.edge_types.size(), -1);
-    for (int v : enc.inputs) {
-      const ValueDef& vd = enc.values[static_cast<size_t>(v)];
-      if (vd.role == ValueRole::EdgeNeighbors) {
-        // The loader refuses an EdgeNeighbors value that names no edge type.
-        TRAJRT_DCHECK(vd.edge_type >= 0 && static_cast<size_t>(vd.edge_type) < def.edge_types.size());
-        ar.in_edges[static_cast<size_t>(vd.edge_type)] = v;
-        max_nbr_dim = std::max(max_nbr_dim, ar.encoder.size(v));
-      }
-    }
-    ar.in_robot_present = ar.encoder.input(ValueRole::RobotPresent);
-    ar.in_robot_future = ar.encoder.input(ValueRole::RobotFuture);
-    ar.in_map = ar.encoder.input(ValueRole::MapPatch);
-    if ((ar.in_robot_present >= 0) != (ar.in_robot_future >= 0))
-      return Status::CorruptModel("graph '" + enc.name + "': RobotPresent and RobotFuture come together");
-    if (ar.in_robot_future >= 0) {
-      const NodeTypeDef* robot_type = model->find_node_type(model->environment.robot_type);
-      if (!robot_type) return Status::CorruptModel("the model reads a robot future but names no robot type");
-      ar.Dr = static_cast<int>(robot_type->state.size());
-      if (ar.encoder.size(ar.in_robot_present) != static_cast<size_t>(ar.Dr) ||
-          ar.encoder.size(ar.in_robot_future) != static_cast<size_t>(ar.Dr * h.prediction_horizon))
-        return Status::CorruptModel("graph '" + enc.name + "': robot inputs are not [" + std::to_string(ar.Dr) +
-                                    "] and [prediction_horizon, " + std::to_string(ar.Dr) + "]");
-    }
-    if (ar.in_map >= 0) {
-      if (!def.map_encoder)
-        return Status::CorruptModel(def.node_type + ": the encoder reads a map but has no map spec");
-      const MapEncoderDef& m = *def.map_encoder;
-      const auto& shape = enc.values[static_cast<size_t>(ar.in_map)].shape;
-      if (m.patch_size.size() != 4 || shape.size() != 3 || shape[0] != m.map_channels ||
-          shape[1] != m.patch_size[1] + m.patch_size[3] || shape[2] != m.patch_size[0] + m.patch_size[2] ||
-          m.heading_state_index < 0 || m.heading_state_index >= static_cast<int>(def.state.size()))
-        return Status::CorruptModel(def.node_type + ": the MapPatch input does not match the map encoder spec");
-    }
-    ar.T = enc.values[static_cast<size_t>(ar.in_history)].shape[0];
-    ar.D = enc.values[static_cast<size_t>(ar.in_history)].shape[1];
-    ar.X = static_cast<int>(ar.encoder.size(ar.out_condition));
-    ar.K = static_cast<int>(ar.encoder.size(ar.out_logits));
-    if (ar.T != im.inputs.history_steps())
-      return Status::CorruptModel("graph '" + enc.name + "': NodeHistory has " + std::to_string(ar.T) +
-                                  " rows; maximum_history_length + 1 = " + std::to_string(im.inputs.history_steps()));
-    TRAJRT_RETURN_IF_ERROR(detail::bind_latents(ar, h, enc.name));
-
-    TRAJRT_RETURN_IF_ERROR(detail::bind_decoder(ar, def));
-    const GraphDef& ds = def.decoder_step;
-    if (ar.ds_robot >= 0 && (ar.in_robot_future < 0 || value_floats(ds, ar.ds_robot) != static_cast<size_t>(ar.Dr)))
-      return Status::CorruptModel(def.node_type + ": the decoder reads robot rows the encoder does not have");
-    if (ar.unicycle) {
-      ar.ii_x = ar.initializer.input(ValueRole::Condition);
-      ar.ii_phi = ar.initializer.input(ValueRole::VelocityHeading);
-      ar.io_correction = ar.initializer.output(ValueRole::HeadingCorrection);
-      // The loader's Unicycle rule: the initializer reads [x, heading] and writes one value.
-      TRAJRT_DCHECK(ar.ii_x >= 0 && ar.ii_phi >= 0 && ar.io_correction >= 0 &&
-                    ar.initializer.size(ar.ii_x) == static_cast<size_t>(ar.X) && ar.initializer.size(ar.ii_phi) == 1 &&
-                    ar.initializer.size(ar.io_correction) == 1);
-    }
-    detail::reserve_batch(ar, max_agents);
-  }
-
-  // One decoder per worker thread, each with its own region of the arena.
-  auto pool = WorkerPool::create(options.threads, options.spin_us);
-  if (!pool.ok()) return pool.status();
-  im.pool = std::move(*pool);
-  im.rollouts.resize(static_cast<size_t>(options.threads));
-  for (DecoderRollout& r : im.rollouts) {
-    TRAJRT_RETURN_IF_ERROR(r.prepare(im.agents, options.decoder_tile_rows, PH, *im.k));
-    offsets.push_back(total);
-    total += (r.arena_bytes() + 63) / 64 * 64;
-  }
-
-  im.arena.allocate(total);
-  if (!im.arena.data && total) return Status::Internal("cannot allocate the " + std::to_string(total) + "-byte arena");
-  size_t next = 0;
-  for (AgentRuntime& ar : im.agents)
-    for (GraphExecutor* e : {&ar.encoder, &ar.initializer}) e->bind(im.arena.data + offsets[next++]);
-  for (DecoderRollout& r : im.rollouts) r.bind(im.arena.data + offsets[next++]);
-
-  im.type_of.assign(max_agents, -1);
-  im.id_order.assign(max_agents, 0);
-  im.selected.assign(max_agents, 0);
-  im.neighbor_scratch.resize(std::max<size_t>(max_nbr_dim, 1));
-  im.grid.reserve(max_agents, im.inputs.grid_steps());
-  im.order.resize(static_cast<size_t>(h.joint_modes()));
+  TRAJRT_RETURN_IF_ERROR(p->impl_->prepare(*model, options));
   return p;
 } catch (...) {
   return detail::current_exception_status("Predictor::create");
+}
+
+// The core on the model's encoder graphs, then predict()'s scratch.
+Status Predictor::Impl::prepare(const Model& model, const PredictorOptions& options) {
+  const Hyperparameters& h = model.hyperparameters;
+  const size_t max_agents = options.max_agents;
+  TRAJRT_RETURN_IF_ERROR(core.select_kernels(options.kernel_path));
+  core.agents.resize(model.graph().agents.size());
+  size_t max_nbr_dim = 0;
+  for (size_t ai = 0; ai < core.agents.size(); ++ai) {
+    const AgentModel& def = model.graph().agents[ai];
+    TRAJRT_RETURN_IF_ERROR(core.prepare_agent(ai, def, def.encoder, h, max_agents));
+    AgentRuntime& ar = core.agents[ai];
+    bind_scene_inputs(model, inputs, ar);
+    for (int v : ar.in_edges)
+      if (v >= 0) max_nbr_dim = std::max(max_nbr_dim, ar.encoder.size(v));
+  }
+  TRAJRT_RETURN_IF_ERROR(core.prepare_decoders({options.threads, options.spin_us, options.decoder_tile_rows}, h));
+  TRAJRT_RETURN_IF_ERROR(core.allocate_arena());
+  type_of.assign(max_agents, -1);
+  id_order.assign(max_agents, 0);
+  selected.assign(max_agents, 0);
+  neighbor_scratch.resize(std::max<size_t>(max_nbr_dim, 1));
+  grid.reserve(max_agents, inputs.grid_steps());
+  return Status::Ok();
 }
 
 // ------------------------------------------------------------------ predict
@@ -263,111 +204,107 @@ Status Predictor::predict(const Scene& scene, int t, const PredictRequest& reque
   out.num_agents_ = 0;
   out.num_samples_ = 0;
   const Hyperparameters& h = model_->hyperparameters;
-  const int PH = h.prediction_horizon;
   if (out.capacity() < options_.max_agents || !detail::PredictionAccess::fits(out, h) ||
       out.max_samples_ < options_.max_samples)
     return Status::InvalidArgument("the Prediction was not made by this predictor's make_prediction()");
   TRAJRT_RETURN_IF_ERROR(detail::check_request(request, options_.max_samples));
   int robot = -1;
   TRAJRT_RETURN_IF_ERROR(im.inputs.resolve(scene, options_, t, im.type_of.data(), im.id_order.data(), robot));
-
-  // Which agents are predicted: of a predicted type, present at t with enough history.
-  if (request.only_agents) {
-    std::fill(im.selected.begin(), im.selected.begin() + static_cast<long>(scene.num_agents), 0);
-    for (size_t k = 0; k < request.num_only_agents; ++k) {
-      if (request.only_agents[k] >= scene.num_agents)
-        return Status::InvalidArgument("only_agents lists agent " + std::to_string(request.only_agents[k]) +
-                                       " of a scene with " + std::to_string(scene.num_agents));
-      im.selected[request.only_agents[k]] = 1;
-    }
+  TRAJRT_RETURN_IF_ERROR(im.mark_selected(scene, request));
+  const size_t slots = im.batch_agents(scene, t, h, request, out);
+  // What the agents to predict need from the scene besides their tracks.
+  for (const AgentRuntime& ar : im.core.agents) {
+    if (ar.count == 0) continue;
+    TRAJRT_RETURN_IF_ERROR(check_robot_future(scene, t, h.prediction_horizon, robot, ar));
+    TRAJRT_RETURN_IF_ERROR(check_scene_map(scene, ar));
   }
+  TRAJRT_RETURN_IF_ERROR(im.encode(scene, t, robot, options_, h.prediction_horizon, out));
+  detail::DecodeContext ctx{im.core.rollouts,          *im.core.pool, scene, t, model_->environment.dt,
+                            im.core.mode_order.data(), deadline};
+  detail::finish_prediction(im.core.agents, request, ctx, out);
+  out.num_agents_ = slots;
+  out.num_samples_ = request.num_samples;
+  return Status::Ok();
+}
+
+// `selected`: the scene agents request.only_agents names (when it names any).
+Status Predictor::Impl::mark_selected(const Scene& scene, const PredictRequest& request) {
+  if (!request.only_agents) return Status::Ok();
+  std::fill(selected.begin(), selected.begin() + static_cast<long>(scene.num_agents), 0);
+  for (size_t k = 0; k < request.num_only_agents; ++k) {
+    if (request.only_agents[k] >= scene.num_agents)
+      return Status::InvalidArgument("only_agents lists agent " + std::to_string(request.only_agents[k]) +
+                                     " of a scene with " + std::to_string(scene.num_agents));
+    selected[request.only_agents[k]] = 1;
+  }
+  return Status::Ok();
+}
+
+// Which agents are predicted: of a predicted type, present at t with enough history (and
+// selected). Fills each type's batch and the Prediction's agent slots; returns the slots.
+size_t Predictor::Impl::batch_agents(const Scene& scene, int t, const Hyperparameters& h, const PredictRequest& request,
+                                     Prediction& out) {
   size_t slots = 0;
-  for (size_t ai = 0; ai < im.agents.size(); ++ai) im.agents[ai].count = 0;
+  for (AgentRuntime& ar : core.agents) ar.count = 0;
   for (size_t i = 0; i < scene.num_agents; ++i) {
     const AgentTrack& a = scene.agents[i];
     if (!SceneInputs::present(a, t) || t - a.first_timestep < h.minimum_history_length) continue;
     if (a.is_robot && h.incl_robot_node) continue;  // the robot conditions, it is not predicted
-    if (request.only_agents && !im.selected[i]) continue;
-    for (size_t ai = 0; ai < im.agents.size(); ++ai) {
-      AgentRuntime& ar = im.agents[ai];
+    if (request.only_agents && !selected[i]) continue;
+    for (size_t ai = 0; ai < core.agents.size(); ++ai) {
+      AgentRuntime& ar = core.agents[ai];
       if (ar.def->node_type != a.type) continue;
       ar.scene_index[ar.count] = i;
       ar.out_slot[ar.count] = static_cast<int>(slots);
-      ar.fhi[ar.count] = im.inputs.first_history_index(a, t);
+      ar.fhi[ar.count] = inputs.first_history_index(a, t);
       ++ar.count;
-      out.agents_[slots] = {i, static_cast<int>(ai), 0};
+      detail::PredictionAccess::agent(out, slots) = {i, static_cast<int>(ai), 0};
       ++slots;
     }
   }
+  return slots;
+}
 
-  // What the agents to predict need from the scene besides their tracks.
-  for (const AgentRuntime& ar : im.agents) {
+// Encoders: one batch per agent type, then the Unicycle start states.
+Status Predictor::Impl::encode(const Scene& scene, int t, int robot, const PredictorOptions& options, int PH,
+                               Prediction& out) {
+  inputs.index(scene, t, grid);
+  for (AgentRuntime& ar : core.agents) {
     if (ar.count == 0) continue;
-    if (ar.needs_robot()) {
-      if (robot < 0)
-        return Status::InvalidArgument("the model conditions " + ar.def->node_type +
-                                       " predictions on the robot's future, but the scene has no robot agent "
-                                       "(AgentTrack::is_robot)");
-      const AgentTrack& r = scene.agents[robot];
-      if (!SceneInputs::present(r, t) || !SceneInputs::present(r, t + PH))
-        return Status::InvalidArgument("robot future missing: the model needs robot '" + std::string(r.id) +
-                                       "' states from t = " + std::to_string(t) + " to t + " + std::to_string(PH) +
-                                       ", its track covers " + std::to_string(r.first_timestep) + ".." +
-                                       std::to_string(r.first_timestep + r.num_steps - 1));
-    }
-    if (ar.in_map >= 0) {
-      const MapEncoderDef& m = *ar.def->map_encoder;
-      if (!scene.map)
-        return Status::InvalidArgument("map missing: the model encodes a map for " + ar.def->node_type +
-                                       " but the scene has none (Scene::map)");
-      const SceneMap& map = *scene.map;
-      bool finite = true;
-      for (const auto& row : map.homography)
-        for (double v : row) finite = finite && std::isfinite(v);
-      if (!map.data || map.channels != m.map_channels || map.size_x <= 0 || map.size_y <= 0 || !finite)
-        return Status::InvalidArgument("the scene map has " + std::to_string(map.channels) + " layers of " +
-                                       std::to_string(map.size_x) + " x " + std::to_string(map.size_y) +
-                                       (finite ? "" : " with a non-finite homography") +
-                                       "; the model's map encoder needs " + std::to_string(m.map_channels) + " layers");
-    }
-  }
-
-  // Encoders: one batch per agent type.
-  im.inputs.index(scene, t, im.grid);
-  for (AgentRuntime& ar : im.agents) {
-    if (ar.count == 0) continue;
-    const int agent = static_cast<int>(&ar - im.agents.data());
-    float* edge_ptrs[kMaxEdgeTypes];
-    const size_t n_edges = ar.in_edges.size();
-    for (size_t b = 0; b < ar.count; ++b) {
-      for (size_t e = 0; e < n_edges; ++e)
-        edge_ptrs[e] =
-            ar.in_edges[e] < 0 ? nullptr : ar.encoder.value(ar.in_edges[e]) + b * ar.encoder.size(ar.in_edges[e]);
-      float* mask = ar.in_mask < 0 ? nullptr : ar.encoder.value(ar.in_mask) + b;
-      TRAJRT_RETURN_IF_ERROR(im.inputs.encoder_inputs(
-          scene, im.type_of.data(), ar.scene_index[b], static_cast<int>(&ar - im.agents.data()), t,
-          options_.max_neighbors, ar.encoder.value(ar.in_history) + b * ar.encoder.size(ar.in_history), edge_ptrs, mask,
-          im.neighbor_scratch.data(), &im.grid));
-      const AgentTrack& node = scene.agents[ar.scene_index[b]];
-      if (ar.in_robot_future >= 0)
-        im.inputs.robot_future(node, scene.agents[robot], agent, t, PH,
-                               ar.encoder.value(ar.in_robot_present) + b * ar.encoder.size(ar.in_robot_present),
-                               ar.encoder.value(ar.in_robot_future) + b * ar.encoder.size(ar.in_robot_future));
-      if (ar.in_map >= 0)
-        im.inputs.map_input(*scene.map, node, agent, t, ar.encoder.value(ar.in_map) + b * ar.encoder.size(ar.in_map));
-    }
+    TRAJRT_RETURN_IF_ERROR(fill_encoder_inputs(ar, scene, t, robot, options.max_neighbors, PH));
     ar.encoder.run(ar.count, ar.fhi.data());
     if (ar.unicycle) {
       detail::start_unicycle(ar, scene, t);  // the initial heading: velocity direction plus the learned correction
       for (size_t b = 0; b < ar.count; ++b)
-        out.agents_[static_cast<size_t>(ar.out_slot[b])].initial_heading = ar.start[b].phi;
+        detail::PredictionAccess::agent(out, static_cast<size_t>(ar.out_slot[b])).initial_heading = ar.start[b].phi;
     }
   }
+  return Status::Ok();
+}
 
-  detail::DecodeContext ctx{im.rollouts, *im.pool, scene, t, model_->environment.dt, im.order.data(), deadline};
-  detail::finish_prediction(im.agents, request, ctx, out);
-  out.num_agents_ = slots;
-  out.num_samples_ = request.num_samples;
+// Every encoder input row of `ar`'s batch from the scene: history, neighbours and edge
+// mask, robot present and future, map patch.
+Status Predictor::Impl::fill_encoder_inputs(AgentRuntime& ar, const Scene& scene, int t, int robot,
+                                            size_t max_neighbors, int PH) {
+  const int agent = static_cast<int>(&ar - core.agents.data());
+  float* edge_ptrs[kMaxEdgeTypes];
+  const size_t n_edges = ar.in_edges.size();
+  for (size_t b = 0; b < ar.count; ++b) {
+    for (size_t e = 0; e < n_edges; ++e)
+      edge_ptrs[e] =
+          ar.in_edges[e] < 0 ? nullptr : ar.encoder.value(ar.in_edges[e]) + b * ar.encoder.size(ar.in_edges[e]);
+    float* mask = ar.in_mask < 0 ? nullptr : ar.encoder.value(ar.in_mask) + b;
+    TRAJRT_RETURN_IF_ERROR(inputs.encoder_inputs(scene, type_of.data(), ar.scene_index[b], agent, t, max_neighbors,
+                                                 ar.encoder.value(ar.in_history) + b * ar.encoder.size(ar.in_history),
+                                                 edge_ptrs, mask, neighbor_scratch.data(), &grid));
+    const AgentTrack& node = scene.agents[ar.scene_index[b]];
+    if (ar.in_robot_future >= 0)
+      inputs.robot_future(node, scene.agents[robot], agent, t, PH,
+                          ar.encoder.value(ar.in_robot_present) + b * ar.encoder.size(ar.in_robot_present),
+                          ar.encoder.value(ar.in_robot_future) + b * ar.encoder.size(ar.in_robot_future));
+    if (ar.in_map >= 0)
+      inputs.map_input(*scene.map, node, agent, t, ar.encoder.value(ar.in_map) + b * ar.encoder.size(ar.in_map));
+  }
   return Status::Ok();
 }
 

@@ -1,0 +1,94 @@
+#include "predictor_core.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "prediction_writer.h"
+#include "trajrt/dcheck.h"
+
+namespace trajrt::detail {
+
+namespace {
+
+size_t aligned64(size_t bytes) { return (bytes + 63) / 64 * 64; }
+
+}  // namespace
+
+PredictorCore::~PredictorCore() { std::free(arena_); }
+
+Status PredictorCore::check_supported(const Hyperparameters& h) {
+  if (h.prediction_horizon < 1 || h.prediction_horizon > kMaxHorizon)
+    return Status::Unsupported("prediction_horizon = " + std::to_string(h.prediction_horizon) + " (1.." +
+                               std::to_string(kMaxHorizon) + " supported)");
+  if (h.gmm_components != 1)
+    return Status::Unsupported("GMM_components = " + std::to_string(h.gmm_components) + " (only 1 is supported)");
+  return Status::Ok();
+}
+
+Status PredictorCore::check_agent_supported(const AgentModel& def) {
+  if (def.edge_types.size() > kMaxEdgeTypes)
+    return Status::Unsupported(def.node_type + ": " + std::to_string(def.edge_types.size()) +
+                               " edge types; this runtime handles up to " + std::to_string(kMaxEdgeTypes));
+  return Status::Ok();
+}
+
+Status PredictorCore::select_kernels(const char* kernel_path) {
+  k = kernels::select_kernels(kernel_path);
+  if (!k) return Status::Unsupported(std::string("kernel path '") + kernel_path + "' is not available on this CPU");
+  return Status::Ok();
+}
+
+Status PredictorCore::prepare_agent(size_t ai, const AgentModel& def, const GraphDef& encoder, const Hyperparameters& h,
+                                    size_t max_rows) {
+  TRAJRT_DCHECK(ai < agents.size());
+  AgentRuntime& ar = agents[ai];
+  ar.def = &def;
+  TRAJRT_RETURN_IF_ERROR(check_agent_supported(def));
+  ar.unicycle = def.dynamics.kind == DynamicsKind::Unicycle;
+  ar.linear = def.dynamics.kind == DynamicsKind::Linear;
+  TRAJRT_DCHECK(!ar.unicycle || def.dynamics.initializer);  // the loader's Unicycle rule
+  TRAJRT_RETURN_IF_ERROR(ar.encoder.prepare(encoder, max_rows, *k));
+  if (ar.unicycle) TRAJRT_RETURN_IF_ERROR(ar.initializer.prepare(*def.dynamics.initializer, max_rows, *k));
+  bind_encoder(ar, encoder, h);
+  TRAJRT_RETURN_IF_ERROR(bind_decoder(ar, def));
+  if (ar.unicycle) bind_initializer(ar);
+  reserve_batch(ar, max_rows);
+  return Status::Ok();
+}
+
+Status PredictorCore::prepare_decoders(const DecoderSetup& setup, const Hyperparameters& h) {
+  auto created = WorkerPool::create(setup.threads, setup.spin_us);
+  if (!created.ok()) return created.status();
+  pool = std::move(*created);
+  rollouts.resize(static_cast<size_t>(setup.threads));
+  for (DecoderRollout& r : rollouts)
+    TRAJRT_RETURN_IF_ERROR(r.prepare(agents, setup.tile_rows, h.prediction_horizon, *k));
+  mode_order.assign(static_cast<size_t>(h.joint_modes()), 0);
+  return Status::Ok();
+}
+
+Status PredictorCore::allocate_arena() {
+  size_t total = 0;
+  for (const AgentRuntime& ar : agents)
+    for (const GraphExecutor* e : {&ar.encoder, &ar.initializer}) total += aligned64(e->arena_bytes());
+  for (const DecoderRollout& r : rollouts) total += aligned64(r.arena_bytes());
+  arena_ = static_cast<unsigned char*>(std::aligned_alloc(64, std::max<size_t>(64, total)));
+  if (!arena_) return Status::Internal("cannot allocate the " + std::to_string(total) + "-byte arena");
+  std::memset(arena_, 0, total);
+  arena_bytes_ = total;
+  size_t at = 0;
+  for (AgentRuntime& ar : agents)
+    for (GraphExecutor* e : {&ar.encoder, &ar.initializer}) {
+      e->bind(arena_ + at);
+      at += aligned64(e->arena_bytes());
+    }
+  for (DecoderRollout& r : rollouts) {
+    r.bind(arena_ + at);
+    at += aligned64(r.arena_bytes());
+  }
+  return Status::Ok();
+}
+
+}  // namespace trajrt::detail
