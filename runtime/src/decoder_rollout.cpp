@@ -144,177 +144,208 @@ void DecoderRollout::bind(unsigned char* arena) {
   }
 }
 
+// Each tile of the job's rows: set up z, x and the state, run the initial graph, roll the
+// step graph over the horizon, integrate the dynamics and write the outputs. The phases
+// are called once per tile; their loops over rows and steps are inside them.
 void DecoderRollout::decode(const std::vector<AgentRuntime>& agents, const DecodeJob& job, float dt, Prediction& out) {
-  using PA = PredictionAccess;
   const AgentRuntime& ar = agents[job.agent_type];
-  GraphExecutor& init = exec_[job.agent_type].initial;
-  GraphExecutor& step_body = exec_[job.agent_type].step;
+  Executors& exec = exec_[job.agent_type];
+  for (size_t first = job.row_begin; first < job.row_end; first += tile_) {
+    const size_t rows = std::min(tile_, job.row_end - first);
+    set_up_rows(ar, job, first, rows, exec.initial, out);
+    exec.initial.run(rows, nullptr);
+    start_step_loop(ar, job, rows, exec);
+    roll_steps(ar, job, rows, exec.step);
+    write_outputs(ar, job, rows, dt, out);
+  }
+}
+
+// Row set-up of rows [first, first + rows): which batch entry and mode or sample each row
+// decodes, its z, its condition and its current state in the initial graph's inputs.
+void DecoderRollout::set_up_rows(const AgentRuntime& ar, const DecodeJob& job, size_t first, size_t rows,
+                                 GraphExecutor& init, Prediction& out) {
+  using PA = PredictionAccess;
   const PredictRequest& request = *job.request;
-  const int K = ar.K, PH = horizon_, N = ar.latent_n;  // K: the z width N * latent_k
-  const size_t Ks = static_cast<size_t>(K), PHs = static_cast<size_t>(PH), Ns = static_cast<size_t>(N);
+  const size_t Ks = static_cast<size_t>(ar.K), Ns = static_cast<size_t>(ar.latent_n);
   const bool table = job.kind == RowKind::mode && job.table;
-  const size_t first_row = job.row_begin, end_row = job.row_end;
-  const size_t H = static_cast<size_t>(ar.H);
+  float* z = ar.di_z >= 0 ? init.value(ar.di_z) : nullptr;
+  for (size_t r = 0; r < rows; ++r) {
+    const size_t idx = first + r;
+    const size_t b = table ? ar.table_agent[idx] : idx / job.per_agent;
+    const size_t j = table ? 0 : idx % job.per_agent;
+    const size_t slot = static_cast<size_t>(ar.out_slot[b]);
+    row_agent_[r] = b;
+    row_sample_[r] = static_cast<int>(j);
+    if (table) {
+      row_z_[r] = ar.table_z[idx];
+    } else if (job.kind == RowKind::mode) {
+      row_z_[r] = job.all_modes ? static_cast<int>(j) : PA::agent(out, slot).most_likely_z;
+    } else {
+      row_rng_[r] = RowRandom(request.seed, ar.scene_index[b], j);
+      row_z_[r] = request.prune_sampling
+                      ? row_rng_[r].categorical(PA::pz(out, slot), ar.modes)
+                      // each latent from its own row (the original's
+                      // OneHotCategorical over [N][K]); N = 1: one draw
+                      : row_rng_[r].categorical_rows(PA::latent_pz(out, slot), ar.latent_n, ar.latent_k);
+    }
+    int* hot = &row_hot_[r * Ns];
+    mode_hot_columns(row_z_[r], ar.latent_n, ar.latent_k, hot);
+    if (z) {
+      std::fill(z + r * Ks, z + (r + 1) * Ks, 0.f);
+      for (size_t n = 0; n < Ns; ++n) z[r * Ks + static_cast<size_t>(hot[n])] = 1.f;
+    }
+    if (ar.di_x >= 0)
+      std::memcpy(init.value(ar.di_x) + r * static_cast<size_t>(ar.X),
+                  ar.encoder.value(ar.out_condition) + b * static_cast<size_t>(ar.X),
+                  static_cast<size_t>(ar.X) * sizeof(float));
+    const float* hist = ar.encoder.value(ar.in_history) + b * ar.encoder.size(ar.in_history);
+    std::memcpy(init.value(ar.di_state) + r * static_cast<size_t>(ar.D),
+                hist + static_cast<size_t>(ar.T - 1) * static_cast<size_t>(ar.D),
+                static_cast<size_t>(ar.D) * sizeof(float));
+  }
+}
 
-  for (size_t first = first_row; first < end_row; first += tile_) {
-    const size_t rows = std::min(tile_, end_row - first);
-    // Row set-up: z, condition, current state.
-    float* z = ar.di_z >= 0 ? init.value(ar.di_z) : nullptr;
-    for (size_t r = 0; r < rows; ++r) {
-      const size_t idx = first + r;
-      const size_t b = table ? ar.table_agent[idx] : idx / job.per_agent;
-      const size_t j = table ? 0 : idx % job.per_agent;
-      const size_t slot = static_cast<size_t>(ar.out_slot[b]);
-      row_agent_[r] = b;
-      row_sample_[r] = static_cast<int>(j);
-      if (table) {
-        row_z_[r] = ar.table_z[idx];
-      } else if (job.kind == RowKind::mode) {
-        row_z_[r] = job.all_modes ? static_cast<int>(j) : PA::agent(out, slot).most_likely_z;
-      } else {
-        row_rng_[r] = RowRandom(request.seed, ar.scene_index[b], j);
-        row_z_[r] = request.prune_sampling ? row_rng_[r].categorical(PA::pz(out, slot), ar.modes)
-                                           // each latent from its own row (the original's
-                                           // OneHotCategorical over [N][K]); N = 1: one draw
-                                           : row_rng_[r].categorical_rows(PA::latent_pz(out, slot), N, ar.latent_k);
-      }
-      int* hot = &row_hot_[r * Ns];
-      mode_hot_columns(row_z_[r], N, ar.latent_k, hot);
-      if (z) {
-        std::fill(z + r * Ks, z + (r + 1) * Ks, 0.f);
-        for (size_t n = 0; n < Ns; ++n) z[r * Ks + static_cast<size_t>(hot[n])] = 1.f;
-      }
-      if (ar.di_x >= 0)
-        std::memcpy(init.value(ar.di_x) + r * static_cast<size_t>(ar.X),
-                    ar.encoder.value(ar.out_condition) + b * static_cast<size_t>(ar.X),
-                    static_cast<size_t>(ar.X) * sizeof(float));
-      const float* hist = ar.encoder.value(ar.in_history) + b * ar.encoder.size(ar.in_history);
-      std::memcpy(init.value(ar.di_state) + r * static_cast<size_t>(ar.D),
-                  hist + static_cast<size_t>(ar.T - 1) * static_cast<size_t>(ar.D),
-                  static_cast<size_t>(ar.D) * sizeof(float));
-    }
-    init.run(rows, nullptr);
-    // Step inputs that stay fixed over the rollout; the rows of one agent share x, and z
-    // is one-hot (row_z_): the hoisted products are per agent plus a gather per row.
-    if (ar.ds_z >= 0) std::memcpy(step_body.value(ar.ds_z), z, rows * Ks * sizeof(float));
-    if (ar.ds_x >= 0)
-      std::memcpy(step_body.value(ar.ds_x), init.value(ar.di_x), rows * static_cast<size_t>(ar.X) * sizeof(float));
-    const size_t groups = group_rows(rows);
-    step_body.begin_loop(rows, LoopRows{row_hot_.data(), group_begin_.data(), groups, Ns});
-    const Step0& s0 = step0_[job.agent_type];
-    if (s0.on) {
-      // Step 0's W_hh·h0 + b_hh = T[z] + U·x + c: one product per agent, a gather per row.
-      const size_t H3 = 3 * H, X = s0.X;
-      const float* x_rows = init.value(ar.di_x);
-      for (size_t g = 0; g < groups; ++g)
-        std::memcpy(&group_x_[g * X], x_rows + group_begin_[g] * X, X * sizeof(float));
-      kernels_->linear_packed(group_x_.data(), X, groups, X, s0.packed_x.data(), s0.bias.data(), H3, group_sum_.data(),
-                              H3, false);
-      for (size_t g = 0; g < groups; ++g)
-        for (size_t r = group_begin_[g]; r < group_begin_[g + 1]; ++r) {
-          const float* u = &group_sum_[g * H3];
-          float* dst = &gh0_[r * H3];
-          const float* t = &s0.table_z[static_cast<size_t>(row_hot_[r * Ns]) * H3];
-          for (size_t j = 0; j < H3; ++j) dst[j] = u[j] + t[j];
-          for (size_t n = 1; n < Ns; ++n) {
-            t = &s0.table_z[static_cast<size_t>(row_hot_[r * Ns + n]) * H3];
-            for (size_t j = 0; j < H3; ++j) dst[j] += t[j];
-          }
-        }
-    }
-    std::memcpy(step_body.value(ar.ds_h), init.value(ar.do_h), rows * H * sizeof(float));
-    std::memcpy(step_body.value(ar.ds_a), init.value(ar.do_a), rows * 2 * sizeof(float));
-    for (int step = 0; step < PH; ++step) {
-      if (ar.ds_robot >= 0) {
-        // Step k reads robot row k: the present at k = 0, then the future t+1, t+2, ...
-        const size_t Dr = static_cast<size_t>(ar.Dr);
-        for (size_t r = 0; r < rows; ++r) {
-          const size_t b = row_agent_[r];
-          const float* src =
-              step == 0 ? ar.encoder.value(ar.in_robot_present) + b * Dr
-                        : ar.encoder.value(ar.in_robot_future) + b * Dr * PHs + static_cast<size_t>(step - 1) * Dr;
-          std::memcpy(step_body.value(ar.ds_robot) + r * Dr, src, Dr * sizeof(float));
+// The step graph's inputs before step 0: z, x and the initial graph's hidden state and
+// action. Step inputs that stay fixed over the rollout; the rows of one agent share x, and
+// z is one-hot (row_z_): the hoisted products are per agent plus a gather per row.
+void DecoderRollout::start_step_loop(const AgentRuntime& ar, const DecodeJob& job, size_t rows, Executors& exec) {
+  GraphExecutor& init = exec.initial;
+  GraphExecutor& step_body = exec.step;
+  const size_t Ks = static_cast<size_t>(ar.K), Ns = static_cast<size_t>(ar.latent_n), H = static_cast<size_t>(ar.H);
+  const float* z = ar.di_z >= 0 ? init.value(ar.di_z) : nullptr;
+  if (ar.ds_z >= 0) std::memcpy(step_body.value(ar.ds_z), z, rows * Ks * sizeof(float));
+  if (ar.ds_x >= 0)
+    std::memcpy(step_body.value(ar.ds_x), init.value(ar.di_x), rows * static_cast<size_t>(ar.X) * sizeof(float));
+  const size_t groups = group_rows(rows);
+  step_body.begin_loop(rows, LoopRows{row_hot_.data(), group_begin_.data(), groups, Ns});
+  const Step0& s0 = step0_[job.agent_type];
+  if (s0.on) {
+    // Step 0's W_hh·h0 + b_hh = T[z] + U·x + c: one product per agent, a gather per row.
+    const size_t H3 = 3 * H, X = s0.X;
+    const float* x_rows = init.value(ar.di_x);
+    for (size_t g = 0; g < groups; ++g) std::memcpy(&group_x_[g * X], x_rows + group_begin_[g] * X, X * sizeof(float));
+    kernels_->linear_packed(group_x_.data(), X, groups, X, s0.packed_x.data(), s0.bias.data(), H3, group_sum_.data(),
+                            H3, false);
+    for (size_t g = 0; g < groups; ++g)
+      for (size_t r = group_begin_[g]; r < group_begin_[g + 1]; ++r) {
+        const float* u = &group_sum_[g * H3];
+        float* dst = &gh0_[r * H3];
+        const float* t = &s0.table_z[static_cast<size_t>(row_hot_[r * Ns]) * H3];
+        for (size_t j = 0; j < H3; ++j) dst[j] = u[j] + t[j];
+        for (size_t n = 1; n < Ns; ++n) {
+          t = &s0.table_z[static_cast<size_t>(row_hot_[r * Ns + n]) * H3];
+          for (size_t j = 0; j < H3; ++j) dst[j] += t[j];
         }
       }
-      if (s0.on) step_body.op_state(s0.gru_op).recurrent = step == 0 ? gh0_.data() : nullptr;
-      step_body.run(rows, nullptr);
-      const float* mus = step_body.value(ar.so_mus);
-      const float* ls = step_body.value(ar.so_log_sigmas);
-      const float* cs = step_body.value(ar.so_corrs);
-      float* a_next = step_body.value(ar.ds_a);
+  }
+  std::memcpy(step_body.value(ar.ds_h), init.value(ar.do_h), rows * H * sizeof(float));
+  std::memcpy(step_body.value(ar.ds_a), init.value(ar.do_a), rows * 2 * sizeof(float));
+}
+
+// The step graph over the horizon: each step's GMM into step_gmm_, and the action fed
+// back (the mean for modes, a draw for samples).
+void DecoderRollout::roll_steps(const AgentRuntime& ar, const DecodeJob& job, size_t rows, GraphExecutor& step_body) {
+  const int PH = horizon_;
+  const size_t PHs = static_cast<size_t>(PH), H = static_cast<size_t>(ar.H);
+  const Step0& s0 = step0_[job.agent_type];
+  for (int step = 0; step < PH; ++step) {
+    if (ar.ds_robot >= 0) {
+      // Step k reads robot row k: the present at k = 0, then the future t+1, t+2, ...
+      const size_t Dr = static_cast<size_t>(ar.Dr);
       for (size_t r = 0; r < rows; ++r) {
-        StepGaussian& g = step_gmm_[r * PHs + static_cast<size_t>(step)];
-        g = {{mus[2 * r], mus[2 * r + 1]}, {ls[2 * r], ls[2 * r + 1]}, cs[r]};
-        if (job.kind == RowKind::mode) {
-          a_next[2 * r] = g.mu[0];
-          a_next[2 * r + 1] = g.mu[1];
-        } else {
-          sample_gaussian(g, row_rng_[r], &a_next[2 * r]);
-        }
+        const size_t b = row_agent_[r];
+        const float* src =
+            step == 0 ? ar.encoder.value(ar.in_robot_present) + b * Dr
+                      : ar.encoder.value(ar.in_robot_future) + b * Dr * PHs + static_cast<size_t>(step - 1) * Dr;
+        std::memcpy(step_body.value(ar.ds_robot) + r * Dr, src, Dr * sizeof(float));
       }
-      std::memcpy(step_body.value(ar.ds_h), step_body.value(ar.so_h), rows * H * sizeof(float));
     }
-
-    // Dynamics and outputs.
+    if (s0.on) step_body.op_state(s0.gru_op).recurrent = step == 0 ? gh0_.data() : nullptr;
+    step_body.run(rows, nullptr);
+    const float* mus = step_body.value(ar.so_mus);
+    const float* ls = step_body.value(ar.so_log_sigmas);
+    const float* cs = step_body.value(ar.so_corrs);
+    float* a_next = step_body.value(ar.ds_a);
     for (size_t r = 0; r < rows; ++r) {
-      const size_t b = row_agent_[r];
-      const size_t slot = static_cast<size_t>(ar.out_slot[b]);
-      const double* cur = SceneInputs::state_at(job.scene->agents[ar.scene_index[b]], job.t);
-      const float p0[2] = {static_cast<float>(cur[0]), static_cast<float>(cur[1])};
-      const StepGaussian* g = &step_gmm_[r * PHs];
-      auto integrate = [&](const float* controls, float* positions) {
-        if (ar.unicycle)
-          integrate_unicycle(ar.start[b], controls, PH, dt, positions);
-        else if (ar.linear)
-          integrate_linear(controls, PH, positions);
-        else
-          integrate_single_integrator(p0, controls, PH, dt, positions);
-      };
-      auto integrate_distribution = [&](Gaussian2* dist) {
-        if (ar.unicycle)
-          integrate_unicycle_distribution(ar.start[b], g, PH, dt, dist);
-        else if (ar.linear)
-          integrate_linear_distribution(g, PH, dist);
-        else
-          integrate_single_integrator_distribution(p0, g, PH, dt, dist);
-      };
-      float* act = &actions_[r * PHs * 2];
-      if (job.kind == RowKind::sample) {
-        // The returned sample is a second, independent draw from the per-step GMMs.
-        for (size_t s = 0; s < PHs; ++s) sample_gaussian(g[s], row_rng_[r], &act[2 * s]);
-        integrate(act, PA::sample(out, slot, row_sample_[r]));
-        continue;
+      StepGaussian& g = step_gmm_[r * PHs + static_cast<size_t>(step)];
+      g = {{mus[2 * r], mus[2 * r + 1]}, {ls[2 * r], ls[2 * r + 1]}, cs[r]};
+      if (job.kind == RowKind::mode) {
+        a_next[2 * r] = g.mu[0];
+        a_next[2 * r + 1] = g.mu[1];
+      } else {
+        sample_gaussian(g, row_rng_[r], &a_next[2 * r]);
       }
-      for (size_t s = 0; s < PHs; ++s) act[2 * s] = g[s].mu[0], act[2 * s + 1] = g[s].mu[1];
-      const int zk = row_z_[r];
-      const bool is_ml = zk == PA::agent(out, slot).most_likely_z;
-      if (job.all_modes) {
-        integrate(act, PA::mode(out, slot, zk));
-        ControlGaussian* mc = PA::mode_controls(out, slot, zk);
-        for (size_t k = 0; k < PHs; ++k) mc[k] = control_of(g[k]);
-      }
-      if (is_ml && request.most_likely) integrate(act, PA::most_likely(out, slot));
-      if (is_ml && request.most_likely_distribution) {
-        integrate_distribution(PA::most_likely_distribution(out, slot));
-        ControlGaussian* mlc = PA::most_likely_controls(out, slot);
-        for (size_t k = 0; k < PHs; ++k) mlc[k] = control_of(g[k]);
-      }
-      if (request.full_distribution) {
-        const float log_w = std::log(PA::pz(out, slot)[zk]);
-        Gaussian2 pos[kMaxHorizon];
-        const bool position = ar.def->dynamics.distribution;
-        if (position) integrate_distribution(pos);
-        for (int s = 0; s < PH; ++s) {
-          MixtureComponent& c = PA::full_distribution(out, slot, s)[zk];
-          c.log_weight = log_w;
-          if (position) {
-            c.gaussian = pos[s];
-          } else {
-            c.gaussian.mu[0] = g[s].mu[0];
-            c.gaussian.mu[1] = g[s].mu[1];
-            step_covariance(g[s], c.gaussian.cov);
-          }
-        }
+    }
+    std::memcpy(step_body.value(ar.ds_h), step_body.value(ar.so_h), rows * H * sizeof(float));
+  }
+}
+
+// Dynamics and outputs: each row's controls integrated into the Prediction outputs its
+// request asks for (a sample; or a mode's trajectory and controls, the most likely ones, the
+// full distribution's component).
+void DecoderRollout::write_outputs(const AgentRuntime& ar, const DecodeJob& job, size_t rows, float dt,
+                                   Prediction& out) {
+  using PA = PredictionAccess;
+  const PredictRequest& request = *job.request;
+  const int PH = horizon_;
+  const size_t PHs = static_cast<size_t>(PH);
+  for (size_t r = 0; r < rows; ++r) {
+    const size_t b = row_agent_[r];
+    const size_t slot = static_cast<size_t>(ar.out_slot[b]);
+    const double* cur = SceneInputs::state_at(job.scene->agents[ar.scene_index[b]], job.t);
+    const float p0[2] = {static_cast<float>(cur[0]), static_cast<float>(cur[1])};
+    const StepGaussian* g = &step_gmm_[r * PHs];
+    auto integrate = [&](const float* controls, float* positions) {
+      if (ar.unicycle)
+        integrate_unicycle(ar.start[b], controls, PH, dt, positions);
+      else if (ar.linear)
+        integrate_linear(controls, PH, positions);
+      else
+        integrate_single_integrator(p0, controls, PH, dt, positions);
+    };
+    auto integrate_distribution = [&](Gaussian2* dist) {
+      if (ar.unicycle)
+        integrate_unicycle_distribution(ar.start[b], g, PH, dt, dist);
+      else if (ar.linear)
+        integrate_linear_distribution(g, PH, dist);
+      else
+        integrate_single_integrator_distribution(p0, g, PH, dt, dist);
+    };
+    float* act = &actions_[r * PHs * 2];
+    if (job.kind == RowKind::sample) {
+      // The returned sample is a second, independent draw from the per-step GMMs.
+      for (size_t s = 0; s < PHs; ++s) sample_gaussian(g[s], row_rng_[r], &act[2 * s]);
+      integrate(act, PA::sample(out, slot, row_sample_[r]));
+      continue;
+    }
+    for (size_t s = 0; s < PHs; ++s) act[2 * s] = g[s].mu[0], act[2 * s + 1] = g[s].mu[1];
+    const int zk = row_z_[r];
+    const bool is_ml = zk == PA::agent(out, slot).most_likely_z;
+    if (job.all_modes) {
+      integrate(act, PA::mode(out, slot, zk));
+      ControlGaussian* mc = PA::mode_controls(out, slot, zk);
+      for (size_t k = 0; k < PHs; ++k) mc[k] = control_of(g[k]);
+    }
+    if (is_ml && request.most_likely) integrate(act, PA::most_likely(out, slot));
+    if (is_ml && request.most_likely_distribution) {
+      integrate_distribution(PA::most_likely_distribution(out, slot));
+      ControlGaussian* mlc = PA::most_likely_controls(out, slot);
+      for (size_t k = 0; k < PHs; ++k) mlc[k] = control_of(g[k]);
+    }
+    if (!request.full_distribution) continue;
+    const float log_w = std::log(PA::pz(out, slot)[zk]);
+    Gaussian2 pos[kMaxHorizon];
+    const bool position = ar.def->dynamics.distribution;
+    if (position) integrate_distribution(pos);
+    for (int s = 0; s < PH; ++s) {
+      MixtureComponent& c = PA::full_distribution(out, slot, s)[zk];
+      c.log_weight = log_w;
+      if (position) {
+        c.gaussian = pos[s];
+      } else {
+        c.gaussian.mu[0] = g[s].mu[0];
+        c.gaussian.mu[1] = g[s].mu[1];
+        step_covariance(g[s], c.gaussian.cov);
       }
     }
   }

@@ -63,6 +63,12 @@ class DecoderRollout {
   static Step0 build_step0(const AgentModel& def, const kernels::KernelTable& kernels);
   // Rows [group_begin_[g], group_begin_[g + 1]) of a tile belong to one agent.
   size_t group_rows(size_t rows);
+  // decode()'s phases, once per tile of `rows` rows.
+  void set_up_rows(const AgentRuntime& ar, const DecodeJob& job, size_t first, size_t rows, GraphExecutor& init,
+                   Prediction& out);
+  void start_step_loop(const AgentRuntime& ar, const DecodeJob& job, size_t rows, Executors& exec);
+  void roll_steps(const AgentRuntime& ar, const DecodeJob& job, size_t rows, GraphExecutor& step_body);
+  void write_outputs(const AgentRuntime& ar, const DecodeJob& job, size_t rows, float dt, Prediction& out);
 
   std::vector<Executors> exec_;  // per agent type
   std::vector<Step0> step0_;     // per agent type
