@@ -285,19 +285,9 @@ std::vector<ModelOption> describe_agent_options(const AgentModel& a) {
   return {{"dynamics", dynamics_words(a.dynamics)}, {"map encoder", map_encoder_words(a)}};
 }
 
-void print_model_summary(const Model& m, std::ostream& os) {
-  os << "trajrt model: " << m.graph().file().source() << " (" << m.graph().file().size() << " bytes, schema version "
-     << m.schema_version << ")\n";
+namespace {
 
-  const Provenance& p = m.provenance;
-  os << "provenance\n"
-     << "  checkpoint: " << p.checkpoint_file << " sha256 " << p.checkpoint_sha256 << "\n"
-     << "  config:     " << p.config_file << " sha256 " << p.config_sha256 << "\n"
-     << "  converter:  " << p.converter_version << "\n"
-     << "  weights:    "
-     << (p.random_init_seed >= 0 ? "random init, seed " + std::to_string(p.random_init_seed) : "trained") << "\n";
-
-  const EnvironmentDef& env = m.environment;
+void print_environment(const EnvironmentDef& env, std::ostream& os) {
   os << "environment '" << env.name << "': dt " << env.dt << " s, robot type "
      << (env.robot_type.empty() ? "(none)" : env.robot_type) << "\n";
   for (const NodeTypeDef& nt : env.node_types) {
@@ -309,8 +299,9 @@ void print_model_summary(const Model& m, std::ostream& os) {
   for (const AttentionRadiusDef& r : env.attention_radii) {
     os << "  attention radius " << r.src << "->" << r.dst << ": " << r.radius << "\n";
   }
+}
 
-  const Hyperparameters& h = m.hyperparameters;
+void print_hyperparameters(const Hyperparameters& h, std::ostream& os) {
   os << "hyperparameters\n"
      << "  prediction_horizon:         " << h.prediction_horizon << "\n"
      << "  minimum_history_length:     " << h.minimum_history_length << "\n"
@@ -334,27 +325,47 @@ void print_model_summary(const Model& m, std::ostream& os) {
      << "  use_map_encoding:           " << yes_no(h.use_map_encoding) << "\n"
      << "  offline_scene_graph:        " << yes_no(h.offline_scene_graph) << "\n"
      << "  log_p_yt_xz_max:            " << h.log_p_yt_xz_max << "\n";
+}
+
+void print_agent(const AgentModel& a, std::ostream& os) {
+  os << "agent " << a.node_type << "\n"
+     << "  state:      " << state_str(a.state) << "\n"
+     << "  pred_state: " << state_str(a.pred_state) << "\n";
+  for (size_t i = 0; i < a.edge_types.size(); ++i) {
+    const EdgeTypeDef& e = a.edge_types[i];
+    os << "  edge type " << i << ": " << e.name << " (" << e.src << "->" << e.dst << "), radius " << e.attention_radius
+       << ", neighbor state dim " << e.neighbor_state_dim << "\n";
+  }
+  print_options(describe_agent_options(a), "  ", os);
+  print_graph("encoder", a.encoder, os);
+  print_graph("decoder_initial", a.decoder_initial, os);
+  print_graph("decoder_step", a.decoder_step, os, decoder_loop_invariants(a.decoder_step));
+  if (const Step0Table t = plan_step0_table(a.decoder_initial, a.decoder_step); t.applies)
+    os << "    rewrite at load: " << t.describe() << "\n";
+  if (a.dynamics.initializer) print_graph("dynamics initializer", *a.dynamics.initializer, os);
+}
+
+}  // namespace
+
+void print_model_summary(const Model& m, std::ostream& os) {
+  os << "trajrt model: " << m.graph().file().source() << " (" << m.graph().file().size() << " bytes, schema version "
+     << m.schema_version << ")\n";
+
+  const Provenance& p = m.provenance;
+  os << "provenance\n"
+     << "  checkpoint: " << p.checkpoint_file << " sha256 " << p.checkpoint_sha256 << "\n"
+     << "  config:     " << p.config_file << " sha256 " << p.config_sha256 << "\n"
+     << "  converter:  " << p.converter_version << "\n"
+     << "  weights:    "
+     << (p.random_init_seed >= 0 ? "random init, seed " + std::to_string(p.random_init_seed) : "trained") << "\n";
+
+  print_environment(m.environment, os);
+  print_hyperparameters(m.hyperparameters, os);
   os << "robot state: " << state_str(m.robot_state) << "\n";
   os << "options\n";
   print_options(describe_model_options(m), "  ", os);
 
-  for (const AgentModel& a : m.graph().agents) {
-    os << "agent " << a.node_type << "\n"
-       << "  state:      " << state_str(a.state) << "\n"
-       << "  pred_state: " << state_str(a.pred_state) << "\n";
-    for (size_t i = 0; i < a.edge_types.size(); ++i) {
-      const EdgeTypeDef& e = a.edge_types[i];
-      os << "  edge type " << i << ": " << e.name << " (" << e.src << "->" << e.dst << "), radius "
-         << e.attention_radius << ", neighbor state dim " << e.neighbor_state_dim << "\n";
-    }
-    print_options(describe_agent_options(a), "  ", os);
-    print_graph("encoder", a.encoder, os);
-    print_graph("decoder_initial", a.decoder_initial, os);
-    print_graph("decoder_step", a.decoder_step, os, decoder_loop_invariants(a.decoder_step));
-    if (const Step0Table t = plan_step0_table(a.decoder_initial, a.decoder_step); t.applies)
-      os << "    rewrite at load: " << t.describe() << "\n";
-    if (a.dynamics.initializer) print_graph("dynamics initializer", *a.dynamics.initializer, os);
-  }
+  for (const AgentModel& a : m.graph().agents) print_agent(a, os);
 
   size_t training_tensors = 0;
   for (const TensorView& t : m.graph().tensors) training_tensors += t.training_only ? 1 : 0;
@@ -444,36 +455,24 @@ json options_json(const std::vector<ModelOption>& options) {
   return out;
 }
 
-}  // namespace
-
-void print_model_summary_json(const Model& m, std::ostream& os) {
-  json j;
-  j["file"] = {
-      {"source", m.graph().file().source()}, {"bytes", m.graph().file().size()}, {"schema_version", m.schema_version}};
-  const Provenance& p = m.provenance;
-  j["provenance"] = {{"checkpoint_file", p.checkpoint_file},
-                     {"checkpoint_sha256", p.checkpoint_sha256},
-                     {"config_file", p.config_file},
-                     {"config_sha256", p.config_sha256},
-                     {"converter_version", p.converter_version},
-                     {"random_init_seed", p.random_init_seed}};
-
+json environment_json(const EnvironmentDef& env) {
   json node_types = json::array();
-  for (const NodeTypeDef& nt : m.environment.node_types) {
+  for (const NodeTypeDef& nt : env.node_types) {
     node_types.push_back({{"name", nt.name}, {"state", state_json(nt.state)}, {"mean", nt.mean}, {"std", nt.std_dev}});
   }
   json radii = json::array();
-  for (const AttentionRadiusDef& r : m.environment.attention_radii) {
+  for (const AttentionRadiusDef& r : env.attention_radii) {
     radii.push_back({{"src", r.src}, {"dst", r.dst}, {"radius", r.radius}});
   }
-  j["environment"] = {{"name", m.environment.name},
-                      {"dt", m.environment.dt},
-                      {"node_types", node_types},
-                      {"attention_radii", radii},
-                      {"robot_type", m.environment.robot_type}};
+  return {{"name", env.name},
+          {"dt", env.dt},
+          {"node_types", node_types},
+          {"attention_radii", radii},
+          {"robot_type", env.robot_type}};
+}
 
-  const Hyperparameters& h = m.hyperparameters;
-  j["hyperparameters"] = {
+json hyperparameters_json(const Hyperparameters& h) {
+  return {
       {"prediction_horizon", h.prediction_horizon},
       {"minimum_history_length", h.minimum_history_length},
       {"maximum_history_length", h.maximum_history_length},
@@ -498,45 +497,67 @@ void print_model_summary_json(const Model& m, std::ostream& os) {
       {"offline_scene_graph", h.offline_scene_graph},
       {"log_p_yt_xz_max", h.log_p_yt_xz_max},
   };
+}
+
+json agent_json(const AgentModel& a) {
+  json edges = json::array();
+  for (const EdgeTypeDef& e : a.edge_types) {
+    edges.push_back({{"name", e.name},
+                     {"src", e.src},
+                     {"dst", e.dst},
+                     {"attention_radius", e.attention_radius},
+                     {"neighbor_state_dim", e.neighbor_state_dim}});
+  }
+  json limits = json::object();
+  for (const DynamicsLimit& l : a.dynamics.limits) limits[l.name] = l.value;
+  json dyn = {{"kind", fb::EnumNameDynamicsKind(a.dynamics.kind)},
+              {"distribution", a.dynamics.distribution},
+              {"limits", limits}};
+  if (a.dynamics.initializer) dyn["initializer"] = graph_json(*a.dynamics.initializer);
+  json ja = {{"node_type", a.node_type},
+             {"state", state_json(a.state)},
+             {"pred_state", state_json(a.pred_state)},
+             {"edge_types", edges},
+             {"encoder", graph_json(a.encoder)},
+             {"decoder_initial", graph_json(a.decoder_initial)},
+             {"decoder_step", graph_json(a.decoder_step, decoder_loop_invariants(a.decoder_step))},
+             {"dynamics", dyn}};
+  ja["options"] = options_json(describe_agent_options(a));
+  if (a.map_encoder) {
+    const MapEncoderDef& me = *a.map_encoder;
+    ja["map_encoder"] = {{"map_channels", me.map_channels}, {"hidden_channels", me.hidden_channels},
+                         {"kernel_sizes", me.kernel_sizes}, {"strides", me.strides},
+                         {"patch_size", me.patch_size},     {"heading_state_index", me.heading_state_index},
+                         {"output_size", me.output_size},   {"dropout", me.dropout}};
+  }
+  return ja;
+}
+
+}  // namespace
+
+void print_model_summary_json(const Model& m, std::ostream& os) {
+  json j;
+  j["file"] = {
+      {"source", m.graph().file().source()}, {"bytes", m.graph().file().size()}, {"schema_version", m.schema_version}};
+  const Provenance& p = m.provenance;
+  j["provenance"] = {{"checkpoint_file", p.checkpoint_file},
+                     {"checkpoint_sha256", p.checkpoint_sha256},
+                     {"config_file", p.config_file},
+                     {"config_sha256", p.config_sha256},
+                     {"converter_version", p.converter_version},
+                     {"random_init_seed", p.random_init_seed}};
+
+  j["environment"] = environment_json(m.environment);
+
+  const Hyperparameters& h = m.hyperparameters;
+  j["hyperparameters"] = hyperparameters_json(h);
   j["robot_state"] = state_json(m.robot_state);
   j["options"] = options_json(describe_model_options(m));
   const uint64_t joint = joint_latent_modes(h);  // null when K^N does not fit 64 bits
   j["joint_latent_modes"] = joint == std::numeric_limits<uint64_t>::max() ? json(nullptr) : json(joint);
 
   json agents = json::array();
-  for (const AgentModel& a : m.graph().agents) {
-    json edges = json::array();
-    for (const EdgeTypeDef& e : a.edge_types) {
-      edges.push_back({{"name", e.name},
-                       {"src", e.src},
-                       {"dst", e.dst},
-                       {"attention_radius", e.attention_radius},
-                       {"neighbor_state_dim", e.neighbor_state_dim}});
-    }
-    json limits = json::object();
-    for (const DynamicsLimit& l : a.dynamics.limits) limits[l.name] = l.value;
-    json dyn = {{"kind", fb::EnumNameDynamicsKind(a.dynamics.kind)},
-                {"distribution", a.dynamics.distribution},
-                {"limits", limits}};
-    if (a.dynamics.initializer) dyn["initializer"] = graph_json(*a.dynamics.initializer);
-    json ja = {{"node_type", a.node_type},
-               {"state", state_json(a.state)},
-               {"pred_state", state_json(a.pred_state)},
-               {"edge_types", edges},
-               {"encoder", graph_json(a.encoder)},
-               {"decoder_initial", graph_json(a.decoder_initial)},
-               {"decoder_step", graph_json(a.decoder_step, decoder_loop_invariants(a.decoder_step))},
-               {"dynamics", dyn}};
-    ja["options"] = options_json(describe_agent_options(a));
-    if (a.map_encoder) {
-      const MapEncoderDef& me = *a.map_encoder;
-      ja["map_encoder"] = {{"map_channels", me.map_channels}, {"hidden_channels", me.hidden_channels},
-                           {"kernel_sizes", me.kernel_sizes}, {"strides", me.strides},
-                           {"patch_size", me.patch_size},     {"heading_state_index", me.heading_state_index},
-                           {"output_size", me.output_size},   {"dropout", me.dropout}};
-    }
-    agents.push_back(std::move(ja));
-  }
+  for (const AgentModel& a : m.graph().agents) agents.push_back(agent_json(a));
   j["agents"] = agents;
 
   size_t training_tensors = 0;

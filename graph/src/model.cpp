@@ -39,6 +39,11 @@ class ModelBuilder {
   static std::vector<StateDim> state(const flatbuffers::Vector<flatbuffers::Offset<fb::StateDim>>* v);
   GraphDef graph(const fb::Graph& g) const;
   OpAttrs attrs(const fb::Op& op) const;
+  // build()'s parts, in order.
+  void build_environment();
+  void build_hyperparameters();
+  void build_tensors();
+  AgentModel build_agent(const fb::AgentGraph& a) const;
 
   const fb::Model& root_;
   Model& out_;
@@ -115,7 +120,14 @@ void ModelBuilder::build() {
     out_.provenance = {str(p->checkpoint_file()), str(p->checkpoint_sha256()), str(p->config_file()),
                        str(p->config_sha256()),   str(p->converter_version()), p->random_init_seed()};
   }
+  build_environment();
+  build_hyperparameters();
+  out_.robot_state = state(root_.robot_state());
+  build_tensors();  // first: ops point into the tensors
+  for (const fb::AgentGraph* a : *root_.agents()) graph_.agents.push_back(build_agent(*a));
+}
 
+void ModelBuilder::build_environment() {
   const fb::Environment& env = *root_.environment();
   out_.environment.name = str(env.name());
   out_.environment.dt = env.dt();
@@ -127,7 +139,9 @@ void ModelBuilder::build() {
   for (const fb::AttentionRadius* r : *env.attention_radii()) {
     out_.environment.attention_radii.push_back({r->src()->str(), r->dst()->str(), r->radius()});
   }
+}
 
+void ModelBuilder::build_hyperparameters() {
   const fb::Hyperparameters& h = *root_.hyperparameters();
   Hyperparameters& hp = out_.hyperparameters;
   hp.prediction_horizon = h.prediction_horizon();
@@ -153,10 +167,10 @@ void ModelBuilder::build() {
   hp.use_map_encoding = h.use_map_encoding();
   hp.offline_scene_graph = h.offline_scene_graph();
   hp.log_p_yt_xz_max = h.log_p_yt_xz_max();
+}
 
-  out_.robot_state = state(root_.robot_state());
-
-  // Tensors first: ops point into this vector, so it must not grow afterwards.
+// Tensors before the graphs: ops point into this vector, so it must not grow afterwards.
+void ModelBuilder::build_tensors() {
   const auto& buffers = *root_.buffers();
   graph_.tensors.reserve(root_.tensors()->size());
   for (const fb::Tensor* t : *root_.tensors()) {
@@ -170,33 +184,33 @@ void ModelBuilder::build() {
     view.training_only = t->training_only();
     graph_.tensors.push_back(std::move(view));
   }
+}
 
-  for (const fb::AgentGraph* a : *root_.agents()) {
-    AgentModel agent;
-    agent.node_type = a->node_type()->str();
-    agent.state = state(a->state());
-    agent.pred_state = state(a->pred_state());
-    for (const fb::EdgeType* e : *a->edge_types()) {
-      agent.edge_types.push_back(
-          {e->name()->str(), e->src()->str(), e->dst()->str(), e->attention_radius(), e->neighbor_state_dim()});
-    }
-    agent.encoder = graph(*a->encoder());
-    agent.decoder_initial = graph(*a->decoder_initial());
-    agent.decoder_step = graph(*a->decoder_step());
-    const fb::Dynamics& d = *a->dynamics();
-    agent.dynamics.kind = d.kind();
-    agent.dynamics.distribution = d.distribution();
-    if (d.limits()) {
-      for (const fb::DynamicsLimit* l : *d.limits()) agent.dynamics.limits.push_back({l->name()->str(), l->value()});
-    }
-    if (d.initializer()) agent.dynamics.initializer = graph(*d.initializer());
-    if (const fb::MapEncoderSpec* m = a->map_encoder()) {
-      agent.map_encoder =
-          MapEncoderDef{m->map_channels(),     ints(m->hidden_channels()), ints(m->kernel_sizes()), ints(m->strides()),
-                        ints(m->patch_size()), m->heading_state_index(),   m->output_size(),        m->dropout()};
-    }
-    graph_.agents.push_back(std::move(agent));
+AgentModel ModelBuilder::build_agent(const fb::AgentGraph& a) const {
+  AgentModel agent;
+  agent.node_type = a.node_type()->str();
+  agent.state = state(a.state());
+  agent.pred_state = state(a.pred_state());
+  for (const fb::EdgeType* e : *a.edge_types()) {
+    agent.edge_types.push_back(
+        {e->name()->str(), e->src()->str(), e->dst()->str(), e->attention_radius(), e->neighbor_state_dim()});
   }
+  agent.encoder = graph(*a.encoder());
+  agent.decoder_initial = graph(*a.decoder_initial());
+  agent.decoder_step = graph(*a.decoder_step());
+  const fb::Dynamics& d = *a.dynamics();
+  agent.dynamics.kind = d.kind();
+  agent.dynamics.distribution = d.distribution();
+  if (d.limits()) {
+    for (const fb::DynamicsLimit* l : *d.limits()) agent.dynamics.limits.push_back({l->name()->str(), l->value()});
+  }
+  if (d.initializer()) agent.dynamics.initializer = graph(*d.initializer());
+  if (const fb::MapEncoderSpec* m = a.map_encoder()) {
+    agent.map_encoder =
+        MapEncoderDef{m->map_channels(),     ints(m->hidden_channels()), ints(m->kernel_sizes()), ints(m->strides()),
+                      ints(m->patch_size()), m->heading_state_index(),   m->output_size(),        m->dropout()};
+  }
+  return agent;
 }
 
 int find_role(const GraphDef& g, const std::vector<int>& list, ValueRole role) {
