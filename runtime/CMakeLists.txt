@@ -14,6 +14,7 @@ add_library(trajrt_runtime STATIC
   src/deadline.cpp
   src/prediction_writer.cpp
   src/precision.cpp
+  src/predictor_core.cpp
   src/predictor.cpp)
 # include/: the installed API; internal/: the scene front end, for trajrt's own
 # tools and tests (never installed).

@@ -61,6 +61,12 @@ class DecoderRollout {
   };
   // Rows [group_begin_[g], group_begin_[g + 1]) of a tile belong to one agent.
   size_t group_rows(size_t rows);
+  // decode()'s phases, once per tile of `rows` rows.
+  void set_up_rows(const AgentRuntime& ar, const DecodeJob& job, size_t first, size_t rows, GraphExecutor& init,
+                   Prediction& out);
+  void start_step_loop(const AgentRuntime& ar, const DecodeJob& job, size_t rows, Executors& exec);
+  void roll_steps(const AgentRuntime& ar, const DecodeJob& job, size_t rows, GraphExecutor& step_body);
+  void write_outputs(const AgentRuntime& ar, const DecodeJob& job, size_t rows, float dt, Prediction& out);
 
   std::vector<Executors> exec_;                // per agent type
   std::shared_ptr<const DecoderStep0> step0_;  // per agent type; shared read-only
@@ -80,12 +86,6 @@ class DecoderRollout {
 };
 
 class WorkerPool;
-
-// Makes `threads` rollouts sharing one set of step-0 tables (built here, once), and
-// appends each one's arena offset to `offsets`, counting from and growing `total` (bytes).
-Status prepare_rollouts(std::vector<DecoderRollout>& rollouts, size_t threads, const std::vector<AgentRuntime>& agents,
-                        size_t tile_rows, int horizon, const kernels::KernelTable& kernels, Precision precision,
-                        std::vector<size_t>& offsets, size_t& total);
 
 // Rows one claim takes at most under a deadline: the deadline is checked between claims,
 // so this bounds the overrun (about 16 rows' decoder time per thread), while keeping the

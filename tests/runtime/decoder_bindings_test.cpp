@@ -1,7 +1,7 @@
-// Decoder bindings checked at Predictor::create (agent_runtime.cpp, bind_decoder): a
-// converted model edited in place so that it still loads. Found by fuzz_model_mutate: a
-// decoder step reading z while the initial decoder has no LatentSample input copied z
-// from a null pointer at predict. It must be refused at create, naming both graphs.
+// A decoder rule the loader checks (validate_model.cpp, validate_decoder_sizes), on a
+// converted model edited in place. Found by fuzz_model_mutate: a decoder step reading z
+// while the initial decoder has no LatentSample input copied z from a null pointer at
+// predict. It is a fact of the file, so load refuses it (docs/error_policy.md), naming both graphs.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -15,7 +15,7 @@
 namespace trajrt {
 namespace {
 
-TEST(DecoderBindings, StepLatentWithoutInitialLatentIsRefusedAtCreate) {
+TEST(DecoderBindings, StepLatentWithoutInitialLatentIsRefusedAtLoad) {
   testing::Bytes bytes = testing::read_bytes(testing::model_path("eth_vel"));
   ASSERT_FALSE(bytes.empty()) << "run the convert_models fixture";
   fb::Graph* initial =
@@ -26,11 +26,11 @@ TEST(DecoderBindings, StepLatentWithoutInitialLatentIsRefusedAtCreate) {
       edited = initial->mutable_values()->GetMutableObject(i)->mutate_role(fb::ValueRole::Intermediate);
   ASSERT_TRUE(edited) << "eth_vel's initial decoder reads z";
   auto model = Model::load_from_bytes(bytes.data(), bytes.size());
-  ASSERT_TRUE(model.ok()) << "the edit must pass the loader to reach create: " << model.status();
-  auto p = Predictor::create(std::shared_ptr<const Model>(std::move(*model)), PredictorOptions{});
-  ASSERT_FALSE(p.ok());
-  EXPECT_EQ(p.status().code(), StatusCode::corrupt_model) << p.status();
-  EXPECT_NE(p.status().message().find("reads a LatentSample input that graph"), std::string::npos) << p.status();
+  ASSERT_FALSE(model.ok());
+  EXPECT_EQ(model.status().code(), StatusCode::corrupt_model) << model.status();
+  EXPECT_NE(model.status().message().find("decoder_step reads a LatentSample input that"), std::string::npos)
+      << model.status();
+  EXPECT_NE(model.status().message().find("decoder_initial does not have"), std::string::npos) << model.status();
 }
 
 }  // namespace

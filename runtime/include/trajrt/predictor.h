@@ -83,7 +83,7 @@ class TRAJRT_API Predictor {
   // Empty, or one line saying that bf16 was asked for and fp32 runs instead, and why.
   const std::string& precision_note() const;
 
-  struct Impl;
+  struct TRAJRT_HIDDEN Impl;
 
  private:
   Predictor(std::shared_ptr<const Model> model, const PredictorOptions& options);
