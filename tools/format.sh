@@ -15,6 +15,11 @@ else
   mapfile -t files < <(find "${folders[@]}" -name '*.c' -o -name '*.cc' -o -name '*.cpp' -o -name '*.h' | sort)
 fi
 if [[ "$mode" == --check ]]; then
+  # One clang-format for all the files; only when it finds something, one per file to name them.
+  if clang-format --dry-run -Werror "${files[@]}" >/dev/null 2>&1; then
+    echo "format: ${#files[@]} files formatted"
+    exit 0
+  fi
   bad=()
   for f in "${files[@]}"; do
     clang-format --dry-run -Werror "$f" >/dev/null 2>&1 || bad+=("$f")
