@@ -423,15 +423,15 @@ trajrt_status trajrt_predictor_create(const trajrt_model* model, const trajrt_pr
 }
 
 trajrt_status trajrt_predictor_create_with_precision(const trajrt_model* model, const trajrt_predictor_options* options,
-                                                     trajrt_precision precision, trajrt_predictor** out, char* error,
+                                                     int32_t precision, trajrt_predictor** out, char* error,
                                                      size_t error_size) {
   if (out) *out = nullptr;
   trajrt::Status s = guarded([&]() -> trajrt::Status {
     if (!model) return trajrt::Status::InvalidArgument("trajrt_predictor_create: model is NULL");
     if (!out) return trajrt::Status::InvalidArgument("trajrt_predictor_create: out is NULL");
     if (precision != TRAJRT_PRECISION_FP32 && precision != TRAJRT_PRECISION_BF16)
-      return trajrt::Status::InvalidArgument("trajrt_predictor_create: precision " +
-                                             std::to_string(static_cast<int>(precision)) + " is neither FP32 nor BF16");
+      return trajrt::Status::InvalidArgument("trajrt_predictor_create: precision " + std::to_string(precision) +
+                                             " is neither FP32 nor BF16");
     const trajrt_predictor_options o = options ? *options : trajrt_predictor_options_default();
     trajrt::PredictorOptions po;
     trajrt::detail::copy_shared_options(o, po);

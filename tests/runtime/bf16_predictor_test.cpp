@@ -87,9 +87,8 @@ TEST(Bf16Predictor, CApiAsksForThePrecisionInItsOwnCall) {
   ASSERT_EQ(trajrt_predictor_create(model, nullptr, &p, error, sizeof error), TRAJRT_OK) << error;
   EXPECT_EQ(trajrt_predictor_precision(p), TRAJRT_PRECISION_FP32);  // the default stays the contract
   trajrt_predictor_destroy(p);
-  EXPECT_EQ(
-      trajrt_predictor_create_with_precision(model, nullptr, static_cast<trajrt_precision>(7), &p, error, sizeof error),
-      TRAJRT_INVALID_ARGUMENT);
+  EXPECT_EQ(trajrt_predictor_create_with_precision(model, nullptr, 7, &p, error, sizeof error),
+            TRAJRT_INVALID_ARGUMENT);
   EXPECT_EQ(p, nullptr);
   EXPECT_NE(std::string(error).find("precision 7"), std::string::npos) << error;
   trajrt_model_destroy(model);

@@ -136,11 +136,12 @@ typedef enum trajrt_precision {
 } trajrt_precision;
 
 /* trajrt_predictor_create with a decoder precision (a separate call so that
- * trajrt_predictor_options keeps its layout). Any other value is invalid_argument. */
+ * trajrt_predictor_options keeps its layout): a trajrt_precision value, taken as an
+ * int32_t so that any other value is a clear invalid_argument, not an out-of-range enum. */
 TRAJRT_API trajrt_status trajrt_predictor_create_with_precision(const trajrt_model* model,
                                                                 const trajrt_predictor_options* options,
-                                                                trajrt_precision precision, trajrt_predictor** out,
-                                                                char* error, size_t error_size);
+                                                                int32_t precision, trajrt_predictor** out, char* error,
+                                                                size_t error_size);
 /* The precision that runs: the one asked for, or FP32 where the kernel path has no bf16 product. */
 TRAJRT_API trajrt_precision trajrt_predictor_precision(const trajrt_predictor* predictor);
 
