@@ -5,6 +5,8 @@
 #include <cstring>
 #include <string>
 
+#include "trajrt/dcheck.h"
+
 namespace trajrt {
 namespace {
 
@@ -24,7 +26,9 @@ Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kern
                               const std::vector<int>& loop_invariant, bool rewrite, Precision precision) {
   graph_ = &graph;
   k_ = &kernels;
-  precision_ = kernels.linear_packed_bf16 ? precision : Precision::fp32;
+  // The fallback to fp32 is the caller's (choose_precision, once per predictor).
+  TRAJRT_DCHECK(precision == Precision::fp32 || kernels.linear_packed_bf16);
+  precision_ = precision;
   max_rows_ = max_rows;
   rewrites_ = rewrite ? plan_rewrites(graph, loop_invariant) : GraphRewrites{};
   planner_ = ArenaPlanner(64);
@@ -259,11 +263,11 @@ void GraphExecutor::bind_ops(unsigned char* arena) {
     r.out = value(op.outputs[0]);
     r.scratch =
         scratch_buffer_[i] < 0 ? nullptr : reinterpret_cast<float*>(arena + planner_.offset(scratch_buffer_[i]));
-    for (size_t p = 0; p < op.params.size(); ++p)
+    for (size_t p = 0; p < op.params.size(); ++p) {
       r.packed[p] = packed_offset_[i][p] == kNotPacked ? nullptr : packed_storage_.data() + packed_offset_[i][p];
-    for (size_t p = 0; p < op.params.size(); ++p)
       r.packed_bf16[p] =
           packed_bf16_offset_[i][p] == kNotPacked ? nullptr : packed_bf16_storage_.data() + packed_bf16_offset_[i][p];
+    }
   }
 }
 

@@ -56,8 +56,9 @@ class GraphExecutor {
   // and each run() only multiplies the varying columns (the fed-back action): the
   // rewrite "hoist the constant part of the GRU input out of the step loop".
   // `rewrite = false` runs the graph exactly as written (the reference the rewrite tests compare to).
-  // `precision` bf16 runs the ops' bf16 products (see above) when `kernels` has the bf16
-  // product and the product's reduction fits it (in <= kMaxBf16Inner); fp32 otherwise.
+  // `precision` bf16 runs the ops' bf16 products (see above) where the product's reduction
+  // fits the kernel (in <= kMaxBf16Inner), fp32 otherwise; `kernels` must have the bf16
+  // product (the caller falls back first: choose_precision).
   Status prepare(const GraphDef& graph, size_t max_rows, const kernels::KernelTable& kernels,
                  const std::vector<int>& loop_invariant = {}, bool rewrite = true,
                  Precision precision = Precision::fp32);
