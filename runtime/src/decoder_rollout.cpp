@@ -352,7 +352,7 @@ size_t claim_and_decode(std::vector<DecoderRollout>& rollouts, WorkerPool& pool,
   size_t chunk = claim_rows(end - begin, rollouts.size(), rollouts[0].tile_rows());
   if (job.deadline) chunk = std::min(chunk, kDeadlineClaimRows);
   Claims claims{rollouts, agents, job, dt, out, end, chunk, {begin}};
-  pool.run(&Claims::run, &claims, end - begin);
+  pool.run(&Claims::run, &claims, end - begin, (end - begin + chunk - 1) / chunk);
   return std::min(end, claims.next.load(std::memory_order_relaxed));
 }
 

@@ -66,7 +66,11 @@ void WorkerPool::stop_helpers() {
   for (std::thread& t : helpers_) t.join();
 }
 
-void WorkerPool::run(Job fn, void* ctx, size_t total_units) {
+void WorkerPool::run(Job fn, void* ctx, size_t total_units, size_t claims) {
+  if (claims <= 1) {
+    fn(ctx, 0);
+    return;
+  }
   if (helpers_.empty() || skip_ > 0) {
     if (skip_ > 0) --skip_;
     fn(ctx, 0);

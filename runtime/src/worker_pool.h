@@ -66,8 +66,12 @@ class WorkerPool {
   using Job = size_t (*)(void* ctx, size_t part);
 
   // Calls fn(ctx, 0) on this thread and fn(ctx, part) on each helper that joins in time;
-  // returns when every call has returned. `total_units` is the job's size in fn's units.
-  void run(Job fn, void* ctx, size_t total_units);
+  // returns when every call has returned. `total_units` is the job's size in fn's units,
+  // `claims` the number of claims it divides into. A job of one claim runs on the caller
+  // alone and leaves the backoff as it is: a helper could only add its hand-off, and that
+  // hand-off would count as a stall (at 1 agent, the most-likely row's one-row job backed
+  // off the 25-mode job that follows it, so calls took one thread's time at random).
+  void run(Job fn, void* ctx, size_t total_units, size_t claims);
 
  private:
   void stop_helpers();  // tells every started helper to stop and joins it

@@ -45,7 +45,7 @@ TEST(WorkerPool, EveryClaimRunsExactlyOnce) {
       WorkerPool pool(threads, std::chrono::microseconds(spin_us));
       for (int call = 0; call < 200; ++call) {
         CountingJob job(1 + static_cast<size_t>(call) % 37, threads);
-        pool.run(&CountingJob::run, &job, job.done.size());
+        pool.run(&CountingJob::run, &job, job.done.size(), job.done.size());
         ASSERT_TRUE(job.each_once()) << threads << " threads, spin " << spin_us << ", call " << call;
       }
     }
@@ -78,14 +78,14 @@ TEST(WorkerPool, CallerFinishesAloneWhenHelpersHaveNotJoined) {
   {  // the pool (its helper reads `gate` before every join) ends before `gate` is reset
     WorkerPool pool(2, std::chrono::microseconds(0), [](size_t) { gate->hold(); });
     CountingJob first(50, 2);
-    pool.run(&CountingJob::run, &first, first.done.size());  // returns although the helper is held
+    pool.run(&CountingJob::run, &first, first.done.size(), first.done.size());  // returns although the helper is held
     EXPECT_TRUE(first.each_once());
     EXPECT_EQ(first.by_part[0].load(), 50u);
     EXPECT_EQ(first.by_part[1].load(), 0u);
     g.release();  // the helper now finds the job closed and must not touch it
     for (int call = 0; call < 100; ++call) {
       CountingJob job(64, 2);
-      pool.run(&CountingJob::run, &job, job.done.size());
+      pool.run(&CountingJob::run, &job, job.done.size(), job.done.size());
       ASSERT_TRUE(job.each_once()) << "call " << call;
     }
     EXPECT_EQ(first.by_part[1].load(), 0u);
@@ -116,29 +116,53 @@ struct StallingJob {
 TEST(WorkerPool, StalledCallsBackOffToTheCallerAlone) {
   WorkerPool pool(2, std::chrono::microseconds(300));
   StallingJob first;
-  pool.run(&StallingJob::run, &first, StallingJob::kUnits);
+  pool.run(&StallingJob::run, &first, StallingJob::kUnits, StallingJob::kUnits);
   ASSERT_EQ(first.by_helper.load(), 1u) << "the helper did not join in 2 s";
   EXPECT_EQ(pool.calls_without_helpers(), 1u);  // the stall was noticed
   StallingJob alone;
-  pool.run(&StallingJob::run, &alone, StallingJob::kUnits);  // runs on the caller only (it gives up waiting after 2 s)
+  pool.run(&StallingJob::run, &alone, StallingJob::kUnits,
+           StallingJob::kUnits);  // runs on the caller only (it gives up waiting after 2 s)
   EXPECT_EQ(alone.by_helper.load(), 0u);
   EXPECT_EQ(pool.calls_without_helpers(), 0u);
   StallingJob second;
-  pool.run(&StallingJob::run, &second, StallingJob::kUnits);
+  pool.run(&StallingJob::run, &second, StallingJob::kUnits, StallingJob::kUnits);
   ASSERT_EQ(second.by_helper.load(), 1u);
   EXPECT_EQ(pool.calls_without_helpers(), 2u);  // backoff doubles on a repeated stall
   for (int i = 0; i < 2; ++i) {
     CountingJob job(64, 2);
-    pool.run(&CountingJob::run, &job, job.done.size());
+    pool.run(&CountingJob::run, &job, job.done.size(), job.done.size());
     EXPECT_TRUE(job.each_once());
     EXPECT_EQ(job.by_part[1].load(), 0u);
   }
   EXPECT_EQ(pool.calls_without_helpers(), 0u);
   for (int call = 0; call < 5; ++call) {  // helpers in use again, results complete
     CountingJob job(64, 2);
-    pool.run(&CountingJob::run, &job, job.done.size());
+    pool.run(&CountingJob::run, &job, job.done.size(), job.done.size());
     ASSERT_TRUE(job.each_once());
   }
+}
+
+std::atomic<int> g_helper_wake_ups{0};
+
+// The most-likely row of a lone agent is a job of one claim: no helper is woken for it
+// and the backoff stays as it was, so the multi-claim job after it keeps its helpers.
+TEST(WorkerPool, OneClaimJobRunsOnTheCallerAndLeavesTheBackoffAlone) {
+  WorkerPool pool(2, std::chrono::microseconds(300), [](size_t) { g_helper_wake_ups.fetch_add(1); });
+  for (int call = 0; call < 200; ++call) {
+    CountingJob job(1, 2);
+    pool.run(&CountingJob::run, &job, 1, 1);
+    ASSERT_TRUE(job.each_once());
+    ASSERT_EQ(job.by_part[0].load(), 1u);
+  }
+  EXPECT_EQ(g_helper_wake_ups.load(), 0);
+  EXPECT_EQ(pool.calls_without_helpers(), 0u);
+  StallingJob stalled;  // a real stall still backs off, and a one-claim job does not use up the backoff
+  pool.run(&StallingJob::run, &stalled, StallingJob::kUnits, StallingJob::kUnits);
+  ASSERT_EQ(stalled.by_helper.load(), 1u) << "the helper did not join in 2 s";
+  EXPECT_EQ(pool.calls_without_helpers(), 1u);
+  CountingJob one(1, 2);
+  pool.run(&CountingJob::run, &one, 1, 1);
+  EXPECT_EQ(pool.calls_without_helpers(), 1u);
 }
 
 TEST(WorkerPool, CreateRefusesBadOptions) {
