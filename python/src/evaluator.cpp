@@ -16,6 +16,7 @@
 #include "eth_ucy_reader.h"
 #include "eval_json.h"
 #include "evaluation.h"
+#include "trajectron_pickle_reader.h"
 
 namespace py = pybind11;
 
@@ -54,11 +55,13 @@ class Evaluator {
       : model_(std::move(model)), options_(options) {
     data::Derivative d;
     if (!data::parse_derivative(derivative, d)) invalid("derivative must be 'central' or 'causal'");
+    // The data set as `trajrt eval` reads it: one Trajectron++ pickle, or raw tracker files.
+    eval::Dataset ds;
+    ds.files = files;
+    ds.pickle = files.size() == 1 && data::is_trajectron_pickle_path(files[0]);
+    check(eval::read_scenes(ds, d, model_->environment.dt, data::pedestrian_state(*model_), scenes_));
     size_t max_agents = 1;
-    for (const std::string& f : files) {
-      scenes_.push_back(take(data::read_eth_ucy(f, d, model_->environment.dt, data::pedestrian_state(*model_))));
-      max_agents = std::max(max_agents, scenes_.back().agents.size());
-    }
+    for (const data::OwnedScene& s : scenes_) max_agents = std::max(max_agents, s.agents.size());
     // The predictor `trajrt eval` builds (its capacities change no value).
     PredictorOptions po;
     po.max_agents = max_agents;

@@ -19,6 +19,7 @@
 #include "outputs.h"
 #include "scene_convert.h"
 #include "scene_model_check.h"
+#include "trajectron_pickle_reader.h"
 #include "trajrt/online_predictor.h"
 #include "trajrt/predictor.h"
 
@@ -241,11 +242,23 @@ void bind_scene(py::module_& m) {
           },
           py::arg("path"), py::arg("derivative") = "central", py::arg("dt") = 0.4, py::arg("model") = py::none())
       .def_static(
+          "read_trajectron_pickle",
+          [](const std::string& path) {
+            std::vector<std::shared_ptr<PyScene>> out;
+            for (data::OwnedScene& s : take(data::read_trajectron_pickle(path)))
+              out.push_back(std::make_shared<PyScene>(PyScene{std::move(s)}));
+            return out;
+          },
+          py::arg("path"),
+          "Every scene of a Trajectron++ processed environment (.pkl), read by the restricted "
+          "pickle reader (trajrt.trajectron.load_environment wraps it).")
+      .def_static(
           "from_agents",
           [](const py::sequence& agents, double dt, const py::object& map) {
             return std::make_shared<PyScene>(PyScene{scene_from_agents(agents, dt, map)});
           },
           py::arg("agents"), py::arg("dt"), py::arg("map") = py::none())
+      .def_property_readonly("name", [](const PyScene& s) { return s.owned.name; })
       .def_property_readonly("dt", [](const PyScene& s) { return s.owned.dt; })
       .def_property_readonly("timesteps", [](const PyScene& s) { return s.owned.timesteps; })
       .def_property_readonly("agent_ids",

@@ -52,8 +52,9 @@ def evaluate(models, data, client, metrics=("ml", "bo20", "kde"), *, seed=0, der
 
         models: a .trajrt path, or a dict {name: path}; a path may hold "{dataset}", replaced
             by each data set's name (as `trajrt eval --model`).
-        data: a raw tracker file, a folder of them, or a root of eth/hotel/univ/zara1/zara2
-            test folders (as `trajrt eval --data`). The paths must be readable on the workers.
+        data: a raw tracker file, a folder of them, a root of eth/hotel/univ/zara1/zara2
+            test folders, a Trajectron++ processed environment (X_test.pkl) or a folder of
+            them (as `trajrt eval --data`). The paths must be readable on the workers.
         client: a distributed.Client of an existing cluster.
         metrics: any of "ml", "bo20", "kde" (as `trajrt eval --metrics`).
         seed (int): the sampling seed (as `trajrt eval --seed`).
