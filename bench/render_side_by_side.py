@@ -1,6 +1,8 @@
 #!/usr/bin/python3
 """bench/render_side_by_side.py [BUILD/side_by_side.json]: the side-by-side results as the
-markdown tables of docs/performance.md (µs per agent, median and p99, and the ratios)."""
+markdown tables of docs/performance.md (µs per agent, median and p99, and the ratios; the
+ratios' columns are "X / trajrt" for every engine but trajrt fp32, so trajrt bf16's is its
+time over fp32's). Runs without a bf16 row render it as "—"."""
 import json
 import sys
 
@@ -8,9 +10,9 @@ import sys
 def main():
     path = sys.argv[1] if len(sys.argv) > 1 else "build/side_by_side.json"
     j = json.load(open(path))
-    cols = [("trajrt", ""), ("onnxruntime", "gathered"), ("onnxruntime", "hoisted"), ("onnxruntime", "plain"),
+    cols = [("trajrt", ""), ("trajrt", "bf16"), ("onnxruntime", "gathered"), ("onnxruntime", "hoisted"), ("onnxruntime", "plain"),
             ("pytorch", "plain")]
-    names = ["trajrt", "ORT gathered", "ORT hoisted", "ORT plain", "PyTorch eager"]
+    names = ["trajrt", "trajrt bf16", "ORT gathered", "ORT hoisted", "ORT plain", "PyTorch eager"]
     ort_cols = [c for c in cols if c[0] == "onnxruntime"]
     by = {}
     for r in j["results"]:
@@ -27,9 +29,9 @@ def main():
     for out in outputs:
         label = out if out != "samples" else f"samples ({j['samples']})"
         print(f"**{label}**: µs per agent, median (p99)\n")
-        print("| agents | threads | " + " | ".join(names) + " | best ORT export | best ORT / trajrt | "
+        print("| agents | threads | " + " | ".join(names) + " | best ORT export | best ORT / trajrt | best ORT / trajrt bf16 | "
               + " | ".join(f"{n} / trajrt" for n in names[1:]) + " |")
-        print("|---|---|" + "---|" * (2 * len(names) + 1))
+        print("|---|---|" + "---|" * (2 * len(names) + 2))
         for n in agents:
             cells, med = [], {}
             threads = ""
@@ -45,7 +47,9 @@ def main():
             ratios = [f"{med[c] / base:.2f}×" if base and c in med else "—" for c in cols[1:]]
             present = [c for c in ort_cols if c in med]
             best = min(present, key=lambda c: med[c]) if present else None
-            best_cells = [best[1], f"**{med[best] / base:.2f}×**" if base else "—"] if best else ["—", "—"]
+            b16 = med.get(("trajrt", "bf16"))
+            best_cells = ([best[1], f"**{med[best] / base:.2f}×**" if base else "—",
+                           f"**{med[best] / b16:.2f}×**" if b16 else "—"] if best else ["—", "—", "—"])
             print(f"| {n} | {threads} | " + " | ".join(cells + best_cells + ratios) + " |")
         print()
 

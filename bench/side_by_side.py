@@ -5,7 +5,7 @@ For each agent count N: `trajrt bench --dump-inputs` writes the synthetic bench 
 (as predict() builds them) and trajrt's outputs; standard-normal / uniform noise is added for the
 samples graphs. Then, per output (modes, ml, samples) it times
   trajrt      trajrt bench --json (threads 2, 1 for a lone agent): whole predict() calls, scene graph
-              and encoder-input building included;
+              and encoder-input building included; fp32, then --precision bf16 (the opt-in decoder);
   ORT         bench/ort_bench.js on the gathered, hoisted and plain exports (CPU EP, 2 intra-op
               threads, graph optimizations all): the graph only, inputs prepared; the table compares
               trajrt with the fastest export at each agent count and output, and names it;
@@ -168,15 +168,17 @@ def main():
             # and on a loaded machine torch's OpenMP regions stall for milliseconds waiting for a thread).
             threads = 1 if n == 1 else args.threads
             torch.set_num_threads(threads)
-            # trajrt
-            r = subprocess.run([trajrt, "bench", "--model", model_file, "--agents", str(n), "--output", output,
-                                "--samples", str(args.samples), "--threads", str(threads),
-                                "--iterations", str(iters), "--json"], check=True, capture_output=True, text=True,
-                               env=child_env)
-            j = json.loads(r.stdout.strip().splitlines()[-1])
-            results.append({"engine": "trajrt", "variant": "", "output": output, "agents": n, "threads": threads,
-                            "kernel_path": j["kernel_path"], "median_us": j["median_us"], "p99_us": j["p99_us"],
-                            "iterations": j["iterations"]})
+            # trajrt, fp32 (variant "") and the opt-in bf16 decoder (variant "bf16")
+            for precision, variant in (("fp32", ""), ("bf16", "bf16")):
+                r = subprocess.run([trajrt, "bench", "--model", model_file, "--agents", str(n), "--output", output,
+                                    "--samples", str(args.samples), "--threads", str(threads),
+                                    "--iterations", str(iters), "--precision", precision, "--json"], check=True,
+                                   capture_output=True, text=True, env=child_env)
+                j = json.loads(r.stdout.strip().splitlines()[-1])
+                results.append({"engine": "trajrt", "variant": variant, "output": output, "agents": n,
+                                "threads": threads, "kernel_path": j["kernel_path"],
+                                "precision": j.get("precision", precision), "median_us": j["median_us"],
+                                "p99_us": j["p99_us"], "iterations": j["iterations"]})
             # PyTorch eager, plain graph
             module, spec = torch_modules[output]
             targs = [torch.from_numpy(np.ascontiguousarray(tensors[k])) for k in input_names(spec, output)]
@@ -234,8 +236,8 @@ def main():
              f"load {info['machine']['loadavg_start'][0]:.1f}; {args.threads} threads (1 for N = 1); "
              f"trajrt times whole predict() calls, ORT and PyTorch the graph only; "
              f"ORT-best is the fastest export at that N (named), all ratios from this one run",
-             f"{'output':11s} {'N':>4s} {'trajrt':>9s} {'ORT-best':>18s} {'ORT-gath':>9s} {'ORT-hoist':>10s} "
-             f"{'ORT-plain':>10s} {'torch':>9s} {'best/trt':>9s} {'plain/trt':>9s} {'torch/trt':>9s}"]
+             f"{'output':11s} {'N':>4s} {'trajrt':>9s} {'bf16':>7s} {'ORT-best':>18s} {'ORT-gath':>9s} {'ORT-hoist':>10s} "
+             f"{'ORT-plain':>10s} {'torch':>9s} {'best/trt':>9s} {'best/bf16':>9s} {'plain/trt':>9s} {'torch/trt':>9s}"]
     for output in outputs:
         for n in agents:
             t = find("trajrt", "", output, n)
@@ -243,18 +245,22 @@ def main():
             best = min(VARIANTS, key=lambda v: ort[v]["median_us"])
             pt = find("pytorch", "plain", output, n)
             base = t["median_us_per_agent"]
+            t16 = find("trajrt", "bf16", output, n)
             rr = {"output": output, "agents": n, "ort_best_variant": best,
                   "ort_best_over_trajrt": ort[best]["median_us"] / t["median_us"],
+                  "ort_best_over_trajrt_bf16": ort[best]["median_us"] / t16["median_us"],
+                  "trajrt_bf16_over_fp32": t16["median_us"] / t["median_us"],
                   "torch_over_trajrt": pt["median_us"] / t["median_us"]}
             for v in VARIANTS:
                 rr[f"ort_{v}_over_trajrt"] = ort[v]["median_us"] / t["median_us"]
             ratios.append(rr)
             label = f"{output}" + (f"({args.samples})" if output == "samples" else "")
             best_cell = f"{ort[best]['median_us_per_agent']:.1f} ({best})"
-            lines.append(f"{label:11s} {n:4d} {base:9.1f} {best_cell:>18s} "
+            lines.append(f"{label:11s} {n:4d} {base:9.1f} {t16['median_us_per_agent']:7.1f} {best_cell:>18s} "
                          f"{ort['gathered']['median_us_per_agent']:9.1f} {ort['hoisted']['median_us_per_agent']:10.1f} "
                          f"{ort['plain']['median_us_per_agent']:10.1f} {pt['median_us_per_agent']:9.1f} "
-                         f"{rr['ort_best_over_trajrt']:9.2f} {rr['ort_plain_over_trajrt']:9.2f} "
+                         f"{rr['ort_best_over_trajrt']:9.2f} {rr['ort_best_over_trajrt_bf16']:9.2f} "
+                         f"{rr['ort_plain_over_trajrt']:9.2f} "
                          f"{rr['torch_over_trajrt']:9.2f}")
     info["ratios"] = ratios
     info["table"] = lines
