@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# bench/contention.sh [--model M.trajrt] [--agents "1 10 50"] [--iterations K] [--baseline OLD_TRAJRT]
+# bench/contention.sh [--model M.trajrt] [--agents "1 10 50"] [--iterations K] [--rounds R] [--baseline OLD_TRAJRT]
 #                     [--baseline-model OLD.trajrt] [--build DIR] [--json FILE]
 # Two decoder threads against one, on an idle machine and with one CPU hog (a busy loop that
 # this script starts and stops itself): `trajrt bench --output modes` at each agent count on
@@ -8,14 +8,17 @@
 # two-thread latency of another trajrt binary (e.g. the previous commit's), idle and busy, is
 # measured in the same run, interleaved, for an old/new comparison (--baseline-model: the same model
 # converted for that binary, when its schema differs). The conditions are interleaved
-# round by round (3 rounds; the median of the rounds is reported) so that a change in the
-# machine's background load affects them alike; the load average is printed with the table.
+# round by round (R rounds, default 3; the median of the rounds is reported, and the range of
+# the per-round ratios, since one round's ratio moves by several percent on a shared VM) so
+# that a change in the machine's background load affects them alike; the load average is
+# printed with the table.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=$PWD/build
 model=""
 agents="1 10 50"
 iterations=300
+rounds=3
 baseline=""
 baseline_model=""
 json=""
@@ -24,6 +27,7 @@ while [[ $# -gt 0 ]]; do
     --model) model=$2; shift 2 ;;
     --agents) agents=$2; shift 2 ;;
     --iterations) iterations=$2; shift 2 ;;
+    --rounds) rounds=$2; shift 2 ;;
     --baseline) baseline=$(realpath "$2"); shift 2 ;;
     --baseline-model) baseline_model=$(realpath "$2"); shift 2 ;;
     --build) build=$(realpath -m "$2"); shift 2 ;;
@@ -61,7 +65,7 @@ bench() {  # binary model agents threads -> median us
 
 results=$(mktemp)
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)" >&2
-for round in 1 2 3; do
+for ((round = 1; round <= rounds; ++round)); do
   for n in $agents; do
     for t in 1 2; do
       echo "idle $n $t $(bench "$build/bin/trajrt" "$model" "$n" "$t")" >> "$results"
@@ -88,20 +92,26 @@ for line in open(sys.argv[1]):
 med = {k: statistics.median(v) for k, v in rows.items()}
 agents = sorted({n for _, n, _ in med})
 has_base = any(c == "baseline" for c, _, _ in med)
-head = "| agents | idle 1 thread | idle 2 threads | idle 2/1 | busy 1 thread | busy 2 threads | busy 2/1 |"
-sep = "|---|---|---|---|---|---|---|"
+head = ("| agents | idle 1 thread | idle 2 threads | idle 2/1 | busy 1 thread | busy 2 threads | busy 2/1 |"
+        " busy 2/1 per round |")
+sep = "|---|---|---|---|---|---|---|---|"
 if has_base:
     head += " baseline idle 2 threads | new/baseline idle | baseline busy 2 threads | new/baseline busy |"
     sep += "---|---|---|---|"
-print("25-mode `trajrt bench`, median of 3 interleaved rounds, us per call; busy = one CPU hog running")
+rounds = len(rows[("idle", agents[0], 1)])
+def ratio_range(a, b):  # per-round a/b: "min-max"
+    r = [x / y for x, y in zip(rows[a], rows[b])]
+    return min(r), max(r)
+print(f"25-mode `trajrt bench`, median of {rounds} interleaved rounds, us per call; busy = one CPU hog running")
 print(head)
 print(sep)
 out = []
 for n in agents:
     i1, i2, h1, h2 = (med[(c, n, t)] for c, t in (("idle", 1), ("idle", 2), ("hog", 1), ("hog", 2)))
-    line = f"| {n} | {i1:.0f} | {i2:.0f} | {i2 / i1:.2f} | {h1:.0f} | {h2:.0f} | {h2 / h1:.2f} |"
+    lo, hi = ratio_range(("hog", n, 2), ("hog", n, 1))
+    line = f"| {n} | {i1:.0f} | {i2:.0f} | {i2 / i1:.2f} | {h1:.0f} | {h2:.0f} | {h2 / h1:.2f} | {lo:.2f}-{hi:.2f} |"
     rec = {"agents": n, "idle_1": i1, "idle_2": i2, "busy_1": h1, "busy_2": h2,
-           "idle_ratio": i2 / i1, "busy_ratio": h2 / h1}
+           "idle_ratio": i2 / i1, "busy_ratio": h2 / h1, "busy_ratio_per_round": [lo, hi], "rounds": rounds}
     if has_base:
         b, bh = med[("baseline", n, 2)], med[("baselinehog", n, 2)]
         line += f" {b:.0f} | {i2 / b:.2f} | {bh:.0f} | {h2 / bh:.2f} |"
