@@ -86,6 +86,13 @@ void set_common_options(Options& o, size_t max_agents, size_t max_neighbors, int
   o.kernel_path = kernel_path ? kernel_path->c_str() : nullptr;
 }
 
+// The `precision=` keyword ("fp32" or "bf16").
+Precision precision_arg(const std::string& precision) {
+  Precision p = Precision::fp32;
+  if (!parse_precision(precision, &p)) invalid("precision must be 'fp32' or 'bf16', got '" + precision + "'");
+  return p;
+}
+
 class PyPredictor {
  public:
   PyPredictor(PyModelPtr model, size_t max_agents, size_t max_neighbors, int max_samples, int threads,
@@ -93,8 +100,7 @@ class PyPredictor {
       : model_(std::move(model)), kernel_path_(std::move(kernel_path)) {
     PredictorOptions o;
     set_common_options(o, max_agents, max_neighbors, max_samples, threads, decoder_tile_rows, kernel_path_);
-    if (!parse_precision(precision, &o.precision))
-      invalid("precision must be 'fp32' or 'bf16', got '" + precision + "'");
+    o.precision = precision_arg(precision);
     predictor_ = take(Predictor::create(model_, o));
     out_ = predictor_->make_prediction();
   }
@@ -130,9 +136,10 @@ class PyOnlinePredictor {
  public:
   PyOnlinePredictor(PyModelPtr model, const std::string& encoder, size_t max_agents, size_t max_neighbors,
                     int max_samples, size_t decoder_tile_rows, int threads, size_t max_id_length,
-                    std::optional<std::string> kernel_path)
+                    std::optional<std::string> kernel_path, const std::string& precision)
       : model_(std::move(model)), kernel_path_(std::move(kernel_path)) {
     OnlineOptions o;
+    o.precision = precision_arg(precision);
     if (!parse_online_encoder(encoder, o.encoder))
       invalid("encoder must be 'window' or 'incremental', not '" + encoder + "'");
     set_common_options(o, max_agents, max_neighbors, max_samples, threads, decoder_tile_rows, kernel_path_);
@@ -298,10 +305,10 @@ void bind_predictors(py::module_& m) {
 
   py::class_<PyOnlinePredictor>(m, "OnlinePredictor")
       .def(py::init<PyModelPtr, const std::string&, size_t, size_t, int, size_t, int, size_t,
-                    std::optional<std::string>>(),
+                    std::optional<std::string>, const std::string&>(),
            py::arg("model"), py::arg("encoder") = "window", py::arg("max_agents") = 256, py::arg("max_neighbors") = 64,
            py::arg("max_samples") = 100, py::arg("decoder_tile_rows") = 256, py::arg("threads") = 1,
-           py::arg("max_id_length") = 64, py::arg("kernel_path") = py::none())
+           py::arg("max_id_length") = 64, py::arg("kernel_path") = py::none(), py::arg("precision") = "fp32")
       .def("step", &PyOnlinePredictor::step, py::arg("t"), py::arg("frame"))
       .def(
           "predict",
@@ -312,7 +319,10 @@ void bind_predictors(py::module_& m) {
           TRAJRT_REQUEST_ARGS)
       .def("reset", &PyOnlinePredictor::reset)
       .def_property_readonly("num_tracked", [](PyOnlinePredictor& p) { return p.online().num_tracked(); })
-      .def_property_readonly("last_t", [](PyOnlinePredictor& p) { return p.online().last_t(); });
+      .def_property_readonly("last_t", [](PyOnlinePredictor& p) { return p.online().last_t(); })
+      .def_property_readonly("precision",
+                             [](PyOnlinePredictor& p) { return std::string(precision_name(p.online().precision())); })
+      .def_property_readonly("precision_note", [](PyOnlinePredictor& p) { return p.online().precision_note(); });
 }
 
 }  // namespace

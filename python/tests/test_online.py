@@ -3,6 +3,7 @@ offline Predictor on the full scene (trajrt/online_predictor.h)."""
 import json
 
 import numpy as np
+import pytest
 
 import trajrt
 
@@ -48,3 +49,32 @@ def test_incremental_positions_only(model, eth_scene):
     assert np.isfinite(out.ml).all() and out.samples.shape == (len(out), 4, 12, 2)
     online.reset()
     assert online.num_tracked == 0 and online.last_t == -1
+
+
+def test_online_precision_bf16_as_offline(model, eth_scene):
+    """precision="bf16" reaches both encoder modes; the window stream then equals the offline
+    bf16 Predictor bit for bit, and a fallback to fp32 warns (the property says which runs)."""
+    import warnings
+    t = 40
+    layout = json.loads(eth_scene.to_json())
+    offline = trajrt.Predictor(model, max_agents=len(eth_scene), max_neighbors=len(eth_scene), precision="bf16")
+    for encoder in ("window", "incremental"):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            online = trajrt.OnlinePredictor(model, encoder=encoder, max_agents=len(eth_scene),
+                                            max_neighbors=len(eth_scene), precision="bf16")
+        assert online.precision == offline.precision
+        assert (online.precision == "fp32") == any("bf16" in str(w.message) for w in caught)
+    online = trajrt.OnlinePredictor(model, max_agents=len(eth_scene), max_neighbors=len(eth_scene), precision="bf16")
+    for frame in frames_until(layout, t):
+        online.step(frame)
+    got, ref = online.predict(all_modes=True), offline.predict(eth_scene, t, all_modes=True)
+    assert len(ref) > 0
+    order = [got.agent_ids.index(i) for i in ref.agent_ids]
+    np.testing.assert_array_equal(got.modes[order], ref.modes)
+    fp32 = trajrt.Predictor(model, max_agents=len(eth_scene), max_neighbors=len(eth_scene)).predict(
+        eth_scene, t, all_modes=True)
+    if offline.precision == "bf16":  # the keyword changed the decoder (not silently fp32)
+        assert not np.array_equal(fp32.modes, ref.modes)
+    with pytest.raises(trajrt.Error):
+        trajrt.OnlinePredictor(model, precision="fp16")

@@ -206,24 +206,32 @@ class OnlinePredictor:
 
     OnlinePredictor(model, *, encoder="window", max_agents=256, max_neighbors=64,
                     max_samples=100, decoder_tile_rows=256, threads=1, max_id_length=64,
-                    kernel_path=None)
+                    kernel_path=None, precision="fp32")
 
         encoder (str): "window" (predictions equal the offline Predictor's on the full
             scene) or "incremental" (Trajectron++'s online mode, step for step).
         max_agents (int): agents tracked at once, including those kept after leaving.
         max_neighbors (int): neighbours of one agent across its edge types.
         max_samples (int): the largest num_samples a predict() may ask for.
-        decoder_tile_rows, threads, kernel_path: as for trajrt.Predictor.
+        decoder_tile_rows, threads, kernel_path, precision: as for trajrt.Predictor (a bf16
+            request that falls back to fp32 warns once; the precision property says which runs).
         max_id_length (int): bytes of an agent id.
 
     The GIL is released while step() and predict() run.
     """
 
     def __init__(self, model, *, encoder="window", max_agents=256, max_neighbors=64, max_samples=100,
-                 decoder_tile_rows=256, threads=1, max_id_length=64, kernel_path=None):
+                 decoder_tile_rows=256, threads=1, max_id_length=64, kernel_path=None, precision="fp32"):
         self.model = model
         self._impl = _core.OnlinePredictor(model, encoder, max_agents, max_neighbors, max_samples,
-                                           decoder_tile_rows, threads, max_id_length, kernel_path)
+                                           decoder_tile_rows, threads, max_id_length, kernel_path, precision)
+        if self._impl.precision_note:
+            warnings.warn(self._impl.precision_note, stacklevel=2)
+
+    @property
+    def precision(self):
+        """The decoder precision that runs ("fp32" or "bf16")."""
+        return self._impl.precision
 
     def step(self, frame, t=None):
         """Pushes the agents tracked at one timestep.

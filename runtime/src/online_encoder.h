@@ -49,6 +49,7 @@ class OnlineEncoder {
   Status predict(const PredictRequest& request, Prediction& out);
   Prediction make_prediction() const;
 
+  const PredictorCore& core() const { return core_; }  // its precision and fallback note
   int history_steps(size_t slot) const { return hist_steps_[slot]; }
   int edge_steps(size_t slot, size_t edge) const;
   // For checks: the encoding of edge type `edge` (its LSTM output times the edge mask) that

@@ -456,6 +456,15 @@ void OnlinePredictor::reset() {
 std::string_view OnlinePredictor::agent_id(size_t scene_index) const {
   return scene_index < impl_->num_order ? impl_->view[scene_index].id : std::string_view();
 }
+Precision OnlinePredictor::precision() const {
+  if (impl_->predictor) return impl_->predictor->precision();
+  return impl_->encoder ? impl_->encoder->core().precision : impl_->options.precision;
+}
+const std::string& OnlinePredictor::precision_note() const {
+  static const std::string kNone;
+  if (impl_->predictor) return impl_->predictor->precision_note();
+  return impl_->encoder ? impl_->encoder->core().precision_note : kNone;
+}
 size_t OnlinePredictor::num_tracked() const { return impl_->num_order; }
 int OnlinePredictor::last_t() const { return impl_->last_t; }
 Scene OnlinePredictor::scene_view() const { return impl_->scene(); }

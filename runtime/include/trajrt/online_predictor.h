@@ -127,6 +127,10 @@ class TRAJRT_API OnlinePredictor {
 
   // Id of the agent a prediction's scene_index names (valid until the next step()).
   std::string_view agent_id(size_t scene_index) const;
+  // The precision the decoder runs and, when bf16 was asked for but fp32 runs, why (as
+  // Predictor::precision / precision_note; empty otherwise). Both encoder modes.
+  Precision precision() const;
+  const std::string& precision_note() const;
   // Agents tracked now (incl. those kept after leaving), and the last step's t (-1: none).
   size_t num_tracked() const;
   int last_t() const;
