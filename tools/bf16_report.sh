@@ -6,8 +6,9 @@
 #      runs in build/eth_ucy/; run it first) and tools/eth_ucy_table.sh --precision bf16
 #      (build/eth_ucy_bf16/), ML and best-of-20, central derivative: the bf16 - fp32 deltas
 #      in units of the fp32 standard error (the target: under 0.1 on all five sets);
-#   3. one bench run, fp32 and bf16 back to back at 10 and 50 agents, 25 modes, two
-#      threads, with `uptime` before and after (a loaded machine: read the ratio).
+#   3. one bench run, fp32 and bf16 back to back at 10, 50 and 200 agents, 25 modes, two
+#      threads, with `uptime` before and after (a loaded machine: read the ratio), and each
+#      call's time over the fp32 FMA-peak floor measured in the same call (floor_ratio).
 #   tools/bf16_report.sh [--skip-bench]
 # Raw JSON goes to build/bf16_report/ (golden checks rerun each time; the evals are cached
 # as eth_ucy_table.sh caches them).
@@ -49,10 +50,10 @@ tools/eth_ucy_table.sh --metrics ml,bo20 --causal-metrics none --precision bf16
 if ((bench)); then
   uptime > "$out/bench_load.txt"
   : > "$out/bench.jsonl"
-  for agents in 10 50; do
+  for agents in 10 50 200; do
     for p in fp32 bf16; do
       "$bin" bench --model build/models/eth_vel.trajrt --agents "$agents" --output modes --threads 2 \
-        --iterations 200 --precision "$p" --json | tail -n 1 >> "$out/bench.jsonl"
+        --iterations "$((agents > 50 ? 50 : 200))" --precision "$p" --json | tail -n 1 >> "$out/bench.jsonl"
     done
   done
   uptime >> "$out/bench_load.txt"

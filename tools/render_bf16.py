@@ -108,16 +108,21 @@ def bench_section(report):
         load = [line.strip() for line in f if line.strip()]
     out = ["## One bench run (not a claim)", "",
            "`trajrt bench --model build/models/eth_vel.trajrt --agents A --output modes --threads 2 "
-           "--iterations 200 --precision P --json`, fp32 and bf16 back to back. `uptime` before and after: "
+           "--iterations K --precision P --json`, fp32 and bf16 back to back. `uptime` before and after: "
            + "; ".join(f"`{line}`" for line in load)
-           + ". The machine is shared (2 cores): read the ratio, not the times.", "",
-           "| agents | fp32 us/agent | bf16 us/agent | bf16 / fp32 | kernels |", "|--:|--:|--:|--:|---|"]
+           + ". The machine is shared (2 cores): read the ratio, not the times. The floor ratio is the call's "
+           "median over the fp32 FMA-peak floor that `bench` measures in the same call (`floor_ratio`: the "
+           "call's FLOPs at the peak of a register-resident FMA probe on its threads); below 1 is faster "
+           "than any fp32 engine can be.", "",
+           "| agents | fp32 us/agent | bf16 us/agent | bf16 / fp32 | fp32 floor ratio | bf16 floor ratio | kernels |",
+           "|--:|--:|--:|--:|--:|--:|---|"]
     by = {(r["agents"], r["precision"]): r for r in rows}
     for agents in sorted({r["agents"] for r in rows}):
         a, b = by.get((agents, "fp32")), by.get((agents, "bf16"))
         if a and b:
+            floor = [f"{r['floor_ratio']:.2f}" if "floor_ratio" in r else "—" for r in (a, b)]
             out.append(f"| {agents} | {a['median_us_per_agent']:.1f} | {b['median_us_per_agent']:.1f} | "
-                       f"{b['median_us'] / a['median_us']:.2f} | {b['kernel_path']} |")
+                       f"{b['median_us'] / a['median_us']:.2f} | {floor[0]} | {floor[1]} | {b['kernel_path']} |")
     return out
 
 
