@@ -69,6 +69,35 @@ void BM_GruCellHoisted(benchmark::State& state, const KernelTable* k) {
       benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
 }
 
+// The bf16 product at the recurrent shape (paths with linear_packed_bf16 only): x rounded
+// to bf16 per call as the decoder does, W packed once.
+void BM_LinearPackedBf16(benchmark::State& state, const KernelTable* k) {
+  const size_t M = static_cast<size_t>(state.range(0)), K = 128, N = 384;
+  auto x = random_vec(M * K), W = random_vec(N * K), b = random_vec(N);
+  std::vector<uint16_t> packed(k->packed_bf16_words(N, K));
+  std::vector<float> y(M * N);
+  k->pack_linear_bf16(W.data(), N, K, packed.data());
+  for (auto _ : state) {
+    k->linear_packed_bf16(x.data(), K, M, K, packed.data(), b.data(), N, y.data(), N, false);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(2.0 * M * K * N * 1e-9 * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+// The fp32 FMA peak of one core (KernelTable::fma_probe: register-resident chains), the
+// rate the products above are compared to and `trajrt bench`'s floor is computed from.
+void BM_FmaPeak(benchmark::State& state, const KernelTable* k) {
+  uint64_t flops = 0;
+  float sink = 0.f;
+  for (auto _ : state) {
+    flops += k->fma_probe(100000, &sink);
+    benchmark::DoNotOptimize(sink);
+  }
+  state.counters["GFLOP/s"] = benchmark::Counter(static_cast<double>(flops) * 1e-9, benchmark::Counter::kIsRate);
+}
+
 // One registration per available path (unavailable paths are not listed).
 int register_all() {
   size_t n = 0;
@@ -82,6 +111,13 @@ int register_all() {
     benchmark::RegisterBenchmark((std::string("gru_cell_hoisted_h128/") + t[i]->name).c_str(), BM_GruCellHoisted, t[i])
         ->Arg(250);
     benchmark::RegisterBenchmark((std::string("gmm_heads_6x128/") + t[i]->name).c_str(), BM_Heads, t[i])->Arg(250);
+    benchmark::RegisterBenchmark((std::string("fma_peak/") + t[i]->name).c_str(), BM_FmaPeak, t[i]);
+    if (t[i]->linear_packed_bf16)
+      benchmark::RegisterBenchmark((std::string("linear_packed_bf16_384x128/") + t[i]->name).c_str(),
+                                   BM_LinearPackedBf16, t[i])
+          ->Arg(25)
+          ->Arg(250)
+          ->Arg(1000);
   }
   return 0;
 }

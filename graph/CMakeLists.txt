@@ -4,6 +4,7 @@ add_library(trajrt_graph STATIC
   src/model_file.cpp
   src/validate_model.cpp
   src/validate_roles.cpp
+  src/graph_flops.cpp
   src/model_budget.cpp
   src/model.cpp
   src/inspect.cpp

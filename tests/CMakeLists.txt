@@ -44,6 +44,7 @@ trajrt_gtest(model_loader_test SOURCES graph/model_loader_test.cpp MODELS)
 trajrt_gtest(op_validation_test SOURCES graph/op_validation_test.cpp MODELS)
 trajrt_gtest(validate_roles_test SOURCES graph/validate_roles_test.cpp MODELS)
 trajrt_gtest(model_budget_test SOURCES graph/model_budget_test.cpp MODELS)
+trajrt_gtest(graph_flops_test SOURCES graph/graph_flops_test.cpp MODELS)
 trajrt_gtest(tensor_dump_test SOURCES graph/tensor_dump_test.cpp MODELS)
 trajrt_gtest(inspect_test SOURCES graph/inspect_test.cpp MODELS)
 
@@ -300,6 +301,11 @@ add_test(NAME cli.bench_json
                  --iterations 5 --threads 2 --json)
 set_tests_properties(cli.bench_json PROPERTIES FIXTURES_REQUIRED convert_models
                      PASS_REGULAR_EXPRESSION "\"median_us\":[0-9.e+]+,\"p99_us\":[^}]*\"agents\":4,\"threads\":2,\"kernel_path\"")
+# bench --json's floor (fma_peak_gflops, flops_per_call, floor_us, floor_ratio) beside every older key.
+add_test(NAME cli.bench_floor
+         COMMAND ${TRAJRT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_floor.py $<TARGET_FILE:trajrt>
+                 ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt)
+set_tests_properties(cli.bench_floor PROPERTIES FIXTURES_REQUIRED convert_models)
 
 # ---------------------------------------------------------------- embedding
 # The C API against the C++ API; the JSON scene reader.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "trajrt/graph_flops.h"
 #include "trajrt/model_graph.h"
 #include "trajrt/ops/op.h"
 
@@ -12,13 +13,6 @@ constexpr uint64_t kSaturated = kFlopsSaturated;
 uint64_t mul(uint64_t a, uint64_t b) { return flops_mul(a, b); }
 uint64_t add(uint64_t a, uint64_t b) { return flops_add(a, b); }
 
-// Element count of a value; a dynamic (-1) dim counts as the longest sequence, the history.
-uint64_t numel(const ValueDef& v, uint64_t sequence) {
-  uint64_t n = 1;
-  for (int d : v.shape) n = mul(n, d < 0 ? sequence : static_cast<uint64_t>(d));
-  return n;
-}
-
 struct GraphCost {
   uint64_t bytes = 0;
   uint64_t flops = 0;
@@ -26,20 +20,10 @@ struct GraphCost {
 
 uint64_t u(int v) { return v < 0 ? 0 : static_cast<uint64_t>(v); }
 
-// FLOPs of one op for one batch row, as its op file counts them (OpRegistration::flops).
-uint64_t op_flops(const GraphDef& g, const OpNode& op, uint64_t sequence) {
-  auto value = [&](int i) -> const ValueDef& { return g.values[static_cast<size_t>(i)]; };
-  OpSize size;
-  size.out = op.outputs.empty() ? 0 : numel(value(op.outputs[0]), sequence);
-  size.in = op.inputs.empty() ? 0 : numel(value(op.inputs[0]), sequence);
-  const OpRegistration* reg = op_registration(op.kind);
-  return reg ? reg->flops(op, size) : size.out;
-}
-
 GraphCost graph_cost(const GraphDef& g, uint64_t sequence) {
   GraphCost c;
-  for (const ValueDef& v : g.values) c.bytes = add(c.bytes, mul(numel(v, sequence), sizeof(float)));
-  for (const OpNode& op : g.ops) c.flops = add(c.flops, op_flops(g, op, sequence));
+  for (const ValueDef& v : g.values) c.bytes = add(c.bytes, mul(value_elements(v, sequence), sizeof(float)));
+  c.flops = graph_flops(g, sequence);  // graph_flops.h: the op files' counts
   return c;
 }
 

@@ -110,6 +110,18 @@ void linear_packed(const float* x, size_t ldx, size_t rows, size_t in, const flo
   linear(x, ldx, rows, in, packed, bias, out, y, ldy, accumulate);
 }
 
+// The FMA probe's scalar twin: the same chains, one float each (a multiply and an add).
+uint64_t fma_probe(size_t rounds, float* sink) {
+  float acc[kFmaProbeChains];
+  for (size_t c = 0; c < kFmaProbeChains; ++c) acc[c] = *sink + 1e-3f * static_cast<float>(c);
+  for (size_t r = 0; r < rounds; ++r)
+    for (size_t c = 0; c < kFmaProbeChains; ++c) acc[c] = acc[c] * 0.999f + 1e-3f;
+  float sum = 0.f;
+  for (float v : acc) sum += v;
+  *sink = sum;
+  return 2 * kFmaProbeChains * rounds;
+}
+
 }  // namespace
 
 const KernelTable& scalar_kernels() {
@@ -127,7 +139,8 @@ const KernelTable& scalar_kernels() {
                                  conv2d,
                                  bf16_scalar::packed_words,
                                  bf16_scalar::pack,
-                                 bf16_scalar::linear};
+                                 bf16_scalar::linear,
+                                 fma_probe};
   return table;
 }
 

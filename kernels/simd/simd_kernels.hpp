@@ -322,6 +322,28 @@ void gru_cell_hoisted(const float* base, const float* act, size_t na, const floa
   }
 }
 
+// kFmaProbeChains vectors updated acc = acc * m + a, chain by chain, round after round:
+// each multiply-add waits only for its own chain's previous one. The chains start from
+// *sink, a value the compiler cannot know (constant starts it folds: 1 * m + a rounds back
+// to 1 for m close to 1), and converge to a / (1 - m) = 1, far from denormals.
+template <class A>
+uint64_t fma_probe(size_t rounds, float* sink) {
+  using B = typename Simd<A>::B;
+  B acc[kFmaProbeChains];
+  for (size_t c = 0; c < kFmaProbeChains; ++c) acc[c] = B(*sink + 1e-3f * static_cast<float>(c));
+  const B m(0.999f), a(1e-3f);
+  for (size_t r = 0; r < rounds; ++r)
+#pragma GCC unroll 16
+    for (size_t c = 0; c < kFmaProbeChains; ++c) acc[c] = xsimd::fma(acc[c], m, a);
+  B sum = acc[0];
+  for (size_t c = 1; c < kFmaProbeChains; ++c) sum += acc[c];
+  alignas(64) float lanes[Simd<A>::W];
+  sum.store_aligned(lanes);
+  *sink = 0.f;
+  for (float v : lanes) *sink += v;
+  return 2 * Simd<A>::W * kFmaProbeChains * rounds;
+}
+
 template <class A, size_t NV, size_t MR>
 KernelTable make_table(const char* name, const KernelTable& scalar) {
   KernelTable t = scalar;  // conv2d and the unpacked linear stay scalar
@@ -335,6 +357,7 @@ KernelTable make_table(const char* name, const KernelTable& scalar) {
   t.relu = &relu<A>;
   t.leaky_relu = &leaky_relu<A>;
   t.tanh = &tanh_inplace<A>;
+  t.fma_probe = &fma_probe<A>;
   // The bf16 product is the scalar emulation there; a SIMD path has its own or none.
   t.packed_bf16_words = nullptr;
   t.pack_linear_bf16 = nullptr;

@@ -19,8 +19,10 @@
 #include "arg_parser.h"
 #include "commands.h"
 #include "eth_ucy_reader.h"
+#include "fma_peak.h"
 #include "precision_flag.h"
 #include "synthetic_scene.h"
+#include "trajrt/graph_flops.h"
 #include "trajrt/predictor.h"
 #include "trajrt/scene_inputs.h"
 
@@ -184,6 +186,22 @@ double mean_covered_mass(const Prediction& out) {
   return sum / static_cast<double>(out.num_agents());
 }
 
+// The FLOPs of the call that wrote `out`, as the runtime computes them after its load-time
+// rewrites (graph_flops.h): per agent its type's encoder and hoisted products, and per
+// decoded row (its samples, then its modes: the kept ones, or the most likely alone) the
+// rolled-out decoder.
+uint64_t call_flops(const Model& model, const Prediction& out, const PredictRequest& request) {
+  std::vector<ExecutedFlops> per_type;
+  for (const AgentModel& a : model.graph().agents) per_type.push_back(executed_flops(model, a));
+  uint64_t flops = 0;
+  for (size_t a = 0; a < out.num_agents(); ++a) {
+    const uint64_t modes = request.all_modes ? static_cast<uint64_t>(out.num_kept_modes(a)) : 1;
+    const uint64_t rows = static_cast<uint64_t>(request.num_samples) + modes;
+    flops += per_type[static_cast<size_t>(out.agent(a).agent_type)].per_call(1, rows);
+  }
+  return flops;
+}
+
 void print_help(std::ostream& os) {
   os << "usage: trajrt bench --model M.trajrt --agents N --output ml|modes|samples [--samples S]\n"
         "                    [--threads T] [--spin-us U] [--iterations K] [--data FILE --t T] [--kernels P]\n"
@@ -216,7 +234,11 @@ void print_help(std::ostream& os) {
         "                  (and \"page_faults\" of the timed calls, \"spin_us\", \"median_cpu_us\" and\n"
         "                  \"median_cpu_us_per_agent\": the process's CPU time per call, all threads;\n"
         "                  \"kept_modes_mean\" when pruning; \"deadline_us\" and \"covered_mass\", the mean\n"
-        "                  over the timed calls of the p(z|x) mass the held modes cover, with --deadline-us)\n"
+        "                  over the timed calls of the p(z|x) mass the held modes cover, with --deadline-us;\n"
+        "                  the floor: \"fma_peak_gflops\", the fp32 FMA peak on --threads threads measured\n"
+        "                  before and after the timed calls (median; \"fma_peak_path\", \"fma_peak_samples\"),\n"
+        "                  \"flops_per_call\" after the load-time rewrites, \"floor_us\" = those FLOPs at that\n"
+        "                  peak, \"floor_ratio\" = median_us / floor_us)\n"
         "  --dump-inputs F also write the encoder inputs of every predicted agent (as predict()\n"
         "                  builds them) and trajrt's p(z|x), mode paths and GMMs for them to F\n"
         "                  (a JSON header line, then raw tensors; for bench/side_by_side.sh)\n"
@@ -304,11 +326,17 @@ int run(int argc, char** argv) {
   // not counted as the predict path's page faults.
   std::vector<double> us(static_cast<size_t>(iterations), 0.0);
   std::vector<double> cpu_us(us.size(), 0.0);  // process CPU time: what a loaded machine does not inflate by waiting
-  long faults_before = 0;                      // page faults of the timed calls (the arena is touched at warm-up)
-  double covered_sum = 0;                      // over the timed calls: each call's mean covered_mass over its agents
+  // The floor's FMA peak, in the same run: sampled before each of the last warm-up calls
+  // and as often after the timed calls, never between timed calls (a probe parks the idle
+  // decoder threads, so the call after it would pay their wake-up).
+  constexpr long kPeakSamples = 10;
+  FmaPeak peak(static_cast<int>(threads));
+  long faults_before = 0;  // page faults of the timed calls (the arena is touched at warm-up)
+  double covered_sum = 0;  // over the timed calls: each call's mean covered_mass over its agents
   for (long i = 0; i < warmup + iterations; ++i) {
     if (i == warmup) faults_before = minor_faults();
     request.seed = static_cast<uint64_t>(i);
+    if (i < warmup && i >= warmup - kPeakSamples) peak.sample();
     const double cpu_a = process_cpu_us();
     const auto a = std::chrono::steady_clock::now();
     Status s = (*predictor)->predict(view, at, request, out);
@@ -324,6 +352,9 @@ int run(int argc, char** argv) {
     covered_sum += mean_covered_mass(out);
   }
   const long page_faults = minor_faults() - faults_before;
+  for (long i = 0; i < kPeakSamples; ++i) peak.sample();
+  const uint64_t flops = call_flops(**model, out, request);
+  const double floor_us = static_cast<double>(flops) / (peak.median_gflops() * 1e3);
   std::sort(us.begin(), us.end());
   std::sort(cpu_us.begin(), cpu_us.end());
   const double median = us[us.size() / 2];
@@ -331,9 +362,10 @@ int run(int argc, char** argv) {
   const size_t n = std::max<size_t>(out.num_agents(), 1);
   std::printf(
       "%zu agents, output %s, %ld threads, kernels %s, %s: median %.1f us (%.1f us/agent), p99 %.1f us "
-      "(p99/median %.2f), %zu calls, %ld page faults\n",
+      "(p99/median %.2f), %zu calls, %ld page faults; floor %.1f us at %.0f GFLOP/s (median/floor %.2f)\n",
       out.num_agents(), output.c_str(), threads, (*predictor)->kernel_path(), precision_name((*predictor)->precision()),
-      median, median / static_cast<double>(n), p99, p99 / median, us.size(), page_faults);
+      median, median / static_cast<double>(n), p99, p99 / median, us.size(), page_faults, floor_us,
+      peak.median_gflops(), median / floor_us);
   if (json) {
     nlohmann::ordered_json j{{"median_us", median},
                              {"p99_us", p99},
@@ -359,6 +391,12 @@ int run(int argc, char** argv) {
       j["deadline_us"] = deadline_us;
       j["covered_mass"] = covered_sum / static_cast<double>(us.size());
     }
+    j["fma_peak_gflops"] = peak.median_gflops();
+    j["fma_peak_path"] = peak.kernel_path();
+    j["fma_peak_samples"] = peak.samples();
+    j["flops_per_call"] = flops;
+    j["floor_us"] = floor_us;
+    j["floor_ratio"] = median / floor_us;
     std::cout << j.dump() << "\n";
   }
   if (!dump_path.empty()) return dump_inputs(dump_path, model_path, **model, **predictor, o, view, at);

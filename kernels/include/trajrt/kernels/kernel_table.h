@@ -18,6 +18,10 @@ namespace trajrt::kernels {
 // Largest reduction (in) linear_packed_bf16 takes (it rounds a block of x rows on the stack).
 constexpr size_t kMaxBf16Inner = 1024;
 
+// Independent multiply-add chains fma_probe keeps in registers: enough to fill two FMA
+// pipes of latency 4 with some slack, few enough for AVX2's 16 registers with its constants.
+constexpr size_t kFmaProbeChains = 10;
+
 // Largest hidden size gru_cell_hoisted takes (the scalar path keeps one row of gi on the stack).
 constexpr size_t kMaxHoistedGruHidden = 1024;
 
@@ -74,6 +78,13 @@ struct KernelTable {
   void (*pack_linear_bf16)(const float* W, size_t out, size_t in, uint16_t* dst) = nullptr;
   void (*linear_packed_bf16)(const float* x, size_t ldx, size_t rows, size_t in, const uint16_t* packed,
                              const float* bias, size_t out, float* y, size_t ldy, bool accumulate) = nullptr;
+
+  // The fp32 FMA peak probe (`trajrt bench` measures the floor's peak with it): `rounds`
+  // rounds of kFmaProbeChains independent multiply-add chains, one vector each, held in
+  // registers (no memory traffic), each starting from *sink (any finite value: the chains
+  // converge to 1). Writes a value that depends on every chain to *sink, so nothing is
+  // optimized away, and returns the FLOPs done: 2 per lane per multiply-add.
+  uint64_t (*fma_probe)(size_t rounds, float* sink) = nullptr;
 };
 
 // The portable scalar path (always available).
