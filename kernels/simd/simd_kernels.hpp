@@ -242,83 +242,82 @@ void lstm_cell(const float* gates, size_t rows, size_t H, const unsigned char* a
   }
 }
 
-// The gate math of one GRU row chunk: h = (1 - z) n + z h_prev.
-template <class A>
-inline typename Simd<A>::B gru_gates(const typename Simd<A>::B& ir, const typename Simd<A>::B& iz,
-                                     const typename Simd<A>::B& in, const typename Simd<A>::B& hr,
-                                     const typename Simd<A>::B& hz, const typename Simd<A>::B& hn,
-                                     const typename Simd<A>::B& h_prev) {
+// One GRU row in two passes over a block of its hidden vectors, each pass a loop whose
+// iterations are independent, so that the out-of-order core overlaps several vectors'
+// rational functions (each a long dependent chain with a division; computed one vector
+// after the other the cell ran at about half the FMA rate): first the reset and update
+// gates and the candidate's pre-activation gi_n + r * gh_n, kept in block buffers, then
+// the candidate and h = (1 - z) n + z h_prev. `gi(gate, j, n)` gives the input gates'
+// pre-activations of columns gate * H + [j, j + n). Blocks of kGruBlock columns: any H.
+constexpr size_t kGruBlock = 256;
+
+template <class A, class GateInput>
+inline void gru_row(GateInput gi, const float* gh, size_t H, float* h) {
   using B = typename Simd<A>::B;
-  const B reset = sigmoid<A>(ir + hr);
-  const B update = sigmoid<A>(iz + hz);
-  const B cand = fast_tanh<A>(in + reset * hn);
-  return (B(1.f) - update) * cand + update * h_prev;
+  constexpr size_t W = Simd<A>::W;
+  static_assert(kGruBlock % W == 0, "whole vectors per block");
+  alignas(64) float cand_in[kGruBlock], update[kGruBlock];
+  auto gates = [&](size_t j, size_t n, float* u, float* c) {
+    const B reset = sigmoid<A>(gi(0, j, n) + load_part<A>(gh + j, n));
+    sigmoid<A>(gi(1, j, n) + load_part<A>(gh + H + j, n)).store_aligned(u);
+    (gi(2, j, n) + reset * load_part<A>(gh + 2 * H + j, n)).store_aligned(c);
+  };
+  auto output = [&](size_t j, size_t n, const float* u, const float* c) {
+    const B cand = fast_tanh<A>(B::load_aligned(c)), z = B::load_aligned(u);
+    store_part<A>((B(1.f) - z) * cand + z * load_part<A>(h + j, n), h + j, n);
+  };
+  for (size_t j0 = 0; j0 < H; j0 += kGruBlock) {
+    const size_t end = Simd<A>::min_sz(H, j0 + kGruBlock), full = j0 + (end - j0) / W * W;
+    // Full vectors with n = W known at compile time (direct loads), then the tail.
+    for (size_t j = j0; j < full; j += W) gates(j, W, update + (j - j0), cand_in + (j - j0));
+    if (full < end) gates(full, end - full, update + (full - j0), cand_in + (full - j0));
+    for (size_t j = j0; j < full; j += W) output(j, W, update + (j - j0), cand_in + (j - j0));
+    if (full < end) output(full, end - full, update + (full - j0), cand_in + (full - j0));
+  }
 }
 
 template <class A>
 void gru_cell(const float* gi, const float* gh, size_t rows, size_t H, float* h) {
-  constexpr size_t W = Simd<A>::W;
   for (size_t r = 0; r < rows; ++r) {
     const float* a = gi + r * 3 * H;
-    const float* b = gh + r * 3 * H;
-    float* hr = h + r * H;
-    for (size_t j = 0; j < H; j += W) {
-      const size_t n = Simd<A>::min_sz(W, H - j);
-      store_part<A>(gru_gates<A>(load_part<A>(a + j, n), load_part<A>(a + H + j, n), load_part<A>(a + 2 * H + j, n),
-                                 load_part<A>(b + j, n), load_part<A>(b + H + j, n), load_part<A>(b + 2 * H + j, n),
-                                 load_part<A>(hr + j, n)),
-                    hr + j, n);
-    }
+    auto input = [a, H](size_t gate, size_t j, size_t n) { return load_part<A>(a + gate * H + j, n); };
+    gru_row<A>(input, gh + r * 3 * H, H, h + r * H);
   }
 }
 
 // gi = base + sum_s a[s] * Wa[s] formed in registers (the rounding of linear_packed
-// accumulating onto base: products summed first, then added), then the GRU gates.
-// U hidden vectors at a time: each one's gate math is a long dependent chain (three
-// rational functions with a division each), so independent chains side by side keep
-// the FMA pipes busy.
-template <class A, size_t U>
-inline void gru_hoisted_chunk(const float* g0, const float* ar, size_t na, const float* Wa, size_t H3,
-                              const float* b, float* hr, size_t H, size_t j, size_t n) {
+// accumulating onto base: products summed first, then added), then the GRU row. NA > 0:
+// the number of varying inputs known at compile time (the fed-back action has 2), so
+// its broadcasts stay in registers over the row; NA = 0: `na` of them, read per vector.
+template <class A, size_t NA>
+void gru_rows_hoisted(const float* base, const float* act, size_t na, const float* Wa, const float* gh, size_t rows,
+                      size_t H, float* h) {
   using B = typename Simd<A>::B;
-  constexpr size_t W = Simd<A>::W;
-  B in[3][U], hh[3][U], hp[U];
-  for (size_t gate = 0; gate < 3; ++gate)
-    for (size_t u = 0; u < U; ++u) {
-      const size_t col = gate * H + j + u * W;
-      B sum = B(ar[0]) * load_part<A>(Wa + col, n);
-      for (size_t s = 1; s < na; ++s) sum = xsimd::fma(B(ar[s]), load_part<A>(Wa + s * H3 + col, n), sum);
-      in[gate][u] = sum + load_part<A>(g0 + col, n);
-      hh[gate][u] = load_part<A>(b + col, n);
-    }
-  for (size_t u = 0; u < U; ++u) hp[u] = load_part<A>(hr + j + u * W, n);
-  // Gate by gate across the U vectors (not vector by vector), so the compiler lays the
-  // independent rational evaluations side by side.
-  B reset[U], update[U];
-#pragma GCC unroll 4
-  for (size_t u = 0; u < U; ++u) reset[u] = sigmoid<A>(in[0][u] + hh[0][u]);
-#pragma GCC unroll 4
-  for (size_t u = 0; u < U; ++u) update[u] = sigmoid<A>(in[1][u] + hh[1][u]);
-#pragma GCC unroll 4
-  for (size_t u = 0; u < U; ++u) {
-    const B cand = fast_tanh<A>(in[2][u] + reset[u] * hh[2][u]);
-    store_part<A>((B(1.f) - update[u]) * cand + update[u] * hp[u], hr + j + u * W, n);
+  const size_t H3 = 3 * H, n_in = NA ? NA : na;
+  for (size_t r = 0; r < rows; ++r) {
+    const float* g0 = base + r * H3;
+    const float* ar = act + r * n_in;
+    B a[NA ? NA : 1];
+    for (size_t s = 0; s < NA; ++s) a[s] = B(ar[s]);
+    auto input = [&](size_t gate, size_t j, size_t n) {
+      const size_t col = gate * H + j;
+      auto weight = [&](size_t s) { return load_part<A>(Wa + s * H3 + col, n); };
+      B sum = (NA ? a[0] : B(ar[0])) * weight(0);
+      for (size_t s = 1; s < n_in; ++s) sum = xsimd::fma(NA ? a[s] : B(ar[s]), weight(s), sum);
+      return sum + load_part<A>(g0 + col, n);
+    };
+    gru_row<A>(input, gh + r * H3, H, h + r * H);
   }
 }
 
 template <class A>
 void gru_cell_hoisted(const float* base, const float* act, size_t na, const float* Wa, const float* gh, size_t rows,
                       size_t H, float* h) {
-  constexpr size_t W = Simd<A>::W, U = 4;
-  const size_t H3 = 3 * H;
-  for (size_t r = 0; r < rows; ++r) {
-    const float* g0 = base + r * H3;
-    const float* b = gh + r * H3;
-    const float* ar = act + r * na;
-    float* hr = h + r * H;
-    size_t j = 0;
-    for (; j + U * W <= H; j += U * W) gru_hoisted_chunk<A, U>(g0, ar, na, Wa, H3, b, hr, H, j, W);
-    for (; j < H; j += W) gru_hoisted_chunk<A, 1>(g0, ar, na, Wa, H3, b, hr, H, j, Simd<A>::min_sz(W, H - j));
+  switch (na) {
+    case 1: return gru_rows_hoisted<A, 1>(base, act, na, Wa, gh, rows, H, h);
+    case 2: return gru_rows_hoisted<A, 2>(base, act, na, Wa, gh, rows, H, h);
+    case 3: return gru_rows_hoisted<A, 3>(base, act, na, Wa, gh, rows, H, h);
+    default: return gru_rows_hoisted<A, 0>(base, act, na, Wa, gh, rows, H, h);
   }
 }
 
