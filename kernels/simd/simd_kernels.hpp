@@ -157,32 +157,59 @@ inline void map_inplace(float* x, size_t n, F f) {
 
 // tanh as the rational minimax approximation Eigen uses for float (its
 // generic_fast_tanh_float: odd degree-13 numerator over even degree-6 denominator,
-// a couple of ulps on [-8, 8], exactly +-1 beyond the clamp, x itself near 0).
-// About a third of the cost of xsimd::tanh. Clamped as min(c, x), max(-c, .) so a
-// NaN input stays NaN (x86 min/max return the second operand on NaN).
+// tanh(x) = x P(x^2) / Q(x^2), a couple of ulps on [-8, 8], exactly +-1 beyond the clamp,
+// x itself near 0). About a third of the cost of xsimd::tanh. Clamped as min(c, x),
+// max(-c, .) so a NaN input stays NaN (x86 min/max return the second operand on NaN).
+struct TanhRational {
+  float p[7];  // P's coefficients, of t^0 first
+  float q[4];  // Q's
+  float clamp;
+};
+constexpr TanhRational kTanh = {{4.89352455891786e-03f, 6.37261928875436e-04f, 1.48572235717979e-05f,
+                                 5.12229709037114e-08f, -8.60467152213735e-11f, 2.00018790482477e-13f,
+                                 -2.76076847742355e-16f},
+                                {4.89352518554385e-03f, 2.26843463243900e-03f, 1.18534705686654e-04f,
+                                 1.19825839466702e-06f},
+                                7.99881172180175781f};
+
+// sigmoid(v) = 1/2 + tanh(v/2)/2 = (v P(v^2/4) / 4 + Q(v^2/4) / 2) / Q(v^2/4): the same
+// rational in v directly, its coefficients scaled by powers of two (exact), P's by 4^-(k+1)
+// and Q's by 4^-k / 2. Two operations fewer than scaling v and the result, and no
+// small-x branch (a sigmoid near 0 is near 1/2, not near its argument).
+constexpr TanhRational sigmoid_rational(const TanhRational& r) {
+  TanhRational s{};
+  float f = 0.25f;
+  for (size_t k = 0; k < 7; ++k, f *= 0.25f) s.p[k] = r.p[k] * f;
+  f = 0.5f;
+  for (size_t k = 0; k < 4; ++k, f *= 0.25f) s.q[k] = r.q[k] * f;
+  s.clamp = 2 * r.clamp;
+  return s;
+}
+constexpr TanhRational kSigmoid = sigmoid_rational(kTanh);
+
+// c[N-1] t^(N-1) + ... + c[0] by Horner's rule.
+template <class A, size_t N>
+inline typename Simd<A>::B horner(const typename Simd<A>::B& t, const float (&c)[N]) {
+  using B = typename Simd<A>::B;
+  B acc = xsimd::fma(t, B(c[N - 1]), B(c[N - 2]));
+  for (size_t k = N - 2; k-- > 0;) acc = xsimd::fma(t, acc, B(c[k]));
+  return acc;
+}
+
 template <class A>
 inline typename Simd<A>::B fast_tanh(const typename Simd<A>::B& v) {
   using B = typename Simd<A>::B;
-  const B x = xsimd::max(B(-7.99881172180175781f), xsimd::min(B(7.99881172180175781f), v));
+  const B x = xsimd::max(B(-kTanh.clamp), xsimd::min(B(kTanh.clamp), v));
   const B x2 = x * x;
-  B p = xsimd::fma(x2, B(-2.76076847742355e-16f), B(2.00018790482477e-13f));
-  p = xsimd::fma(x2, p, B(-8.60467152213735e-11f));
-  p = xsimd::fma(x2, p, B(5.12229709037114e-08f));
-  p = xsimd::fma(x2, p, B(1.48572235717979e-05f));
-  p = xsimd::fma(x2, p, B(6.37261928875436e-04f));
-  p = xsimd::fma(x2, p, B(4.89352455891786e-03f));
-  p = x * p;
-  B q = xsimd::fma(x2, B(1.19825839466702e-06f), B(1.18534705686654e-04f));
-  q = xsimd::fma(x2, q, B(2.26843463243900e-03f));
-  q = xsimd::fma(x2, q, B(4.89352518554385e-03f));
-  return xsimd::select(xsimd::abs(v) < B(0.0004f), v, p / q);
+  return xsimd::select(xsimd::abs(v) < B(0.0004f), v, x * horner<A>(x2, kTanh.p) / horner<A>(x2, kTanh.q));
 }
 
-// sigmoid(v) = (1 + tanh(v / 2)) / 2: one rational evaluation, no exp.
 template <class A>
 inline typename Simd<A>::B sigmoid(const typename Simd<A>::B& v) {
   using B = typename Simd<A>::B;
-  return xsimd::fma(B(0.5f), fast_tanh<A>(B(0.5f) * v), B(0.5f));
+  const B x = xsimd::max(B(-kSigmoid.clamp), xsimd::min(B(kSigmoid.clamp), v));
+  const B half_q = horner<A>(x * x, kSigmoid.q);
+  return xsimd::fma(x, horner<A>(x * x, kSigmoid.p), half_q) / (half_q + half_q);
 }
 
 template <class A>
