@@ -26,8 +26,7 @@ double FmaPeak::run(size_t rounds) const {
   std::atomic<size_t> ready{0};
   auto body = [&](size_t i) {
     ready.fetch_add(1);
-    while (ready.load() < n) {
-    }
+    while (ready.load() < n) {}
     start[i] = Clock::now();
     flops[i] = kernels_->fma_probe(rounds, &sink[i]);
     end[i] = Clock::now();
@@ -36,10 +35,9 @@ double FmaPeak::run(size_t rounds) const {
   for (size_t i = 1; i < n; ++i) helpers.emplace_back(body, i);
   body(0);
   for (std::thread& t : helpers) t.join();
-  const double us =
-      std::chrono::duration<double, std::micro>(*std::max_element(end.begin(), end.end()) -
-                                                *std::min_element(start.begin(), start.end()))
-          .count();
+  const double us = std::chrono::duration<double, std::micro>(*std::max_element(end.begin(), end.end()) -
+                                                              *std::min_element(start.begin(), start.end()))
+                        .count();
   uint64_t total = 0;
   for (uint64_t f : flops) total += f;
   return static_cast<double>(total) / std::max(us, 1e-3) * 1e-3;  // FLOP/us -> GFLOP/s
