@@ -62,7 +62,7 @@ void BM_GruCellHoisted(benchmark::State& state, const KernelTable* k) {
   auto base = random_vec(M * 3 * H), a = random_vec(M * 2), Wa = random_vec(2 * 3 * H), gh = random_vec(M * 3 * H),
        h = random_vec(M * H);
   for (auto _ : state) {
-    k->gru_cell_hoisted(base.data(), a.data(), 2, Wa.data(), gh.data(), M, H, h.data());
+    k->gru_cell_hoisted(base.data(), a.data(), 2, Wa.data(), gh.data(), M, H, h.data(), h.data());
     benchmark::DoNotOptimize(h.data());
   }
   state.counters["rows/s"] =

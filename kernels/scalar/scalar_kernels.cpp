@@ -58,7 +58,7 @@ void gru_cell(const float* gi, const float* gh, size_t rows, size_t hidden, floa
 }
 
 void gru_cell_hoisted(const float* base, const float* a, size_t na, const float* Wa, const float* gh, size_t rows,
-                      size_t hidden, float* h) {
+                      size_t hidden, const float* h_prev, float* h) {
   const size_t H3 = 3 * hidden;
   float gi[3 * kMaxHoistedGruHidden];  // callers keep hidden within it (GraphExecutor checks at load)
   for (size_t r = 0; r < rows; ++r) {
@@ -67,6 +67,7 @@ void gru_cell_hoisted(const float* base, const float* a, size_t na, const float*
       for (size_t s = 0; s < na; ++s) sum += a[r * na + s] * Wa[s * H3 + j];
       gi[j] = base[r * H3 + j] + sum;
     }
+    if (h_prev != h) std::copy(h_prev + r * hidden, h_prev + (r + 1) * hidden, h + r * hidden);
     gru_cell(gi, gh + r * H3, 1, hidden, h + r * hidden);
   }
 }

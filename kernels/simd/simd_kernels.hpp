@@ -274,12 +274,13 @@ void lstm_cell(const float* gates, size_t rows, size_t H, const unsigned char* a
 // rational functions (each a long dependent chain with a division; computed one vector
 // after the other the cell ran at about half the FMA rate): first the reset and update
 // gates and the candidate's pre-activation gi_n + r * gh_n, kept in block buffers, then
-// the candidate and h = (1 - z) n + z h_prev. `gi(gate, j, n)` gives the input gates'
-// pre-activations of columns gate * H + [j, j + n). Blocks of kGruBlock columns: any H.
+// the candidate and h = (1 - z) n + z h_prev (h_prev may be h). `gi(gate, j, n)` gives the
+// input gates' pre-activations of columns gate * H + [j, j + n). Blocks of kGruBlock
+// columns: any H.
 constexpr size_t kGruBlock = 256;
 
 template <class A, class GateInput>
-inline void gru_row(GateInput gi, const float* gh, size_t H, float* h) {
+inline void gru_row(GateInput gi, const float* gh, size_t H, const float* h_prev, float* h) {
   using B = typename Simd<A>::B;
   constexpr size_t W = Simd<A>::W;
   static_assert(kGruBlock % W == 0, "whole vectors per block");
@@ -291,7 +292,7 @@ inline void gru_row(GateInput gi, const float* gh, size_t H, float* h) {
   };
   auto output = [&](size_t j, size_t n, const float* u, const float* c) {
     const B cand = fast_tanh<A>(B::load_aligned(c)), z = B::load_aligned(u);
-    store_part<A>((B(1.f) - z) * cand + z * load_part<A>(h + j, n), h + j, n);
+    store_part<A>((B(1.f) - z) * cand + z * load_part<A>(h_prev + j, n), h + j, n);
   };
   for (size_t j0 = 0; j0 < H; j0 += kGruBlock) {
     const size_t end = Simd<A>::min_sz(H, j0 + kGruBlock), full = j0 + (end - j0) / W * W;
@@ -308,7 +309,7 @@ void gru_cell(const float* gi, const float* gh, size_t rows, size_t H, float* h)
   for (size_t r = 0; r < rows; ++r) {
     const float* a = gi + r * 3 * H;
     auto input = [a, H](size_t gate, size_t j, size_t n) { return load_part<A>(a + gate * H + j, n); };
-    gru_row<A>(input, gh + r * 3 * H, H, h + r * H);
+    gru_row<A>(input, gh + r * 3 * H, H, h + r * H, h + r * H);
   }
 }
 
@@ -318,7 +319,7 @@ void gru_cell(const float* gi, const float* gh, size_t rows, size_t H, float* h)
 // its broadcasts stay in registers over the row; NA = 0: `na` of them, read per vector.
 template <class A, size_t NA>
 void gru_rows_hoisted(const float* base, const float* act, size_t na, const float* Wa, const float* gh, size_t rows,
-                      size_t H, float* h) {
+                      size_t H, const float* h_prev, float* h) {
   using B = typename Simd<A>::B;
   const size_t H3 = 3 * H, n_in = NA ? NA : na;
   for (size_t r = 0; r < rows; ++r) {
@@ -333,18 +334,18 @@ void gru_rows_hoisted(const float* base, const float* act, size_t na, const floa
       for (size_t s = 1; s < n_in; ++s) sum = xsimd::fma(NA ? a[s] : B(ar[s]), weight(s), sum);
       return sum + load_part<A>(g0 + col, n);
     };
-    gru_row<A>(input, gh + r * H3, H, h + r * H);
+    gru_row<A>(input, gh + r * H3, H, h_prev + r * H, h + r * H);
   }
 }
 
 template <class A>
 void gru_cell_hoisted(const float* base, const float* act, size_t na, const float* Wa, const float* gh, size_t rows,
-                      size_t H, float* h) {
+                      size_t H, const float* h_prev, float* h) {
   switch (na) {
-    case 1: return gru_rows_hoisted<A, 1>(base, act, na, Wa, gh, rows, H, h);
-    case 2: return gru_rows_hoisted<A, 2>(base, act, na, Wa, gh, rows, H, h);
-    case 3: return gru_rows_hoisted<A, 3>(base, act, na, Wa, gh, rows, H, h);
-    default: return gru_rows_hoisted<A, 0>(base, act, na, Wa, gh, rows, H, h);
+    case 1: return gru_rows_hoisted<A, 1>(base, act, na, Wa, gh, rows, H, h_prev, h);
+    case 2: return gru_rows_hoisted<A, 2>(base, act, na, Wa, gh, rows, H, h_prev, h);
+    case 3: return gru_rows_hoisted<A, 3>(base, act, na, Wa, gh, rows, H, h_prev, h);
+    default: return gru_rows_hoisted<A, 0>(base, act, na, Wa, gh, rows, H, h_prev, h);
   }
 }
 

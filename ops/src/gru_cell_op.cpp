@@ -65,13 +65,13 @@ void run(const OpRun& r, size_t rows, const int*) {
     recurrent_gates(r, rows, H, buf);
     gh = buf;
   }
-  std::memcpy(r.out, r.in[1], rows * H * sizeof(float));
   const GruHoistedInput* hoist = r.state.hoist;
-  if (hoist && hoist->fused_cell) {
-    for (const GruHoistedInput::Part& p : hoist->varying)
-      r.k->gru_cell_hoisted(hoist->base, p.x, p.width, p.packed, gh, rows, H, r.out);
+  if (hoist && hoist->fused_cell) {  // one varying part (GraphExecutor fuses only then)
+    const GruHoistedInput::Part& p = hoist->varying[0];
+    r.k->gru_cell_hoisted(hoist->base, p.x, p.width, p.packed, gh, rows, H, r.in[1], r.out);
     return;
   }
+  std::memcpy(r.out, r.in[1], rows * H * sizeof(float));  // gru_cell updates h in place
   input_gates(r, rows, H, gi);
   r.k->gru_cell(gi, gh, rows, H, r.out);
 }

@@ -200,7 +200,7 @@ void DecoderRollout::start_step_loop(const AgentRuntime& ar, const DecodeJob& jo
 // back (the mean for modes, a draw for samples).
 void DecoderRollout::roll_steps(const AgentRuntime& ar, const DecodeJob& job, size_t rows, GraphExecutor& step_body) {
   const int PH = horizon_;
-  const size_t PHs = static_cast<size_t>(PH), H = static_cast<size_t>(ar.H);
+  const size_t PHs = static_cast<size_t>(PH);
   const Step0Term& s0 = (*step0_)[job.agent_type];
   for (int step = 0; step < PH; ++step) {
     if (ar.ds_robot >= 0) {
@@ -230,7 +230,7 @@ void DecoderRollout::roll_steps(const AgentRuntime& ar, const DecodeJob& job, si
         sample_gaussian(g, row_rng_[r], &a_next[2 * r]);
       }
     }
-    std::memcpy(step_body.value(ar.ds_h), step_body.value(ar.so_h), rows * H * sizeof(float));
+    step_body.swap_values(ar.ds_h, ar.so_h);  // h_next is the next step's h: no copy
   }
 }
 

@@ -245,22 +245,44 @@ void GraphExecutor::bind(unsigned char* arena) {
     h.group_x = reinterpret_cast<float*>(arena + planner_.offset(h.group_in));
     h.group_sum = reinterpret_cast<float*>(arena + planner_.offset(h.group_out));
     h.view.base = h.data;
-    size_t part = 0;
-    for (const Segment& seg : h.segments)
-      if (!seg.invariant) h.view.varying[part++] = {value(seg.value), seg.width, packed_storage_.data() + seg.packed};
   }
   for (Fusion& f : fusions_) f.data = reinterpret_cast<float*>(arena + planner_.offset(f.buffer));
   bind_ops(arena);
   planner_.poison_red_zones(arena);  // sanitizer builds: a write past a buffer is reported
 }
 
+// The pointers that follow the values' buffers: each op's inputs and output, and the
+// hoisted GRU inputs' varying parts.
+void GraphExecutor::bind_value_operands() {
+  for (OpRun& r : runs_) {
+    for (size_t j = 0; j < r.op->inputs.size(); ++j) r.in[j] = value(r.op->inputs[j]);
+    r.out = value(r.op->outputs[0]);
+  }
+  for (Hoist& h : hoists_) {
+    size_t part = 0;
+    for (const Segment& seg : h.segments)
+      if (!seg.invariant) h.view.varying[part++] = {value(seg.value), seg.width, packed_storage_.data() + seg.packed};
+  }
+}
+
+void GraphExecutor::swap_values(int a, int b) {
+  auto whole_run = [&](int v) {  // graph inputs and outputs own their buffers for the whole run
+    const auto& in = graph_->inputs;
+    const auto& out = graph_->outputs;
+    return std::find(in.begin(), in.end(), v) != in.end() || std::find(out.begin(), out.end(), v) != out.end();
+  };
+  TRAJRT_DCHECK(a != b && size(a) == size(b) && whole_run(a) && whole_run(b));
+  (void)whole_run;
+  std::swap(values_[static_cast<size_t>(a)], values_[static_cast<size_t>(b)]);
+  bind_value_operands();
+}
+
 // Every op's operand pointers: its values, its scratch, its packed weights.
 void GraphExecutor::bind_ops(unsigned char* arena) {
+  bind_value_operands();
   for (size_t i = 0; i < runs_.size(); ++i) {
     OpRun& r = runs_[i];
     const OpNode& op = *r.op;
-    for (size_t j = 0; j < op.inputs.size(); ++j) r.in[j] = value(op.inputs[j]);
-    r.out = value(op.outputs[0]);
     r.scratch =
         scratch_buffer_[i] < 0 ? nullptr : reinterpret_cast<float*>(arena + planner_.offset(scratch_buffer_[i]));
     for (size_t p = 0; p < op.params.size(); ++p) {

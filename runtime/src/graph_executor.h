@@ -81,6 +81,12 @@ class GraphExecutor {
   // (the online encoder's per-row ordered Stack) runs the ops before it and those after.
   void run_ops(size_t rows, const int* first_history_index, size_t begin, size_t end);
 
+  // Swaps the buffers of values a and b, graph inputs or outputs of one size (each has a
+  // buffer of its own for the whole run): a step body that feeds an output back as the
+  // next run's input (the decoder's hidden state) swaps them instead of copying.
+  // Allocates nothing; rebinds the ops' operands (a few pointers per op).
+  void swap_values(int a, int b);
+
   // Recomputes the hoisted loop-invariant products for rows [0, rows); call after
   // filling the loop-invariant inputs and before the run()s that use them. With `shared`
   // the one-hot part is a row gather and the rest is computed once per group.
@@ -166,6 +172,7 @@ class GraphExecutor {
   void run_fusion(const Fusion& f, size_t rows);
   void pack_hoist_segment(const OpNode& op, Segment& seg, size_t offset, bool fused_cell);
   void bind_ops(unsigned char* arena);
+  void bind_value_operands();
   GraphRewrites rewrites_;
   std::vector<Fusion> fusions_;
   std::vector<int> fusion_of_op_;  // index into fusions_ at a group's first op, or -1

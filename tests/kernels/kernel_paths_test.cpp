@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -86,10 +87,17 @@ TEST_P(KernelPaths, CellsAndActivationsMatchReference) {
           for (size_t j = 0; j < 3 * H; ++j)
             for (size_t s = 0; s < na; ++s) gi_full[r * 3 * H + j] += act[r * na + s] * Wa[s * 3 * H + j];
         auto q0 = random_vec(rng, rows * H), q1 = q0;
+        const auto h_prev = q0;
         ref.gru_cell(gi_full.data(), gh.data(), rows, H, q0.data());
-        k.gru_cell_hoisted(base.data(), act.data(), na, Wa.data(), gh.data(), rows, H, q1.data());
+        k.gru_cell_hoisted(base.data(), act.data(), na, Wa.data(), gh.data(), rows, H, q1.data(), q1.data());
         for (size_t i = 0; i < rows * H; ++i)
           ASSERT_NEAR(q0[i], q1[i], 3e-6f) << k.name << " gru hoisted, H " << H << " na " << na;
+        // Out of place (h_prev != h, the decoder's alternating buffers): the same bits, h_prev untouched.
+        auto prev = h_prev;
+        std::vector<float> out(rows * H, NAN);
+        k.gru_cell_hoisted(base.data(), act.data(), na, Wa.data(), gh.data(), rows, H, prev.data(), out.data());
+        ASSERT_EQ(prev, h_prev) << k.name;
+        ASSERT_EQ(0, std::memcmp(out.data(), q1.data(), out.size() * sizeof(float))) << k.name << " H " << H;
       }
     }
   }

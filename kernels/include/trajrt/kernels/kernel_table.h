@@ -54,9 +54,11 @@ struct KernelTable {
   // The same cell with gi given as a hoisted part plus a few varying inputs (the
   // decoder's fed-back action): gi[r, :] = base[r, :] + sum_s a[r, s] * Wa[s, :], with
   // base [rows, 3H], a [rows, na], Wa [na, 3H] (the W_ih columns of a, transposed).
-  // Saves writing gi to memory and a thin matrix product per step.
+  // Saves writing gi to memory and a thin matrix product per step. Reads the previous
+  // state from h_prev and writes the new one to h ([rows, H] each; h_prev == h updates in
+  // place), so a caller alternating two buffers copies no state between steps.
   void (*gru_cell_hoisted)(const float* base, const float* a, size_t na, const float* Wa, const float* gh, size_t rows,
-                           size_t hidden, float* h);
+                           size_t hidden, const float* h_prev, float* h);
 
   // In-place elementwise activations on n floats.
   void (*relu)(float* x, size_t n);
