@@ -29,18 +29,50 @@ struct Simd {
   static size_t min_sz(size_t a, size_t b) { return a < b ? a : b; }
 };
 
+// Loads and stores of n <= W lanes (the tail of a hidden vector) through a buffer.
+template <class A>
+inline typename Simd<A>::B load_part(const float* p, size_t n) {
+  using B = typename Simd<A>::B;
+  if (n == B::size) return B::load_unaligned(p);
+  alignas(64) float tmp[B::size] = {};
+  std::memcpy(tmp, p, n * sizeof(float));
+  return B::load_aligned(tmp);
+}
+
+template <class A>
+inline void store_part(const typename Simd<A>::B& v, float* p, size_t n) {
+  using B = typename Simd<A>::B;
+  if (n == B::size) return v.store_unaligned(p);
+  alignas(64) float tmp[B::size];
+  v.store_aligned(tmp);
+  std::memcpy(p, tmp, n * sizeof(float));
+}
+
 // Panels of NV vectors of output columns; NV follows the matrix width so a narrow
-// output (the fused GMM heads: 6 columns) is not padded to the widest panel. pack()
-// and the kernel derive NV from `out` the same way, so callers never see it.
+// output is not padded to the widest panel. pack() and the kernel derive the layout from
+// `out` the same way, so callers never see it. At most W/2 outputs (the fused GMM heads: 6
+// columns) would leave most of a panel's lanes idle: those matrices are stored row by row
+// instead, each row zero-padded to whole vectors (the dot layout, linear_dot).
 template <class A, size_t NVMAX>
 struct Packing {
   static constexpr size_t W = Simd<A>::W;
+  static constexpr size_t kMaxDotOut = W / 2;
+  static bool dot(size_t out) { return out <= kMaxDotOut; }
+  static size_t padded_in(size_t in) { return (in + W - 1) / W * W; }
   static size_t nv(size_t out) { return Simd<A>::min_sz(NVMAX, (out + W - 1) / W < 1 ? 1 : (out + W - 1) / W); }
   static size_t nr(size_t out) { return nv(out) * W; }
   static size_t panels(size_t out) { return (out + nr(out) - 1) / nr(out); }
-  static size_t packed_floats(size_t out, size_t in) { return panels(out) * in * nr(out); }
+  static size_t packed_floats(size_t out, size_t in) {
+    return dot(out) ? out * padded_in(in) : panels(out) * in * nr(out);
+  }
 
   static void pack(const float* Wt, size_t out, size_t in, float* dst) {
+    if (dot(out)) {
+      const size_t ip = padded_in(in);
+      for (size_t o = 0; o < out; ++o)
+        for (size_t i = 0; i < ip; ++i) dst[o * ip + i] = i < in ? Wt[o * in + i] : 0.f;
+      return;
+    }
     const size_t NR = nr(out);
     for (size_t p = 0; p < panels(out); ++p)
       for (size_t i = 0; i < in; ++i)
@@ -50,6 +82,86 @@ struct Packing {
         }
   }
 };
+
+// The dot layout's product (OUT <= W/2 outputs): two rows at a time, each output a vector
+// of partial sums along `in` (the x vector loaded once for all outputs, each weight vector
+// once for both rows), then one sum_lanes for the 2 x OUT sums: row 0's in lanes [0, OUT),
+// row 1's in [W/2, W/2 + OUT). A panel would spend a whole vector per row and k on OUT
+// columns.
+// The lane sums of W vectors as one vector: lane i = the sum of v[i]'s lanes. A transpose
+// tree of shuffles and adds in registers: 15 adds for 16 vectors (AVX-512), 7 for 8 (AVX2).
+// (xsimd 8.1's haddp permutes the lanes on AVX-512, and goes through memory.) Each level
+// pairs vectors and leaves the lanes in a fixed order; the input is read in the inverse
+// order (kIn, an involution) so that the output lanes come out in order.
+template <class A>
+inline typename Simd<A>::B sum_lanes(const typename Simd<A>::B* v) {
+  using B = typename Simd<A>::B;
+  if constexpr (Simd<A>::W == 16) {
+    constexpr size_t kIn[16] = {0, 2, 1, 3, 8, 10, 9, 11, 4, 6, 5, 7, 12, 14, 13, 15};
+    __m512 u[8], w[4], x[2];
+    for (size_t i = 0; i < 8; ++i) {  // 128-bit blocks: v_i's halves folded, then v_{i+8}'s
+      const __m512 a = v[kIn[i]], b = v[kIn[i + 8]];
+      u[i] = _mm512_add_ps(_mm512_shuffle_f32x4(a, b, 0x44), _mm512_shuffle_f32x4(a, b, 0xEE));
+    }
+    for (size_t i = 0; i < 4; ++i)
+      w[i] = _mm512_add_ps(_mm512_shuffle_f32x4(u[i], u[i + 4], 0x88), _mm512_shuffle_f32x4(u[i], u[i + 4], 0xDD));
+    for (size_t i = 0; i < 2; ++i)
+      x[i] = _mm512_add_ps(_mm512_shuffle_ps(w[i], w[i + 2], 0x44), _mm512_shuffle_ps(w[i], w[i + 2], 0xEE));
+    return B(_mm512_add_ps(_mm512_shuffle_ps(x[0], x[1], 0x88), _mm512_shuffle_ps(x[0], x[1], 0xDD)));
+  } else {
+    static_assert(Simd<A>::W == 8, "sum_lanes: AVX-512 or AVX2");
+    constexpr size_t kIn[8] = {0, 2, 1, 3, 4, 6, 5, 7};
+    __m256 u[4], x[2];
+    for (size_t i = 0; i < 4; ++i) {
+      const __m256 a = v[kIn[i]], b = v[kIn[i + 4]];
+      u[i] = _mm256_add_ps(_mm256_permute2f128_ps(a, b, 0x20), _mm256_permute2f128_ps(a, b, 0x31));
+    }
+    for (size_t i = 0; i < 2; ++i)
+      x[i] = _mm256_add_ps(_mm256_shuffle_ps(u[i], u[i + 2], 0x44), _mm256_shuffle_ps(u[i], u[i + 2], 0xEE));
+    return B(_mm256_add_ps(_mm256_shuffle_ps(x[0], x[1], 0x88), _mm256_shuffle_ps(x[0], x[1], 0xDD)));
+  }
+}
+
+template <class A, size_t OUT>
+void linear_dot(const float* x, size_t ldx, size_t rows, size_t in, const float* packed, const float* bias, float* y,
+                size_t ldy, bool accumulate) {
+  using B = typename Simd<A>::B;
+  constexpr size_t W = Simd<A>::W, HALF = W / 2;
+  static_assert(OUT >= 1 && OUT <= HALF, "the dot layout holds at most W/2 outputs");
+  const size_t ip = Packing<A, 1>::padded_in(in), full = in / W * W;
+  for (size_t r = 0; r < rows; r += 2) {
+    const size_t nr = Simd<A>::min_sz(2, rows - r);
+    B acc[W];
+    for (size_t i = 0; i < W; ++i) acc[i] = B(0.f);
+    auto step = [&](size_t k, size_t n) {
+      for (size_t m = 0; m < nr; ++m) {
+        const B xv = load_part<A>(x + (r + m) * ldx + k, n);
+        for (size_t o = 0; o < OUT; ++o)
+          acc[m * HALF + o] = xsimd::fma(xv, B::load_unaligned(packed + o * ip + k), acc[m * HALF + o]);
+      }
+    };
+    for (size_t k = 0; k < full; k += W) step(k, W);
+    if (full < in) step(full, in - full);
+    alignas(64) float sums[W];
+    sum_lanes<A>(acc).store_aligned(sums);
+    for (size_t m = 0; m < nr; ++m) {
+      float* yr = y + (r + m) * ldy;
+      for (size_t o = 0; o < OUT; ++o) {
+        const float v = sums[m * HALF + o] + (bias ? bias[o] : 0.f);
+        yr[o] = accumulate ? yr[o] + v : v;
+      }
+    }
+  }
+}
+
+// linear_dot for a run-time `out` <= W/2.
+template <class A, size_t OUT = Simd<A>::W / 2>
+void linear_dot_out(const float* x, size_t ldx, size_t rows, size_t in, const float* packed, const float* bias,
+                    size_t out, float* y, size_t ldy, bool accumulate) {
+  if constexpr (OUT > 1)
+    if (out < OUT) return linear_dot_out<A, OUT - 1>(x, ldx, rows, in, packed, bias, out, y, ldy, accumulate);
+  linear_dot<A, OUT>(x, ldx, rows, in, packed, bias, y, ldy, accumulate);
+}
 
 template <class A, size_t NV, size_t MR>
 inline void micro_kernel(const float* x, size_t ldx, size_t in, const float* panel, const float* bias,
@@ -126,6 +238,7 @@ void linear_panels(const float* x, size_t ldx, size_t rows, size_t in, const flo
 template <class A, size_t NVMAX, size_t MR>
 void linear_packed(const float* x, size_t ldx, size_t rows, size_t in, const float* packed, const float* bias,
                    size_t out, float* y, size_t ldy, bool accumulate) {
+  if (Packing<A, NVMAX>::dot(out)) return linear_dot_out<A>(x, ldx, rows, in, packed, bias, out, y, ldy, accumulate);
   switch (Packing<A, NVMAX>::nv(out)) {
     case 1: linear_panels<A, 1, (NVMAX == 1 ? MR : 8)>(x, ldx, rows, in, packed, bias, out, y, ldy, accumulate); break;
     case 2:
@@ -226,25 +339,6 @@ template <class A>
 void leaky_relu(float* x, size_t n, float slope) {
   using B = typename Simd<A>::B;
   map_inplace<A>(x, n, [slope](const B& v) { return xsimd::select(v >= B(0.f), v, v * B(slope)); });
-}
-
-// Loads and stores of n <= W lanes (the tail of a hidden vector) through a buffer.
-template <class A>
-inline typename Simd<A>::B load_part(const float* p, size_t n) {
-  using B = typename Simd<A>::B;
-  if (n == B::size) return B::load_unaligned(p);
-  alignas(64) float tmp[B::size] = {};
-  std::memcpy(tmp, p, n * sizeof(float));
-  return B::load_aligned(tmp);
-}
-
-template <class A>
-inline void store_part(const typename Simd<A>::B& v, float* p, size_t n) {
-  using B = typename Simd<A>::B;
-  if (n == B::size) return v.store_unaligned(p);
-  alignas(64) float tmp[B::size];
-  v.store_aligned(tmp);
-  std::memcpy(p, tmp, n * sizeof(float));
 }
 
 template <class A>

@@ -28,7 +28,7 @@ TEST_P(KernelPaths, LinearPackedMatchesReference) {
   std::mt19937 rng(11);
   for (size_t rows : {1, 2, 5, 6, 7, 13, 31}) {
     for (size_t in : {1, 2, 7, 16, 17, 91, 128}) {
-      for (size_t out : {1, 2, 15, 16, 17, 33, 64, 65, 384}) {
+      for (size_t out : {1, 2, 4, 6, 8, 9, 15, 16, 17, 33, 64, 65, 384}) {  // <= W/2: the dot layout
         const size_t ldx = in + 3, ldy = out + 5;
         auto x = random_vec(rng, rows * ldx), W = random_vec(rng, out * in, 0.3f), b = random_vec(rng, out);
         for (bool accumulate : {false, true}) {
