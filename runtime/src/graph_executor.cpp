@@ -358,7 +358,9 @@ void GraphExecutor::run_fusion(const Fusion& f, size_t rows) {
     const int v = graph_->ops[i].outputs[0];
     const size_t o = size(v);
     float* dst = value(v);
-    for (size_t r = 0; r < rows; ++r) std::memcpy(dst + r * o, f.data + r * plan.out + col, o * sizeof(float));
+    // A loop, not a memcpy per row: the heads' outputs are 1-2 floats, a library call each.
+    for (size_t r = 0; r < rows; ++r)
+      for (size_t c = 0; c < o; ++c) dst[r * o + c] = f.data[r * plan.out + col + c];
     col += o;
   }
 }
