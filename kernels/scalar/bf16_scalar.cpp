@@ -40,7 +40,7 @@ void linear(const float* x, size_t ldx, size_t rows, size_t in, const uint16_t* 
   const size_t ie = even(in);
   uint16_t xb[kMaxBf16Inner] = {};
   for (size_t r = 0; r < rows; ++r) {
-    for (size_t i = 0; i < ie; ++i) xb[i] = i < in ? bf16_round(x[r * ldx + i]) : 0;
+    for (size_t i = 0; i < ie; ++i) xb[i] = i < in ? bf16_round_input(x[r * ldx + i]) : 0;
     float* yr = y + r * ldy;
     for (size_t o = 0; o < out; ++o) {
       const uint16_t* w = packed + o * ie;

@@ -5,8 +5,8 @@
 // W is packed once into panels of NV x 16 output columns; within a panel each k pair
 // (2p, 2p+1) of a column is one 32-bit word (bf16 of k = 2p low, 2p+1 high), the operand
 // VDPBF16PS multiplies lane by lane: panel[(p * NR + c) * 2 + e] = bf16(W[c][2p + e]).
-// A block of MR rows of x is rounded to bf16 pairs once (integer round-to-nearest-even,
-// bit for bit bf16_round) into a stack buffer and reused by every panel. One k-pair step
+// A block of MR rows of x is rounded to bf16 pairs once (VCVTNE2PS2BF16, bit for bit
+// bf16_round_input) into a stack buffer and reused by every panel. One k-pair step
 // loads NV vectors of W and broadcasts one x pair per row into MR x NV fp32 accumulators.
 #include <immintrin.h>
 
@@ -36,25 +36,19 @@ void pack(const float* W, size_t out, size_t in, uint16_t* dst) {
         }
 }
 
-// bf16_round on 16 floats, as 16-bit values in 32-bit lanes.
-inline __m512i round_bf16(__m512 v) {
-  const __m512i b = _mm512_castps_si512(v);
-  const __m512i hi = _mm512_srli_epi32(b, 16);
-  const __m512i lsb = _mm512_and_si512(hi, _mm512_set1_epi32(1));
-  const __m512i r = _mm512_srli_epi32(_mm512_add_epi32(b, _mm512_add_epi32(lsb, _mm512_set1_epi32(0x7fff))), 16);
-  const __mmask16 nan = _mm512_cmp_ps_mask(v, v, _CMP_UNORD_Q);
-  return _mm512_mask_mov_epi32(r, nan, _mm512_or_si512(hi, _mm512_set1_epi32(0x40)));
-}
-
 // Rows [0, n) of x as bf16 k pairs (k = 2p low, 2p + 1 high), each row padded with zeros
-// to a whole number of 8 pairs; row r starts at dst + r * stride.
+// to a whole number of 16 pairs; row r starts at dst + r * stride. VCVTNE2PS2BF16 rounds 32
+// floats per instruction (to nearest even, fp32 denormals as zero: bf16_round_input) and
+// lays them out as 16 consecutive pairs, the microkernel's operand as it is.
 void round_rows(const float* x, size_t ldx, size_t n, size_t in, uint32_t* dst, size_t stride) {
+  auto mask = [](size_t left) { return static_cast<__mmask16>(left >= kLanes ? 0xffffu : (1u << left) - 1u); };
   for (size_t r = 0; r < n; ++r)
-    for (size_t i = 0; i < in; i += kLanes) {
-      const size_t left = in - i < kLanes ? in - i : kLanes;
-      const __mmask16 m = static_cast<__mmask16>((1u << left) - 1u);
-      const __m512 v = _mm512_maskz_loadu_ps(m, x + r * ldx + i);
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + r * stride + i / 2), _mm512_cvtepi32_epi16(round_bf16(v)));
+    for (size_t i = 0; i < in; i += 2 * kLanes) {
+      const size_t left = in - i;
+      const __m512 lo = _mm512_maskz_loadu_ps(mask(left), x + r * ldx + i);
+      const __m512 hi = _mm512_maskz_loadu_ps(left > kLanes ? mask(left - kLanes) : 0, x + r * ldx + i + kLanes);
+      _mm512_storeu_si512(dst + r * stride + i / 2,
+                          (__m512i)_mm512_cvtne2ps_pbh(hi, lo));  // (the file casts bf16 vectors so)
     }
 }
 
@@ -103,9 +97,9 @@ static_assert(kMR == 6, "one micro-kernel per row count up to kMR");
 
 void linear_packed_bf16(const float* x, size_t ldx, size_t rows, size_t in, const uint16_t* packed, const float* bias,
                         size_t out, float* y, size_t ldy, bool accumulate) {
-  static_assert(kMaxBf16Inner % kLanes == 0, "rows are rounded in whole vectors");
+  static_assert(kMaxBf16Inner % (2 * kLanes) == 0, "rows are rounded 32 floats at a time");
   alignas(64) uint32_t xp[kMR * kMaxBf16Inner / 2];
-  const size_t stride = (in + kLanes - 1) / kLanes * kLanes / 2, np = pairs(in);
+  const size_t stride = (in + 2 * kLanes - 1) / (2 * kLanes) * kLanes, np = pairs(in);  // whole 16-pair words
   for (size_t r = 0; r < rows; r += kMR) {
     const size_t n = rows - r < kMR ? rows - r : kMR;
     round_rows(x + r * ldx, ldx, n, in, xp, stride);

@@ -49,6 +49,16 @@ TEST(Bf16Round, NearestEvenAndSpecials) {
   EXPECT_EQ(bf16_to_float(0x3f80), 1.f);
 }
 
+TEST(Bf16Round, InputDenormalsReadAsZero) {
+  EXPECT_EQ(bf16_round_input(from_bits(0x007fffffu)), 0x0000);  // bf16_round: 0x0080, the smallest normal
+  EXPECT_EQ(bf16_round(from_bits(0x007fffffu)), 0x0080);
+  EXPECT_EQ(bf16_round_input(from_bits(0x807f9000u)), 0x8000);  // the sign kept
+  EXPECT_EQ(bf16_round_input(from_bits(0x00000001u)), 0x0000);
+  EXPECT_EQ(bf16_round_input(from_bits(0x00800000u)), 0x0080);  // FLT_MIN itself is normal
+  EXPECT_EQ(bf16_round_input(1.f), 0x3f80);
+  EXPECT_TRUE(std::isnan(bf16_to_float(bf16_round_input(std::numeric_limits<float>::quiet_NaN()))));
+}
+
 std::vector<const KernelTable*> bf16_paths() {
   size_t n = 0;
   const KernelTable* const* all = available_kernels(&n);
@@ -100,6 +110,41 @@ TEST(Bf16Kernel, EveryPathMatchesTheScalarTwinBitForBit) {
       }
     }
   }
+}
+
+// x with fp32 denormals (those next to FLT_MIN round up to a normal bf16 under bf16_round),
+// zeros, infinities and a NaN: every path as the twin, bit for bit (VCVTNE2PS2BF16 reads
+// the denormals as zero).
+TEST(Bf16Kernel, EveryPathMatchesTheTwinOnDenormalsAndSpecials) {
+  const KernelTable& ref = scalar_kernels();
+  std::mt19937 rng(9);
+  const float specials[] = {from_bits(0x007fffffu),
+                            from_bits(0x807f8000u),
+                            from_bits(0x00000001u),
+                            from_bits(0x00400000u),
+                            0.f,
+                            -0.f,
+                            from_bits(0x00800000u),
+                            std::numeric_limits<float>::infinity(),
+                            std::numeric_limits<float>::quiet_NaN()};
+  for (const KernelTable* k : bf16_paths())
+    for (size_t in : {5, 16, 33, 128}) {
+      const size_t rows = 7, out = 65;
+      auto x = random_vec(rng, rows * in, 2.f), W = random_vec(rng, out * in, 0.3f);
+      for (size_t i = 0; i < in; ++i) W[i] = 1e30f;  // output 0 shows a denormal read as FLT_MIN (1e-8, not 0)
+      for (size_t i = 0; i < x.size(); ++i)
+        if (i % 3 == 0) x[i] = specials[(i / 3) % (sizeof specials / sizeof specials[0] - 2)];  // no inf/NaN yet
+      x[rows * in - 1] = specials[7 + in % 2];             // one row with an infinity or a NaN
+      for (size_t i = 0; i < in; ++i) x[i] = specials[0];  // row 0: only denormals next to FLT_MIN
+      std::vector<uint16_t> pk(k->packed_bf16_words(out, in)), pr(ref.packed_bf16_words(out, in));
+      k->pack_linear_bf16(W.data(), out, in, pk.data());
+      ref.pack_linear_bf16(W.data(), out, in, pr.data());
+      std::vector<float> y0(rows * out), y1(rows * out);
+      k->linear_packed_bf16(x.data(), in, rows, in, pk.data(), nullptr, out, y1.data(), out, false);
+      ref.linear_packed_bf16(x.data(), in, rows, in, pr.data(), nullptr, out, y0.data(), out, false);
+      for (size_t i = 0; i < y0.size(); ++i)
+        ASSERT_EQ(bits(y0[i]), bits(y1[i])) << k->name << " in " << in << " at " << i;
+    }
 }
 
 TEST(Bf16Kernel, TwinIsTheProductOfTheRoundedOperands) {

@@ -71,7 +71,8 @@ struct KernelTable {
 
   // The opt-in bf16 product (PredictorOptions::precision, the decoder's W_hh h): y as
   // linear_packed, with W rounded to bf16 once by pack_linear_bf16 (packed_bf16_words(out,
-  // in) uint16 words) and x rounded to bf16 (bf16.h) as the product's input only; products
+  // in) uint16 words) and x rounded to bf16 (bf16.h: bf16_round_input, fp32 denormals as
+  // zero) as the product's input only; products
   // summed in fp32, two k at a time as VDPBF16PS does (the odd k first, each sum rounded,
   // bf16 denormals read as zero and fp32 denormal sums flushed), then bias, then y.
   // in <= kMaxBf16Inner. Null on paths without it: the "avx512" path has it only on CPUs
