@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include "trajrt/kernels/kernel_table.h"
@@ -20,13 +21,23 @@ std::vector<float> random_vec(size_t n) {
   return v;
 }
 
-// C[M, N] = x[M, K] * W^T + b with W packed for the path; GFLOP/s and rows/s.
+// C[M, N] = x[M, K] * W^T + b with W packed for the path, in fp32 (Packed = float:
+// pack_linear, linear_packed) or bf16 (uint16_t: the bf16 entries); GFLOP/s and rows/s.
+template <class Packed = float>
 void run_linear(benchmark::State& state, const KernelTable* k, size_t M, size_t K, size_t N) {
+  constexpr bool bf16 = std::is_same_v<Packed, uint16_t>;
   auto x = random_vec(M * K), W = random_vec(N * K), b = random_vec(N);
-  std::vector<float> packed(k->packed_floats(N, K)), y(M * N);
-  k->pack_linear(W.data(), N, K, packed.data());
+  std::vector<Packed> packed(bf16 ? k->packed_bf16_words(N, K) : k->packed_floats(N, K));
+  std::vector<float> y(M * N);
+  if constexpr (bf16)
+    k->pack_linear_bf16(W.data(), N, K, packed.data());
+  else
+    k->pack_linear(W.data(), N, K, packed.data());
   for (auto _ : state) {
-    k->linear_packed(x.data(), K, M, K, packed.data(), b.data(), N, y.data(), N, false);
+    if constexpr (bf16)
+      k->linear_packed_bf16(x.data(), K, M, K, packed.data(), b.data(), N, y.data(), N, false);
+    else
+      k->linear_packed(x.data(), K, M, K, packed.data(), b.data(), N, y.data(), N, false);
     benchmark::DoNotOptimize(y.data());
     benchmark::ClobberMemory();
   }
@@ -72,18 +83,7 @@ void BM_GruCellHoisted(benchmark::State& state, const KernelTable* k) {
 // The bf16 product at the recurrent shape (paths with linear_packed_bf16 only): x rounded
 // to bf16 per call as the decoder does, W packed once.
 void BM_LinearPackedBf16(benchmark::State& state, const KernelTable* k) {
-  const size_t M = static_cast<size_t>(state.range(0)), K = 128, N = 384;
-  auto x = random_vec(M * K), W = random_vec(N * K), b = random_vec(N);
-  std::vector<uint16_t> packed(k->packed_bf16_words(N, K));
-  std::vector<float> y(M * N);
-  k->pack_linear_bf16(W.data(), N, K, packed.data());
-  for (auto _ : state) {
-    k->linear_packed_bf16(x.data(), K, M, K, packed.data(), b.data(), N, y.data(), N, false);
-    benchmark::DoNotOptimize(y.data());
-    benchmark::ClobberMemory();
-  }
-  state.counters["GFLOP/s"] =
-      benchmark::Counter(2.0 * M * K * N * 1e-9 * state.iterations(), benchmark::Counter::kIsRate);
+  run_linear<uint16_t>(state, k, static_cast<size_t>(state.range(0)), 128, 384);
 }
 
 // The fp32 FMA peak of one core (KernelTable::fma_probe: register-resident chains), the

@@ -49,8 +49,8 @@ size_t DecoderRollout::group_rows(size_t rows) {
 }
 
 Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, std::shared_ptr<const DecoderStep0> step0,
-                               size_t tile_rows, int horizon, const kernels::KernelTable& kernels,
-                               Precision precision) {
+                               size_t tile_rows, int horizon, const kernels::KernelTable& kernels, Precision precision,
+                               const DecoderRollout* share_weights) {
   TRAJRT_DCHECK(step0 && step0->size() == agents.size());
   step0_ = std::move(step0);
   tile_ = tile_rows;
@@ -67,6 +67,10 @@ Status DecoderRollout::prepare(const std::vector<AgentRuntime>& agents, std::sha
     // z and x stay fixed over a rollout: hoist their part of the GRU input.
     TRAJRT_RETURN_IF_ERROR(exec_[ai].step.prepare(def.decoder_step, tile_rows, kernels,
                                                   decoder_loop_invariants(def.decoder_step), true, precision));
+    if (share_weights && ai < share_weights->exec_.size()) {
+      exec_[ai].initial.share_weights_of(share_weights->exec_[ai].initial);
+      exec_[ai].step.share_weights_of(share_weights->exec_[ai].step);
+    }
     widest_x = std::max(widest_x, static_cast<size_t>(agents[ai].X));
     widest_h3 = std::max(widest_h3, 3 * static_cast<size_t>(agents[ai].H));
     widest_n = std::max(widest_n, static_cast<size_t>(agents[ai].latent_n));

@@ -4,12 +4,11 @@
 // writes the outputs into the Prediction.
 //
 // Each worker thread owns one DecoderRollout (its own executors, arena region and
-// row scratch) and reads the step-0 tables (decoder_step0.h) all rollouts of a predictor
-// share, built once at create and read-only after; several rollouts read the same encoder outputs and write disjoint
-// agents' outputs, so they run concurrently without locks. A row's result does not
-// depend on which tile or worker computes it (the kernels treat rows
-// independently; random streams are keyed by (seed, agent, sample)), so outputs are
-// identical for any thread count and tile size.
+// row scratch) and reads the step-0 tables (decoder_step0.h) and the packed weights all
+// rollouts of a predictor share, built once at create and read-only after; several rollouts read the same encoder
+// outputs and write disjoint agents' outputs, so they run concurrently without locks. A row's result does not depend on
+// which tile or worker computes it (the kernels treat rows independently; random streams are keyed by (seed, agent,
+// sample)), so outputs are identical for any thread count and tile size.
 //
 // Allocation: prepare() only; decode() allocates nothing.
 #pragma once
@@ -47,8 +46,11 @@ class DecoderRollout {
   // step0: built by build_decoder_step0 for `agents`, shared with the other rollouts.
   // `precision` bf16: the step graph's recurrent products in bf16 (GraphExecutor::prepare;
   // the caller has checked the path has them, choose_precision).
+  // `share_weights`: an already prepared rollout of the same predictor whose packed
+  // weights this one reads too (GraphExecutor::share_weights_of), or null.
   Status prepare(const std::vector<AgentRuntime>& agents, std::shared_ptr<const DecoderStep0> step0, size_t tile_rows,
-                 int horizon, const kernels::KernelTable& kernels, Precision precision = Precision::fp32);
+                 int horizon, const kernels::KernelTable& kernels, Precision precision = Precision::fp32,
+                 const DecoderRollout* share_weights = nullptr);
   size_t arena_bytes() const { return arena_bytes_; }
   size_t tile_rows() const { return tile_; }
   void bind(unsigned char* arena);

@@ -32,8 +32,7 @@ Status GraphExecutor::prepare(const GraphDef& graph, size_t max_rows, const kern
   max_rows_ = max_rows;
   rewrites_ = rewrite ? plan_rewrites(graph, loop_invariant) : GraphRewrites{};
   planner_ = ArenaPlanner(64);
-  packed_storage_.clear();
-  packed_bf16_storage_.clear();
+  weights_ = std::make_shared<PackedWeights>();
   plan_values();
   TRAJRT_RETURN_IF_ERROR(plan_ops());
   plan_fusions();
@@ -131,7 +130,7 @@ void GraphExecutor::plan_fusions() {
   skip_op_.assign(nops, 0);
   for (size_t fi = 0; fi < rewrites_.linear_fusions.size(); ++fi) {
     const LinearFusion& f = rewrites_.linear_fusions[fi];
-    Fusion fu{fi, packed_storage_.size(), 0, -1};
+    Fusion fu{fi, weights_->fp32.size(), 0, -1};
     std::vector<float> stacked, bias(f.out, 0.f);
     size_t row = 0;
     for (size_t i : f.ops) {
@@ -144,10 +143,10 @@ void GraphExecutor::plan_fusions() {
       row += o;
       if (i != f.ops[0]) skip_op_[i] = 1;
     }
-    packed_storage_.resize(fu.packed + k_->packed_floats(f.out, f.in));
-    k_->pack_linear(stacked.data(), f.out, f.in, packed_storage_.data() + fu.packed);
-    fu.bias = packed_storage_.size();
-    packed_storage_.insert(packed_storage_.end(), bias.begin(), bias.end());
+    weights_->fp32.resize(fu.packed + k_->packed_floats(f.out, f.in));
+    k_->pack_linear(stacked.data(), f.out, f.in, weights_->fp32.data() + fu.packed);
+    fu.bias = weights_->fp32.size();
+    weights_->fp32.insert(weights_->fp32.end(), bias.begin(), bias.end());
     const int at = static_cast<int>(f.ops[0]) + 1;
     fu.buffer = planner_.add_buffer(max_rows_ * f.out * sizeof(float), at, at);
     fusion_of_op_[f.ops[0]] = static_cast<int>(fusions_.size());
@@ -161,16 +160,16 @@ void GraphExecutor::pack_hoist_segment(const OpNode& op, Segment& seg, size_t of
   const size_t H3 = 3 * static_cast<size_t>(a.hidden_size), in_size = static_cast<size_t>(a.input_size);
   const float* W = op.params[0]->data;
   auto transposed = [&](size_t at) {  // [width][3H], unpacked
-    packed_storage_.resize(at + seg.width * H3);
-    float* dst = packed_storage_.data() + at;
+    weights_->fp32.resize(at + seg.width * H3);
+    float* dst = weights_->fp32.data() + at;
     for (size_t r = 0; r < H3; ++r)
       for (size_t col = 0; col < seg.width; ++col) dst[col * H3 + r] = W[r * in_size + offset + col];
   };
   if (seg.onehot) {
     // For the row gather: the columns transposed.
-    seg.columns = packed_storage_.size();
+    seg.columns = weights_->fp32.size();
     transposed(seg.columns);
-    seg.packed = packed_storage_.size();
+    seg.packed = weights_->fp32.size();
   }
   if (!seg.invariant && fused_cell) {
     transposed(seg.packed);  // the cell kernel reads these columns transposed
@@ -179,8 +178,8 @@ void GraphExecutor::pack_hoist_segment(const OpNode& op, Segment& seg, size_t of
   std::vector<float> columns(H3 * seg.width);
   for (size_t r = 0; r < H3; ++r)
     for (size_t col = 0; col < seg.width; ++col) columns[r * seg.width + col] = W[r * in_size + offset + col];
-  packed_storage_.resize(seg.packed + k_->packed_floats(H3, seg.width));
-  k_->pack_linear(columns.data(), H3, seg.width, packed_storage_.data() + seg.packed);
+  weights_->fp32.resize(seg.packed + k_->packed_floats(H3, seg.width));
+  k_->pack_linear(columns.data(), H3, seg.width, weights_->fp32.data() + seg.packed);
 }
 
 // ... and the loop-invariant part of GRUCell inputs hoisted (see the header).
@@ -199,7 +198,7 @@ void GraphExecutor::plan_hoists() {
     size_t offset = 0, widest = 0;
     for (size_t si = 0; si < plan.segments.size(); ++si) {
       const int v = plan.segments[si];
-      Segment seg{v, sizes_[static_cast<size_t>(v)], plan.invariant[si], packed_storage_.size()};
+      Segment seg{v, sizes_[static_cast<size_t>(v)], plan.invariant[si], weights_->fp32.size()};
       seg.onehot = plan.onehot[si];
       if (seg.invariant && !seg.onehot) widest = std::max(widest, seg.width);
       pack_hoist_segment(op, seg, offset, h.fused_cell);
@@ -220,9 +219,9 @@ void GraphExecutor::plan_hoists() {
 }
 
 void GraphExecutor::pack_matrix(size_t op_index, size_t param, size_t out, size_t in) {
-  const size_t at = packed_storage_.size();
-  packed_storage_.resize(at + k_->packed_floats(out, in));
-  k_->pack_linear(graph_->ops[op_index].params[param]->data, out, in, packed_storage_.data() + at);
+  const size_t at = weights_->fp32.size();
+  weights_->fp32.resize(at + k_->packed_floats(out, in));
+  k_->pack_linear(graph_->ops[op_index].params[param]->data, out, in, weights_->fp32.data() + at);
   packed_offset_[op_index][param] = at;
 }
 
@@ -231,10 +230,16 @@ void GraphExecutor::pack_matrix_bf16(size_t op_index, size_t param) {
   const TensorView* t = graph_->ops[op_index].params[param];
   const size_t out = static_cast<size_t>(t->shape[0]), in = t->size / out;
   if (in > kernels::kMaxBf16Inner) return;
-  const size_t at = packed_bf16_storage_.size();
-  packed_bf16_storage_.resize(at + k_->packed_bf16_words(out, in));
-  k_->pack_linear_bf16(t->data, out, in, packed_bf16_storage_.data() + at);
+  const size_t at = weights_->bf16.size();
+  weights_->bf16.resize(at + k_->packed_bf16_words(out, in));
+  k_->pack_linear_bf16(t->data, out, in, weights_->bf16.data() + at);
   packed_bf16_offset_[op_index][param] = at;
+}
+
+void GraphExecutor::share_weights_of(const GraphExecutor& other) {
+  if (other.graph_ == graph_ && other.k_ == k_ && other.precision_ == precision_ && other.weights_ &&
+      other.weights_->fp32 == weights_->fp32 && other.weights_->bf16 == weights_->bf16)
+    weights_ = other.weights_;
 }
 
 void GraphExecutor::bind(unsigned char* arena) {
@@ -261,7 +266,7 @@ void GraphExecutor::bind_value_operands() {
   for (Hoist& h : hoists_) {
     size_t part = 0;
     for (const Segment& seg : h.segments)
-      if (!seg.invariant) h.view.varying[part++] = {value(seg.value), seg.width, packed_storage_.data() + seg.packed};
+      if (!seg.invariant) h.view.varying[part++] = {value(seg.value), seg.width, weights_->fp32.data() + seg.packed};
   }
 }
 
@@ -286,9 +291,9 @@ void GraphExecutor::bind_ops(unsigned char* arena) {
     r.scratch =
         scratch_buffer_[i] < 0 ? nullptr : reinterpret_cast<float*>(arena + planner_.offset(scratch_buffer_[i]));
     for (size_t p = 0; p < op.params.size(); ++p) {
-      r.packed[p] = packed_offset_[i][p] == kNotPacked ? nullptr : packed_storage_.data() + packed_offset_[i][p];
+      r.packed[p] = packed_offset_[i][p] == kNotPacked ? nullptr : weights_->fp32.data() + packed_offset_[i][p];
       r.packed_bf16[p] =
-          packed_bf16_offset_[i][p] == kNotPacked ? nullptr : packed_bf16_storage_.data() + packed_bf16_offset_[i][p];
+          packed_bf16_offset_[i][p] == kNotPacked ? nullptr : weights_->bf16.data() + packed_bf16_offset_[i][p];
     }
   }
 }
@@ -302,7 +307,7 @@ void GraphExecutor::begin_loop(size_t rows, const LoopRows& shared) {
       bool first = true;
       for (const Segment& seg : h.segments) {
         if (!seg.invariant) continue;
-        k_->linear_packed(value(seg.value), seg.width, rows, seg.width, packed_storage_.data() + seg.packed,
+        k_->linear_packed(value(seg.value), seg.width, rows, seg.width, weights_->fp32.data() + seg.packed,
                           first ? b_ih : nullptr, H3, h.data, H3, !first);
         first = false;
       }
@@ -316,7 +321,7 @@ void GraphExecutor::begin_loop(size_t rows, const LoopRows& shared) {
       for (size_t g = 0; g < G; ++g)
         std::memcpy(h.group_x + g * seg.width, value(seg.value) + shared.group_begin[g] * seg.width,
                     seg.width * sizeof(float));
-      k_->linear_packed(h.group_x, seg.width, G, seg.width, packed_storage_.data() + seg.packed, first ? b_ih : nullptr,
+      k_->linear_packed(h.group_x, seg.width, G, seg.width, weights_->fp32.data() + seg.packed, first ? b_ih : nullptr,
                         H3, h.group_sum, H3, !first);
       first = false;
     }
@@ -331,7 +336,7 @@ void GraphExecutor::begin_loop(size_t rows, const LoopRows& shared) {
           if (!seg.onehot) continue;
           for (size_t i = 0; i < shared.hot_per_row; ++i) {
             const size_t hot = static_cast<size_t>(shared.hot[r * shared.hot_per_row + i]);
-            const float* col = packed_storage_.data() + seg.columns + hot * H3;
+            const float* col = weights_->fp32.data() + seg.columns + hot * H3;
             for (size_t j = 0; j < H3; ++j) dst[j] += col[j];
           }
         }
@@ -351,8 +356,8 @@ void GraphExecutor::run_ops(size_t rows, const int* first_history_index, size_t 
 
 void GraphExecutor::run_fusion(const Fusion& f, size_t rows) {
   const LinearFusion& plan = rewrites_.linear_fusions[f.plan];
-  k_->linear_packed(value(plan.input), plan.in, rows, plan.in, packed_storage_.data() + f.packed,
-                    packed_storage_.data() + f.bias, plan.out, f.data, plan.out, false);
+  k_->linear_packed(value(plan.input), plan.in, rows, plan.in, weights_->fp32.data() + f.packed,
+                    weights_->fp32.data() + f.bias, plan.out, f.data, plan.out, false);
   size_t col = 0;
   for (size_t i : plan.ops) {  // scatter the stacked columns to each op's output
     const int v = graph_->ops[i].outputs[0];

@@ -15,12 +15,14 @@
 // With Precision::bf16 the params an op marks bf16 (OpPlan::bf16_params: GRUCell's W_hh)
 // are also packed in bf16 (pack_linear_bf16) and the op multiplies by those instead.
 //
-// Allocation: prepare() allocates its plan tables and packed weights; bind() takes arena memory
+// Allocation: prepare() allocates its plan tables and packed weights (share_weights_of
+// lets executors of one graph share one copy); bind() takes arena memory
 // the owner allocated (arena_bytes()); run() allocates nothing.
 // Thread-safety: one run() at a time per executor (the arena is its state).
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -63,6 +65,13 @@ class GraphExecutor {
                  const std::vector<int>& loop_invariant = {}, bool rewrite = true,
                  Precision precision = Precision::fp32);
   size_t arena_bytes() const { return arena_bytes_; }
+  // Uses `other`'s packed weights instead of this executor's own copy when other was
+  // prepared from the same graph with the same kernels and precision and packed the same
+  // values (the decoder's workers: one copy of W_hh and the heads for all of them, in the
+  // shared caches and memory once). Call between prepare() and bind(); the weights are
+  // read-only after prepare, so the executors may run concurrently.
+  void share_weights_of(const GraphExecutor& other);
+  bool shares_weights_with(const GraphExecutor& other) const { return weights_ == other.weights_; }
   // `arena` must hold arena_bytes() bytes, 64-byte aligned, and outlive the executor's use.
   void bind(unsigned char* arena);
 
@@ -131,12 +140,17 @@ class GraphExecutor {
   std::vector<int> scratch_buffer_;  // planner id per op (-1: none)
   std::vector<float*> values_;
   size_t arena_bytes_ = 0;
-  // Weights re-laid out for the kernels at prepare(), per op and param index (SIZE_MAX: not packed).
-  std::vector<float> packed_storage_;
+  // Weights re-laid out for the kernels at prepare() (fp32, and the bf16 packings of
+  // Precision::bf16 in uint16 words), read-only after it and possibly shared with other
+  // executors of the same graph (share_weights_of); offsets per op and param index
+  // (SIZE_MAX: not packed).
+  struct PackedWeights {
+    std::vector<float> fp32;
+    std::vector<uint16_t> bf16;
+  };
+  std::shared_ptr<PackedWeights> weights_;
   std::vector<std::vector<size_t>> packed_offset_;
-  // The same for the bf16 packings (Precision::bf16), in uint16 words.
   Precision precision_ = Precision::fp32;
-  std::vector<uint16_t> packed_bf16_storage_;
   std::vector<std::vector<size_t>> packed_bf16_offset_;
   // Per op: its kind's registration and its operands (pointers set by bind()).
   std::vector<const OpRegistration*> regs_;
@@ -147,7 +161,7 @@ class GraphExecutor {
     int value;
     size_t width;
     bool invariant;
-    size_t packed;  // offset into packed_storage_ of W_ih's columns for this segment
+    size_t packed;  // offset into weights_->fp32 of W_ih's columns for this segment
     bool onehot = false;
     size_t columns = 0;  // one-hot: offset of the same columns transposed, [width][3H]
   };
@@ -165,7 +179,7 @@ class GraphExecutor {
   // One fused sibling-Linear group: stacked packed weights, stacked bias, its output buffer.
   struct Fusion {
     size_t plan;          // index into rewrites_.linear_fusions (an index: executors may be moved)
-    size_t packed, bias;  // offsets into packed_storage_
+    size_t packed, bias;  // offsets into weights_->fp32
     int buffer;           // planner id of [max_rows, plan->out]
     float* data = nullptr;
   };

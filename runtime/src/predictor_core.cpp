@@ -67,9 +67,11 @@ Status PredictorCore::prepare_decoders(const DecoderSetup& setup, const Hyperpar
   precision = choose_precision(setup.precision, *k, &precision_note);
   // The step-0 tables are built once and shared read-only by every rollout.
   const auto step0 = std::make_shared<const DecoderStep0>(build_decoder_step0(agents, *k));
+  // So are the packed weights: the second and later rollouts read the first one's.
   rollouts.resize(static_cast<size_t>(setup.threads));
   for (DecoderRollout& r : rollouts)
-    TRAJRT_RETURN_IF_ERROR(r.prepare(agents, step0, setup.tile_rows, h.prediction_horizon, *k, precision));
+    TRAJRT_RETURN_IF_ERROR(r.prepare(agents, step0, setup.tile_rows, h.prediction_horizon, *k, precision,
+                                     &r == &rollouts[0] ? nullptr : &rollouts[0]));
   mode_order.assign(static_cast<size_t>(h.joint_modes()), 0);
   return Status::Ok();
 }

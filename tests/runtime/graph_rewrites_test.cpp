@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -130,6 +131,55 @@ TEST_P(DecoderStepRewrites, SharedRowsGiveTheSameHoist) {
 
 // Besides the released sizes: other encoder / decoder sizes and horizon (ped_dims_h16,
 // dec_rnn_dim 64), and two latents (ped_n2k5: z is two one-hot blocks).
+// The decoder's workers: the second executor reads the first one's packed weights
+// (share_weights_of) and feeds h back by swapping buffers (swap_values), the first by
+// copying: the same bits over the step loop on every path and precision.
+TEST_P(DecoderStepRewrites, SharedWeightsAndSwappedStateGiveTheSameLoop) {
+  auto model = Model::load(std::string(TRAJRT_TEST_MODELS_DIR) + "/" + GetParam() + ".trajrt");
+  ASSERT_TRUE(model.ok()) << model.status().message();
+  const GraphDef& g = (*model)->graph().agents[0].decoder_step;
+  const int h_in = g.find_input(ValueRole::DecoderHidden), a_in = g.find_input(ValueRole::DecoderAction);
+  const int h_out = g.find_output(ValueRole::DecoderHidden), mus = g.find_output(ValueRole::GmmMus);
+  for (const kernels::KernelTable* k : paths())
+    for (Precision p : {Precision::fp32, Precision::bf16}) {
+      if (p == Precision::bf16 && !k->linear_packed_bf16) continue;
+      constexpr size_t rows = 9;
+      GraphExecutor copying, swapping, other_graph;
+      ASSERT_TRUE(copying.prepare(g, rows, *k, decoder_loop_invariants(g), true, p).ok());
+      ASSERT_TRUE(swapping.prepare(g, rows, *k, decoder_loop_invariants(g), true, p).ok());
+      ASSERT_FALSE(swapping.shares_weights_with(copying));
+      swapping.share_weights_of(copying);
+      ASSERT_TRUE(swapping.shares_weights_with(copying)) << k->name;
+      const GraphDef& initial = (*model)->graph().agents[0].decoder_initial;
+      ASSERT_TRUE(other_graph.prepare(initial, rows, *k).ok());
+      other_graph.share_weights_of(copying);  // another graph: keeps its own
+      EXPECT_FALSE(other_graph.shares_weights_with(copying));
+      std::vector<unsigned char> arena_a(copying.arena_bytes() + 64), arena_b(swapping.arena_bytes() + 64);
+      auto aligned = [](std::vector<unsigned char>& v) {
+        return v.data() + (64 - reinterpret_cast<uintptr_t>(v.data()) % 64) % 64;
+      };
+      copying.bind(aligned(arena_a));
+      swapping.bind(aligned(arena_b));
+      std::mt19937 rng(4);
+      std::normal_distribution<float> normal;
+      for (int v : g.inputs)
+        for (size_t i = 0; i < rows * copying.size(v); ++i) copying.value(v)[i] = swapping.value(v)[i] = normal(rng);
+      copying.begin_loop(rows);
+      swapping.begin_loop(rows);
+      for (int step = 0; step < 12; ++step) {
+        copying.run(rows, nullptr);
+        swapping.run(rows, nullptr);
+        for (int v : g.outputs)
+          ASSERT_EQ(0, std::memcmp(copying.value(v), swapping.value(v), rows * copying.size(v) * sizeof(float)))
+              << GetParam() << " on " << k->name << " " << precision_name(p) << ", step " << step;
+        std::copy(copying.value(h_out), copying.value(h_out) + rows * copying.size(h_out), copying.value(h_in));
+        swapping.swap_values(h_in, h_out);
+        for (GraphExecutor* e : {&copying, &swapping})
+          std::copy(e->value(mus), e->value(mus) + rows * e->size(mus), e->value(a_in));
+      }
+    }
+}
+
 INSTANTIATE_TEST_SUITE_P(Models, DecoderStepRewrites,
                          ::testing::Values("eth_vel", "zara1_attention_radius_3", "int_ee_me", "ped_dims_h16",
                                            "ped_n2k5"));
