@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 #include <random>
 #include <string>
 #include <vector>
@@ -21,6 +22,16 @@ std::vector<const kernels::KernelTable*> paths() {
   size_t n = 0;
   const kernels::KernelTable* const* t = kernels::available_kernels(&n);
   return {t, t + n};
+}
+
+// Binds each executor to an arena of its own, 64-byte aligned, kept in `arenas`.
+void bind_arenas(std::vector<std::vector<unsigned char>>& arenas, std::initializer_list<GraphExecutor*> executors) {
+  arenas.clear();
+  arenas.reserve(executors.size());
+  for (GraphExecutor* e : executors) {
+    std::vector<unsigned char>& v = arenas.emplace_back(e->arena_bytes() + 64);
+    e->bind(v.data() + (64 - reinterpret_cast<uintptr_t>(v.data()) % 64) % 64);
+  }
 }
 
 class DecoderStepRewrites : public ::testing::TestWithParam<std::string> {};
@@ -46,12 +57,8 @@ TEST_P(DecoderStepRewrites, OutputsUnchangedOverTheStepLoop) {
       ASSERT_TRUE(rewritten.prepare(g, rows, *k, invariant, true).ok());
       EXPECT_EQ(plain.hoisted_ops(), 0u);
       EXPECT_EQ(rewritten.hoisted_ops(), 1u);
-      std::vector<unsigned char> arena_a(plain.arena_bytes() + 64), arena_b(rewritten.arena_bytes() + 64);
-      auto aligned = [](std::vector<unsigned char>& v) {
-        return v.data() + (64 - reinterpret_cast<uintptr_t>(v.data()) % 64) % 64;
-      };
-      plain.bind(aligned(arena_a));
-      rewritten.bind(aligned(arena_b));
+      std::vector<std::vector<unsigned char>> arenas;
+      bind_arenas(arenas, {&plain, &rewritten});
       std::mt19937 rng(3);
       std::normal_distribution<float> normal;
       for (int v : g.inputs) {
@@ -104,9 +111,8 @@ TEST_P(DecoderStepRewrites, SharedRowsGiveTheSameHoist) {
       const size_t rows = 13;
       ASSERT_TRUE(per_row.prepare(g, rows, *k, decoder_loop_invariants(g)).ok());
       ASSERT_TRUE(shared.prepare(g, rows, *k, decoder_loop_invariants(g)).ok());
-      std::vector<unsigned char> arena_a(per_row.arena_bytes() + 64), arena_b(shared.arena_bytes() + 64);
-      per_row.bind(arena_a.data() + (64 - reinterpret_cast<uintptr_t>(arena_a.data()) % 64) % 64);
-      shared.bind(arena_b.data() + (64 - reinterpret_cast<uintptr_t>(arena_b.data()) % 64) % 64);
+      std::vector<std::vector<unsigned char>> arenas;
+      bind_arenas(arenas, {&per_row, &shared});
       for (int v : g.inputs)
         for (size_t i = 0; i < rows * per_row.size(v); ++i) per_row.value(v)[i] = shared.value(v)[i] = normal(rng);
       const size_t K = per_row.size(z), X = per_row.size(x), block = K / N;
@@ -154,12 +160,8 @@ TEST_P(DecoderStepRewrites, SharedWeightsAndSwappedStateGiveTheSameLoop) {
       ASSERT_TRUE(other_graph.prepare(initial, rows, *k).ok());
       other_graph.share_weights_of(copying);  // another graph: keeps its own
       EXPECT_FALSE(other_graph.shares_weights_with(copying));
-      std::vector<unsigned char> arena_a(copying.arena_bytes() + 64), arena_b(swapping.arena_bytes() + 64);
-      auto aligned = [](std::vector<unsigned char>& v) {
-        return v.data() + (64 - reinterpret_cast<uintptr_t>(v.data()) % 64) % 64;
-      };
-      copying.bind(aligned(arena_a));
-      swapping.bind(aligned(arena_b));
+      std::vector<std::vector<unsigned char>> arenas;
+      bind_arenas(arenas, {&copying, &swapping});
       std::mt19937 rng(4);
       std::normal_distribution<float> normal;
       for (int v : g.inputs)
