@@ -21,11 +21,12 @@ def bench(binary, model, output, precision="fp32"):
 
 
 def check(j):
-    for key in OLD_KEYS + ["fma_peak_gflops", "fma_peak_path", "fma_peak_samples", "flops_per_call", "floor_us",
+    for key in OLD_KEYS + ["fma_peak_gflops", "fma_peak_median_gflops", "fma_peak_path", "fma_peak_samples", "flops_per_call", "floor_us",
                            "floor_ratio"]:
         assert key in j, f"missing key {key}: {j}"
-    for key in ["fma_peak_gflops", "floor_us", "floor_ratio"]:
+    for key in ["fma_peak_gflops", "fma_peak_median_gflops", "floor_us", "floor_ratio"]:
         assert math.isfinite(j[key]) and j[key] > 0, f"{key} = {j[key]}"
+    assert j["fma_peak_median_gflops"] <= j["fma_peak_gflops"], j  # the peak is the best sample
     assert j["fma_peak_samples"] >= 10, j  # up to 10 before the timed calls (fewer warm-up calls), 10 after
     assert isinstance(j["flops_per_call"], int) and j["flops_per_call"] > 0, j
     floor = j["flops_per_call"] / (j["fma_peak_gflops"] * 1e3)

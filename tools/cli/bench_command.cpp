@@ -235,8 +235,9 @@ void print_help(std::ostream& os) {
         "                  \"median_cpu_us_per_agent\": the process's CPU time per call, all threads;\n"
         "                  \"kept_modes_mean\" when pruning; \"deadline_us\" and \"covered_mass\", the mean\n"
         "                  over the timed calls of the p(z|x) mass the held modes cover, with --deadline-us;\n"
-        "                  the floor: \"fma_peak_gflops\", the fp32 FMA peak on --threads threads measured\n"
-        "                  before and after the timed calls (median; \"fma_peak_path\", \"fma_peak_samples\"),\n"
+        "                  the floor: \"fma_peak_gflops\", the fp32 FMA peak on --threads threads, the best\n"
+        "                  of samples before and after the timed calls (\"fma_peak_median_gflops\" their median,\n"
+        "                  \"fma_peak_path\", \"fma_peak_samples\"),\n"
         "                  \"flops_per_call\" after the load-time rewrites, \"floor_us\" = those FLOPs at that\n"
         "                  peak, \"floor_ratio\" = median_us / floor_us)\n"
         "  --dump-inputs F also write the encoder inputs of every predicted agent (as predict()\n"
@@ -354,7 +355,7 @@ int run(int argc, char** argv) {
   const long page_faults = minor_faults() - faults_before;
   for (long i = 0; i < kPeakSamples; ++i) peak.sample();
   const uint64_t flops = call_flops(**model, out, request);
-  const double floor_us = static_cast<double>(flops) / (peak.median_gflops() * 1e3);
+  const double floor_us = static_cast<double>(flops) / (peak.peak_gflops() * 1e3);
   std::sort(us.begin(), us.end());
   std::sort(cpu_us.begin(), cpu_us.end());
   const double median = us[us.size() / 2];
@@ -364,8 +365,8 @@ int run(int argc, char** argv) {
       "%zu agents, output %s, %ld threads, kernels %s, %s: median %.1f us (%.1f us/agent), p99 %.1f us "
       "(p99/median %.2f), %zu calls, %ld page faults; floor %.1f us at %.0f GFLOP/s (median/floor %.2f)\n",
       out.num_agents(), output.c_str(), threads, (*predictor)->kernel_path(), precision_name((*predictor)->precision()),
-      median, median / static_cast<double>(n), p99, p99 / median, us.size(), page_faults, floor_us,
-      peak.median_gflops(), median / floor_us);
+      median, median / static_cast<double>(n), p99, p99 / median, us.size(), page_faults, floor_us, peak.peak_gflops(),
+      median / floor_us);
   if (json) {
     nlohmann::ordered_json j{{"median_us", median},
                              {"p99_us", p99},
@@ -391,7 +392,8 @@ int run(int argc, char** argv) {
       j["deadline_us"] = deadline_us;
       j["covered_mass"] = covered_sum / static_cast<double>(us.size());
     }
-    j["fma_peak_gflops"] = peak.median_gflops();
+    j["fma_peak_gflops"] = peak.peak_gflops();
+    j["fma_peak_median_gflops"] = peak.median_gflops();
     j["fma_peak_path"] = peak.kernel_path();
     j["fma_peak_samples"] = peak.samples();
     j["flops_per_call"] = flops;

@@ -48,6 +48,8 @@ double FmaPeak::sample() {
   return gflops_.back();
 }
 
+double FmaPeak::peak_gflops() const { return gflops_.empty() ? 0 : *std::max_element(gflops_.begin(), gflops_.end()); }
+
 double FmaPeak::median_gflops() const {
   if (gflops_.empty()) return 0;
   std::vector<double> sorted = gflops_;
