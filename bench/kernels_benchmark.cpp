@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include "trajrt/kernels/kernel_table.h"
@@ -20,13 +21,23 @@ std::vector<float> random_vec(size_t n) {
   return v;
 }
 
-// C[M, N] = x[M, K] * W^T + b with W packed for the path; GFLOP/s and rows/s.
+// C[M, N] = x[M, K] * W^T + b with W packed for the path, in fp32 (Packed = float:
+// pack_linear, linear_packed) or bf16 (uint16_t: the bf16 entries); GFLOP/s and rows/s.
+template <class Packed = float>
 void run_linear(benchmark::State& state, const KernelTable* k, size_t M, size_t K, size_t N) {
+  constexpr bool bf16 = std::is_same_v<Packed, uint16_t>;
   auto x = random_vec(M * K), W = random_vec(N * K), b = random_vec(N);
-  std::vector<float> packed(k->packed_floats(N, K)), y(M * N);
-  k->pack_linear(W.data(), N, K, packed.data());
+  std::vector<Packed> packed(bf16 ? k->packed_bf16_words(N, K) : k->packed_floats(N, K));
+  std::vector<float> y(M * N);
+  if constexpr (bf16)
+    k->pack_linear_bf16(W.data(), N, K, packed.data());
+  else
+    k->pack_linear(W.data(), N, K, packed.data());
   for (auto _ : state) {
-    k->linear_packed(x.data(), K, M, K, packed.data(), b.data(), N, y.data(), N, false);
+    if constexpr (bf16)
+      k->linear_packed_bf16(x.data(), K, M, K, packed.data(), b.data(), N, y.data(), N, false);
+    else
+      k->linear_packed(x.data(), K, M, K, packed.data(), b.data(), N, y.data(), N, false);
     benchmark::DoNotOptimize(y.data());
     benchmark::ClobberMemory();
   }
@@ -62,11 +73,29 @@ void BM_GruCellHoisted(benchmark::State& state, const KernelTable* k) {
   auto base = random_vec(M * 3 * H), a = random_vec(M * 2), Wa = random_vec(2 * 3 * H), gh = random_vec(M * 3 * H),
        h = random_vec(M * H);
   for (auto _ : state) {
-    k->gru_cell_hoisted(base.data(), a.data(), 2, Wa.data(), gh.data(), M, H, h.data());
+    k->gru_cell_hoisted(base.data(), a.data(), 2, Wa.data(), gh.data(), M, H, h.data(), h.data());
     benchmark::DoNotOptimize(h.data());
   }
   state.counters["rows/s"] =
       benchmark::Counter(static_cast<double>(M) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+// The bf16 product at the recurrent shape (paths with linear_packed_bf16 only): x rounded
+// to bf16 per call as the decoder does, W packed once.
+void BM_LinearPackedBf16(benchmark::State& state, const KernelTable* k) {
+  run_linear<uint16_t>(state, k, static_cast<size_t>(state.range(0)), 128, 384);
+}
+
+// The fp32 FMA peak of one core (KernelTable::fma_probe: register-resident chains), the
+// rate the products above are compared to and `trajrt bench`'s floor is computed from.
+void BM_FmaPeak(benchmark::State& state, const KernelTable* k) {
+  uint64_t flops = 0;
+  float sink = 0.f;
+  for (auto _ : state) {
+    flops += k->fma_probe(100000, &sink);
+    benchmark::DoNotOptimize(sink);
+  }
+  state.counters["GFLOP/s"] = benchmark::Counter(static_cast<double>(flops) * 1e-9, benchmark::Counter::kIsRate);
 }
 
 // One registration per available path (unavailable paths are not listed).
@@ -82,6 +111,13 @@ int register_all() {
     benchmark::RegisterBenchmark((std::string("gru_cell_hoisted_h128/") + t[i]->name).c_str(), BM_GruCellHoisted, t[i])
         ->Arg(250);
     benchmark::RegisterBenchmark((std::string("gmm_heads_6x128/") + t[i]->name).c_str(), BM_Heads, t[i])->Arg(250);
+    benchmark::RegisterBenchmark((std::string("fma_peak/") + t[i]->name).c_str(), BM_FmaPeak, t[i]);
+    if (t[i]->linear_packed_bf16)
+      benchmark::RegisterBenchmark((std::string("linear_packed_bf16_384x128/") + t[i]->name).c_str(),
+                                   BM_LinearPackedBf16, t[i])
+          ->Arg(25)
+          ->Arg(250)
+          ->Arg(1000);
   }
   return 0;
 }

@@ -58,7 +58,7 @@ void gru_cell(const float* gi, const float* gh, size_t rows, size_t hidden, floa
 }
 
 void gru_cell_hoisted(const float* base, const float* a, size_t na, const float* Wa, const float* gh, size_t rows,
-                      size_t hidden, float* h) {
+                      size_t hidden, const float* h_prev, float* h) {
   const size_t H3 = 3 * hidden;
   float gi[3 * kMaxHoistedGruHidden];  // callers keep hidden within it (GraphExecutor checks at load)
   for (size_t r = 0; r < rows; ++r) {
@@ -67,6 +67,7 @@ void gru_cell_hoisted(const float* base, const float* a, size_t na, const float*
       for (size_t s = 0; s < na; ++s) sum += a[r * na + s] * Wa[s * H3 + j];
       gi[j] = base[r * H3 + j] + sum;
     }
+    if (h_prev != h) std::copy(h_prev + r * hidden, h_prev + (r + 1) * hidden, h + r * hidden);
     gru_cell(gi, gh + r * H3, 1, hidden, h + r * hidden);
   }
 }
@@ -110,6 +111,18 @@ void linear_packed(const float* x, size_t ldx, size_t rows, size_t in, const flo
   linear(x, ldx, rows, in, packed, bias, out, y, ldy, accumulate);
 }
 
+// The FMA probe's scalar twin: the same chains, one float each (a multiply and an add).
+uint64_t fma_probe(size_t rounds, float* sink) {
+  float acc[kFmaProbeChains];
+  for (size_t c = 0; c < kFmaProbeChains; ++c) acc[c] = *sink + 1e-3f * static_cast<float>(c);
+  for (size_t r = 0; r < rounds; ++r)
+    for (size_t c = 0; c < kFmaProbeChains; ++c) acc[c] = acc[c] * 0.999f + 1e-3f;
+  float sum = 0.f;
+  for (float v : acc) sum += v;
+  *sink = sum;
+  return 2 * kFmaProbeChains * rounds;
+}
+
 }  // namespace
 
 const KernelTable& scalar_kernels() {
@@ -127,7 +140,8 @@ const KernelTable& scalar_kernels() {
                                  conv2d,
                                  bf16_scalar::packed_words,
                                  bf16_scalar::pack,
-                                 bf16_scalar::linear};
+                                 bf16_scalar::linear,
+                                 fma_probe};
   return table;
 }
 

@@ -29,18 +29,50 @@ struct Simd {
   static size_t min_sz(size_t a, size_t b) { return a < b ? a : b; }
 };
 
+// Loads and stores of n <= W lanes (the tail of a hidden vector) through a buffer.
+template <class A>
+inline typename Simd<A>::B load_part(const float* p, size_t n) {
+  using B = typename Simd<A>::B;
+  if (n == B::size) return B::load_unaligned(p);
+  alignas(64) float tmp[B::size] = {};
+  std::memcpy(tmp, p, n * sizeof(float));
+  return B::load_aligned(tmp);
+}
+
+template <class A>
+inline void store_part(const typename Simd<A>::B& v, float* p, size_t n) {
+  using B = typename Simd<A>::B;
+  if (n == B::size) return v.store_unaligned(p);
+  alignas(64) float tmp[B::size];
+  v.store_aligned(tmp);
+  std::memcpy(p, tmp, n * sizeof(float));
+}
+
 // Panels of NV vectors of output columns; NV follows the matrix width so a narrow
-// output (the fused GMM heads: 6 columns) is not padded to the widest panel. pack()
-// and the kernel derive NV from `out` the same way, so callers never see it.
+// output is not padded to the widest panel. pack() and the kernel derive the layout from
+// `out` the same way, so callers never see it. At most W/2 outputs (the fused GMM heads: 6
+// columns) would leave most of a panel's lanes idle: those matrices are stored row by row
+// instead, each row zero-padded to whole vectors (the dot layout, linear_dot).
 template <class A, size_t NVMAX>
 struct Packing {
   static constexpr size_t W = Simd<A>::W;
+  static constexpr size_t kMaxDotOut = W / 2;
+  static bool dot(size_t out) { return out <= kMaxDotOut; }
+  static size_t padded_in(size_t in) { return (in + W - 1) / W * W; }
   static size_t nv(size_t out) { return Simd<A>::min_sz(NVMAX, (out + W - 1) / W < 1 ? 1 : (out + W - 1) / W); }
   static size_t nr(size_t out) { return nv(out) * W; }
   static size_t panels(size_t out) { return (out + nr(out) - 1) / nr(out); }
-  static size_t packed_floats(size_t out, size_t in) { return panels(out) * in * nr(out); }
+  static size_t packed_floats(size_t out, size_t in) {
+    return dot(out) ? out * padded_in(in) : panels(out) * in * nr(out);
+  }
 
   static void pack(const float* Wt, size_t out, size_t in, float* dst) {
+    if (dot(out)) {
+      const size_t ip = padded_in(in);
+      for (size_t o = 0; o < out; ++o)
+        for (size_t i = 0; i < ip; ++i) dst[o * ip + i] = i < in ? Wt[o * in + i] : 0.f;
+      return;
+    }
     const size_t NR = nr(out);
     for (size_t p = 0; p < panels(out); ++p)
       for (size_t i = 0; i < in; ++i)
@@ -50,6 +82,86 @@ struct Packing {
         }
   }
 };
+
+// The dot layout's product (OUT <= W/2 outputs): two rows at a time, each output a vector
+// of partial sums along `in` (the x vector loaded once for all outputs, each weight vector
+// once for both rows), then one sum_lanes for the 2 x OUT sums: row 0's in lanes [0, OUT),
+// row 1's in [W/2, W/2 + OUT). A panel would spend a whole vector per row and k on OUT
+// columns.
+// The lane sums of W vectors as one vector: lane i = the sum of v[i]'s lanes. A transpose
+// tree of shuffles and adds in registers: 15 adds for 16 vectors (AVX-512), 7 for 8 (AVX2).
+// (xsimd 8.1's haddp permutes the lanes on AVX-512, and goes through memory.) Each level
+// pairs vectors and leaves the lanes in a fixed order; the input is read in the inverse
+// order (kIn, an involution) so that the output lanes come out in order.
+template <class A>
+inline typename Simd<A>::B sum_lanes(const typename Simd<A>::B* v) {
+  using B = typename Simd<A>::B;
+  if constexpr (Simd<A>::W == 16) {
+    constexpr size_t kIn[16] = {0, 2, 1, 3, 8, 10, 9, 11, 4, 6, 5, 7, 12, 14, 13, 15};
+    __m512 u[8], w[4], x[2];
+    for (size_t i = 0; i < 8; ++i) {  // 128-bit blocks: v_i's halves folded, then v_{i+8}'s
+      const __m512 a = v[kIn[i]], b = v[kIn[i + 8]];
+      u[i] = _mm512_add_ps(_mm512_shuffle_f32x4(a, b, 0x44), _mm512_shuffle_f32x4(a, b, 0xEE));
+    }
+    for (size_t i = 0; i < 4; ++i)
+      w[i] = _mm512_add_ps(_mm512_shuffle_f32x4(u[i], u[i + 4], 0x88), _mm512_shuffle_f32x4(u[i], u[i + 4], 0xDD));
+    for (size_t i = 0; i < 2; ++i)
+      x[i] = _mm512_add_ps(_mm512_shuffle_ps(w[i], w[i + 2], 0x44), _mm512_shuffle_ps(w[i], w[i + 2], 0xEE));
+    return B(_mm512_add_ps(_mm512_shuffle_ps(x[0], x[1], 0x88), _mm512_shuffle_ps(x[0], x[1], 0xDD)));
+  } else {
+    static_assert(Simd<A>::W == 8, "sum_lanes: AVX-512 or AVX2");
+    constexpr size_t kIn[8] = {0, 2, 1, 3, 4, 6, 5, 7};
+    __m256 u[4], x[2];
+    for (size_t i = 0; i < 4; ++i) {
+      const __m256 a = v[kIn[i]], b = v[kIn[i + 4]];
+      u[i] = _mm256_add_ps(_mm256_permute2f128_ps(a, b, 0x20), _mm256_permute2f128_ps(a, b, 0x31));
+    }
+    for (size_t i = 0; i < 2; ++i)
+      x[i] = _mm256_add_ps(_mm256_shuffle_ps(u[i], u[i + 2], 0x44), _mm256_shuffle_ps(u[i], u[i + 2], 0xEE));
+    return B(_mm256_add_ps(_mm256_shuffle_ps(x[0], x[1], 0x88), _mm256_shuffle_ps(x[0], x[1], 0xDD)));
+  }
+}
+
+template <class A, size_t OUT>
+void linear_dot(const float* x, size_t ldx, size_t rows, size_t in, const float* packed, const float* bias, float* y,
+                size_t ldy, bool accumulate) {
+  using B = typename Simd<A>::B;
+  constexpr size_t W = Simd<A>::W, HALF = W / 2;
+  static_assert(OUT >= 1 && OUT <= HALF, "the dot layout holds at most W/2 outputs");
+  const size_t ip = Packing<A, 1>::padded_in(in), full = in / W * W;
+  for (size_t r = 0; r < rows; r += 2) {
+    const size_t nr = Simd<A>::min_sz(2, rows - r);
+    B acc[W];
+    for (size_t i = 0; i < W; ++i) acc[i] = B(0.f);
+    auto step = [&](size_t k, size_t n) {
+      for (size_t m = 0; m < nr; ++m) {
+        const B xv = load_part<A>(x + (r + m) * ldx + k, n);
+        for (size_t o = 0; o < OUT; ++o)
+          acc[m * HALF + o] = xsimd::fma(xv, B::load_unaligned(packed + o * ip + k), acc[m * HALF + o]);
+      }
+    };
+    for (size_t k = 0; k < full; k += W) step(k, W);
+    if (full < in) step(full, in - full);
+    alignas(64) float sums[W];
+    sum_lanes<A>(acc).store_aligned(sums);
+    for (size_t m = 0; m < nr; ++m) {
+      float* yr = y + (r + m) * ldy;
+      for (size_t o = 0; o < OUT; ++o) {
+        const float v = sums[m * HALF + o] + (bias ? bias[o] : 0.f);
+        yr[o] = accumulate ? yr[o] + v : v;
+      }
+    }
+  }
+}
+
+// linear_dot for a run-time `out` <= W/2.
+template <class A, size_t OUT = Simd<A>::W / 2>
+void linear_dot_out(const float* x, size_t ldx, size_t rows, size_t in, const float* packed, const float* bias,
+                    size_t out, float* y, size_t ldy, bool accumulate) {
+  if constexpr (OUT > 1)
+    if (out < OUT) return linear_dot_out<A, OUT - 1>(x, ldx, rows, in, packed, bias, out, y, ldy, accumulate);
+  linear_dot<A, OUT>(x, ldx, rows, in, packed, bias, y, ldy, accumulate);
+}
 
 template <class A, size_t NV, size_t MR>
 inline void micro_kernel(const float* x, size_t ldx, size_t in, const float* panel, const float* bias,
@@ -126,6 +238,7 @@ void linear_panels(const float* x, size_t ldx, size_t rows, size_t in, const flo
 template <class A, size_t NVMAX, size_t MR>
 void linear_packed(const float* x, size_t ldx, size_t rows, size_t in, const float* packed, const float* bias,
                    size_t out, float* y, size_t ldy, bool accumulate) {
+  if (Packing<A, NVMAX>::dot(out)) return linear_dot_out<A>(x, ldx, rows, in, packed, bias, out, y, ldy, accumulate);
   switch (Packing<A, NVMAX>::nv(out)) {
     case 1: linear_panels<A, 1, (NVMAX == 1 ? MR : 8)>(x, ldx, rows, in, packed, bias, out, y, ldy, accumulate); break;
     case 2:
@@ -157,32 +270,59 @@ inline void map_inplace(float* x, size_t n, F f) {
 
 // tanh as the rational minimax approximation Eigen uses for float (its
 // generic_fast_tanh_float: odd degree-13 numerator over even degree-6 denominator,
-// a couple of ulps on [-8, 8], exactly +-1 beyond the clamp, x itself near 0).
-// About a third of the cost of xsimd::tanh. Clamped as min(c, x), max(-c, .) so a
-// NaN input stays NaN (x86 min/max return the second operand on NaN).
+// tanh(x) = x P(x^2) / Q(x^2), a couple of ulps on [-8, 8], exactly +-1 beyond the clamp,
+// x itself near 0). About a third of the cost of xsimd::tanh. Clamped as min(c, x),
+// max(-c, .) so a NaN input stays NaN (x86 min/max return the second operand on NaN).
+struct TanhRational {
+  float p[7];  // P's coefficients, of t^0 first
+  float q[4];  // Q's
+  float clamp;
+};
+constexpr TanhRational kTanh = {{4.89352455891786e-03f, 6.37261928875436e-04f, 1.48572235717979e-05f,
+                                 5.12229709037114e-08f, -8.60467152213735e-11f, 2.00018790482477e-13f,
+                                 -2.76076847742355e-16f},
+                                {4.89352518554385e-03f, 2.26843463243900e-03f, 1.18534705686654e-04f,
+                                 1.19825839466702e-06f},
+                                7.99881172180175781f};
+
+// sigmoid(v) = 1/2 + tanh(v/2)/2 = (v P(v^2/4) / 4 + Q(v^2/4) / 2) / Q(v^2/4): the same
+// rational in v directly, its coefficients scaled by powers of two (exact), P's by 4^-(k+1)
+// and Q's by 4^-k / 2. Two operations fewer than scaling v and the result, and no
+// small-x branch (a sigmoid near 0 is near 1/2, not near its argument).
+constexpr TanhRational sigmoid_rational(const TanhRational& r) {
+  TanhRational s{};
+  float f = 0.25f;
+  for (size_t k = 0; k < 7; ++k, f *= 0.25f) s.p[k] = r.p[k] * f;
+  f = 0.5f;
+  for (size_t k = 0; k < 4; ++k, f *= 0.25f) s.q[k] = r.q[k] * f;
+  s.clamp = 2 * r.clamp;
+  return s;
+}
+constexpr TanhRational kSigmoid = sigmoid_rational(kTanh);
+
+// c[N-1] t^(N-1) + ... + c[0] by Horner's rule.
+template <class A, size_t N>
+inline typename Simd<A>::B horner(const typename Simd<A>::B& t, const float (&c)[N]) {
+  using B = typename Simd<A>::B;
+  B acc = xsimd::fma(t, B(c[N - 1]), B(c[N - 2]));
+  for (size_t k = N - 2; k-- > 0;) acc = xsimd::fma(t, acc, B(c[k]));
+  return acc;
+}
+
 template <class A>
 inline typename Simd<A>::B fast_tanh(const typename Simd<A>::B& v) {
   using B = typename Simd<A>::B;
-  const B x = xsimd::max(B(-7.99881172180175781f), xsimd::min(B(7.99881172180175781f), v));
+  const B x = xsimd::max(B(-kTanh.clamp), xsimd::min(B(kTanh.clamp), v));
   const B x2 = x * x;
-  B p = xsimd::fma(x2, B(-2.76076847742355e-16f), B(2.00018790482477e-13f));
-  p = xsimd::fma(x2, p, B(-8.60467152213735e-11f));
-  p = xsimd::fma(x2, p, B(5.12229709037114e-08f));
-  p = xsimd::fma(x2, p, B(1.48572235717979e-05f));
-  p = xsimd::fma(x2, p, B(6.37261928875436e-04f));
-  p = xsimd::fma(x2, p, B(4.89352455891786e-03f));
-  p = x * p;
-  B q = xsimd::fma(x2, B(1.19825839466702e-06f), B(1.18534705686654e-04f));
-  q = xsimd::fma(x2, q, B(2.26843463243900e-03f));
-  q = xsimd::fma(x2, q, B(4.89352518554385e-03f));
-  return xsimd::select(xsimd::abs(v) < B(0.0004f), v, p / q);
+  return xsimd::select(xsimd::abs(v) < B(0.0004f), v, x * horner<A>(x2, kTanh.p) / horner<A>(x2, kTanh.q));
 }
 
-// sigmoid(v) = (1 + tanh(v / 2)) / 2: one rational evaluation, no exp.
 template <class A>
 inline typename Simd<A>::B sigmoid(const typename Simd<A>::B& v) {
   using B = typename Simd<A>::B;
-  return xsimd::fma(B(0.5f), fast_tanh<A>(B(0.5f) * v), B(0.5f));
+  const B x = xsimd::max(B(-kSigmoid.clamp), xsimd::min(B(kSigmoid.clamp), v));
+  const B half_q = horner<A>(x * x, kSigmoid.q);
+  return xsimd::fma(x, horner<A>(x * x, kSigmoid.p), half_q) / (half_q + half_q);
 }
 
 template <class A>
@@ -199,25 +339,6 @@ template <class A>
 void leaky_relu(float* x, size_t n, float slope) {
   using B = typename Simd<A>::B;
   map_inplace<A>(x, n, [slope](const B& v) { return xsimd::select(v >= B(0.f), v, v * B(slope)); });
-}
-
-// Loads and stores of n <= W lanes (the tail of a hidden vector) through a buffer.
-template <class A>
-inline typename Simd<A>::B load_part(const float* p, size_t n) {
-  using B = typename Simd<A>::B;
-  if (n == B::size) return B::load_unaligned(p);
-  alignas(64) float tmp[B::size] = {};
-  std::memcpy(tmp, p, n * sizeof(float));
-  return B::load_aligned(tmp);
-}
-
-template <class A>
-inline void store_part(const typename Simd<A>::B& v, float* p, size_t n) {
-  using B = typename Simd<A>::B;
-  if (n == B::size) return v.store_unaligned(p);
-  alignas(64) float tmp[B::size];
-  v.store_aligned(tmp);
-  std::memcpy(p, tmp, n * sizeof(float));
 }
 
 template <class A>
@@ -242,84 +363,106 @@ void lstm_cell(const float* gates, size_t rows, size_t H, const unsigned char* a
   }
 }
 
-// The gate math of one GRU row chunk: h = (1 - z) n + z h_prev.
-template <class A>
-inline typename Simd<A>::B gru_gates(const typename Simd<A>::B& ir, const typename Simd<A>::B& iz,
-                                     const typename Simd<A>::B& in, const typename Simd<A>::B& hr,
-                                     const typename Simd<A>::B& hz, const typename Simd<A>::B& hn,
-                                     const typename Simd<A>::B& h_prev) {
+// One GRU row in two passes over a block of its hidden vectors, each pass a loop whose
+// iterations are independent, so that the out-of-order core overlaps several vectors'
+// rational functions (each a long dependent chain with a division; computed one vector
+// after the other the cell ran at about half the FMA rate): first the reset and update
+// gates and the candidate's pre-activation gi_n + r * gh_n, kept in block buffers, then
+// the candidate and h = (1 - z) n + z h_prev (h_prev may be h). `gi(gate, j, n)` gives the
+// input gates' pre-activations of columns gate * H + [j, j + n). Blocks of kGruBlock
+// columns: any H.
+constexpr size_t kGruBlock = 256;
+
+template <class A, class GateInput>
+inline void gru_row(GateInput gi, const float* gh, size_t H, const float* h_prev, float* h) {
   using B = typename Simd<A>::B;
-  const B reset = sigmoid<A>(ir + hr);
-  const B update = sigmoid<A>(iz + hz);
-  const B cand = fast_tanh<A>(in + reset * hn);
-  return (B(1.f) - update) * cand + update * h_prev;
+  constexpr size_t W = Simd<A>::W;
+  static_assert(kGruBlock % W == 0, "whole vectors per block");
+  alignas(64) float cand_in[kGruBlock], update[kGruBlock];
+  auto gates = [&](size_t j, size_t n, float* u, float* c) {
+    const B reset = sigmoid<A>(gi(0, j, n) + load_part<A>(gh + j, n));
+    sigmoid<A>(gi(1, j, n) + load_part<A>(gh + H + j, n)).store_aligned(u);
+    (gi(2, j, n) + reset * load_part<A>(gh + 2 * H + j, n)).store_aligned(c);
+  };
+  auto output = [&](size_t j, size_t n, const float* u, const float* c) {
+    const B cand = fast_tanh<A>(B::load_aligned(c)), z = B::load_aligned(u);
+    store_part<A>((B(1.f) - z) * cand + z * load_part<A>(h_prev + j, n), h + j, n);
+  };
+  for (size_t j0 = 0; j0 < H; j0 += kGruBlock) {
+    const size_t end = Simd<A>::min_sz(H, j0 + kGruBlock), full = j0 + (end - j0) / W * W;
+    // Full vectors with n = W known at compile time (direct loads), then the tail.
+    for (size_t j = j0; j < full; j += W) gates(j, W, update + (j - j0), cand_in + (j - j0));
+    if (full < end) gates(full, end - full, update + (full - j0), cand_in + (full - j0));
+    for (size_t j = j0; j < full; j += W) output(j, W, update + (j - j0), cand_in + (j - j0));
+    if (full < end) output(full, end - full, update + (full - j0), cand_in + (full - j0));
+  }
 }
 
 template <class A>
 void gru_cell(const float* gi, const float* gh, size_t rows, size_t H, float* h) {
-  constexpr size_t W = Simd<A>::W;
   for (size_t r = 0; r < rows; ++r) {
     const float* a = gi + r * 3 * H;
-    const float* b = gh + r * 3 * H;
-    float* hr = h + r * H;
-    for (size_t j = 0; j < H; j += W) {
-      const size_t n = Simd<A>::min_sz(W, H - j);
-      store_part<A>(gru_gates<A>(load_part<A>(a + j, n), load_part<A>(a + H + j, n), load_part<A>(a + 2 * H + j, n),
-                                 load_part<A>(b + j, n), load_part<A>(b + H + j, n), load_part<A>(b + 2 * H + j, n),
-                                 load_part<A>(hr + j, n)),
-                    hr + j, n);
-    }
+    auto input = [a, H](size_t gate, size_t j, size_t n) { return load_part<A>(a + gate * H + j, n); };
+    gru_row<A>(input, gh + r * 3 * H, H, h + r * H, h + r * H);
   }
 }
 
 // gi = base + sum_s a[s] * Wa[s] formed in registers (the rounding of linear_packed
-// accumulating onto base: products summed first, then added), then the GRU gates.
-// U hidden vectors at a time: each one's gate math is a long dependent chain (three
-// rational functions with a division each), so independent chains side by side keep
-// the FMA pipes busy.
-template <class A, size_t U>
-inline void gru_hoisted_chunk(const float* g0, const float* ar, size_t na, const float* Wa, size_t H3,
-                              const float* b, float* hr, size_t H, size_t j, size_t n) {
+// accumulating onto base: products summed first, then added), then the GRU row. NA > 0:
+// the number of varying inputs known at compile time (the fed-back action has 2), so
+// its broadcasts stay in registers over the row; NA = 0: `na` of them, read per vector.
+template <class A, size_t NA>
+void gru_rows_hoisted(const float* base, const float* act, size_t na, const float* Wa, const float* gh, size_t rows,
+                      size_t H, const float* h_prev, float* h) {
   using B = typename Simd<A>::B;
-  constexpr size_t W = Simd<A>::W;
-  B in[3][U], hh[3][U], hp[U];
-  for (size_t gate = 0; gate < 3; ++gate)
-    for (size_t u = 0; u < U; ++u) {
-      const size_t col = gate * H + j + u * W;
-      B sum = B(ar[0]) * load_part<A>(Wa + col, n);
-      for (size_t s = 1; s < na; ++s) sum = xsimd::fma(B(ar[s]), load_part<A>(Wa + s * H3 + col, n), sum);
-      in[gate][u] = sum + load_part<A>(g0 + col, n);
-      hh[gate][u] = load_part<A>(b + col, n);
-    }
-  for (size_t u = 0; u < U; ++u) hp[u] = load_part<A>(hr + j + u * W, n);
-  // Gate by gate across the U vectors (not vector by vector), so the compiler lays the
-  // independent rational evaluations side by side.
-  B reset[U], update[U];
-#pragma GCC unroll 4
-  for (size_t u = 0; u < U; ++u) reset[u] = sigmoid<A>(in[0][u] + hh[0][u]);
-#pragma GCC unroll 4
-  for (size_t u = 0; u < U; ++u) update[u] = sigmoid<A>(in[1][u] + hh[1][u]);
-#pragma GCC unroll 4
-  for (size_t u = 0; u < U; ++u) {
-    const B cand = fast_tanh<A>(in[2][u] + reset[u] * hh[2][u]);
-    store_part<A>((B(1.f) - update[u]) * cand + update[u] * hp[u], hr + j + u * W, n);
+  const size_t H3 = 3 * H, n_in = NA ? NA : na;
+  for (size_t r = 0; r < rows; ++r) {
+    const float* g0 = base + r * H3;
+    const float* ar = act + r * n_in;
+    B a[NA ? NA : 1];
+    for (size_t s = 0; s < NA; ++s) a[s] = B(ar[s]);
+    auto input = [&](size_t gate, size_t j, size_t n) {
+      const size_t col = gate * H + j;
+      auto weight = [&](size_t s) { return load_part<A>(Wa + s * H3 + col, n); };
+      B sum = (NA ? a[0] : B(ar[0])) * weight(0);
+      for (size_t s = 1; s < n_in; ++s) sum = xsimd::fma(NA ? a[s] : B(ar[s]), weight(s), sum);
+      return sum + load_part<A>(g0 + col, n);
+    };
+    gru_row<A>(input, gh + r * H3, H, h_prev + r * H, h + r * H);
   }
 }
 
 template <class A>
 void gru_cell_hoisted(const float* base, const float* act, size_t na, const float* Wa, const float* gh, size_t rows,
-                      size_t H, float* h) {
-  constexpr size_t W = Simd<A>::W, U = 4;
-  const size_t H3 = 3 * H;
-  for (size_t r = 0; r < rows; ++r) {
-    const float* g0 = base + r * H3;
-    const float* b = gh + r * H3;
-    const float* ar = act + r * na;
-    float* hr = h + r * H;
-    size_t j = 0;
-    for (; j + U * W <= H; j += U * W) gru_hoisted_chunk<A, U>(g0, ar, na, Wa, H3, b, hr, H, j, W);
-    for (; j < H; j += W) gru_hoisted_chunk<A, 1>(g0, ar, na, Wa, H3, b, hr, H, j, Simd<A>::min_sz(W, H - j));
+                      size_t H, const float* h_prev, float* h) {
+  switch (na) {
+    case 1: return gru_rows_hoisted<A, 1>(base, act, na, Wa, gh, rows, H, h_prev, h);
+    case 2: return gru_rows_hoisted<A, 2>(base, act, na, Wa, gh, rows, H, h_prev, h);
+    case 3: return gru_rows_hoisted<A, 3>(base, act, na, Wa, gh, rows, H, h_prev, h);
+    default: return gru_rows_hoisted<A, 0>(base, act, na, Wa, gh, rows, H, h_prev, h);
   }
+}
+
+// kFmaProbeChains vectors updated acc = acc * m + a, chain by chain, round after round:
+// each multiply-add waits only for its own chain's previous one. The chains start from
+// *sink, a value the compiler cannot know (constant starts it folds: 1 * m + a rounds back
+// to 1 for m close to 1), and converge to a / (1 - m) = 1, far from denormals.
+template <class A>
+uint64_t fma_probe(size_t rounds, float* sink) {
+  using B = typename Simd<A>::B;
+  B acc[kFmaProbeChains];
+  for (size_t c = 0; c < kFmaProbeChains; ++c) acc[c] = B(*sink + 1e-3f * static_cast<float>(c));
+  const B m(0.999f), a(1e-3f);
+  for (size_t r = 0; r < rounds; ++r)
+#pragma GCC unroll 16
+    for (size_t c = 0; c < kFmaProbeChains; ++c) acc[c] = xsimd::fma(acc[c], m, a);
+  B sum = acc[0];
+  for (size_t c = 1; c < kFmaProbeChains; ++c) sum += acc[c];
+  alignas(64) float lanes[Simd<A>::W];
+  sum.store_aligned(lanes);
+  *sink = 0.f;
+  for (float v : lanes) *sink += v;
+  return 2 * Simd<A>::W * kFmaProbeChains * rounds;
 }
 
 template <class A, size_t NV, size_t MR>
@@ -335,6 +478,7 @@ KernelTable make_table(const char* name, const KernelTable& scalar) {
   t.relu = &relu<A>;
   t.leaky_relu = &leaky_relu<A>;
   t.tanh = &tanh_inplace<A>;
+  t.fma_probe = &fma_probe<A>;
   // The bf16 product is the scalar emulation there; a SIMD path has its own or none.
   t.packed_bf16_words = nullptr;
   t.pack_linear_bf16 = nullptr;

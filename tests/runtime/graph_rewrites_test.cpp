@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <initializer_list>
 #include <random>
 #include <string>
 #include <vector>
@@ -20,6 +22,16 @@ std::vector<const kernels::KernelTable*> paths() {
   size_t n = 0;
   const kernels::KernelTable* const* t = kernels::available_kernels(&n);
   return {t, t + n};
+}
+
+// Binds each executor to an arena of its own, 64-byte aligned, kept in `arenas`.
+void bind_arenas(std::vector<std::vector<unsigned char>>& arenas, std::initializer_list<GraphExecutor*> executors) {
+  arenas.clear();
+  arenas.reserve(executors.size());
+  for (GraphExecutor* e : executors) {
+    std::vector<unsigned char>& v = arenas.emplace_back(e->arena_bytes() + 64);
+    e->bind(v.data() + (64 - reinterpret_cast<uintptr_t>(v.data()) % 64) % 64);
+  }
 }
 
 class DecoderStepRewrites : public ::testing::TestWithParam<std::string> {};
@@ -45,12 +57,8 @@ TEST_P(DecoderStepRewrites, OutputsUnchangedOverTheStepLoop) {
       ASSERT_TRUE(rewritten.prepare(g, rows, *k, invariant, true).ok());
       EXPECT_EQ(plain.hoisted_ops(), 0u);
       EXPECT_EQ(rewritten.hoisted_ops(), 1u);
-      std::vector<unsigned char> arena_a(plain.arena_bytes() + 64), arena_b(rewritten.arena_bytes() + 64);
-      auto aligned = [](std::vector<unsigned char>& v) {
-        return v.data() + (64 - reinterpret_cast<uintptr_t>(v.data()) % 64) % 64;
-      };
-      plain.bind(aligned(arena_a));
-      rewritten.bind(aligned(arena_b));
+      std::vector<std::vector<unsigned char>> arenas;
+      bind_arenas(arenas, {&plain, &rewritten});
       std::mt19937 rng(3);
       std::normal_distribution<float> normal;
       for (int v : g.inputs) {
@@ -103,9 +111,8 @@ TEST_P(DecoderStepRewrites, SharedRowsGiveTheSameHoist) {
       const size_t rows = 13;
       ASSERT_TRUE(per_row.prepare(g, rows, *k, decoder_loop_invariants(g)).ok());
       ASSERT_TRUE(shared.prepare(g, rows, *k, decoder_loop_invariants(g)).ok());
-      std::vector<unsigned char> arena_a(per_row.arena_bytes() + 64), arena_b(shared.arena_bytes() + 64);
-      per_row.bind(arena_a.data() + (64 - reinterpret_cast<uintptr_t>(arena_a.data()) % 64) % 64);
-      shared.bind(arena_b.data() + (64 - reinterpret_cast<uintptr_t>(arena_b.data()) % 64) % 64);
+      std::vector<std::vector<unsigned char>> arenas;
+      bind_arenas(arenas, {&per_row, &shared});
       for (int v : g.inputs)
         for (size_t i = 0; i < rows * per_row.size(v); ++i) per_row.value(v)[i] = shared.value(v)[i] = normal(rng);
       const size_t K = per_row.size(z), X = per_row.size(x), block = K / N;
@@ -130,6 +137,51 @@ TEST_P(DecoderStepRewrites, SharedRowsGiveTheSameHoist) {
 
 // Besides the released sizes: other encoder / decoder sizes and horizon (ped_dims_h16,
 // dec_rnn_dim 64), and two latents (ped_n2k5: z is two one-hot blocks).
+// The decoder's workers: the second executor reads the first one's packed weights
+// (share_weights_of) and feeds h back by swapping buffers (swap_values), the first by
+// copying: the same bits over the step loop on every path and precision.
+TEST_P(DecoderStepRewrites, SharedWeightsAndSwappedStateGiveTheSameLoop) {
+  auto model = Model::load(std::string(TRAJRT_TEST_MODELS_DIR) + "/" + GetParam() + ".trajrt");
+  ASSERT_TRUE(model.ok()) << model.status().message();
+  const GraphDef& g = (*model)->graph().agents[0].decoder_step;
+  const int h_in = g.find_input(ValueRole::DecoderHidden), a_in = g.find_input(ValueRole::DecoderAction);
+  const int h_out = g.find_output(ValueRole::DecoderHidden), mus = g.find_output(ValueRole::GmmMus);
+  for (const kernels::KernelTable* k : paths())
+    for (Precision p : {Precision::fp32, Precision::bf16}) {
+      if (p == Precision::bf16 && !k->linear_packed_bf16) continue;
+      constexpr size_t rows = 9;
+      GraphExecutor copying, swapping, other_graph;
+      ASSERT_TRUE(copying.prepare(g, rows, *k, decoder_loop_invariants(g), true, p).ok());
+      ASSERT_TRUE(swapping.prepare(g, rows, *k, decoder_loop_invariants(g), true, p).ok());
+      ASSERT_FALSE(swapping.shares_weights_with(copying));
+      swapping.share_weights_of(copying);
+      ASSERT_TRUE(swapping.shares_weights_with(copying)) << k->name;
+      const GraphDef& initial = (*model)->graph().agents[0].decoder_initial;
+      ASSERT_TRUE(other_graph.prepare(initial, rows, *k).ok());
+      other_graph.share_weights_of(copying);  // another graph: keeps its own
+      EXPECT_FALSE(other_graph.shares_weights_with(copying));
+      std::vector<std::vector<unsigned char>> arenas;
+      bind_arenas(arenas, {&copying, &swapping});
+      std::mt19937 rng(4);
+      std::normal_distribution<float> normal;
+      for (int v : g.inputs)
+        for (size_t i = 0; i < rows * copying.size(v); ++i) copying.value(v)[i] = swapping.value(v)[i] = normal(rng);
+      copying.begin_loop(rows);
+      swapping.begin_loop(rows);
+      for (int step = 0; step < 12; ++step) {
+        copying.run(rows, nullptr);
+        swapping.run(rows, nullptr);
+        for (int v : g.outputs)
+          ASSERT_EQ(0, std::memcmp(copying.value(v), swapping.value(v), rows * copying.size(v) * sizeof(float)))
+              << GetParam() << " on " << k->name << " " << precision_name(p) << ", step " << step;
+        std::copy(copying.value(h_out), copying.value(h_out) + rows * copying.size(h_out), copying.value(h_in));
+        swapping.swap_values(h_in, h_out);
+        for (GraphExecutor* e : {&copying, &swapping})
+          std::copy(e->value(mus), e->value(mus) + rows * e->size(mus), e->value(a_in));
+      }
+    }
+}
+
 INSTANTIATE_TEST_SUITE_P(Models, DecoderStepRewrites,
                          ::testing::Values("eth_vel", "zara1_attention_radius_3", "int_ee_me", "ped_dims_h16",
                                            "ped_n2k5"));

@@ -18,6 +18,10 @@ namespace trajrt::kernels {
 // Largest reduction (in) linear_packed_bf16 takes (it rounds a block of x rows on the stack).
 constexpr size_t kMaxBf16Inner = 1024;
 
+// Independent multiply-add chains fma_probe keeps in registers: enough to fill two FMA
+// pipes of latency 4 with some slack, few enough for AVX2's 16 registers with its constants.
+constexpr size_t kFmaProbeChains = 10;
+
 // Largest hidden size gru_cell_hoisted takes (the scalar path keeps one row of gi on the stack).
 constexpr size_t kMaxHoistedGruHidden = 1024;
 
@@ -50,9 +54,11 @@ struct KernelTable {
   // The same cell with gi given as a hoisted part plus a few varying inputs (the
   // decoder's fed-back action): gi[r, :] = base[r, :] + sum_s a[r, s] * Wa[s, :], with
   // base [rows, 3H], a [rows, na], Wa [na, 3H] (the W_ih columns of a, transposed).
-  // Saves writing gi to memory and a thin matrix product per step.
+  // Saves writing gi to memory and a thin matrix product per step. Reads the previous
+  // state from h_prev and writes the new one to h ([rows, H] each; h_prev == h updates in
+  // place), so a caller alternating two buffers copies no state between steps.
   void (*gru_cell_hoisted)(const float* base, const float* a, size_t na, const float* Wa, const float* gh, size_t rows,
-                           size_t hidden, float* h);
+                           size_t hidden, const float* h_prev, float* h);
 
   // In-place elementwise activations on n floats.
   void (*relu)(float* x, size_t n);
@@ -65,7 +71,8 @@ struct KernelTable {
 
   // The opt-in bf16 product (PredictorOptions::precision, the decoder's W_hh h): y as
   // linear_packed, with W rounded to bf16 once by pack_linear_bf16 (packed_bf16_words(out,
-  // in) uint16 words) and x rounded to bf16 (bf16.h) as the product's input only; products
+  // in) uint16 words) and x rounded to bf16 (bf16.h: bf16_round_input, fp32 denormals as
+  // zero) as the product's input only; products
   // summed in fp32, two k at a time as VDPBF16PS does (the odd k first, each sum rounded,
   // bf16 denormals read as zero and fp32 denormal sums flushed), then bias, then y.
   // in <= kMaxBf16Inner. Null on paths without it: the "avx512" path has it only on CPUs
@@ -74,6 +81,13 @@ struct KernelTable {
   void (*pack_linear_bf16)(const float* W, size_t out, size_t in, uint16_t* dst) = nullptr;
   void (*linear_packed_bf16)(const float* x, size_t ldx, size_t rows, size_t in, const uint16_t* packed,
                              const float* bias, size_t out, float* y, size_t ldy, bool accumulate) = nullptr;
+
+  // The fp32 FMA peak probe (`trajrt bench` measures the floor's peak with it): `rounds`
+  // rounds of kFmaProbeChains independent multiply-add chains, one vector each, held in
+  // registers (no memory traffic), each starting from *sink (any finite value: the chains
+  // converge to 1). Writes a value that depends on every chain to *sink, so nothing is
+  // optimized away, and returns the FLOPs done: 2 per lane per multiply-add.
+  uint64_t (*fma_probe)(size_t rounds, float* sink) = nullptr;
 };
 
 // The portable scalar path (always available).
