@@ -9,19 +9,36 @@
 #   3. one bench run, fp32 and bf16 back to back at 10, 50 and 200 agents, 25 modes, two
 #      threads, with `uptime` before and after (a loaded machine: read the ratio), and each
 #      call's time over the fp32 FMA-peak floor measured in the same call (floor_ratio).
-#   tools/bf16_report.sh [--skip-bench]
+#   tools/bf16_report.sh [--skip-bench | --bench-only]
+# --bench-only runs step 3 alone (in a quiet window) and renders nothing; a later
+# --skip-bench run renders the page with that bench run (bench.jsonl is kept, not rerun).
 # Raw JSON goes to build/bf16_report/ (golden checks rerun each time; the evals are cached
 # as eth_ucy_table.sh caches them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bench=1
+bench=1 only_bench=0
 [[ "${1:-}" == --skip-bench ]] && bench=0
+[[ "${1:-}" == --bench-only ]] && only_bench=1
 shared=${TRAJRT_SHARED_DIR:-../shared}
 out=build/bf16_report
 bin=build/bin/trajrt
 cmake --build build -j2 --target trajrt > /dev/null
 tests/convert_all.sh build "$shared" > /dev/null
 mkdir -p "$out"
+
+# 3. One bench run (first: it is the part a busy machine spoils).
+if ((bench)); then
+  uptime > "$out/bench_load.txt"
+  : > "$out/bench.jsonl"
+  for agents in 10 50 200; do
+    for p in fp32 bf16; do
+      "$bin" bench --model build/models/eth_vel.trajrt --agents "$agents" --output modes --threads 2 \
+        --iterations "$((agents > 50 ? 50 : 200))" --precision "$p" --json | tail -n 1 >> "$out/bench.jsonl"
+    done
+  done
+  uptime >> "$out/bench_load.txt"
+fi
+((only_bench)) && { echo "wrote $out/bench.jsonl"; exit 0; }
 
 # 1. The goldens, offline files only (the online ones are the online predictor's).
 : > "$out/goldens.jsonl"
@@ -45,19 +62,6 @@ for d in eth hotel univ zara1 zara2; do
   done
 done
 tools/eth_ucy_table.sh --metrics ml,bo20 --causal-metrics none --precision bf16
-
-# 3. One bench run.
-if ((bench)); then
-  uptime > "$out/bench_load.txt"
-  : > "$out/bench.jsonl"
-  for agents in 10 50 200; do
-    for p in fp32 bf16; do
-      "$bin" bench --model build/models/eth_vel.trajrt --agents "$agents" --output modes --threads 2 \
-        --iterations "$((agents > 50 ? 50 : 200))" --precision "$p" --json | tail -n 1 >> "$out/bench.jsonl"
-    done
-  done
-  uptime >> "$out/bench_load.txt"
-fi
 
 /usr/bin/python3 tools/render_bf16.py "$out" build/eth_ucy build/eth_ucy_bf16 > "$out/bf16.md.tmp"
 mv "$out/bf16.md.tmp" docs/results/bf16.md
