@@ -25,14 +25,6 @@ Deadline Deadline::start(int64_t budget_us) {
   return d;
 }
 
-bool Deadline::next_claim_would_pass(Clock::time_point& previous_start) const {
-  if (!set_) return false;
-  const Clock::time_point now = clock()();
-  const Clock::duration last = previous_start == Clock::time_point{} ? Clock::duration::zero() : now - previous_start;
-  previous_start = now;
-  return now + last >= at_;
-}
-
 void Deadline::set_clock_for_tests(Now now) { g_test_clock.store(now, std::memory_order_relaxed); }
 
 }  // namespace trajrt::detail

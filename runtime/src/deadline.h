@@ -3,11 +3,9 @@
 //
 // The budget starts when predict() is entered, so it covers the encoders as well as the
 // decoder: what a real-time caller wants to bound is the whole call. The decoder checks
-// next_claim_would_pass() before it claims rows beyond the ones it must decode (every
-// agent's most likely mode), never inside a claim: a thread starts no claim that its
-// previous claim's duration says would end past the deadline, so a call overruns it only
-// by what that estimate misses (and its first claim, which has none), plus the mandatory
-// rows.
+// passed() before it claims rows beyond the ones it must decode (every agent's most
+// likely mode), never inside a claim: a call overruns its deadline by at most one claim
+// per thread plus those mandatory rows.
 //
 // The clock is std::chrono::steady_clock unless a test replaces it
 // (set_clock_for_tests), so that the tests of "some modes decoded" do not depend on the
@@ -31,12 +29,6 @@ class Deadline {
 
   bool set() const { return set_; }
   bool passed() const { return set_ && clock()() >= at_; }
-  // Before a claim: true when a claim started now and lasting as long as this thread's
-  // previous one would end at or past the deadline. `previous_start` is when that claim
-  // started (a default time point: none yet, so only passed() counts); it becomes now.
-  // One clock reading per claim, as passed(). So a thread does not start a claim it can
-  // already tell will overrun: the call ends near D, not up to one claim past it.
-  bool next_claim_would_pass(Clock::time_point& previous_start) const;
 
   // Test hook: the clock of every later start() and passed() (null: steady_clock::now).
   // Set it while no predict() runs.

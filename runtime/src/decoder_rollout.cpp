@@ -342,9 +342,8 @@ size_t claim_and_decode(std::vector<DecoderRollout>& rollouts, WorkerPool& pool,
       auto* c = static_cast<Claims*>(ctx);
       DecodeJob j = c->job;
       size_t done = 0;
-      Deadline::Clock::time_point claim_start{};  // this thread's previous claim (none yet)
       for (;;) {
-        if (j.deadline && j.deadline->next_claim_would_pass(claim_start)) return done;
+        if (j.deadline && j.deadline->passed()) return done;
         j.row_begin = c->next.fetch_add(c->chunk, std::memory_order_relaxed);
         if (j.row_begin >= c->rows) return done;
         j.row_end = std::min(c->rows, j.row_begin + c->chunk);

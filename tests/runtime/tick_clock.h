@@ -1,7 +1,7 @@
 // A clock for deadline tests that does not depend on the machine's speed: it advances one
 // microsecond per reading. The decoder reads a Deadline's clock once when predict() starts
-// it and once before each claim past the most likely modes, so under TickClock a budget
-// lets an exact number of claims start (budget_for_claims).
+// it and once before each claim past the most likely modes, so under TickClock a budget of
+// n + 1 us lets exactly n claims start (budget_for_claims).
 #pragma once
 
 #include <atomic>
@@ -25,10 +25,7 @@ struct TickClock {
   TickClock& operator=(const TickClock&) = delete;
 };
 
-// The budget under TickClock that lets `claims` claims start after the required rows (one
-// decoder thread). Claim k reads tick k; the first starts while tick 1 is before the
-// deadline, claim k >= 2 while tick k plus its predecessor's one-tick duration is: so n
-// claims need a budget of n + 2 ticks, and none a budget of 1.
-inline int64_t budget_for_claims(int claims) { return claims == 0 ? 1 : claims + 2; }
+// The budget under TickClock that lets `claims` claims start after the required rows.
+inline int64_t budget_for_claims(int claims) { return claims + 1; }
 
 }  // namespace trajrt::testing
