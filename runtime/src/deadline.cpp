@@ -25,6 +25,18 @@ Deadline Deadline::start(int64_t budget_us) {
   return d;
 }
 
+bool ClaimPacer::may_start() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const Deadline::Clock::time_point now = Deadline::now();
+  if (started_ == 0) first_ = now;
+  const Deadline::Clock::duration mean =
+      started_ == 0 ? Deadline::Clock::duration::zero()
+                    : (now - first_) * static_cast<int64_t>(threads_) / static_cast<int64_t>(started_);
+  if (deadline_.passed_at(now + mean)) return false;
+  ++started_;
+  return true;
+}
+
 void Deadline::set_clock_for_tests(Now now) { g_test_clock.store(now, std::memory_order_relaxed); }
 
 }  // namespace trajrt::detail

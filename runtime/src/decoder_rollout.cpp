@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include <Eigen/Core>
 
@@ -338,12 +339,13 @@ size_t claim_and_decode(std::vector<DecoderRollout>& rollouts, WorkerPool& pool,
     Prediction& out;
     size_t rows, chunk;
     std::atomic<size_t> next;
+    ClaimPacer* pacer;                           // with a deadline
     static size_t run(void* ctx, size_t part) {  // returns the rows this part decoded
       auto* c = static_cast<Claims*>(ctx);
       DecodeJob j = c->job;
       size_t done = 0;
       for (;;) {
-        if (j.deadline && j.deadline->passed()) return done;
+        if (c->pacer && !c->pacer->may_start()) return done;
         j.row_begin = c->next.fetch_add(c->chunk, std::memory_order_relaxed);
         if (j.row_begin >= c->rows) return done;
         j.row_end = std::min(c->rows, j.row_begin + c->chunk);
@@ -355,7 +357,9 @@ size_t claim_and_decode(std::vector<DecoderRollout>& rollouts, WorkerPool& pool,
   if (begin >= end) return end;
   size_t chunk = claim_rows(end - begin, rollouts.size(), rollouts[0].tile_rows());
   if (job.deadline) chunk = std::min(chunk, kDeadlineClaimRows);
-  Claims claims{rollouts, agents, job, dt, out, end, chunk, {begin}};
+  std::optional<ClaimPacer> pacer;
+  if (job.deadline) pacer.emplace(*job.deadline, rollouts.size());
+  Claims claims{rollouts, agents, job, dt, out, end, chunk, {begin}, pacer ? &*pacer : nullptr};
   pool.run(&Claims::run, &claims, end - begin, (end - begin + chunk - 1) / chunk);
   return std::min(end, claims.next.load(std::memory_order_relaxed));
 }

@@ -125,7 +125,7 @@ void expect_most_probable_held(const Prediction& got) {
 }
 
 // For 1 and 2 threads and every kTimes timestep: the unbudgeted call into `full`, then
-// check(full, budgeted, t, predict), where predict(deadline_us) makes the same call with a
+// check(full, budgeted, t, threads, predict), where predict(deadline_us) makes the same call with a
 // budget into `budgeted`.
 template <class Check>
 void against_unbudgeted_calls(Check check) {
@@ -139,15 +139,15 @@ void against_unbudgeted_calls(Check check) {
         request.deadline_us = deadline_us;
         ASSERT_TRUE(budgeted.predictor->predict(scene.scene(), t, request, budgeted.out).ok());
       };
-      check(full.out, budgeted.out, t, predict);
+      check(full.out, budgeted.out, t, threads, predict);
     }
   }
 }
 
 TEST(Deadline, AnExpiredBudgetHoldsOnlyTheMostLikelyModes) {
   TickClock clock;
-  against_unbudgeted_calls([](const Prediction& full, const Prediction& budgeted, int, auto predict) {
-    predict(budget_for_claims(0));
+  against_unbudgeted_calls([](const Prediction& full, const Prediction& budgeted, int, int, auto predict) {
+    predict(budget_for_claims(0, 1));  // 1 tick: none, on any thread count
     EXPECT_EQ(expect_held_modes_exact(budgeted, full), static_cast<int>(full.num_agents()));
     for (size_t a = 0; a < budgeted.num_agents(); ++a) {
       EXPECT_EQ(budgeted.num_kept_modes(a), 1);
@@ -158,11 +158,11 @@ TEST(Deadline, AnExpiredBudgetHoldsOnlyTheMostLikelyModes) {
 
 TEST(Deadline, APartialBudgetHoldsTheMostProbableModesExactly) {
   TickClock clock;
-  against_unbudgeted_calls([](const Prediction& full, const Prediction& budgeted, int t, auto predict) {
+  against_unbudgeted_calls([](const Prediction& full, const Prediction& budgeted, int t, int threads, auto predict) {
     const int agents = static_cast<int>(full.num_agents());
     const int ranked = agents * (full.num_modes() - 1);
     for (int claims : {1, 3}) {
-      predict(budget_for_claims(claims));
+      predict(budget_for_claims(claims, threads));
       const int held = expect_held_modes_exact(budgeted, full);
       EXPECT_EQ(held, agents + std::min(ranked, claims * static_cast<int>(kDeadlineClaimRows)))
           << "t " << t << ", " << claims << " claims";
@@ -173,7 +173,7 @@ TEST(Deadline, APartialBudgetHoldsTheMostProbableModesExactly) {
 }
 
 TEST(Deadline, AHugeBudgetIsBitIdenticalToNone) {
-  against_unbudgeted_calls([](const Prediction& full, const Prediction& budgeted, int, auto predict) {
+  against_unbudgeted_calls([](const Prediction& full, const Prediction& budgeted, int, int, auto predict) {
     predict(600'000'000);  // the real clock: ten minutes
     EXPECT_EQ(expect_held_modes_exact(budgeted, full), static_cast<int>(full.num_agents()) * full.num_modes());
     for (size_t a = 0; a < full.num_agents(); ++a) {
@@ -205,7 +205,7 @@ TEST(Deadline, WithPruningTheBudgetDecodesAPrefixOfTheKeptModes) {
   PredictRequest request = everything();
   request.prune_mass = 1e-3;
   ASSERT_TRUE(pruned.predictor->predict(scene.scene(), kBusy, request, pruned.out).ok());
-  request.deadline_us = budget_for_claims(1);
+  request.deadline_us = budget_for_claims(1, 2);
   ASSERT_TRUE(both.predictor->predict(scene.scene(), kBusy, request, both.out).ok());
   int held = 0, kept = 0;
   for (size_t a = 0; a < pruned.out.num_agents(); ++a) {
@@ -243,7 +243,7 @@ TEST(Deadline, TheOnlinePredictorHonoursIt) {
     }
     PredictRequest request = everything();
     ASSERT_TRUE(online.predict(request, full).ok());
-    request.deadline_us = budget_for_claims(1);
+    request.deadline_us = budget_for_claims(1, options.threads);
     ASSERT_TRUE(online.predict(request, budgeted).ok());
     const int agents = static_cast<int>(full.num_agents());
     EXPECT_EQ(expect_held_modes_exact(budgeted, full),
@@ -272,13 +272,13 @@ TEST(Deadline, TheCApiPassesTheBudgetAndReportsTheCoveredMass) {
   trajrt_predict_request request = trajrt_predict_request_default();
   EXPECT_EQ(request.deadline_us, 0);
   request.all_modes = 1;
-  request.deadline_us = budget_for_claims(1);
+  request.deadline_us = budget_for_claims(1, static_cast<int>(options.threads));
   ASSERT_EQ(trajrt_predict(predictor, &c_scene, kBusy, &request), TRAJRT_OK) << trajrt_predictor_last_error(predictor);
 
   Rig cpp = make_rig(1);
   PredictRequest same;
   same.all_modes = true;
-  same.deadline_us = budget_for_claims(1);
+  same.deadline_us = budget_for_claims(1, 1);  // make_rig(1), as the C predictor's default
   ASSERT_TRUE(cpp.predictor->predict(scene.scene(), kBusy, same, cpp.out).ok());
   ASSERT_EQ(trajrt_predictor_num_agents(predictor), cpp.out.num_agents());
   std::vector<float> pz(static_cast<size_t>(cpp.out.num_modes()));

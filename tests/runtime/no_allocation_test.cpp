@@ -91,8 +91,8 @@ TEST(NoAllocation, PredictUnderADeadlineAllocatesNothing) {
     request.full_distribution = true;
     request.num_samples = 8;
     long allocations = 0;
-    const std::array<int64_t, 4> budgets{testing::budget_for_claims(0), testing::budget_for_claims(1),
-                                         testing::budget_for_claims(4), 1'000'000};
+    const std::array<int64_t, 4> budgets{testing::budget_for_claims(0, threads), testing::budget_for_claims(1, threads),
+                                         testing::budget_for_claims(4, threads), 1'000'000};
     for (int t = 5; t < 400; t += 13) {
       request.deadline_us = budgets[static_cast<size_t>(t) % budgets.size()];
       request.prune_mass = t % 3 == 0 ? 1e-3 : 0.0;
