@@ -9,7 +9,7 @@
 //
 // The clock is std::chrono::steady_clock unless a test replaces it
 // (set_clock_for_tests), so that the tests of "some modes decoded" do not depend on the
-// machine's speed. Reading the clock allocates nothing; passed() may be called from any
+// machine's speed. Reading the clock allocates nothing; now() and passed_at() may be called from any
 // decoder thread.
 #pragma once
 
@@ -30,12 +30,11 @@ class Deadline {
   static Deadline start(int64_t budget_us);
 
   bool set() const { return set_; }
-  bool passed() const { return passed_at(now()); }
   bool passed_at(Clock::time_point t) const { return set_ && t >= at_; }
   // The deadline clock's time (steady_clock, or the test clock).
   static Clock::time_point now() { return clock()(); }
 
-  // Test hook: the clock of every later start() and passed() (null: steady_clock::now).
+  // Test hook: the clock of every later start() and now() (null: steady_clock::now).
   // Set it while no predict() runs.
   static void set_clock_for_tests(Now now);
 
