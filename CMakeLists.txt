@@ -37,7 +37,11 @@ add_subdirectory(tools/golden)
 add_subdirectory(tools/data)
 add_subdirectory(tools/eval)
 add_subdirectory(tools/cli)
-add_subdirectory(bench)
+# The benchmarks run from the Release build only: the sanitizer stages of tools/test.sh skip them.
+option(TRAJRT_BUILD_BENCH "Build the Google Benchmark suites in bench/" ON)
+if(TRAJRT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 include(TrajrtPackage)     # libtrajrt.{so,a}, install rules, CMake + pkg-config package
 add_subdirectory(tests)
 add_subdirectory(python)   # the Python package trajrt (option TRAJRT_PYTHON_PACKAGE)

@@ -231,7 +231,8 @@ target_link_libraries(pickle_vs_raw_eval_test PRIVATE trajrt_eval)
 add_test(NAME cli.eval_json_hotel_ml
          COMMAND trajrt eval --model ${TRAJRT_TEST_MODELS_DIR}/hotel_vel.trajrt
                  --data ${TRAJRT_SHARED_DIR}/trajectron/raw/hotel/test --derivative central --metrics ml --json)
-set_tests_properties(cli.eval_json_hotel_ml PROPERTIES FIXTURES_REQUIRED convert_models
+# Long under ASan (70 s): the sanitizer stage runs the same evaluation code in cli.eval_pickle_eth_ml.
+set_tests_properties(cli.eval_json_hotel_ml PROPERTIES FIXTURES_REQUIRED convert_models LABELS cli_long
                      PASS_REGULAR_EXPRESSION "\\{\"ml_ade\":0\\.21[0-9]*,\"ml_ade_se\":[^}]*\"n\":1197\\}")
 # Trajectron++'s processed environment: the published eth ML numbers (0.7082, 1.6596)
 # from the .pkl with no --derivative; --derivative with a .pkl, or a --scene it lacks, is a usage error.

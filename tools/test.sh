@@ -7,7 +7,7 @@
 #      include/, no internal header, libtrajrt.so exports no FlatBuffers, nlohmann, xsimd
 #      or Eigen symbol); build and run examples/cpp_consumer (also with only -I<prefix>/include)
 #      and examples/c_consumer against it; check pkg-config trajrt
-#   4. AddressSanitizer + UBSan build in build-asan/ and its ctest (without the labels long,
+#   4. AddressSanitizer + UBSan build in build-asan/ (no benchmarks) and its ctest (without the labels long,
 #      converter and lint)
 #   5. ThreadSanitizer build of the threaded tests in build-tsan/ (only those targets)
 #   6. libFuzzer targets (clang, build-fuzz/), each run TRAJRT_FUZZ_SECONDS (default 30 s);
@@ -18,7 +18,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${TRAJRT_JOBS:-2}
 
-step() { printf '\n=== %s\n' "$*"; }
+# Each step's heading says how long the run has taken so far (what to trim when CI grows).
+step() { printf '\n=== %s  [%dm%02ds]\n' "$*" $((SECONDS / 60)) $((SECONDS % 60)); }
 
 step "bootstrap"
 tools/bootstrap.sh
@@ -86,7 +87,7 @@ print("python: trajrt from", os.path.dirname(trajrt.__file__))
 PY
 
 step "sanitizer build (build-asan/)"
-cmake -S . -B build-asan -DTRAJRT_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+cmake -S . -B build-asan -DTRAJRT_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRAJRT_BUILD_BENCH=OFF
 cmake --build build-asan -j"$jobs"
 # The ONNX Runtime test looks in build-asan/ort: the Release stage's install (no second one).
 [[ -e build-asan/ort ]] || ln -sfn "$PWD/build/ort" build-asan/ort
@@ -94,7 +95,8 @@ step "sanitizer tests"
 # Leak checking stays on; abort on the first report so ctest records a failure.
 # -LE: the tests labelled unit_long (the univ, zara1 and zara2 ML table checks, the whole-scene
 # window streams, the zero-allocation stream: ~60 CPU-minutes under ASan, the same code as the
-# shorter tests it does run), the Python converter tests (label converter: Python, and the trajrt
+# shorter tests it does run) and cli_long (the hotel evaluation through the CLI; the eth one
+# runs), the Python converter tests (label converter: Python, and the trajrt
 # commands they call run in the C++ tests here too) and the format check run in the Release stage
 # only. convert_models still runs: ctest adds a fixture's setup test to the tests that need it.
 ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1} \
@@ -102,7 +104,7 @@ UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
   ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE 'long|converter|lint'
 
 step "ThreadSanitizer build of the threaded tests (build-tsan/)"
-cmake -S . -B build-tsan -DTRAJRT_SANITIZE_THREAD=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake -S . -B build-tsan -DTRAJRT_SANITIZE_THREAD=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRAJRT_BUILD_BENCH=OFF >/dev/null
 tsan_tests=(prediction_outputs_test no_allocation_test threads_stress_test determinism_test online_predictor_test
             worker_pool_test)
 cmake --build build-tsan -j"$jobs" --target "${tsan_tests[@]}"

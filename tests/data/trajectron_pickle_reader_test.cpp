@@ -91,15 +91,18 @@ const std::vector<std::pair<std::string, std::string>> kHeader = {{"position", "
 
 // An environment with one scene ("tiny", dt 0.4) holding one PEDESTRIAN node "7"
 // starting at timestep 3 whose data has `header` columns and `values` (rows x 6).
-// `environment_fields` may write more (key, value) pairs into the Environment's dict.
+// `environment_fields` and `scene_fields` may write more (key, value) pairs into the
+// Environment's and the Scene's dicts.
 std::vector<uint8_t> tiny_environment(const std::vector<std::pair<std::string, std::string>>& header, size_t rows,
                                       bool fortran, const std::vector<double>& values,
-                                      const std::function<void(PickleWriter&)>& environment_fields = {}) {
+                                      const std::function<void(PickleWriter&)>& environment_fields = {},
+                                      const std::function<void(PickleWriter&)>& scene_fields = {}) {
   PickleWriter w;
   w.new_object("environment.environment", "Environment");
   if (environment_fields) environment_fields(w);
   w.str("scenes").op(']').op('(');
   w.new_object("environment.scene", "Scene").str("name").str("tiny").str("dt").floating(0.4);
+  if (scene_fields) scene_fields(w);
   w.str("map").op('N').str("nodes").op(']').op('(');
   w.new_object("environment.node", "Node").str("id").str("7").str("first_timestep").scalar_i2(3);
   w.str("type").new_object("environment.node_type", "NodeType").str("name").str("PEDESTRIAN").end_object();
@@ -223,6 +226,19 @@ TEST(TrajectronPickle, RefusesWhatTheFilesDoNotUse) {
   expect_error(bad, "numpy array of 12 elements holds 88 bytes");
   expect_error(tiny_environment(kHeader, 1, false, {0, 0, NAN, 0, 0, 0}), "non-finite state at row 0 (velocity, x)");
   expect_error(PickleWriter().op(']').stop(), "is a list, not an environment.environment.Environment");
+}
+
+// The scene's 'timesteps' bounds its nodes. A value no count can be (found by
+// fuzz_trajectron_pickle: -8.4e298 reached a double-to-long conversion, UB) is refused.
+TEST(TrajectronPickle, SceneTimestepsBoundTheNodes) {
+  const std::vector<double> row = {0, 1, 2, 3, 4, 5};
+  auto with_timesteps = [&](double t) {
+    return tiny_environment(kHeader, 1, false, row, {}, [t](PickleWriter& w) { w.str("timesteps").floating(t); });
+  };
+  EXPECT_TRUE(read(with_timesteps(4)).ok());  // node "7" is at timestep 3
+  expect_error(with_timesteps(3), "node '7' ends at timestep 3, past the scene's 3 timesteps");
+  for (double hostile : {-8.37116e+298, -1.0, 1e300, double(NAN), double(INFINITY)})
+    expect_error(with_timesteps(hostile), "'timesteps' is not a count in [0, 10000001]");
 }
 
 TEST(TrajectronPickle, TruncatedTinyPicklesFail) {

@@ -124,8 +124,12 @@ Result<OwnedScene> EnvironmentReader::read_scene(const Value& scene, size_t inde
     return error(where, "'dt' is missing or not a positive number");
   const Value* map = scene.get("map");
   if (map && map->kind != Kind::none) return error(where, "has a map, which this reader does not take");
+  // 'timesteps' only bounds the nodes; a hostile value must not reach the integer
+  // conversion in the message below (a double outside long's range is UB).
   double timesteps = 0;
   const bool have_timesteps = as_number(scene.get("timesteps"), timesteps);
+  if (have_timesteps && !(timesteps >= 0 && timesteps <= kMaxTimestep + 1.0))
+    return error(where, "'timesteps' is not a count in [0, " + std::to_string(kMaxTimestep + 1) + "]");
   const Value* nodes = scene.get("nodes");
   if (!nodes || nodes->kind != Kind::list) return error(where, "'nodes' is missing or not a list");
   for (size_t n = 0; n < nodes->items.size(); ++n) {
