@@ -325,6 +325,39 @@ inline typename Simd<A>::B sigmoid(const typename Simd<A>::B& v) {
   return xsimd::fma(x, horner<A>(x * x, kSigmoid.p), half_q) / (half_q + half_q);
 }
 
+// U independent vectors through the same rational in lockstep, each step of the Horner
+// chains written for all U before the next: the scheduler always has U ready multiply-adds
+// instead of one chain's (the cell's rational functions are latency chains with a division).
+template <class A, size_t U, size_t N>
+inline void horner_n(const typename Simd<A>::B (&t)[U], const float (&c)[N], typename Simd<A>::B (&acc)[U]) {
+  using B = typename Simd<A>::B;
+  for (size_t u = 0; u < U; ++u) acc[u] = xsimd::fma(t[u], B(c[N - 1]), B(c[N - 2]));
+  for (size_t k = N - 2; k-- > 0;)
+    for (size_t u = 0; u < U; ++u) acc[u] = xsimd::fma(t[u], acc[u], B(c[k]));
+}
+
+template <class A, size_t U>
+inline void sigmoid_n(typename Simd<A>::B (&v)[U]) {
+  using B = typename Simd<A>::B;
+  B x[U], x2[U], p[U], q[U];
+  for (size_t u = 0; u < U; ++u) x[u] = xsimd::max(B(-kSigmoid.clamp), xsimd::min(B(kSigmoid.clamp), v[u]));
+  for (size_t u = 0; u < U; ++u) x2[u] = x[u] * x[u];
+  horner_n<A, U>(x2, kSigmoid.q, q);
+  horner_n<A, U>(x2, kSigmoid.p, p);
+  for (size_t u = 0; u < U; ++u) v[u] = xsimd::fma(x[u], p[u], q[u]) / (q[u] + q[u]);
+}
+
+template <class A, size_t U>
+inline void tanh_n(typename Simd<A>::B (&v)[U]) {
+  using B = typename Simd<A>::B;
+  B x[U], x2[U], p[U], q[U];
+  for (size_t u = 0; u < U; ++u) x[u] = xsimd::max(B(-kTanh.clamp), xsimd::min(B(kTanh.clamp), v[u]));
+  for (size_t u = 0; u < U; ++u) x2[u] = x[u] * x[u];
+  horner_n<A, U>(x2, kTanh.p, p);
+  horner_n<A, U>(x2, kTanh.q, q);
+  for (size_t u = 0; u < U; ++u) v[u] = xsimd::select(xsimd::abs(v[u]) < B(0.0004f), v[u], x[u] * p[u] / q[u]);
+}
+
 template <class A>
 void tanh_inplace(float* x, size_t n) {
   map_inplace<A>(x, n, [](const typename Simd<A>::B& v) { return fast_tanh<A>(v); });
@@ -388,12 +421,36 @@ inline void gru_row(GateInput gi, const float* gh, size_t H, const float* h_prev
     const B cand = fast_tanh<A>(B::load_aligned(c)), z = B::load_aligned(u);
     store_part<A>((B(1.f) - z) * cand + z * load_part<A>(h_prev + j, n), h + j, n);
   };
+  constexpr size_t U = 4;
+  auto gates_n = [&](size_t j, float* u, float* c) {
+    B reset[U], upd[U];
+    for (size_t k = 0; k < U; ++k) reset[k] = gi(0, j + k * W, W) + B::load_unaligned(gh + j + k * W);
+    for (size_t k = 0; k < U; ++k) upd[k] = gi(1, j + k * W, W) + B::load_unaligned(gh + H + j + k * W);
+    sigmoid_n<A, U>(reset);
+    sigmoid_n<A, U>(upd);
+    for (size_t k = 0; k < U; ++k) {
+      upd[k].store_aligned(u + k * W);
+      (gi(2, j + k * W, W) + reset[k] * B::load_unaligned(gh + 2 * H + j + k * W)).store_aligned(c + k * W);
+    }
+  };
+  auto output_n = [&](size_t j, const float* u, const float* c) {
+    B cand[U];
+    for (size_t k = 0; k < U; ++k) cand[k] = B::load_aligned(c + k * W);
+    tanh_n<A, U>(cand);
+    for (size_t k = 0; k < U; ++k) {
+      const B z = B::load_aligned(u + k * W);
+      ((B(1.f) - z) * cand[k] + z * B::load_unaligned(h_prev + j + k * W)).store_unaligned(h + j + k * W);
+    }
+  };
   for (size_t j0 = 0; j0 < H; j0 += kGruBlock) {
     const size_t end = Simd<A>::min_sz(H, j0 + kGruBlock), full = j0 + (end - j0) / W * W;
+    const size_t fullU = j0 + (end - j0) / (U * W) * (U * W);
+    for (size_t j = j0; j < fullU; j += U * W) gates_n(j, update + (j - j0), cand_in + (j - j0));
     // Full vectors with n = W known at compile time (direct loads), then the tail.
-    for (size_t j = j0; j < full; j += W) gates(j, W, update + (j - j0), cand_in + (j - j0));
+    for (size_t j = fullU; j < full; j += W) gates(j, W, update + (j - j0), cand_in + (j - j0));
     if (full < end) gates(full, end - full, update + (full - j0), cand_in + (full - j0));
-    for (size_t j = j0; j < full; j += W) output(j, W, update + (j - j0), cand_in + (j - j0));
+    for (size_t j = j0; j < fullU; j += U * W) output_n(j, update + (j - j0), cand_in + (j - j0));
+    for (size_t j = fullU; j < full; j += W) output(j, W, update + (j - j0), cand_in + (j - j0));
     if (full < end) output(full, end - full, update + (full - j0), cand_in + (full - j0));
   }
 }
