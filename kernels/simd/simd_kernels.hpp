@@ -300,33 +300,8 @@ constexpr TanhRational sigmoid_rational(const TanhRational& r) {
 }
 constexpr TanhRational kSigmoid = sigmoid_rational(kTanh);
 
-// c[N-1] t^(N-1) + ... + c[0] by Horner's rule.
-template <class A, size_t N>
-inline typename Simd<A>::B horner(const typename Simd<A>::B& t, const float (&c)[N]) {
-  using B = typename Simd<A>::B;
-  B acc = xsimd::fma(t, B(c[N - 1]), B(c[N - 2]));
-  for (size_t k = N - 2; k-- > 0;) acc = xsimd::fma(t, acc, B(c[k]));
-  return acc;
-}
-
-template <class A>
-inline typename Simd<A>::B fast_tanh(const typename Simd<A>::B& v) {
-  using B = typename Simd<A>::B;
-  const B x = xsimd::max(B(-kTanh.clamp), xsimd::min(B(kTanh.clamp), v));
-  const B x2 = x * x;
-  return xsimd::select(xsimd::abs(v) < B(0.0004f), v, x * horner<A>(x2, kTanh.p) / horner<A>(x2, kTanh.q));
-}
-
-template <class A>
-inline typename Simd<A>::B sigmoid(const typename Simd<A>::B& v) {
-  using B = typename Simd<A>::B;
-  const B x = xsimd::max(B(-kSigmoid.clamp), xsimd::min(B(kSigmoid.clamp), v));
-  const B half_q = horner<A>(x * x, kSigmoid.q);
-  return xsimd::fma(x, horner<A>(x * x, kSigmoid.p), half_q) / (half_q + half_q);
-}
-
-// U independent vectors through the same rational in lockstep, each step of the Horner
-// chains written for all U before the next: the scheduler always has U ready multiply-adds
+// c[N-1] t^(N-1) + ... + c[0] by Horner's rule, for U independent vectors in lockstep
+// (each step written for all U before the next): the scheduler always has U ready multiply-adds
 // instead of one chain's (the cell's rational functions are latency chains with a division).
 template <class A, size_t U, size_t N>
 inline void horner_n(const typename Simd<A>::B (&t)[U], const float (&c)[N], typename Simd<A>::B (&acc)[U]) {
@@ -356,6 +331,20 @@ inline void tanh_n(typename Simd<A>::B (&v)[U]) {
   horner_n<A, U>(x2, kTanh.p, p);
   horner_n<A, U>(x2, kTanh.q, q);
   for (size_t u = 0; u < U; ++u) v[u] = xsimd::select(xsimd::abs(v[u]) < B(0.0004f), v[u], x[u] * p[u] / q[u]);
+}
+
+template <class A>
+inline typename Simd<A>::B fast_tanh(const typename Simd<A>::B& v) {
+  typename Simd<A>::B one[1] = {v};
+  tanh_n<A, 1>(one);
+  return one[0];
+}
+
+template <class A>
+inline typename Simd<A>::B sigmoid(const typename Simd<A>::B& v) {
+  typename Simd<A>::B one[1] = {v};
+  sigmoid_n<A, 1>(one);
+  return one[0];
 }
 
 template <class A>
