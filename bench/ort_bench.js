@@ -98,6 +98,9 @@ async function main() {
     const res = await session.run(feeds);
     writeTensors(args.writeOutputs, res, {engine: 'onnxruntime-node', model: args.model, agents: header.agents});
   }
+  // 0.5 s of calls before the counted warm-up, as `trajrt bench` does (its kSettle: a
+  // process's second thread runs slowly for its first 0.1-0.3 s on this kind of VM).
+  for (const until = process.hrtime.bigint() + 500000000n; process.hrtime.bigint() < until;) await run();
   const us = [];
   for (let i = 0; i < args.warmup + args.iterations; ++i) {
     const a = process.hrtime.bigint();

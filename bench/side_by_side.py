@@ -54,6 +54,10 @@ def time_torch(module, args, iterations):
     warmup = max(5, iterations // 10)
     us = []
     with torch.inference_mode():
+        # 0.5 s of calls first, as `trajrt bench` does (kSettle in tools/cli/bench_command.cpp).
+        until = time.perf_counter() + 0.5
+        while time.perf_counter() < until:
+            module(*args)
         for i in range(warmup + iterations):
             a = time.perf_counter()
             out = module(*args)

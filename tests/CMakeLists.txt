@@ -350,7 +350,7 @@ trajrt_cli_help_test(eval --model --data --derivative --metrics --seed --csv --p
                      --help)
 trajrt_cli_help_test(plot --model --data --t -o --output --derivative --help)
 trajrt_cli_help_test(bench --model --agents --output --samples --threads --iterations --data --t --kernels
-                     --prune-mass --prune-topk --deadline-us --precision --json --help)
+                     --prune-mass --prune-topk --deadline-us --precision --json --spin-us --tile-rows --help)
 # Every command's --help text and usage errors (unknown flag, missing value, bad
 # number), byte for byte with the exit status, as pinned in tests/cli/usage/<command>.txt
 # (tests/cli/check_usage.sh; its --update writes those files).

@@ -202,11 +202,24 @@ uint64_t call_flops(const Model& model, const Prediction& out, const PredictRequ
   return flops;
 }
 
+// Calls `call` until `span` has passed. On this kind of VM a process's second thread runs
+// at about half speed for its first 0.1-0.3 s (measured: 50 agents, 25 modes, 2 threads, 60
+// calls: 150-200 us/agent without, 92-96 with 250 ms or more of calls first), so a bench
+// timed by call count alone measured a short run's start, not the predictor. The peers'
+// timers (bench/side_by_side.py, bench/ort_bench.js) settle the same way.
+constexpr std::chrono::milliseconds kSettle{500};
+
+template <class Call>
+void settle(std::chrono::milliseconds span, Call call) {
+  const auto until = std::chrono::steady_clock::now() + span;
+  while (std::chrono::steady_clock::now() < until) call();
+}
+
 void print_help(std::ostream& os) {
   os << "usage: trajrt bench --model M.trajrt --agents N --output ml|modes|samples [--samples S]\n"
-        "                    [--threads T] [--spin-us U] [--iterations K] [--data FILE --t T] [--kernels P]\n"
-        "                    [--prune-mass EPS] [--prune-topk K] [--deadline-us D] [--precision fp32|bf16]\n"
-        "                    [--json] [--dump-inputs FILE]\n"
+        "                    [--threads T] [--spin-us U] [--tile-rows R] [--iterations K] [--data FILE --t T]\n"
+        "                    [--kernels P] [--prune-mass EPS] [--prune-topk K] [--deadline-us D]\n"
+        "                    [--precision fp32|bf16] [--json] [--dump-inputs FILE]\n"
         "\n"
         "Times predict() end to end (scene graph, encoders, decoder rollout, dynamics) on a\n"
         "deterministic synthetic scene of N pedestrians with neighbours, or on --data FILE at\n"
@@ -220,7 +233,10 @@ void print_help(std::ostream& os) {
         "  --samples S     samples per agent with --output samples (default 20)\n"
         "  --threads T     decoder worker threads (default 1)\n"
         "  --spin-us U     how long an idle decoder thread spins before parking (default 300)\n"
-        "  --iterations K  timed calls (default 200; warm-up is a tenth of that, at least 5)\n"
+        "  --tile-rows R   rows (agent x mode) one decoder pass holds (PredictorOptions::\n"
+        "                  decoder_tile_rows, default 256)\n"
+        "  --iterations K  timed calls (default 200; warm-up is 0.5 s of calls, then a tenth of\n"
+        "                  K, at least 5)\n"
         "  --kernels P     force a kernel path (avx512, avx2, scalar)\n"
         "  --precision P   fp32 (default) or bf16: the decoder's recurrent product in bf16\n"
         "                  (docs/results/bf16.md; fp32, with a notice, where the CPU lacks avx512_bf16)\n"
@@ -231,7 +247,7 @@ void print_help(std::ostream& os) {
         "  --json          last line: {\"median_us\", \"p99_us\", \"median_us_per_agent\", \"agents\",\n"
         "                  \"threads\", \"kernel_path\", \"output\", \"iterations\", \"prune_mass\", \"prune_topk\",\n"
         "                  \"precision\" (the one that ran)}\n"
-        "                  (and \"page_faults\" of the timed calls, \"spin_us\", \"median_cpu_us\" and\n"
+        "                  (and \"page_faults\" of the timed calls, \"spin_us\", \"tile_rows\", \"median_cpu_us\" and\n"
         "                  \"median_cpu_us_per_agent\": the process's CPU time per call, all threads;\n"
         "                  \"kept_modes_mean\" when pruning; \"deadline_us\" and \"covered_mass\", the mean\n"
         "                  over the timed calls of the p(z|x) mass the held modes cover, with --deadline-us;\n"
@@ -253,7 +269,8 @@ constexpr const char* kNotInRange = "{arg} needs an integer in {lo}..{hi}";
 
 int run(int argc, char** argv) {
   std::string model_path, output = "modes", data_path, kernels, dump_path, precision_arg = "fp32";
-  long agents = 10, samples = 20, threads = 1, iterations = 200, t = -1, prune_topk = 0, spin_us = 300;
+  long agents = 10, samples = 20, threads = 1, iterations = 200, t = -1, prune_topk = 0, spin_us = 300,
+       tile_rows = static_cast<long>(PredictorOptions{}.decoder_tile_rows);
   long deadline_us = 0;
   double prune_mass = 0;
   bool json = false;
@@ -269,6 +286,7 @@ int run(int argc, char** argv) {
   args.integer("--samples", samples, 1, 100000, kNotInRange);
   args.integer("--threads", threads, 1, 64, kNotInRange);
   args.integer("--spin-us", spin_us, 0, 1000000, kNotInRange);
+  args.integer("--tile-rows", tile_rows, 1, 65536, kNotInRange);
   args.integer("--iterations", iterations, 1, 10000000, kNotInRange);
   args.integer("--t", t, 0, 100000000, kNotInRange);
   args.integer("--prune-topk", prune_topk, 0, 1000, kNotInRange);
@@ -305,6 +323,7 @@ int run(int argc, char** argv) {
   o.max_samples = static_cast<int>(samples);
   o.threads = static_cast<int>(threads);
   o.spin_us = static_cast<int>(spin_us);
+  o.decoder_tile_rows = static_cast<size_t>(tile_rows);
   o.kernel_path = kernels.empty() ? nullptr : kernels.c_str();
   if (!parse_precision_flag("bench", precision_arg, &o.precision)) return kExitUsage;
   auto predictor = Predictor::create(*model, o);
@@ -334,6 +353,7 @@ int run(int argc, char** argv) {
   FmaPeak peak(static_cast<int>(threads));
   long faults_before = 0;  // page faults of the timed calls (the arena is touched at warm-up)
   double covered_sum = 0;  // over the timed calls: each call's mean covered_mass over its agents
+  settle(kSettle, [&] { (void)(*predictor)->predict(view, at, request, out); });
   for (long i = 0; i < warmup + iterations; ++i) {
     if (i == warmup) faults_before = minor_faults();
     request.seed = static_cast<uint64_t>(i);
@@ -381,6 +401,7 @@ int run(int argc, char** argv) {
                              {"precision", precision_name((*predictor)->precision())}};
     j["page_faults"] = page_faults;
     j["spin_us"] = spin_us;
+    j["tile_rows"] = tile_rows;
     j["median_cpu_us"] = cpu_us[cpu_us.size() / 2];  // all threads' CPU time per call
     j["median_cpu_us_per_agent"] = cpu_us[cpu_us.size() / 2] / static_cast<double>(n);
     if (prune_mass > 0 || prune_topk > 0) {  // what the pruned calls decoded (last call)
