@@ -351,6 +351,20 @@ trajrt_status get_condition(trajrt_outputs* o, uint32_t a, float* out, size_t ca
   });
 }
 
+// A trajrt_precision passed as int32_t (both create_with_precision calls): any other value
+// is invalid_argument, never an out-of-range enum.
+trajrt::Status precision_from_c(const char* who, int32_t precision, trajrt::Precision& out) {
+  if (precision != TRAJRT_PRECISION_FP32 && precision != TRAJRT_PRECISION_BF16)
+    return trajrt::Status::InvalidArgument(std::string(who) + ": precision " + std::to_string(precision) +
+                                           " is neither FP32 nor BF16");
+  out = precision == TRAJRT_PRECISION_BF16 ? trajrt::Precision::bf16 : trajrt::Precision::fp32;
+  return {};
+}
+
+trajrt_precision precision_to_c(trajrt::Precision p) {
+  return p == trajrt::Precision::bf16 ? TRAJRT_PRECISION_BF16 : TRAJRT_PRECISION_FP32;
+}
+
 }  // namespace
 
 extern "C" {
@@ -429,13 +443,10 @@ trajrt_status trajrt_predictor_create_with_precision(const trajrt_model* model, 
   trajrt::Status s = guarded([&]() -> trajrt::Status {
     if (!model) return trajrt::Status::InvalidArgument("trajrt_predictor_create: model is NULL");
     if (!out) return trajrt::Status::InvalidArgument("trajrt_predictor_create: out is NULL");
-    if (precision != TRAJRT_PRECISION_FP32 && precision != TRAJRT_PRECISION_BF16)
-      return trajrt::Status::InvalidArgument("trajrt_predictor_create: precision " + std::to_string(precision) +
-                                             " is neither FP32 nor BF16");
     const trajrt_predictor_options o = options ? *options : trajrt_predictor_options_default();
     trajrt::PredictorOptions po;
+    TRAJRT_RETURN_IF_ERROR(precision_from_c("trajrt_predictor_create", precision, po.precision));
     trajrt::detail::copy_shared_options(o, po);
-    po.precision = precision == TRAJRT_PRECISION_BF16 ? trajrt::Precision::bf16 : trajrt::Precision::fp32;
     auto predictor = trajrt::Predictor::create(model->model, po);
     if (!predictor.ok()) return predictor.status();
     auto p = std::make_unique<trajrt_predictor>();
@@ -456,7 +467,7 @@ const char* trajrt_predictor_last_error(const trajrt_predictor* p) { return p ? 
 const char* trajrt_predictor_kernel_path(const trajrt_predictor* p) { return p ? p->predictor->kernel_path() : ""; }
 
 trajrt_precision trajrt_predictor_precision(const trajrt_predictor* p) {
-  return p && p->predictor->precision() == trajrt::Precision::bf16 ? TRAJRT_PRECISION_BF16 : TRAJRT_PRECISION_FP32;
+  return p ? precision_to_c(p->predictor->precision()) : TRAJRT_PRECISION_FP32;
 }
 
 uint64_t trajrt_predictor_arena_bytes(const trajrt_predictor* p) { return p ? p->predictor->arena_bytes() : 0; }
@@ -589,12 +600,20 @@ trajrt_online_options trajrt_online_options_default(void) {
 
 trajrt_status trajrt_online_predictor_create(const trajrt_model* model, const trajrt_online_options* options,
                                              trajrt_online_predictor** out, char* error, size_t error_size) {
+  return trajrt_online_predictor_create_with_precision(model, options, TRAJRT_PRECISION_FP32, out, error, error_size);
+}
+
+trajrt_status trajrt_online_predictor_create_with_precision(const trajrt_model* model,
+                                                            const trajrt_online_options* options, int32_t precision,
+                                                            trajrt_online_predictor** out, char* error,
+                                                            size_t error_size) {
   if (out) *out = nullptr;
   const Status s = guarded([&]() -> Status {
     if (!model) return Status::InvalidArgument("trajrt_online_predictor_create: model is NULL");
     if (!out) return Status::InvalidArgument("trajrt_online_predictor_create: out is NULL");
     const trajrt_online_options o = options ? *options : trajrt_online_options_default();
     trajrt::OnlineOptions oo;
+    TRAJRT_RETURN_IF_ERROR(precision_from_c("trajrt_online_predictor_create", precision, oo.precision));
     oo.encoder = o.incremental ? trajrt::OnlineEncoder::incremental : trajrt::OnlineEncoder::window;
     trajrt::detail::copy_shared_options(o, oo);
     oo.max_id_length = o.max_id_length;
@@ -615,6 +634,10 @@ void trajrt_online_predictor_destroy(trajrt_online_predictor* p) { delete p; }
 
 const char* trajrt_online_predictor_last_error(const trajrt_online_predictor* p) {
   return p ? p->outputs.last_error.c_str() : "";
+}
+
+trajrt_precision trajrt_online_predictor_precision(const trajrt_online_predictor* p) {
+  return p ? precision_to_c(p->online->precision()) : TRAJRT_PRECISION_FP32;
 }
 
 trajrt_status trajrt_online_predictor_step(trajrt_online_predictor* p, int32_t t, const trajrt_frame_agent* agents,

@@ -94,5 +94,29 @@ TEST(Bf16Predictor, CApiAsksForThePrecisionInItsOwnCall) {
   trajrt_model_destroy(model);
 }
 
+// The online predictor's C calls, as the offline ones above.
+TEST(Bf16Predictor, CApiOnlinePredictorAsksForThePrecisionInItsOwnCall) {
+  trajrt_model* model = nullptr;
+  char error[256] = "";
+  ASSERT_EQ(trajrt_model_load(testing::model_path("eth_vel").c_str(), &model, error, sizeof error), TRAJRT_OK) << error;
+  const bool has = kernels::select_kernels()->linear_packed_bf16 != nullptr;
+  trajrt_online_predictor* p = nullptr;
+  ASSERT_EQ(
+      trajrt_online_predictor_create_with_precision(model, nullptr, TRAJRT_PRECISION_BF16, &p, error, sizeof error),
+      TRAJRT_OK)
+      << error;
+  EXPECT_EQ(trajrt_online_predictor_precision(p), has ? TRAJRT_PRECISION_BF16 : TRAJRT_PRECISION_FP32);
+  trajrt_online_predictor_destroy(p);
+  ASSERT_EQ(trajrt_online_predictor_create(model, nullptr, &p, error, sizeof error), TRAJRT_OK) << error;
+  EXPECT_EQ(trajrt_online_predictor_precision(p), TRAJRT_PRECISION_FP32);
+  trajrt_online_predictor_destroy(p);
+  EXPECT_EQ(trajrt_online_predictor_create_with_precision(model, nullptr, -1, &p, error, sizeof error),
+            TRAJRT_INVALID_ARGUMENT);
+  EXPECT_EQ(p, nullptr);
+  EXPECT_NE(std::string(error).find("trajrt_online_predictor_create: precision -1"), std::string::npos) << error;
+  EXPECT_EQ(trajrt_online_predictor_precision(nullptr), TRAJRT_PRECISION_FP32);
+  trajrt_model_destroy(model);
+}
+
 }  // namespace
 }  // namespace trajrt

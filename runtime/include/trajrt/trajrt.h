@@ -322,6 +322,13 @@ TRAJRT_API trajrt_online_options trajrt_online_options_default(void);
 /* Builds an online predictor for `model` (which it keeps alive). options may be NULL. */
 TRAJRT_API trajrt_status trajrt_online_predictor_create(const trajrt_model* model, const trajrt_online_options* options,
                                                         trajrt_online_predictor** out, char* error, size_t error_size);
+/* trajrt_online_predictor_create with a decoder precision, as trajrt_predictor_create_with_precision. */
+TRAJRT_API trajrt_status trajrt_online_predictor_create_with_precision(const trajrt_model* model,
+                                                                       const trajrt_online_options* options,
+                                                                       int32_t precision, trajrt_online_predictor** out,
+                                                                       char* error, size_t error_size);
+/* The precision that runs (FP32 where the kernel path has no bf16 product). */
+TRAJRT_API trajrt_precision trajrt_online_predictor_precision(const trajrt_online_predictor* predictor);
 TRAJRT_API void trajrt_online_predictor_destroy(trajrt_online_predictor* predictor);
 TRAJRT_API const char* trajrt_online_predictor_last_error(const trajrt_online_predictor* predictor);
 /* The agents tracked at timestep t (the previous step's t + 1, any t >= 0 at first).
