@@ -74,6 +74,14 @@ TEST(EthUcyReaderErrors, BadFilesGetMessages) {
   auto s = read_eth_ucy(path, Derivative::central);
   EXPECT_EQ(s.status().code(), StatusCode::invalid_argument);
   EXPECT_NE(s.status().message().find("contiguous"), std::string::npos);
+  // Two tracks 1e10 steps apart: the second's first timestep is no int (it wrapped before).
+  f = std::fopen(path.c_str(), "w");
+  std::fputs("0\t1\t0.5\t1\n10\t1\t0.7\t1\n100000000000\t2\t0.5\t1\n100000000010\t2\t0.7\t1\n", f);
+  std::fclose(f);
+  s = read_eth_ucy(path, Derivative::central);
+  EXPECT_EQ(s.status().code(), StatusCode::invalid_argument);
+  EXPECT_NE(s.status().message().find("frames span 10000000001 steps, more than 100000000"), std::string::npos)
+      << s.status().message();
 }
 
 }  // namespace

@@ -238,7 +238,7 @@ TEST(TrajectronPickle, SceneTimestepsBoundTheNodes) {
   EXPECT_TRUE(read(with_timesteps(4)).ok());  // node "7" is at timestep 3
   expect_error(with_timesteps(3), "node '7' ends at timestep 3, past the scene's 3 timesteps");
   for (double hostile : {-8.37116e+298, -1.0, 1e300, double(NAN), double(INFINITY)})
-    expect_error(with_timesteps(hostile), "'timesteps' is not a count in [0, 10000001]");
+    expect_error(with_timesteps(hostile), "'timesteps' is not a count in [0, 100000001]");
 }
 
 TEST(TrajectronPickle, TruncatedTinyPicklesFail) {

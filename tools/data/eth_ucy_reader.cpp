@@ -122,13 +122,18 @@ Result<OwnedScene> read_eth_ucy(const std::string& path, Derivative derivative, 
   if (rows.empty()) return Status::InvalidArgument(path + ": no rows");
 
   // Timesteps and centring, as process_data.py.
-  long min_step = rows[0].frame / 10;
+  long min_step = rows[0].frame / 10, max_step = min_step;
   double sx = 0, sy = 0;
   for (const Row& r : rows) {
     min_step = std::min(min_step, r.frame / 10);
+    max_step = std::max(max_step, r.frame / 10);
     sx += r.x;
     sy += r.y;
   }
+  // Timesteps are ints from here (a track's first one, the scene's count).
+  if (max_step - min_step > kMaxSceneTimestep)
+    return Status::InvalidArgument(path + ": frames span " + std::to_string(max_step - min_step) +
+                                   " steps, more than " + std::to_string(kMaxSceneTimestep));
   const double mx = sx / static_cast<double>(rows.size()), my = sy / static_cast<double>(rows.size());
 
   std::map<long, std::vector<const Row*>> by_track;

@@ -78,7 +78,7 @@ class Reader {
     TRAJRT_RETURN_IF_ERROR(string(*f, where + ".type", a.type));
     TRAJRT_RETURN_IF_ERROR(field(j, where, "first_timestep", f));
     int64_t first = 0;
-    TRAJRT_RETURN_IF_ERROR(integer(*f, where + ".first_timestep", 0, 100000000, first));
+    TRAJRT_RETURN_IF_ERROR(integer(*f, where + ".first_timestep", 0, kMaxSceneTimestep, first));
     a.first_timestep = static_cast<int>(first);
     if (auto it = j.find("is_robot"); it != j.end()) {
       if (!it->is_boolean())
@@ -89,7 +89,7 @@ class Reader {
     const std::string sw = where + ".states";
     if (!f->is_array()) return error(sw, std::string("expected an array of state rows, got ") + type_name(*f));
     if (f->empty()) return error(sw, "no state rows");
-    if (first + static_cast<int64_t>(f->size()) > 100000000) return error(sw, "track too long");
+    if (first + static_cast<int64_t>(f->size()) > kMaxSceneTimestep) return error(sw, "track too long");
     a.states.clear();
     for (size_t r = 0; r < f->size(); ++r) {
       const json& row = (*f)[r];

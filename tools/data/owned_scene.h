@@ -10,6 +10,11 @@
 
 namespace trajrt::data {
 
+// The last timestep a scene file may hold (every reader: JSON scenes, raw ETH/UCY files,
+// Trajectron++ pickles). Far beyond any recording, and small enough that a timestep plus a
+// track's length stays an int and no per-timestep table of a hostile file is huge.
+constexpr int kMaxSceneTimestep = 100'000'000;
+
 struct OwnedAgent {
   std::string id, type;
   int first_timestep = 0;

@@ -14,7 +14,6 @@ using pickle::Global;
 using pickle::Kind;
 using pickle::Value;
 
-constexpr int kMaxTimestep = 10'000'000;
 constexpr size_t kMaxHeaderColumns = 64;
 constexpr size_t kMaxStatistics = 1024;
 
@@ -128,8 +127,8 @@ Result<OwnedScene> EnvironmentReader::read_scene(const Value& scene, size_t inde
   // conversion in the message below (a double outside long's range is UB).
   double timesteps = 0;
   const bool have_timesteps = as_number(scene.get("timesteps"), timesteps);
-  if (have_timesteps && !(timesteps >= 0 && timesteps <= kMaxTimestep + 1.0))
-    return error(where, "'timesteps' is not a count in [0, " + std::to_string(kMaxTimestep + 1) + "]");
+  if (have_timesteps && !(timesteps >= 0 && timesteps <= kMaxSceneTimestep + 1.0))
+    return error(where, "'timesteps' is not a count in [0, " + std::to_string(kMaxSceneTimestep + 1) + "]");
   const Value* nodes = scene.get("nodes");
   if (!nodes || nodes->kind != Kind::list) return error(where, "'nodes' is missing or not a list");
   for (size_t n = 0; n < nodes->items.size(); ++n) {
@@ -168,8 +167,8 @@ Status EnvironmentReader::read_node(const Value& node, const std::string& where,
                          "(position|velocity|acceleration, x|y))");
   out.type = *type;
   const Value* first = node.get("first_timestep");
-  if (!first || first->kind != Kind::integer || first->integer < 0 || first->integer > kMaxTimestep)
-    return error(at, "'first_timestep' is missing or not a timestep in [0, " + std::to_string(kMaxTimestep) + "]");
+  if (!first || first->kind != Kind::integer || first->integer < 0 || first->integer > kMaxSceneTimestep)
+    return error(at, "'first_timestep' is missing or not a timestep in [0, " + std::to_string(kMaxSceneTimestep) + "]");
   out.first_timestep = static_cast<int>(first->integer);
   if (const Value* robot = node.get("is_robot"); robot && robot->kind == Kind::boolean) out.is_robot = robot->boolean;
   return read_states(node.get("data"), at, out);
@@ -204,9 +203,9 @@ Status EnvironmentReader::read_states(const Value* data, const std::string& wher
   TRAJRT_RETURN_IF_ERROR(claim(array, where, "numpy array"));
   const pickle::NdArray& a = array->array;
   const size_t rows = a.shape[0], cols = a.shape[1];
-  if (rows == 0 || rows > static_cast<size_t>(kMaxTimestep)) return error(where, "node data has no rows");
-  if (out.first_timestep + static_cast<long>(rows) - 1 > kMaxTimestep)
-    return error(where, "node data runs past timestep " + std::to_string(kMaxTimestep));
+  if (rows == 0 || rows > static_cast<size_t>(kMaxSceneTimestep)) return error(where, "node data has no rows");
+  if (out.first_timestep + static_cast<long>(rows) - 1 > kMaxSceneTimestep)
+    return error(where, "node data runs past timestep " + std::to_string(kMaxSceneTimestep));
   size_t index[6];
   TRAJRT_RETURN_IF_ERROR(column_indices(data->get("header"), cols, where, index));
   out.state_dim = 6;
