@@ -311,26 +311,33 @@ inline void horner_n(const typename Simd<A>::B (&t)[U], const float (&c)[N], typ
     for (size_t u = 0; u < U; ++u) acc[u] = xsimd::fma(t[u], acc[u], B(c[k]));
 }
 
+// U vectors through one of the rationals: x = v clamped to r.clamp, P and Q at x^2 (in
+// lockstep), then v = finish(v, x, P, Q) per vector.
+template <class A, size_t U, class Finish>
+inline void rational_n(typename Simd<A>::B (&v)[U], const TanhRational& r, Finish finish) {
+  using B = typename Simd<A>::B;
+  B x[U], x2[U], p[U], q[U];
+  for (size_t u = 0; u < U; ++u) x[u] = xsimd::max(B(-r.clamp), xsimd::min(B(r.clamp), v[u]));
+  for (size_t u = 0; u < U; ++u) x2[u] = x[u] * x[u];
+  horner_n<A, U>(x2, r.p, p);
+  horner_n<A, U>(x2, r.q, q);
+  for (size_t u = 0; u < U; ++u) v[u] = finish(v[u], x[u], p[u], q[u]);
+}
+
 template <class A, size_t U>
 inline void sigmoid_n(typename Simd<A>::B (&v)[U]) {
   using B = typename Simd<A>::B;
-  B x[U], x2[U], p[U], q[U];
-  for (size_t u = 0; u < U; ++u) x[u] = xsimd::max(B(-kSigmoid.clamp), xsimd::min(B(kSigmoid.clamp), v[u]));
-  for (size_t u = 0; u < U; ++u) x2[u] = x[u] * x[u];
-  horner_n<A, U>(x2, kSigmoid.q, q);
-  horner_n<A, U>(x2, kSigmoid.p, p);
-  for (size_t u = 0; u < U; ++u) v[u] = xsimd::fma(x[u], p[u], q[u]) / (q[u] + q[u]);
+  rational_n<A, U>(v, kSigmoid, [](const B&, const B& x, const B& p, const B& half_q) {
+    return xsimd::fma(x, p, half_q) / (half_q + half_q);
+  });
 }
 
 template <class A, size_t U>
 inline void tanh_n(typename Simd<A>::B (&v)[U]) {
   using B = typename Simd<A>::B;
-  B x[U], x2[U], p[U], q[U];
-  for (size_t u = 0; u < U; ++u) x[u] = xsimd::max(B(-kTanh.clamp), xsimd::min(B(kTanh.clamp), v[u]));
-  for (size_t u = 0; u < U; ++u) x2[u] = x[u] * x[u];
-  horner_n<A, U>(x2, kTanh.p, p);
-  horner_n<A, U>(x2, kTanh.q, q);
-  for (size_t u = 0; u < U; ++u) v[u] = xsimd::select(xsimd::abs(v[u]) < B(0.0004f), v[u], x[u] * p[u] / q[u]);
+  rational_n<A, U>(v, kTanh, [](const B& in, const B& x, const B& p, const B& q) {
+    return xsimd::select(xsimd::abs(in) < B(0.0004f), in, x * p / q);
+  });
 }
 
 template <class A>
