@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <cstring>
+#include <type_traits>
 
 #include <xsimd/xsimd.hpp>
 
@@ -408,46 +409,47 @@ inline void gru_row(GateInput gi, const float* gh, size_t H, const float* h_prev
   constexpr size_t W = Simd<A>::W;
   static_assert(kGruBlock % W == 0, "whole vectors per block");
   alignas(64) float cand_in[kGruBlock], update[kGruBlock];
-  auto gates = [&](size_t j, size_t n, float* u, float* c) {
-    const B reset = sigmoid<A>(gi(0, j, n) + load_part<A>(gh + j, n));
-    sigmoid<A>(gi(1, j, n) + load_part<A>(gh + H + j, n)).store_aligned(u);
-    (gi(2, j, n) + reset * load_part<A>(gh + 2 * H + j, n)).store_aligned(c);
-  };
-  auto output = [&](size_t j, size_t n, const float* u, const float* c) {
-    const B cand = fast_tanh<A>(B::load_aligned(c)), z = B::load_aligned(u);
-    store_part<A>((B(1.f) - z) * cand + z * load_part<A>(h_prev + j, n), h + j, n);
-  };
-  constexpr size_t U = 4;
-  auto gates_n = [&](size_t j, float* u, float* c) {
-    B reset[U], upd[U];
-    for (size_t k = 0; k < U; ++k) reset[k] = gi(0, j + k * W, W) + B::load_unaligned(gh + j + k * W);
-    for (size_t k = 0; k < U; ++k) upd[k] = gi(1, j + k * W, W) + B::load_unaligned(gh + H + j + k * W);
-    sigmoid_n<A, U>(reset);
-    sigmoid_n<A, U>(upd);
-    for (size_t k = 0; k < U; ++k) {
+  // `count` (a std::integral_constant) vectors from column j, in lockstep through the
+  // rationals; the last has n_last lanes (W but for a row's tail).
+  auto gates = [&](auto count, size_t j, size_t n_last, float* u, float* c) {
+    constexpr size_t K = decltype(count)::value;
+    auto lanes = [&](size_t k) { return k + 1 == K ? n_last : W; };
+    B reset[K], upd[K];
+    for (size_t k = 0; k < K; ++k) reset[k] = gi(0, j + k * W, lanes(k)) + load_part<A>(gh + j + k * W, lanes(k));
+    for (size_t k = 0; k < K; ++k) upd[k] = gi(1, j + k * W, lanes(k)) + load_part<A>(gh + H + j + k * W, lanes(k));
+    sigmoid_n<A, K>(reset);
+    sigmoid_n<A, K>(upd);
+    for (size_t k = 0; k < K; ++k) {
       upd[k].store_aligned(u + k * W);
-      (gi(2, j + k * W, W) + reset[k] * B::load_unaligned(gh + 2 * H + j + k * W)).store_aligned(c + k * W);
+      (gi(2, j + k * W, lanes(k)) + reset[k] * load_part<A>(gh + 2 * H + j + k * W, lanes(k)))
+          .store_aligned(c + k * W);
     }
   };
-  auto output_n = [&](size_t j, const float* u, const float* c) {
-    B cand[U];
-    for (size_t k = 0; k < U; ++k) cand[k] = B::load_aligned(c + k * W);
-    tanh_n<A, U>(cand);
-    for (size_t k = 0; k < U; ++k) {
+  auto output = [&](auto count, size_t j, size_t n_last, const float* u, const float* c) {
+    constexpr size_t K = decltype(count)::value;
+    auto lanes = [&](size_t k) { return k + 1 == K ? n_last : W; };
+    B cand[K];
+    for (size_t k = 0; k < K; ++k) cand[k] = B::load_aligned(c + k * W);
+    tanh_n<A, K>(cand);
+    for (size_t k = 0; k < K; ++k) {
       const B z = B::load_aligned(u + k * W);
-      ((B(1.f) - z) * cand[k] + z * B::load_unaligned(h_prev + j + k * W)).store_unaligned(h + j + k * W);
+      store_part<A>((B(1.f) - z) * cand[k] + z * load_part<A>(h_prev + j + k * W, lanes(k)), h + j + k * W, lanes(k));
     }
   };
+  using Four = std::integral_constant<size_t, 4>;
+  using One = std::integral_constant<size_t, 1>;
+  constexpr size_t kGroup = Four::value * W;
   for (size_t j0 = 0; j0 < H; j0 += kGruBlock) {
     const size_t end = Simd<A>::min_sz(H, j0 + kGruBlock), full = j0 + (end - j0) / W * W;
-    const size_t fullU = j0 + (end - j0) / (U * W) * (U * W);
-    for (size_t j = j0; j < fullU; j += U * W) gates_n(j, update + (j - j0), cand_in + (j - j0));
-    // Full vectors with n = W known at compile time (direct loads), then the tail.
-    for (size_t j = fullU; j < full; j += W) gates(j, W, update + (j - j0), cand_in + (j - j0));
-    if (full < end) gates(full, end - full, update + (full - j0), cand_in + (full - j0));
-    for (size_t j = j0; j < fullU; j += U * W) output_n(j, update + (j - j0), cand_in + (j - j0));
-    for (size_t j = fullU; j < full; j += W) output(j, W, update + (j - j0), cand_in + (j - j0));
-    if (full < end) output(full, end - full, update + (full - j0), cand_in + (full - j0));
+    const size_t groups = j0 + (end - j0) / kGroup * kGroup;
+    // Groups of four full vectors, then full vectors one by one, then the tail; n = W is
+    // known at compile time in the first two (direct loads).
+    for (size_t j = j0; j < groups; j += kGroup) gates(Four{}, j, W, update + (j - j0), cand_in + (j - j0));
+    for (size_t j = groups; j < full; j += W) gates(One{}, j, W, update + (j - j0), cand_in + (j - j0));
+    if (full < end) gates(One{}, full, end - full, update + (full - j0), cand_in + (full - j0));
+    for (size_t j = j0; j < groups; j += kGroup) output(Four{}, j, W, update + (j - j0), cand_in + (j - j0));
+    for (size_t j = groups; j < full; j += W) output(One{}, j, W, update + (j - j0), cand_in + (j - j0));
+    if (full < end) output(One{}, full, end - full, update + (full - j0), cand_in + (full - j0));
   }
 }
 
