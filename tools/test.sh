@@ -7,8 +7,8 @@
 #      include/, no internal header, libtrajrt.so exports no FlatBuffers, nlohmann, xsimd
 #      or Eigen symbol); build and run examples/cpp_consumer (also with only -I<prefix>/include)
 #      and examples/c_consumer against it; check pkg-config trajrt
-#   4. AddressSanitizer + UBSan build in build-asan/ (no benchmarks) and its ctest (without the labels long,
-#      converter and lint)
+#   4. AddressSanitizer + UBSan build in build-asan/ (no benchmarks) and its ctest (without
+#      the labels long, converter and lint)
 #   5. ThreadSanitizer build of the threaded tests in build-tsan/ (only those targets)
 #   6. libFuzzer targets (clang, build-fuzz/), each run TRAJRT_FUZZ_SECONDS (default 30 s);
 #      any crash, leak or sanitizer report fails (tools/fuzz.sh, docs/robustness.md)
