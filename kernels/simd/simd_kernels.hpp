@@ -269,41 +269,29 @@ inline void map_inplace(float* x, size_t n, F f) {
   }
 }
 
-// tanh as the rational minimax approximation Eigen uses for float (its
-// generic_fast_tanh_float: odd degree-13 numerator over even degree-6 denominator,
-// tanh(x) = x P(x^2) / Q(x^2), a couple of ulps on [-8, 8], exactly +-1 beyond the clamp,
-// x itself near 0). About a third of the cost of xsimd::tanh. Clamped as min(c, x),
-// max(-c, .) so a NaN input stays NaN (x86 min/max return the second operand on NaN).
-struct TanhRational {
-  float p[7];  // P's coefficients, of t^0 first
-  float q[4];  // Q's
-  float clamp;
-};
-constexpr TanhRational kTanh = {{4.89352455891786e-03f, 6.37261928875436e-04f, 1.48572235717979e-05f,
-                                 5.12229709037114e-08f, -8.60467152213735e-11f, 2.00018790482477e-13f,
-                                 -2.76076847742355e-16f},
-                                {4.89352518554385e-03f, 2.26843463243900e-03f, 1.18534705686654e-04f,
-                                 1.19825839466702e-06f},
-                                7.99881172180175781f};
-
-// sigmoid(v) = 1/2 + tanh(v/2)/2 = (v P(v^2/4) / 4 + Q(v^2/4) / 2) / Q(v^2/4): the same
-// rational in v directly, its coefficients scaled by powers of two (exact), P's by 4^-(k+1)
-// and Q's by 4^-k / 2. Two operations fewer than scaling v and the result, and no
-// small-x branch (a sigmoid near 0 is near 1/2, not near its argument).
-constexpr TanhRational sigmoid_rational(const TanhRational& r) {
-  TanhRational s{};
-  float f = 0.25f;
-  for (size_t k = 0; k < 7; ++k, f *= 0.25f) s.p[k] = r.p[k] * f;
-  f = 0.5f;
-  for (size_t k = 0; k < 4; ++k, f *= 0.25f) s.q[k] = r.q[k] * f;
-  s.clamp = 2 * r.clamp;
-  return s;
-}
-constexpr TanhRational kSigmoid = sigmoid_rational(kTanh);
+// tanh and sigmoid through one exponential, 2^y in lockstep over U vectors (exp2_n):
+//   sigmoid(v) = 1 / (1 + 2^(-v log2 e)),  tanh(v) = 1 - 2 / (1 + 2^(2 v log2 e)).
+// 2^y = 2^n 2^f with n the integer nearest y and f = y - n in [-1/2, 1/2] (exact), 2^f by a
+// degree-5 polynomial (a near-minimax fit in relative error, 1.6e-7 with these float
+// coefficients), and 2^n applied exactly: vscalefps on AVX-512, the exponent bits built
+// by integer operations on the other paths (the same values: y is clamped to +-126 first,
+// so 2^n is a normal float and both are exact scalings). The clamp is min(c, y), max(-c, .)
+// so that a NaN stays NaN (x86 min/max return the second operand on NaN), and it is where
+// both functions are 0, 1 or -1 to float precision anyway.
+//
+// Both are accurate in absolute error (sigmoid about 1e-7, tanh about 2e-7), which is what
+// the cells need: tanh's relative error near 0 is not kept small (tanh(1e-30) is 0). Per
+// vector this is 8 multiply-adds on the FMA pipes and a division, against 11 and a division
+// for the rational function the cells used before (Eigen's float minimax tanh, x P(x^2) / Q(x^2)
+// with the sigmoid as the same rational), which also needed a small-x select.
+constexpr float kExp2Clamp = 126.f;
+constexpr float kExp2Poly[6] = {1.0000001192092896f,  0.6931469440460205f,   0.24022120237350464f,
+                                0.05550713092088699f, 0.009675540961325169f, 0.001327647129073739f};
+constexpr float kLog2e = 1.4426950408889634f;
 
 // c[N-1] t^(N-1) + ... + c[0] by Horner's rule, for U independent vectors in lockstep
 // (each step written for all U before the next): the scheduler always has U ready multiply-adds
-// instead of one chain's (the cell's rational functions are latency chains with a division).
+// instead of one chain's (the cells' activations are latency chains with a division).
 template <class A, size_t U, size_t N>
 inline void horner_n(const typename Simd<A>::B (&t)[U], const float (&c)[N], typename Simd<A>::B (&acc)[U]) {
   using B = typename Simd<A>::B;
@@ -312,33 +300,37 @@ inline void horner_n(const typename Simd<A>::B (&t)[U], const float (&c)[N], typ
     for (size_t u = 0; u < U; ++u) acc[u] = xsimd::fma(t[u], acc[u], B(c[k]));
 }
 
-// U vectors through one of the rationals: x = v clamped to r.clamp, P and Q at x^2 (in
-// lockstep), then v = finish(v, x, P, Q) per vector.
-template <class A, size_t U, class Finish>
-inline void rational_n(typename Simd<A>::B (&v)[U], const TanhRational& r, Finish finish) {
+// v = 2^(scale * v) for U vectors.
+template <class A, size_t U>
+inline void exp2_n(typename Simd<A>::B (&v)[U], float scale) {
   using B = typename Simd<A>::B;
-  B x[U], x2[U], p[U], q[U];
-  for (size_t u = 0; u < U; ++u) x[u] = xsimd::max(B(-r.clamp), xsimd::min(B(r.clamp), v[u]));
-  for (size_t u = 0; u < U; ++u) x2[u] = x[u] * x[u];
-  horner_n<A, U>(x2, r.p, p);
-  horner_n<A, U>(x2, r.q, q);
-  for (size_t u = 0; u < U; ++u) v[u] = finish(v[u], x[u], p[u], q[u]);
+  B n[U], p[U];
+  for (size_t u = 0; u < U; ++u) v[u] = xsimd::max(B(-kExp2Clamp), xsimd::min(B(kExp2Clamp), v[u] * B(scale)));
+  for (size_t u = 0; u < U; ++u) n[u] = xsimd::nearbyint(v[u]);
+  for (size_t u = 0; u < U; ++u) v[u] = v[u] - n[u];
+  horner_n<A, U>(v, kExp2Poly, p);
+  for (size_t u = 0; u < U; ++u) {
+    if constexpr (std::is_base_of<xsimd::avx512f, A>::value) {
+      v[u] = _mm512_scalef_ps(p[u], n[u]);
+    } else {
+      using I = xsimd::batch<int32_t, A>;
+      v[u] = p[u] * xsimd::bitwise_cast<B>((xsimd::to_int(n[u]) + I(127)) << 23);
+    }
+  }
 }
 
 template <class A, size_t U>
 inline void sigmoid_n(typename Simd<A>::B (&v)[U]) {
   using B = typename Simd<A>::B;
-  rational_n<A, U>(v, kSigmoid, [](const B&, const B& x, const B& p, const B& half_q) {
-    return xsimd::fma(x, p, half_q) / (half_q + half_q);
-  });
+  exp2_n<A, U>(v, -kLog2e);
+  for (size_t u = 0; u < U; ++u) v[u] = B(1.f) / (B(1.f) + v[u]);
 }
 
 template <class A, size_t U>
 inline void tanh_n(typename Simd<A>::B (&v)[U]) {
   using B = typename Simd<A>::B;
-  rational_n<A, U>(v, kTanh, [](const B& in, const B& x, const B& p, const B& q) {
-    return xsimd::select(xsimd::abs(in) < B(0.0004f), in, x * p / q);
-  });
+  exp2_n<A, U>(v, 2 * kLog2e);
+  for (size_t u = 0; u < U; ++u) v[u] = B(1.f) - B(2.f) / (B(1.f) + v[u]);
 }
 
 template <class A>
@@ -395,7 +387,7 @@ void lstm_cell(const float* gates, size_t rows, size_t H, const unsigned char* a
 
 // One GRU row in two passes over a block of its hidden vectors, each pass a loop whose
 // iterations are independent, so that the out-of-order core overlaps several vectors'
-// rational functions (each a long dependent chain with a division; computed one vector
+// activations (each a long dependent chain with a division; computed one vector
 // after the other the cell ran at about half the FMA rate): first the reset and update
 // gates and the candidate's pre-activation gi_n + r * gh_n, kept in block buffers, then
 // the candidate and h = (1 - z) n + z h_prev (h_prev may be h). `gi(gate, j, n)` gives the
@@ -433,7 +425,9 @@ inline void gru_row(GateInput gi, const float* gh, size_t H, const float* h_prev
     tanh_n<A, K>(cand);
     for (size_t k = 0; k < K; ++k) {
       const B z = B::load_aligned(u + k * W);
-      store_part<A>((B(1.f) - z) * cand[k] + z * load_part<A>(h_prev + j + k * W, lanes(k)), h + j + k * W, lanes(k));
+      // (1 - z) n + z h_prev, as n + z (h_prev - n): one multiply fewer.
+      store_part<A>(xsimd::fma(z, load_part<A>(h_prev + j + k * W, lanes(k)) - cand[k], cand[k]), h + j + k * W,
+                    lanes(k));
     }
   };
   using Four = std::integral_constant<size_t, 4>;
