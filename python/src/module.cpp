@@ -286,7 +286,7 @@ void bind_predictors(py::module_& m) {
   py::class_<PyPredictor>(m, "Predictor")
       .def(py::init<PyModelPtr, size_t, size_t, int, int, size_t, std::optional<std::string>, const std::string&>(),
            py::arg("model"), py::arg("max_agents") = 256, py::arg("max_neighbors") = 64, py::arg("max_samples") = 2000,
-           py::arg("threads") = 1, py::arg("decoder_tile_rows") = 256, py::arg("kernel_path") = py::none(),
+           py::arg("threads") = 1, py::arg("decoder_tile_rows") = 64, py::arg("kernel_path") = py::none(),
            py::arg("precision") = "fp32")
       .def(
           "predict",
@@ -307,7 +307,7 @@ void bind_predictors(py::module_& m) {
       .def(py::init<PyModelPtr, const std::string&, size_t, size_t, int, size_t, int, size_t,
                     std::optional<std::string>, const std::string&>(),
            py::arg("model"), py::arg("encoder") = "window", py::arg("max_agents") = 256, py::arg("max_neighbors") = 64,
-           py::arg("max_samples") = 100, py::arg("decoder_tile_rows") = 256, py::arg("threads") = 1,
+           py::arg("max_samples") = 100, py::arg("decoder_tile_rows") = 64, py::arg("threads") = 1,
            py::arg("max_id_length") = 64, py::arg("kernel_path") = py::none(), py::arg("precision") = "fp32")
       .def("step", &PyOnlinePredictor::step, py::arg("t"), py::arg("frame"))
       .def(

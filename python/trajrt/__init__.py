@@ -133,7 +133,7 @@ class Predictor:
     """Runs a loaded model on scenes (trajrt::Predictor).
 
     Predictor(model, *, max_agents=256, max_neighbors=64, max_samples=2000, threads=1,
-              decoder_tile_rows=256, kernel_path=None, precision="fp32")
+              decoder_tile_rows=64, kernel_path=None, precision="fp32")
 
         model (trajrt.Model): from trajrt.Model.load(path); shared by any number of predictors.
         max_agents (int): agents in a scene (all types, neighbours included).
@@ -153,7 +153,7 @@ class Predictor:
     """
 
     def __init__(self, model, *, max_agents=256, max_neighbors=64, max_samples=2000, threads=1,
-                 decoder_tile_rows=256, kernel_path=None, precision="fp32"):
+                 decoder_tile_rows=64, kernel_path=None, precision="fp32"):
         self.model = model
         self._impl = _core.Predictor(model, max_agents, max_neighbors, max_samples, threads,
                                      decoder_tile_rows, kernel_path, precision)
@@ -205,7 +205,7 @@ class OnlinePredictor:
     """Streaming prediction (trajrt::OnlinePredictor): step() each frame, predict() now.
 
     OnlinePredictor(model, *, encoder="window", max_agents=256, max_neighbors=64,
-                    max_samples=100, decoder_tile_rows=256, threads=1, max_id_length=64,
+                    max_samples=100, decoder_tile_rows=64, threads=1, max_id_length=64,
                     kernel_path=None, precision="fp32")
 
         encoder (str): "window" (predictions equal the offline Predictor's on the full
@@ -221,7 +221,7 @@ class OnlinePredictor:
     """
 
     def __init__(self, model, *, encoder="window", max_agents=256, max_neighbors=64, max_samples=100,
-                 decoder_tile_rows=256, threads=1, max_id_length=64, kernel_path=None, precision="fp32"):
+                 decoder_tile_rows=64, threads=1, max_id_length=64, kernel_path=None, precision="fp32"):
         self.model = model
         self._impl = _core.OnlinePredictor(model, encoder, max_agents, max_neighbors, max_samples,
                                            decoder_tile_rows, threads, max_id_length, kernel_path, precision)

@@ -314,15 +314,18 @@ namespace {
 
 // Rows one claim takes: a part's even share when the job fits in one tile per part (so
 // that an idle machine splits it as evenly as a static split would), else a quarter of
-// it, at least 16 rows (narrower claims waste the GEMM's row blocking) and at most a tile.
-// Each claim streams the step's weights through the cache once per step: quartering a
-// share that fits (10 agents x 25 modes on 2 threads: 33-row claims instead of 130) made
-// idle calls 7-9 % slower than the static split. A helper preempted inside its even share
-// is what WorkerPool's backoff is for.
+// it, at least kMinClaimRows and at most a tile. Each claim streams the step's weights
+// through the cache once per step, and pays the step's fixed costs (the executor's op
+// dispatch, the heads, the dynamics) once per step: 33-row claims (10 agents x 25 modes on
+// 2 threads, quartered) made idle calls 7-9 % slower than the static split, and 32-row
+// claims at 64-row tiles 8 % slower than 64-row ones. A helper preempted inside its even
+// share is what WorkerPool's backoff is for.
+constexpr size_t kMinClaimRows = 64;
+
 size_t claim_rows(size_t rows, size_t parts, size_t tile) {
   const size_t share = (rows + parts - 1) / parts;
   if (share <= tile) return share;
-  return std::min(tile, std::max<size_t>({(share + 3) / 4, 16}));
+  return std::min(tile, std::max((share + 3) / 4, kMinClaimRows));
 }
 
 // Decodes rows [begin, end) of `job`, claimed by the pool's threads; under job.deadline no

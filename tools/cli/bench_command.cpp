@@ -234,7 +234,7 @@ void print_help(std::ostream& os) {
         "  --threads T     decoder worker threads (default 1)\n"
         "  --spin-us U     how long an idle decoder thread spins before parking (default 300)\n"
         "  --tile-rows R   rows (agent x mode) one decoder pass holds (PredictorOptions::\n"
-        "                  decoder_tile_rows, default 256)\n"
+        "                  decoder_tile_rows, default 64)\n"
         "  --iterations K  timed calls (default 200; warm-up is 0.5 s of calls, then a tenth of\n"
         "                  K, at least 5)\n"
         "  --kernels P     force a kernel path (avx512, avx2, scalar)\n"

@@ -71,10 +71,10 @@ enum class OnlineEncoder { window, incremental };
 
 struct OnlineOptions {
   OnlineEncoder encoder = OnlineEncoder::window;
-  size_t max_agents = 256;    // agents tracked at once, incl. those kept after leaving
-  size_t max_neighbors = 64;  // neighbours of one agent across its edge types
-  int max_samples = 100;      // PredictRequest::num_samples limit
-  size_t decoder_tile_rows = 256;
+  size_t max_agents = 256;                // agents tracked at once, incl. those kept after leaving
+  size_t max_neighbors = 64;              // neighbours of one agent across its edge types
+  int max_samples = 100;                  // PredictRequest::num_samples limit
+  size_t decoder_tile_rows = 64;          // as PredictorOptions::decoder_tile_rows
   int threads = 1;                        // decoder threads, as PredictorOptions::threads (both encoder modes)
   int spin_us = 300;                      // as PredictorOptions::spin_us
   size_t max_id_length = 64;              // bytes of an agent id

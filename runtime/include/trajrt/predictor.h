@@ -41,11 +41,14 @@
 namespace trajrt {
 
 struct PredictorOptions {
-  size_t max_agents = 256;         // agents in a scene (all types, neighbours included)
-  size_t max_neighbors = 64;       // neighbours of one agent across its edge types
-  int max_samples = 2000;          // PredictRequest::num_samples limit
-  int threads = 1;                 // decoder threads, the caller included (see docs/performance.md)
-  size_t decoder_tile_rows = 256;  // rows (agent x mode/sample) one decoder pass holds
+  size_t max_agents = 256;    // agents in a scene (all types, neighbours included)
+  size_t max_neighbors = 64;  // neighbours of one agent across its edge types
+  int max_samples = 2000;     // PredictRequest::num_samples limit
+  int threads = 1;            // decoder threads, the caller included (see docs/performance.md)
+  // Rows (agent x mode/sample) one decoder pass holds. 64: at 128 hidden units a tile's
+  // per-step data (h, the gates, the hoisted input, about 3.5 kB a row) and the recurrent
+  // weights stay in one core's L2; 256-row tiles spilled and were 2-10 % slower on 2 threads.
+  size_t decoder_tile_rows = 64;
   // How long an idle decoder thread spins before it parks (microseconds). Spinning hands
   // back-to-back calls over without a wake-up; 0 parks at once, for callers that care more
   // about CPU use than about that latency.

@@ -118,7 +118,7 @@ typedef struct trajrt_predictor_options {
   uint32_t max_neighbors;     /* neighbours of one agent across its edge types; default 64 */
   int32_t max_samples;        /* trajrt_predict_request.num_samples limit; default 2000 */
   int32_t threads;            /* decoder worker threads; default 1 */
-  uint32_t decoder_tile_rows; /* rows (agent x mode/sample) one decoder pass holds; default 256 */
+  uint32_t decoder_tile_rows; /* rows (agent x mode/sample) one decoder pass holds; default 64 */
   const char* kernel_path;    /* NULL: fastest for this CPU; or "avx512", "avx2", "scalar" */
 } trajrt_predictor_options;
 
@@ -301,7 +301,7 @@ typedef struct trajrt_online_options {
   uint32_t max_neighbors;     /* neighbours of one agent across its edge types; default 64 */
   int32_t max_samples;        /* trajrt_predict_request.num_samples limit; default 100 */
   int32_t threads;            /* decoder threads; default 1 */
-  uint32_t decoder_tile_rows; /* default 256 */
+  uint32_t decoder_tile_rows; /* default 64 */
   uint32_t max_id_length;     /* bytes of an agent id; default 64 */
   const char* kernel_path;    /* NULL: fastest for this CPU */
 } trajrt_online_options;
