@@ -402,7 +402,7 @@ inline void gru_row(GateInput gi, const float* gh, size_t H, const float* h_prev
   static_assert(kGruBlock % W == 0, "whole vectors per block");
   alignas(64) float cand_in[kGruBlock], update[kGruBlock];
   // `count` (a std::integral_constant) vectors from column j, in lockstep through the
-  // rationals; the last has n_last lanes (W but for a row's tail).
+  // activations; the last has n_last lanes (W but for a row's tail).
   auto gates = [&](auto count, size_t j, size_t n_last, float* u, float* c) {
     constexpr size_t K = decltype(count)::value;
     auto lanes = [&](size_t k) { return k + 1 == K ? n_last : W; };

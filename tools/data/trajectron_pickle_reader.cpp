@@ -203,8 +203,10 @@ Status EnvironmentReader::read_states(const Value* data, const std::string& wher
   TRAJRT_RETURN_IF_ERROR(claim(array, where, "numpy array"));
   const pickle::NdArray& a = array->array;
   const size_t rows = a.shape[0], cols = a.shape[1];
-  if (rows == 0 || rows > static_cast<size_t>(kMaxSceneTimestep)) return error(where, "node data has no rows");
-  if (out.first_timestep + static_cast<long>(rows) - 1 > kMaxSceneTimestep)
+  if (rows == 0) return error(where, "node data has no rows");
+  // rows is bounded first, so that the sum below cannot overflow.
+  if (rows > static_cast<size_t>(kMaxSceneTimestep) ||
+      out.first_timestep + static_cast<long>(rows) - 1 > kMaxSceneTimestep)
     return error(where, "node data runs past timestep " + std::to_string(kMaxSceneTimestep));
   size_t index[6];
   TRAJRT_RETURN_IF_ERROR(column_indices(data->get("header"), cols, where, index));
