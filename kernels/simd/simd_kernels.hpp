@@ -271,22 +271,26 @@ inline void map_inplace(float* x, size_t n, F f) {
 
 // tanh and sigmoid through one exponential, 2^y in lockstep over U vectors (exp2_n):
 //   sigmoid(v) = 1 / (1 + 2^(-v log2 e)),  tanh(v) = 1 - 2 / (1 + 2^(2 v log2 e)).
-// 2^y = 2^n 2^f with n the integer nearest y and f = y - n in [-1/2, 1/2] (exact), 2^f by a
-// degree-5 polynomial (a near-minimax fit in relative error, 1.6e-7 with these float
-// coefficients), and 2^n applied exactly: vscalefps on AVX-512, the exponent bits built
-// by integer operations on the other paths (the same values: y is clamped to +-126 first,
-// so 2^n is a normal float and both are exact scalings). The clamp is min(c, y), max(-c, .)
-// so that a NaN stays NaN (x86 min/max return the second operand on NaN), and it is where
-// both functions are 0, 1 or -1 to float precision anyway.
+// 2^y = 2^n 2^f with n = floor(y) and f = y - n in [0, 1] (exact), 2^f by a degree-5
+// polynomial (a near-minimax fit in relative error on [0, 1], 1.6e-7 with these float
+// coefficients), and 2^n applied exactly.
+// - AVX-512: f by vreduceps (y minus y rounded down, one instruction) and 2^n by vscalefps,
+//   which scales by 2^floor(y) itself and saturates: y = +inf or beyond 127 gives inf, y = -inf
+//   or below -149 gives 0, so the functions reach their limits 0, 1, -1 exactly, with no clamp.
+//   NaN stays NaN.
+// - The other paths build 2^n from the exponent bits, so y is clamped to +-126 first (2^n a
+//   normal float). The clamp is min(c, y), max(-c, .) so that a NaN stays NaN (x86 min/max
+//   return the second operand on NaN). The two agree for |y| <= 126; beyond it both
+//   functions are 0, 1 or -1 to within 1e-38.
 //
 // Both are accurate in absolute error (sigmoid about 1e-7, tanh about 2e-7), which is what
 // the cells need: tanh's relative error near 0 is not kept small (tanh(1e-30) is 0). Per
-// vector this is 8 multiply-adds on the FMA pipes and a division, against 11 and a division
-// for the rational function the cells used before (Eigen's float minimax tanh, x P(x^2) / Q(x^2)
-// with the sigmoid as the same rational), which also needed a small-x select.
+// vector on AVX-512 this is 8 operations on the FMA pipes and a division (11 with the clamp
+// and the separate rounding; 11 and a division for the rational function the cells used
+// before, Eigen's float minimax tanh x P(x^2) / Q(x^2), which also needed a small-x select).
 constexpr float kExp2Clamp = 126.f;
-constexpr float kExp2Poly[6] = {1.0000001192092896f,  0.6931469440460205f,   0.24022120237350464f,
-                                0.05550713092088699f, 0.009675540961325169f, 0.001327647129073739f};
+constexpr float kExp2Poly[6] = {0.9999999403953552f,  0.6931530833244324f,   0.24015361070632935f,
+                                0.05582631751894951f, 0.008989340625703335f, 0.001877576345577836f};
 constexpr float kLog2e = 1.4426950408889634f;
 
 // c[N-1] t^(N-1) + ... + c[0] by Horner's rule, for U independent vectors in lockstep
@@ -304,18 +308,20 @@ inline void horner_n(const typename Simd<A>::B (&t)[U], const float (&c)[N], typ
 template <class A, size_t U>
 inline void exp2_n(typename Simd<A>::B (&v)[U], float scale) {
   using B = typename Simd<A>::B;
-  B n[U], p[U];
-  for (size_t u = 0; u < U; ++u) v[u] = xsimd::max(B(-kExp2Clamp), xsimd::min(B(kExp2Clamp), v[u] * B(scale)));
-  for (size_t u = 0; u < U; ++u) n[u] = xsimd::nearbyint(v[u]);
-  for (size_t u = 0; u < U; ++u) v[u] = v[u] - n[u];
-  horner_n<A, U>(v, kExp2Poly, p);
-  for (size_t u = 0; u < U; ++u) {
-    if constexpr (std::is_base_of<xsimd::avx512f, A>::value) {
-      v[u] = _mm512_scalef_ps(p[u], n[u]);
-    } else {
-      using I = xsimd::batch<int32_t, A>;
-      v[u] = p[u] * xsimd::bitwise_cast<B>((xsimd::to_int(n[u]) + I(127)) << 23);
-    }
+  B f[U], p[U];
+  if constexpr (std::is_base_of<xsimd::avx512f, A>::value) {
+    for (size_t u = 0; u < U; ++u) v[u] = v[u] * B(scale);
+    for (size_t u = 0; u < U; ++u) f[u] = _mm512_reduce_ps(v[u], _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    horner_n<A, U>(f, kExp2Poly, p);
+    for (size_t u = 0; u < U; ++u) v[u] = _mm512_scalef_ps(p[u], v[u]);
+  } else {
+    using I = xsimd::batch<int32_t, A>;
+    B n[U];
+    for (size_t u = 0; u < U; ++u) v[u] = xsimd::max(B(-kExp2Clamp), xsimd::min(B(kExp2Clamp), v[u] * B(scale)));
+    for (size_t u = 0; u < U; ++u) n[u] = xsimd::floor(v[u]);
+    for (size_t u = 0; u < U; ++u) f[u] = v[u] - n[u];
+    horner_n<A, U>(f, kExp2Poly, p);
+    for (size_t u = 0; u < U; ++u) v[u] = p[u] * xsimd::bitwise_cast<B>((xsimd::to_int(n[u]) + I(127)) << 23);
   }
 }
 
