@@ -216,21 +216,44 @@ inline void micro_kernel_tail(size_t n, const float* x, size_t ldx, size_t in, c
   }
 }
 
+// The row blocks of a panel: MR rows each, and the rows left over. A block of 1-3 rows has
+// too few accumulators to hide the multiply-add latency (a 3-row block cost twice a 6-row
+// block's time per row, a 2-row one 1.5 times), so with MR = 6 a remainder of 1-3 rows is
+// folded into the blocks before it: 8 rows as 4 + 4, 9 as 5 + 4, 13 as 5 + 4 + 4.
+// Returns the number of leading rows done as MR-row blocks; `last` gets the sizes of the
+// blocks after them (0-terminated, at most 3).
+template <size_t MR>
+inline size_t row_blocks(size_t rows, size_t (&last)[4]) {
+  last[0] = last[1] = last[2] = last[3] = 0;
+  const size_t q = rows % MR;
+  size_t whole = rows - q;
+  if constexpr (MR == 6) {
+    if (q == 2 && whole >= 6) return last[0] = 4, last[1] = 4, whole - 6;
+    if (q == 3 && whole >= 6) return last[0] = 5, last[1] = 4, whole - 6;
+    if (q == 1 && whole >= 12) return last[0] = 5, last[1] = 4, last[2] = 4, whole - 12;
+  }
+  last[0] = q;
+  return whole;
+}
+
 template <class A, size_t NV, size_t MR>
 void linear_panels(const float* x, size_t ldx, size_t rows, size_t in, const float* packed, const float* bias,
                    size_t out, float* y, size_t ldy, bool accumulate) {
   static_assert(MR <= 8, "the row tail handles at most 7 rows");
   constexpr size_t NR = NV * Simd<A>::W;
   const size_t panels = (out + NR - 1) / NR;
+  size_t last[4];
+  const size_t whole = row_blocks<MR>(rows, last);
   for (size_t p = 0; p < panels; ++p) {
     const float* panel = packed + p * in * NR;
     const size_t c0 = p * NR;
     const size_t cols = Simd<A>::min_sz(NR, out - c0);
     const float* b = bias ? bias + c0 : nullptr;
     size_t r = 0;
-    for (; r + MR <= rows; r += MR)
+    for (; r < whole; r += MR)
       micro_kernel<A, NV, MR>(x + r * ldx, ldx, in, panel, b, cols, y + r * ldy + c0, ldy, accumulate);
-    micro_kernel_tail<A, NV>(rows - r, x + r * ldx, ldx, in, panel, b, cols, y + r * ldy + c0, ldy, accumulate);
+    for (size_t i = 0; last[i] != 0; r += last[i++])
+      micro_kernel_tail<A, NV>(last[i], x + r * ldx, ldx, in, panel, b, cols, y + r * ldy + c0, ldy, accumulate);
   }
 }
 
