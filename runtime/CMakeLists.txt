@@ -9,6 +9,7 @@ add_library(trajrt_runtime STATIC
   src/map_patch.cpp
   src/decoder_rollout.cpp
   src/decoder_step0.cpp
+  src/encoder_workers.cpp
   src/worker_pool.cpp
   src/mode_pruning.cpp
   src/deadline.cpp

@@ -191,6 +191,7 @@ Status Predictor::Impl::prepare(const Model& model, const PredictorOptions& opti
   }
   TRAJRT_RETURN_IF_ERROR(
       core.prepare_decoders({options.threads, options.spin_us, options.decoder_tile_rows, options.precision}, h));
+  TRAJRT_RETURN_IF_ERROR(core.prepare_encoder_workers());
   TRAJRT_RETURN_IF_ERROR(core.allocate_arena());
   type_of.assign(max_agents, -1);
   id_order.assign(max_agents, 0);
@@ -269,14 +270,14 @@ size_t Predictor::Impl::batch_agents(const Scene& scene, int t, const Hyperparam
   return slots;
 }
 
-// Encoders: one batch per agent type, then the Unicycle start states.
+// Encoders: one batch per agent type, on the pool's threads, then the Unicycle start states.
 Status Predictor::Impl::encode(const Scene& scene, int t, int robot, const PredictorOptions& options, int PH,
                                Prediction& out) {
   inputs.index(scene, t, grid);
   for (AgentRuntime& ar : core.agents) {
     if (ar.count == 0) continue;
     TRAJRT_RETURN_IF_ERROR(fill_encoder_inputs(ar, scene, t, robot, options.max_neighbors, PH));
-    ar.encoder.run(ar.count, ar.fhi.data());
+    core.encoder_workers.encode(ar, static_cast<size_t>(&ar - core.agents.data()), *core.pool);
     if (ar.unicycle) {
       detail::start_unicycle(ar, scene, t);  // the initial heading: velocity direction plus the learned correction
       for (size_t b = 0; b < ar.count; ++b)

@@ -76,8 +76,10 @@ Status PredictorCore::prepare_decoders(const DecoderSetup& setup, const Hyperpar
   return Status::Ok();
 }
 
+Status PredictorCore::prepare_encoder_workers() { return encoder_workers.prepare(agents, pool->threads(), *k); }
+
 Status PredictorCore::allocate_arena() {
-  size_t total = 0;
+  size_t total = aligned64(encoder_workers.arena_bytes());
   for (const AgentRuntime& ar : agents)
     for (const GraphExecutor* e : {&ar.encoder, &ar.initializer}) total += aligned64(e->arena_bytes());
   for (const DecoderRollout& r : rollouts) total += aligned64(r.arena_bytes());
@@ -85,7 +87,8 @@ Status PredictorCore::allocate_arena() {
   if (!arena_) return Status::Internal("cannot allocate the " + std::to_string(total) + "-byte arena");
   std::memset(arena_, 0, total);
   arena_bytes_ = total;
-  size_t at = 0;
+  encoder_workers.bind(arena_);
+  size_t at = aligned64(encoder_workers.arena_bytes());
   for (AgentRuntime& ar : agents)
     for (GraphExecutor* e : {&ar.encoder, &ar.initializer}) {
       e->bind(arena_ + at);

@@ -7,7 +7,8 @@
 // encoder inputs come from.
 //
 // Use, at create, in this order: check_supported, select_kernels, prepare_agent for every
-// agent type, prepare_decoders, allocate_arena; each returns the first error
+// agent type, prepare_decoders, (the offline Predictor) prepare_encoder_workers,
+// allocate_arena; each returns the first error
 // (docs/error_policy.md, "Create"). Allocation: these calls only; after them the
 // predictors run on what they hold without allocating.
 #pragma once
@@ -18,6 +19,7 @@
 
 #include "agent_runtime.h"
 #include "decoder_rollout.h"
+#include "encoder_workers.h"
 #include "trajrt/kernels/kernel_table.h"
 #include "trajrt/model.h"
 #include "trajrt/precision.h"
@@ -58,6 +60,9 @@ class PredictorCore {
   // The worker pool and one decoder rollout per thread, after every prepare_agent.
   Status prepare_decoders(const DecoderSetup& setup, const Hyperparameters& h);
 
+  // The encoders' executors on the pool's threads (encoder_workers.h), after prepare_decoders.
+  Status prepare_encoder_workers();
+
   // One zeroed block for every executor and rollout, each region 64-byte aligned, and binds
   // them to it; after prepare_decoders.
   Status allocate_arena();
@@ -67,6 +72,7 @@ class PredictorCore {
   std::vector<AgentRuntime> agents;      // per model agent type
   std::vector<DecoderRollout> rollouts;  // one per decoder thread
   std::unique_ptr<WorkerPool> pool;
+  EncoderWorkers encoder_workers;         // none unless prepare_encoder_workers()
   std::vector<int> mode_order;            // [K^N] scratch for mode selection
   Precision precision = Precision::fp32;  // the decoder step's, after the fallback (choose_precision)
   std::string precision_note;             // why bf16 was asked for and fp32 runs, else empty
