@@ -64,7 +64,7 @@ set_tests_properties(cli.inspect_robot_future PROPERTIES
 add_test(NAME cli.inspect_rewrites COMMAND trajrt inspect ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt)
 set_tests_properties(cli.inspect_rewrites PROPERTIES
   FIXTURES_REQUIRED convert_models
-  PASS_REGULAR_EXPRESSION "rewrite at load: fuse Linear \\[2\\], \\[3\\], \\[4\\], \\[5\\] on h_next[^\n]*\n *rewrite at load: hoist W_ih\\*\\[z, x\\] of GRUCell")
+  PASS_REGULAR_EXPRESSION "rewrite at load: skip Linear \\[2\\]: log_pis of a one-component GMM[^\n]*\n *rewrite at load: fuse Linear \\[3\\], \\[4\\], \\[5\\] on h_next[^\n]*\n *rewrite at load: hoist W_ih\\*\\[z, x\\] of GRUCell")
 add_test(NAME cli.inspect_json COMMAND trajrt inspect --json ${TRAJRT_TEST_MODELS_DIR}/eth_vel.trajrt)
 set_tests_properties(cli.inspect_json PROPERTIES
   FIXTURES_REQUIRED convert_models PASS_REGULAR_EXPRESSION "\"prediction_horizon\": 12")

@@ -26,6 +26,7 @@ StepCost hoisted_step_cost(const GraphDef& step, uint64_t latents) {
   std::vector<const GruInputHoist*> hoist_of(step.ops.size(), nullptr);
   std::vector<bool> skipped(step.ops.size(), false);
   for (const GruInputHoist& h : rw.gru_hoists) hoist_of[h.op] = &h, skipped[h.concat] = true;
+  for (size_t i : rw.unread_heads) skipped[i] = true;
   StepCost c;
   for (size_t i = 0; i < step.ops.size(); ++i) {
     const OpNode& op = step.ops[i];

@@ -31,8 +31,18 @@ GraphRewrites plan_rewrites(const GraphDef& g, const std::vector<int>& loop_inva
   for (int v : g.outputs) ++readers[static_cast<size_t>(v)];
   auto vector_value = [&](int v) { return g.values[static_cast<size_t>(v)].shape.size() == 1; };
 
-  // Sibling Linears on one vector value.
+  // The log_pis head of a one-component GMM, when only the graph output reads it.
   std::vector<bool> taken(nops, false);
+  if (const int lp = g.find_output(ValueRole::GmmLogPis); lp >= 0) {
+    const int p = producer[static_cast<size_t>(lp)];
+    if (p >= 0 && g.ops[static_cast<size_t>(p)].kind == OpKind::Linear &&
+        floats(g.values[static_cast<size_t>(lp)]) == 1 && readers[static_cast<size_t>(lp)] == 1) {
+      rw.unread_heads.push_back(static_cast<size_t>(p));
+      taken[static_cast<size_t>(p)] = true;  // not fused either
+    }
+  }
+
+  // Sibling Linears on one vector value.
   for (size_t i = 0; i < nops; ++i) {
     const OpNode& op = g.ops[i];
     if (taken[i] || op.kind != OpKind::Linear || !vector_value(op.inputs[0])) continue;
@@ -88,6 +98,9 @@ GraphRewrites plan_rewrites(const GraphDef& g, const std::vector<int>& loop_inva
 std::vector<std::string> GraphRewrites::describe(const GraphDef& g) const {
   std::vector<std::string> lines;
   auto name = [&](int v) { return g.values[static_cast<size_t>(v)].name; };
+  for (size_t i : unread_heads)
+    lines.push_back("skip Linear [" + std::to_string(i) + "]: " + name(g.ops[i].outputs[0]) +
+                    " of a one-component GMM is not read (its weight is 1)");
   for (const LinearFusion& f : linear_fusions) {
     std::string ops;
     for (size_t i : f.ops) ops += (ops.empty() ? "[" : ", [") + std::to_string(i) + "]";

@@ -121,13 +121,14 @@ Status GraphExecutor::plan_ops() {
   return Status::Ok();
 }
 
-// Rewrites planned by plan_rewrites() (graph_rewrites.h): fused sibling Linears...
+// Rewrites planned by plan_rewrites() (graph_rewrites.h): unread heads skipped, fused sibling Linears...
 void GraphExecutor::plan_fusions() {
   const GraphDef& graph = *graph_;
   const size_t nops = graph.ops.size();
   fusions_.clear();
   fusion_of_op_.assign(nops, -1);
   skip_op_.assign(nops, 0);
+  for (size_t i : rewrites_.unread_heads) skip_op_[i] = 1;  // its output stays 0: log 1
   for (size_t fi = 0; fi < rewrites_.linear_fusions.size(); ++fi) {
     const LinearFusion& f = rewrites_.linear_fusions[fi];
     Fusion fu{fi, weights_->fp32.size(), 0, -1};

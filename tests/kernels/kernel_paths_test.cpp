@@ -26,9 +26,11 @@ TEST_P(KernelPaths, LinearPackedMatchesReference) {
   const KernelTable& k = *GetParam();
   const KernelTable& ref = scalar_kernels();
   std::mt19937 rng(11);
-  for (size_t rows : {1, 2, 5, 6, 7, 13, 31}) {
+  // rows: the row blocks and their tails (4 + 4, 5 + 4, 5 + 4 + 4 after 6-row blocks) and
+  // the dot layout's groups of W / out rows with a partial last one.
+  for (size_t rows : {1, 2, 3, 5, 6, 7, 8, 9, 13, 14, 19, 31}) {
     for (size_t in : {1, 2, 7, 16, 17, 91, 128}) {
-      for (size_t out : {1, 2, 4, 6, 8, 9, 15, 16, 17, 33, 64, 65, 384}) {  // <= W/2: the dot layout
+      for (size_t out : {1, 2, 3, 4, 5, 6, 8, 9, 15, 16, 17, 33, 64, 65, 384}) {  // <= W/2: the dot layout
         const size_t ldx = in + 3, ldy = out + 5;
         auto x = random_vec(rng, rows * ldx), W = random_vec(rng, out * in, 0.3f), b = random_vec(rng, out);
         for (bool accumulate : {false, true}) {

@@ -43,8 +43,10 @@ TEST_P(DecoderStepRewrites, OutputsUnchangedOverTheStepLoop) {
     const GraphDef& g = agent.decoder_step;
     const std::vector<int> invariant = decoder_loop_invariants(g);
     const GraphRewrites plan = plan_rewrites(g, invariant);
-    ASSERT_EQ(plan.linear_fusions.size(), 1u) << "the four GMM heads";
-    EXPECT_EQ(plan.linear_fusions[0].ops.size(), 4u);
+    ASSERT_EQ(plan.linear_fusions.size(), 1u) << "the GMM heads";
+    EXPECT_EQ(plan.linear_fusions[0].ops.size(), 3u) << "mus, log_sigmas, corrs";
+    const int log_pis = g.find_output(ValueRole::GmmLogPis);
+    ASSERT_EQ(plan.unread_heads.size(), 1u) << "log_pis of the one GMM component";
     ASSERT_EQ(plan.gru_hoists.size(), 1u);
     EXPECT_TRUE(plan.gru_hoists[0].fused_cell);
     const int h_in = g.find_input(ValueRole::DecoderHidden), a_in = g.find_input(ValueRole::DecoderAction);
@@ -71,10 +73,15 @@ TEST_P(DecoderStepRewrites, OutputsUnchangedOverTheStepLoop) {
         if (step == 1) first_step = worst;
         plain.run(rows, nullptr);
         rewritten.run(rows, nullptr);
-        for (int v : g.outputs)
+        for (int v : g.outputs) {
+          if (v == log_pis) {  // not computed: it keeps log 1, the weight of the only component
+            for (size_t i = 0; i < rows; ++i) EXPECT_EQ(rewritten.value(v)[i], 0.f);
+            continue;
+          }
           for (size_t i = 0; i < rows * plain.size(v); ++i)
             worst = std::max(worst, std::fabs(double(plain.value(v)[i]) - rewritten.value(v)[i]) /
                                         std::max(1.0, std::fabs(double(plain.value(v)[i]))));
+        }
         // Feed back as the decoder does: h and the GMM mean.
         for (GraphExecutor* e : {&plain, &rewritten}) {
           std::copy(e->value(h_out), e->value(h_out) + rows * e->size(h_out), e->value(h_in));
@@ -191,13 +198,16 @@ TEST(GraphRewrites, DescribedForInspect) {
   ASSERT_TRUE(model.ok());
   const GraphDef& g = (*model)->graph().agents[0].decoder_step;
   const auto lines = plan_rewrites(g, decoder_loop_invariants(g)).describe(g);
-  ASSERT_EQ(lines.size(), 2u);
-  EXPECT_NE(lines[0].find("fuse Linear [2], [3], [4], [5] on h_next into one [6,128] product"), std::string::npos)
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_NE(lines[0].find("skip Linear [2]: log_pis of a one-component GMM is not read (its weight is 1)"),
+            std::string::npos)
       << lines[0];
-  EXPECT_NE(lines[1].find(
+  EXPECT_NE(lines[1].find("fuse Linear [3], [4], [5] on h_next into one [5,128] product"), std::string::npos)
+      << lines[1];
+  EXPECT_NE(lines[2].find(
                 "hoist W_ih*[z, x] of GRUCell [1] out of the step loop (z one-hot: a row gather, x once per agent)"),
             std::string::npos)
-      << lines[1];
+      << lines[2];
   const Step0Table t = plan_step0_table((*model)->graph().agents[0].decoder_initial, g);
   EXPECT_TRUE(t.applies);
   EXPECT_EQ(t.step_gru, 1u);

@@ -48,8 +48,13 @@ struct GruInputHoist {
 struct GraphRewrites {
   std::vector<LinearFusion> linear_fusions;
   std::vector<GruInputHoist> gru_hoists;
+  // Linears skipped because what they compute is never read: the log_pis head of a
+  // one-component GMM (the only component's weight is 1 whatever the head gives; the
+  // runtime supports one component, and reads no log_pis). The output keeps the zeros it
+  // starts with, log 1.
+  std::vector<size_t> unread_heads;
 
-  bool empty() const { return linear_fusions.empty() && gru_hoists.empty(); }
+  bool empty() const { return linear_fusions.empty() && gru_hoists.empty() && unread_heads.empty(); }
   // One line per rewrite, for inspect.
   std::vector<std::string> describe(const GraphDef& g) const;
 };
