@@ -17,3 +17,13 @@ set_source_files_properties(simd/avx512_kernels.cpp PROPERTIES
 set_source_files_properties(simd/avx512_bf16_kernels.cpp PROPERTIES
   COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512vl;-mavx512bw;-mavx512bf16;-Wno-maybe-uninitialized")
 trajrt_enable_warnings(trajrt_kernels)
+# The sanitizer build checks the kernels' heap accesses (the arena, its red zones, the
+# packed weights) but not their stack: with stack instrumentation GCC keeps a micro-kernel's
+# register block (24 vectors of accumulators) in a 6 kB instrumented stack frame, and every
+# multiply-add goes through memory. The decoder then ran about 100 times slower than in
+# Release, and the sanitizer stage spent most of its time there (a determinism test: 57 s
+# with, 7 s without). The kernels' stack arrays are fixed register blocks and lane buffers,
+# indexed by compile-time bounds.
+if(TRAJRT_SANITIZE)
+  target_compile_options(trajrt_kernels PRIVATE --param=asan-stack=0)
+endif()
