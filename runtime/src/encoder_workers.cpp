@@ -8,12 +8,6 @@
 
 namespace trajrt::detail {
 
-namespace {
-
-size_t aligned64(size_t bytes) { return (bytes + 63) / 64 * 64; }
-
-}  // namespace
-
 Status EncoderWorkers::prepare(const std::vector<AgentRuntime>& agents, size_t parts,
                                const kernels::KernelTable& kernels) {
   parts_.clear();
@@ -29,22 +23,6 @@ Status EncoderWorkers::prepare(const std::vector<AgentRuntime>& agents, size_t p
     }
   }
   return Status::Ok();
-}
-
-size_t EncoderWorkers::arena_bytes() const {
-  size_t total = 0;
-  for (const std::vector<GraphExecutor>& part : parts_)
-    for (const GraphExecutor& e : part) total += aligned64(e.arena_bytes());
-  return total;
-}
-
-void EncoderWorkers::bind(unsigned char* arena) {
-  size_t at = 0;
-  for (std::vector<GraphExecutor>& part : parts_)
-    for (GraphExecutor& e : part) {
-      e.bind(arena + at);
-      at += aligned64(e.arena_bytes());
-    }
 }
 
 void EncoderWorkers::copy_rows(const std::vector<int>& which, const GraphExecutor& from, size_t from_row,

@@ -1,8 +1,9 @@
 // EncoderWorkers: the offline Predictor's encoders on every thread of its worker pool.
 //
 // The encoder of an agent type runs once per predict() on the batch of that type's agents,
-// before the decoder: on one thread, the pool's helpers would wait through it (about 4 % of
-// a 25-mode call on two threads). Here the batch's rows are split into claims that any
+// before the decoder: on one thread, the pool's helpers would wait through it (about 60 us
+// at 50 agents; run in claims, the most-likely output on two threads went 320 -> 288 us, a
+// 25-mode call gains under 1 %). Here the batch's rows are split into claims that any
 // pool participant may take. Each participant has its own executor per agent type, of
 // kClaimRows rows, that reads the primary executor's packed weights
 // (GraphExecutor::share_weights_of): for its claim it copies the rows of every graph input
@@ -14,7 +15,8 @@
 // The online predictor keeps its encoder on one thread: its rows carry LSTM state between
 // steps (OpState), which a claim's executor would have to take over too.
 //
-// Allocation: prepare() only; encode() allocates nothing.
+// Allocation: prepare() only; the executors work in the owner's arena (for_each_executor:
+// PredictorCore lays them out with its other executors); encode() allocates nothing.
 #pragma once
 
 #include <cstddef>
@@ -38,16 +40,20 @@ class EncoderWorkers {
   // executors' graphs and weights (after PredictorCore::prepare_agent). parts < 2: none,
   // and encode() runs the primary executor itself.
   Status prepare(const std::vector<AgentRuntime>& agents, size_t parts, const kernels::KernelTable& kernels);
-  size_t arena_bytes() const;
-  void bind(unsigned char* arena);
+  // f(executor) for each executor, to size and bind their arena regions.
+  template <class F>
+  void for_each_executor(F&& f) {
+    for (std::vector<GraphExecutor>& part : parts_)
+      for (GraphExecutor& e : part) f(e);
+  }
 
   // ar.encoder's graph on rows [0, ar.count) with ar.fhi, its outputs in ar.encoder's
   // values; `agent_type` is ar's index in the agents prepare() was given.
   void encode(AgentRuntime& ar, size_t agent_type, WorkerPool& pool);
 
  private:
-  // Copies rows [begin, end) of the values `which` lists from one executor to the other,
-  // at row `from_row` of `from` and row `to_row` of `to`.
+  // Copies `rows` rows of each value `which` lists, from row `from_row` of `from` to row
+  // `to_row` of `to` (executors of one graph).
   static void copy_rows(const std::vector<int>& which, const GraphExecutor& from, size_t from_row, GraphExecutor& to,
                         size_t to_row, size_t rows);
 

@@ -78,26 +78,28 @@ Status PredictorCore::prepare_decoders(const DecoderSetup& setup, const Hyperpar
 
 Status PredictorCore::prepare_encoder_workers() { return encoder_workers.prepare(agents, pool->threads(), *k); }
 
+template <class F>
+void PredictorCore::for_each_region(F f) {
+  for (AgentRuntime& ar : agents) {
+    f(ar.encoder);
+    f(ar.initializer);
+  }
+  encoder_workers.for_each_executor(f);
+  for (DecoderRollout& r : rollouts) f(r);
+}
+
 Status PredictorCore::allocate_arena() {
-  size_t total = aligned64(encoder_workers.arena_bytes());
-  for (const AgentRuntime& ar : agents)
-    for (const GraphExecutor* e : {&ar.encoder, &ar.initializer}) total += aligned64(e->arena_bytes());
-  for (const DecoderRollout& r : rollouts) total += aligned64(r.arena_bytes());
+  size_t total = 0;
+  for_each_region([&](const auto& region) { total += aligned64(region.arena_bytes()); });
   arena_ = static_cast<unsigned char*>(std::aligned_alloc(64, std::max<size_t>(64, total)));
   if (!arena_) return Status::Internal("cannot allocate the " + std::to_string(total) + "-byte arena");
   std::memset(arena_, 0, total);
   arena_bytes_ = total;
-  encoder_workers.bind(arena_);
-  size_t at = aligned64(encoder_workers.arena_bytes());
-  for (AgentRuntime& ar : agents)
-    for (GraphExecutor* e : {&ar.encoder, &ar.initializer}) {
-      e->bind(arena_ + at);
-      at += aligned64(e->arena_bytes());
-    }
-  for (DecoderRollout& r : rollouts) {
-    r.bind(arena_ + at);
-    at += aligned64(r.arena_bytes());
-  }
+  size_t at = 0;
+  for_each_region([&](auto& region) {
+    region.bind(arena_ + at);
+    at += aligned64(region.arena_bytes());
+  });
   return Status::Ok();
 }
 

@@ -78,6 +78,10 @@ class PredictorCore {
   std::string precision_note;             // why bf16 was asked for and fp32 runs, else empty
 
  private:
+  // f(region) for every executor and rollout that works in the arena, in arena order.
+  template <class F>
+  void for_each_region(F f);
+
   unsigned char* arena_ = nullptr;
   size_t arena_bytes_ = 0;
 };

@@ -64,13 +64,19 @@ TEST_P(EncoderWorkersTest, ClaimsOnEveryThreadGiveThePrimaryRunBitForBit) {
     }
     EncoderWorkers workers;
     ASSERT_TRUE(workers.prepare(agents, threads, k).ok());
-    Arena arena(bytes), worker_arena(workers.arena_bytes());
+    size_t worker_bytes = 0;
+    workers.for_each_executor([&](GraphExecutor& e) { worker_bytes += (e.arena_bytes() + 63) / 64 * 64; });
+    Arena arena(bytes), worker_arena(worker_bytes);
     size_t at = 0;
     for (AgentRuntime& ar : agents) {
       ar.encoder.bind(arena.p + at);
       at += (ar.encoder.arena_bytes() + 63) / 64 * 64;
     }
-    workers.bind(worker_arena.p);
+    at = 0;
+    workers.for_each_executor([&](GraphExecutor& e) {
+      e.bind(worker_arena.p + at);
+      at += (e.arena_bytes() + 63) / 64 * 64;
+    });
     WorkerPool pool(threads);
     for (size_t ai = 0; ai < agents.size(); ++ai) {
       AgentRuntime& ar = agents[ai];
