@@ -328,6 +328,24 @@ size_t claim_rows(size_t rows, size_t parts, size_t tile) {
   return std::min(tile, std::max((share + 3) / 4, kMinClaimRows));
 }
 
+// The rows of the claim that starts with `left` rows unclaimed. A job of many claims ends
+// in smaller ones: with claims of `chunk` rows the parts finish up to a claim apart, and the
+// caller waited on average half a claim for the last helper (about 2 % of a call at 50
+// agents x 25 modes, 20 claims of 64 rows). Once the rows left would give each part fewer
+// than two claims, a claim takes half a part's share of them, at least
+// kMinTailClaimRows (a 16-row claim costs about 3.5 % more per row than a 64-row one, a
+// 32-row claim 1.5 %). A job of few claims (at most kGuidedClaimsPerPart a part at the
+// start), or on one thread, keeps its even claims: there the small ones would only add
+// their cost.
+constexpr size_t kMinTailClaimRows = 16;
+constexpr size_t kGuidedClaimsPerPart = 4;
+
+size_t next_claim(size_t left, size_t chunk, size_t parts, bool guided) {
+  if (!guided || left >= 2 * parts * chunk) return std::min(chunk, left);
+  const size_t half_share = (left + 2 * parts - 1) / (2 * parts);
+  return std::min(left, std::min(chunk, std::max(half_share, kMinTailClaimRows)));
+}
+
 // Decodes rows [begin, end) of `job`, claimed by the pool's threads; under job.deadline no
 // claim starts once it has passed. Returns where the claims stopped: every claim made is
 // finished, so the rows decoded are [begin, returned).
@@ -341,17 +359,29 @@ size_t claim_and_decode(std::vector<DecoderRollout>& rollouts, WorkerPool& pool,
     float dt;
     Prediction& out;
     size_t rows, chunk;
+    bool guided;
     std::atomic<size_t> next;
-    ClaimPacer* pacer;                           // with a deadline
+    ClaimPacer* pacer;  // with a deadline
+    // Claims the next rows into j; false when none are left.
+    bool claim(DecodeJob& j) {
+      size_t begin = next.load(std::memory_order_relaxed);
+      for (;;) {
+        if (begin >= rows) return false;
+        const size_t n = next_claim(rows - begin, chunk, rollouts.size(), guided);
+        if (next.compare_exchange_weak(begin, begin + n, std::memory_order_relaxed)) {
+          j.row_begin = begin;
+          j.row_end = begin + n;
+          return true;
+        }
+      }
+    }
     static size_t run(void* ctx, size_t part) {  // returns the rows this part decoded
       auto* c = static_cast<Claims*>(ctx);
       DecodeJob j = c->job;
       size_t done = 0;
       for (;;) {
         if (c->pacer && !c->pacer->may_start()) return done;
-        j.row_begin = c->next.fetch_add(c->chunk, std::memory_order_relaxed);
-        if (j.row_begin >= c->rows) return done;
-        j.row_end = std::min(c->rows, j.row_begin + c->chunk);
+        if (!c->claim(j)) return done;
         c->rollouts[part].decode(c->agents, j, c->dt, c->out);
         done += j.row_end - j.row_begin;
       }
@@ -362,8 +392,10 @@ size_t claim_and_decode(std::vector<DecoderRollout>& rollouts, WorkerPool& pool,
   if (job.deadline) chunk = std::min(chunk, kDeadlineClaimRows);
   std::optional<ClaimPacer> pacer;
   if (job.deadline) pacer.emplace(*job.deadline, rollouts.size());
-  Claims claims{rollouts, agents, job, dt, out, end, chunk, {begin}, pacer ? &*pacer : nullptr};
-  pool.run(&Claims::run, &claims, end - begin, (end - begin + chunk - 1) / chunk);
+  const size_t claims_count = (end - begin + chunk - 1) / chunk;
+  const bool guided = rollouts.size() > 1 && claims_count > kGuidedClaimsPerPart * rollouts.size();
+  Claims claims{rollouts, agents, job, dt, out, end, chunk, guided, {begin}, pacer ? &*pacer : nullptr};
+  pool.run(&Claims::run, &claims, end - begin, claims_count);
   return std::min(end, claims.next.load(std::memory_order_relaxed));
 }
 
