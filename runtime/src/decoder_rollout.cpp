@@ -392,8 +392,15 @@ size_t claim_and_decode(std::vector<DecoderRollout>& rollouts, WorkerPool& pool,
   if (job.deadline) chunk = std::min(chunk, kDeadlineClaimRows);
   std::optional<ClaimPacer> pacer;
   if (job.deadline) pacer.emplace(*job.deadline, rollouts.size());
-  const size_t claims_count = (end - begin + chunk - 1) / chunk;
-  const bool guided = rollouts.size() > 1 && claims_count > kGuidedClaimsPerPart * rollouts.size();
+  size_t claims_count = (end - begin + chunk - 1) / chunk;
+  const size_t parts = rollouts.size();
+  const bool guided = parts > 1 && claims_count > kGuidedClaimsPerPart * parts;
+  if (parts > 1 && !guided && !job.deadline) {
+    // As many claims for each part, as even as the rows allow: 250 rows on 2 threads as
+    // 63 + 63 + 63 + 61, not 64 + 64 + 64 + 58 (parts 6 rows apart).
+    claims_count = (claims_count + parts - 1) / parts * parts;
+    chunk = (end - begin + claims_count - 1) / claims_count;
+  }
   Claims claims{rollouts, agents, job, dt, out, end, chunk, guided, {begin}, pacer ? &*pacer : nullptr};
   pool.run(&Claims::run, &claims, end - begin, claims_count);
   return std::min(end, claims.next.load(std::memory_order_relaxed));
