@@ -24,6 +24,10 @@ trajrt_enable_warnings(trajrt_kernels)
 # Release, and the sanitizer stage spent most of its time there (a determinism test: 57 s
 # with, 7 s without). The kernels' stack arrays are fixed register blocks and lane buffers,
 # indexed by compile-time bounds.
+# The libFuzzer build (clang) has the same cost and gets the same exception: there the
+# decoder-heavy targets ran that many fewer inputs in their fixed time.
 if(TRAJRT_SANITIZE)
   target_compile_options(trajrt_kernels PRIVATE --param=asan-stack=0)
+elseif(TRAJRT_FUZZ)
+  target_compile_options(trajrt_kernels PRIVATE -mllvm -asan-stack=0)
 endif()
