@@ -346,6 +346,28 @@ size_t next_claim(size_t left, size_t chunk, size_t parts, bool guided) {
   return std::min(left, std::min(chunk, std::max(half_share, kMinTailClaimRows)));
 }
 
+// How a job of `rows` rows is claimed by `parts` threads: claims of `chunk` rows (claim_rows,
+// at most kDeadlineClaimRows under a deadline), `guided` to smaller ones at the end
+// (next_claim), and `claims` their number before that.
+struct ClaimPlan {
+  size_t chunk, claims;
+  bool guided;
+};
+
+ClaimPlan plan_claims(size_t rows, size_t parts, size_t tile, bool deadline) {
+  size_t chunk = claim_rows(rows, parts, tile);
+  if (deadline) chunk = std::min(chunk, kDeadlineClaimRows);
+  size_t claims = (rows + chunk - 1) / chunk;
+  const bool guided = parts > 1 && claims > kGuidedClaimsPerPart * parts;
+  if (parts > 1 && !guided && !deadline) {
+    // As many claims for each part, as even as the rows allow: 250 rows on 2 threads as
+    // 63 + 63 + 63 + 61, not 64 + 64 + 64 + 58 (parts 6 rows apart).
+    claims = (claims + parts - 1) / parts * parts;
+    chunk = (rows + claims - 1) / claims;
+  }
+  return {chunk, claims, guided};
+}
+
 // Decodes rows [begin, end) of `job`, claimed by the pool's threads; under job.deadline no
 // claim starts once it has passed. Returns where the claims stopped: every claim made is
 // finished, so the rows decoded are [begin, returned).
@@ -388,22 +410,12 @@ size_t claim_and_decode(std::vector<DecoderRollout>& rollouts, WorkerPool& pool,
     }
   };
   if (begin >= end) return end;
-  size_t chunk = claim_rows(end - begin, rollouts.size(), rollouts[0].tile_rows());
-  if (job.deadline) chunk = std::min(chunk, kDeadlineClaimRows);
+  const ClaimPlan plan = plan_claims(end - begin, rollouts.size(), rollouts[0].tile_rows(), job.deadline != nullptr);
   std::optional<ClaimPacer> pacer;
   if (job.deadline) pacer.emplace(*job.deadline, rollouts.size());
-  size_t claims_count = (end - begin + chunk - 1) / chunk;
-  const size_t parts = rollouts.size();
-  const bool guided = parts > 1 && claims_count > kGuidedClaimsPerPart * parts;
-  if (parts > 1 && !guided && !job.deadline) {
-    // As many claims for each part, as even as the rows allow: 250 rows on 2 threads as
-    // 63 + 63 + 63 + 61, not 64 + 64 + 64 + 58 (parts 6 rows apart).
-    claims_count = (claims_count + parts - 1) / parts * parts;
-    chunk = (end - begin + claims_count - 1) / claims_count;
-  }
-  Claims claims{rollouts, agents, job, dt, out, end, chunk, guided, {begin}, pacer ? &*pacer : nullptr};
-  pool.run(&Claims::run, &claims, end - begin, claims_count);
-  return std::min(end, claims.next.load(std::memory_order_relaxed));
+  Claims claims{rollouts, agents, job, dt, out, end, plan.chunk, plan.guided, {begin}, pacer ? &*pacer : nullptr};
+  pool.run(&Claims::run, &claims, end - begin, plan.claims);
+  return claims.next.load(std::memory_order_relaxed);  // claims never pass `end`
 }
 
 }  // namespace
