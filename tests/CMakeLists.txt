@@ -302,6 +302,8 @@ add_test(NAME cli.bench_json
                  --iterations 5 --threads 2 --json)
 set_tests_properties(cli.bench_json PROPERTIES FIXTURES_REQUIRED convert_models
                      PASS_REGULAR_EXPRESSION "\"median_us\":[0-9.e+]+,\"p99_us\":[^}]*\"agents\":4,\"threads\":2,\"kernel_path\"")
+# bench's per-call CPU time: every thread's own clock (tools/cli/thread_cpu_clocks.h).
+trajrt_gtest(thread_cpu_clocks_test SOURCES cli/thread_cpu_clocks_test.cpp ${PROJECT_SOURCE_DIR}/tools/cli/thread_cpu_clocks.cpp)
 # bench --json's floor (fma_peak_gflops, flops_per_call, floor_us, floor_ratio) beside every older key.
 add_test(NAME cli.bench_floor
          COMMAND ${TRAJRT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_floor.py $<TARGET_FILE:trajrt>

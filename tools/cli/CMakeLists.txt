@@ -10,6 +10,7 @@ add_executable(trajrt
   plot_command.cpp
   bench_command.cpp
   precision_flag.cpp
-  fma_peak.cpp)
+  fma_peak.cpp
+  thread_cpu_clocks.cpp)
 target_link_libraries(trajrt PRIVATE trajrt_graph trajrt_golden trajrt_data trajrt_eval nlohmann_json::nlohmann_json CLI11::CLI11)
 trajrt_enable_warnings(trajrt)

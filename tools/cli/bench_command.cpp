@@ -4,7 +4,6 @@
 // Latency of whole predict() calls (scene graph included). Others script against
 // the --json output: keep it stable.
 #include <sys/resource.h>
-#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -22,6 +21,7 @@
 #include "fma_peak.h"
 #include "precision_flag.h"
 #include "synthetic_scene.h"
+#include "thread_cpu_clocks.h"
 #include "trajrt/graph_flops.h"
 #include "trajrt/predictor.h"
 #include "trajrt/scene_inputs.h"
@@ -165,13 +165,6 @@ int dump_inputs(const std::string& path, const std::string& model_path, const Mo
   return kExitOk;
 }
 
-// CPU time of every thread of the process, in us.
-double process_cpu_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
-}
-
 long minor_faults() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -248,7 +241,8 @@ void print_help(std::ostream& os) {
         "                  \"threads\", \"kernel_path\", \"output\", \"iterations\", \"prune_mass\", \"prune_topk\",\n"
         "                  \"precision\" (the one that ran)}\n"
         "                  (and \"page_faults\" of the timed calls, \"spin_us\", \"tile_rows\", \"median_cpu_us\" and\n"
-        "                  \"median_cpu_us_per_agent\": the process's CPU time per call, all threads;\n"
+        "                  \"median_cpu_us_per_agent\": the CPU time per call of every thread, each read from its own "
+        "clock;\n"
         "                  \"kept_modes_mean\" when pruning; \"deadline_us\" and \"covered_mass\", the mean\n"
         "                  over the timed calls of the p(z|x) mass the held modes cover, with --deadline-us;\n"
         "                  the floor: \"fma_peak_gflops\", the fp32 FMA peak on --threads threads, the best\n"
@@ -354,22 +348,24 @@ int run(int argc, char** argv) {
   long faults_before = 0;  // page faults of the timed calls (the arena is touched at warm-up)
   double covered_sum = 0;  // over the timed calls: each call's mean covered_mass over its agents
   settle(kSettle, [&] { (void)(*predictor)->predict(view, at, request, out); });
+  const ThreadCpuClocks cpu_clocks;  // this thread and the decoder's, which live as long as the Predictor
+  std::vector<double> cpu_a, cpu_b;
   for (long i = 0; i < warmup + iterations; ++i) {
     if (i == warmup) faults_before = minor_faults();
     request.seed = static_cast<uint64_t>(i);
     if (i < warmup && i >= warmup - kPeakSamples) peak.sample();
-    const double cpu_a = process_cpu_us();
+    cpu_clocks.read(cpu_a);
     const auto a = std::chrono::steady_clock::now();
     Status s = (*predictor)->predict(view, at, request, out);
     const auto b = std::chrono::steady_clock::now();
-    const double cpu_b = process_cpu_us();
+    cpu_clocks.read(cpu_b);
     if (!s.ok()) {
       std::cerr << "trajrt bench: " << s << "\n";
       return kExitUsage;
     }
     if (i < warmup) continue;
     us[static_cast<size_t>(i - warmup)] = std::chrono::duration<double, std::micro>(b - a).count();
-    cpu_us[static_cast<size_t>(i - warmup)] = cpu_b - cpu_a;
+    cpu_us[static_cast<size_t>(i - warmup)] = ThreadCpuClocks::spent_us(cpu_a, cpu_b);
     covered_sum += mean_covered_mass(out);
   }
   const long page_faults = minor_faults() - faults_before;
