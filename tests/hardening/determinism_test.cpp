@@ -15,7 +15,9 @@
 #include "../graph/test_files.h"
 #include "../runtime/online_stream.h"
 #include "../runtime/test_scenes.h"
+#include "eth_ucy_reader.h"
 #include "hardening_util.h"
+#include "synthetic_scene.h"
 #include "trajrt/online_predictor.h"
 #include "trajrt/predictor.h"
 
@@ -68,6 +70,37 @@ TEST(Determinism, TwoPredictorsAndThreadCountsOneAndTwo) {
   ASSERT_GT(one.size(), 1000u);
   EXPECT_EQ(offline_outputs(1), one) << "a second predictor differs";
   EXPECT_EQ(offline_outputs(2), one) << "threads = 2 differs from threads = 1";
+}
+
+// The decoder's claim plans on two threads against one thread's run: 60 pedestrians with 25
+// modes and 20 samples (1500 and 1200 rows, 24 and 19 claims of 64: the tail claims shrink)
+// and 6 (150 and 120 rows: 3 claims made 4, 2 kept), every output bit for bit.
+std::vector<uint8_t> synthetic_outputs(const std::shared_ptr<const Model>& model, size_t agents, int threads) {
+  PredictorOptions o;
+  o.max_agents = 64;
+  o.max_samples = 20;
+  o.threads = threads;
+  auto p = Predictor::create(model, o);
+  EXPECT_TRUE(p.ok()) << p.status();
+  if (!p.ok()) return {};
+  auto scene = data::synthetic_pedestrian_scene(agents, 9, 0.4, data::pedestrian_state(*model));
+  EXPECT_TRUE(scene.ok()) << scene.status();
+  if (!scene.ok()) return {};
+  Prediction out = (*p)->make_prediction();
+  const PredictRequest r = testing::full_request(20, 5);
+  EXPECT_TRUE((*p)->predict(scene->scene(), 8, r, out).ok());
+  EXPECT_EQ(out.num_agents(), agents);
+  return testing::output_bytes(out, r);
+}
+
+TEST(Determinism, ManyAndFewClaimsOnTwoThreadsEqualOneThread) {
+  auto model = Model::load(testing::model_path("eth_vel"));
+  ASSERT_TRUE(model.ok()) << model.status();
+  for (size_t agents : {size_t{6}, size_t{60}}) {
+    const auto one = synthetic_outputs(*model, agents, 1);
+    ASSERT_GT(one.size(), 1000u);
+    EXPECT_EQ(synthetic_outputs(*model, agents, 2), one) << agents << " agents: threads = 2 differs";
+  }
 }
 
 // The child half of AcrossProcesses: writes its outputs where TRAJRT_DETERMINISM_OUT says.
