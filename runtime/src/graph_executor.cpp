@@ -66,6 +66,10 @@ void GraphExecutor::plan_values() {
   for (const LinearFusion& f : rewrites_.linear_fusions)
     for (size_t i : f.ops)
       for (int v : graph.ops[i].outputs) first[static_cast<size_t>(v)] = static_cast<int>(f.ops[0]);
+  // A skipped unread head is never written: its output lives from the start, so that no
+  // buffer written before it shares its bytes, and it keeps the arena's zeros (log 1).
+  for (size_t i : rewrites_.unread_heads)
+    for (int v : graph.ops[i].outputs) first[static_cast<size_t>(v)] = -1;
 
   value_buffer_.assign(nv, -1);
   for (size_t v = 0; v < nv; ++v) {
@@ -128,7 +132,7 @@ void GraphExecutor::plan_fusions() {
   fusions_.clear();
   fusion_of_op_.assign(nops, -1);
   skip_op_.assign(nops, 0);
-  for (size_t i : rewrites_.unread_heads) skip_op_[i] = 1;  // its output stays 0: log 1
+  for (size_t i : rewrites_.unread_heads) skip_op_[i] = 1;  // its output stays 0 (plan_values): log 1
   for (size_t fi = 0; fi < rewrites_.linear_fusions.size(); ++fi) {
     const LinearFusion& f = rewrites_.linear_fusions[fi];
     Fusion fu{fi, weights_->fp32.size(), 0, -1};
