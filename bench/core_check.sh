@@ -60,26 +60,34 @@ import collections, json, sys
 lines, out, before, after = sys.argv[1:]
 runs = [json.loads(l) for l in open(lines)]
 kmin = collections.defaultdict(lambda: collections.defaultdict(list))  # cpu -> kernel -> times
+gflops = collections.defaultdict(lambda: collections.defaultdict(list))  # cpu -> kernel -> rates
 ratio = collections.defaultdict(list)
 for r in runs:
     for b in r["kernels"]["benchmarks"]:
         if b.get("run_type") == "iteration":
-            kmin[r["cpu"]][b["run_name"].split("/")[0]].append(b["real_time"])
+            name = b["run_name"].split("/")[0]
+            kmin[r["cpu"]][name].append(b["real_time"])
+            if "GFLOP/s" in b:
+                gflops[r["cpu"]][name].append(b["GFLOP/s"])
     ratio[r["cpu"]].append(r["bench"]["floor_ratio"])
 names = ["fma_peak", "linear_packed_384x128", "gru_cell_hoisted_h128", "gmm_heads_6x128"]
 best = {n: min(min(kmin[c][n]) for c in kmin) for n in names}
 rows = []
 for c in sorted(kmin):
     t = {n: min(kmin[c][n]) for n in names}
+    # The recurrent product's best rate against the probe's on the same CPU: about 0.96 on a
+    # core of its own here, lower when the core's load ports or L1 are shared.
+    share = max(gflops[c]["linear_packed_384x128"]) / max(gflops[c]["fma_peak"])
     rows.append({"cpu": c, "min_ns": t, "vs_fastest": {n: t[n] / best[n] for n in names},
-                 "one_thread_floor_ratio": sorted(ratio[c])})
+                 "product_vs_probe": share, "one_thread_floor_ratio": sorted(ratio[c])})
 json.dump({"load_before": before, "load_after": after, "cpus": rows}, open(out, "w"), indent=1)
 print(f"Load at the start: `{before.strip()}`; at the end: `{after.strip()}`.\n")
-print("| CPU | FMA probe | recurrent product | GRU cell | heads | one-thread floor_ratio |")
-print("|---|---|---|---|---|---|")
+print("| CPU | FMA probe | recurrent product | GRU cell | heads | product / probe, GFLOP/s | one-thread floor_ratio |")
+print("|---|---|---|---|---|---|---|")
 for row in rows:
     cells = " | ".join(f"{row['vs_fastest'][n]:.2f}" for n in names)
     fr = "–".join(f"{x:.2f}" for x in (row["one_thread_floor_ratio"][0], row["one_thread_floor_ratio"][-1]))
-    print(f"| {row['cpu']} | {cells} | {fr} |")
-print("\nKernel times as a multiple of the fastest CPU's (minimum of 15 runs each).")
+    print(f"| {row['cpu']} | {cells} | {row['product_vs_probe']:.2f} | {fr} |")
+print("\nKernel times as a multiple of the fastest CPU's (minimum of 15 runs each); product / probe:")
+print("the recurrent product's best rate over the FMA probe's on that CPU.")
 EOF
