@@ -348,11 +348,17 @@ inline void exp2_n(typename Simd<A>::B (&v)[U], float scale) {
   }
 }
 
+// With `store_to`, each result is also stored (aligned) to store_to + u * W as soon as it is
+// formed: stored from a loop of its own, GCC turned the update gate's stores into a memcpy
+// through the stack (4 more stores and 4 loads per 4 vectors).
 template <class A, size_t U>
-inline void sigmoid_n(typename Simd<A>::B (&v)[U]) {
+inline void sigmoid_n(typename Simd<A>::B (&v)[U], float* store_to = nullptr) {
   using B = typename Simd<A>::B;
   exp2_n<A, U>(v, -kLog2e);
-  for (size_t u = 0; u < U; ++u) v[u] = B(1.f) / (B(1.f) + v[u]);
+  for (size_t u = 0; u < U; ++u) {
+    v[u] = B(1.f) / (B(1.f) + v[u]);
+    if (store_to) v[u].store_aligned(store_to + u * Simd<A>::W);
+  }
 }
 
 template <class A, size_t U>
@@ -439,12 +445,10 @@ inline void gru_row(GateInput gi, const float* gh, size_t H, const float* h_prev
     for (size_t k = 0; k < K; ++k) reset[k] = gi(0, j + k * W, lanes(k)) + load_part<A>(gh + j + k * W, lanes(k));
     for (size_t k = 0; k < K; ++k) upd[k] = gi(1, j + k * W, lanes(k)) + load_part<A>(gh + H + j + k * W, lanes(k));
     sigmoid_n<A, K>(reset);
-    sigmoid_n<A, K>(upd);
-    for (size_t k = 0; k < K; ++k) {
-      upd[k].store_aligned(u + k * W);
+    sigmoid_n<A, K>(upd, u);
+    for (size_t k = 0; k < K; ++k)
       (gi(2, j + k * W, lanes(k)) + reset[k] * load_part<A>(gh + 2 * H + j + k * W, lanes(k)))
           .store_aligned(c + k * W);
-    }
   };
   auto output = [&](auto count, size_t j, size_t n_last, const float* u, const float* c) {
     constexpr size_t K = decltype(count)::value;
