@@ -71,6 +71,10 @@ for r in runs:
                 gflops[r["cpu"]][name].append(b["GFLOP/s"])
     ratio[r["cpu"]].append(r["bench"]["floor_ratio"])
 names = ["fma_peak", "linear_packed_384x128", "gru_cell_hoisted_h128", "gmm_heads_6x128"]
+for c in kmin:
+    missing = [n for n in names if not kmin[c][n]]
+    if missing:  # a CPU without AVX-512 runs other kernel paths
+        sys.exit(f"core_check.sh: no avx512 run of {', '.join(missing)} on CPU {c}")
 best = {n: min(min(kmin[c][n]) for c in kmin) for n in names}
 rows = []
 for c in sorted(kmin):
