@@ -23,14 +23,21 @@ foreach(set goldens goldens_online goldens_config)
         add_test(NAME ${name}
                  COMMAND trajrt check-golden --model ${TRAJRT_TEST_MODELS_DIR}/${model}.trajrt
                          --golden ${golden} --kernels ${path})
-        # The numeric contract is checked on every path in the Release stage; the sanitizer
-        # stage (-LE long) runs the avx512 path only: the op tests (tests/ops) cover each
-        # path's kernels under ASan at every tile size, and three paths tripled its cost.
+        # The numeric contract is checked on every path the CPU has in the Release stage; the
+        # sanitizer stage (-LE long) runs one path, the fastest the CPU has: avx512, or avx2
+        # where there is no AVX-512 (tools/test.sh then stops excluding the label golden_avx2).
+        # The op tests (tests/ops) cover each path's kernels under ASan at every tile size, and
+        # three paths tripled its cost.
         set(labels golden)
-        if(NOT path STREQUAL "avx512")
+        if(path STREQUAL "avx2")
+          list(APPEND labels golden_avx2)
+        elseif(path STREQUAL "scalar")
           list(APPEND labels golden_other_path_long)
         endif()
-        set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED convert_models LABELS "${labels}")
+        # A path this CPU lacks is a skip, not a failure: check-golden says so and exits 2
+        # before it reads the golden (the same binary then tests the paths the CPU has).
+        set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED convert_models LABELS "${labels}"
+                             SKIP_REGULAR_EXPRESSION "kernel path '${path}' is not available on this CPU")
         if("${set}/${model}" IN_LIST TRAJRT_GOLDEN_PENDING)
           set_tests_properties(${name} PROPERTIES DISABLED TRUE)
         endif()

@@ -99,9 +99,13 @@ step "sanitizer tests"
 # runs), the Python converter tests (label converter: Python, and the trajrt
 # commands they call run in the C++ tests here too) and the format check run in the Release stage
 # only. convert_models still runs: ctest adds a fixture's setup test to the tests that need it.
+# The golden files run on one kernel path here, the fastest this CPU has (tests/golden_suite.cmake):
+# avx512, and on a CPU without AVX-512 (whose avx512 tests skip) avx2.
+sanitizer_exclude='long|converter|lint'
+grep -qw avx512f /proc/cpuinfo && sanitizer_exclude+='|golden_avx2'
 ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1} \
 UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
-  ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE 'long|converter|lint'
+  ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE "$sanitizer_exclude"
 
 step "ThreadSanitizer build of the threaded tests (build-tsan/)"
 cmake -S . -B build-tsan -DTRAJRT_SANITIZE_THREAD=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRAJRT_BUILD_BENCH=OFF >/dev/null
