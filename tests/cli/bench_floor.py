@@ -49,6 +49,11 @@ def main():
     check(bf16)
     assert bf16["flops_per_call"] == modes["flops_per_call"], (bf16, modes)
     assert bf16["fma_peak_path"] == modes["fma_peak_path"], (bf16, modes)
+    # What was asked for, beside what ran: a CPU without avx512_bf16 runs a bf16 request in fp32.
+    assert modes["precision_requested"] == "fp32" and modes["precision"] == "fp32", modes
+    assert bf16["precision_requested"] == "bf16", bf16
+    has_bf16 = "avx512_bf16" in open("/proc/cpuinfo").read().split()
+    assert bf16["precision"] == ("bf16" if has_bf16 and bf16["kernel_path"] == "avx512" else "fp32"), bf16
     print("bench floor keys: ok", modes["fma_peak_path"], modes["fma_peak_gflops"], "GFLOP/s")
 
 

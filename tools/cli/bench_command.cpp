@@ -239,7 +239,7 @@ void print_help(std::ostream& os) {
         "                  path always, then modes by p(z|x) until D us after the call began\n"
         "  --json          last line: {\"median_us\", \"p99_us\", \"median_us_per_agent\", \"agents\",\n"
         "                  \"threads\", \"kernel_path\", \"output\", \"iterations\", \"prune_mass\", \"prune_topk\",\n"
-        "                  \"precision\" (the one that ran)}\n"
+        "                  \"precision\" (the one that ran), \"precision_requested\" (--precision)}\n"
         "                  (and \"page_faults\" of the timed calls, \"spin_us\", \"tile_rows\", \"median_cpu_us\" and\n"
         "                  \"median_cpu_us_per_agent\": the CPU time per call of every thread, each read from its own "
         "clock;\n"
@@ -394,7 +394,8 @@ int run(int argc, char** argv) {
                              {"iterations", us.size()},
                              {"prune_mass", prune_mass},
                              {"prune_topk", prune_topk},
-                             {"precision", precision_name((*predictor)->precision())}};
+                             {"precision", precision_name((*predictor)->precision())},
+                             {"precision_requested", precision_arg}};
     j["page_faults"] = page_faults;
     j["spin_us"] = spin_us;
     j["tile_rows"] = tile_rows;
