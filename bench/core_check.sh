@@ -40,7 +40,11 @@ command -v taskset > /dev/null || { echo "core_check.sh: taskset (util-linux) is
 # The CPUs this process may run on, as a list (taskset prints ranges such as 0-1,4).
 cpus=$(taskset -pc $$ | sed 's/.*: //' | tr ',' '\n' |
   awk -F- '{ if (NF == 2) for (c = $1; c <= $2; ++c) print c; else print $1 }')
-filter='^(fma_peak|linear_packed_384x128|gru_cell_hoisted_h128|gmm_heads_6x128)/avx512(/250)?$'
+# The kernel path runtime dispatch picks on this CPU (avx512 on the Zen 5 kind, avx2 on CPUs
+# without AVX-512): the kernels are timed on that path, the one the bench call runs.
+path=$("$trajrt" bench --model "$model_file" --agents 1 --threads 1 --iterations 1 --json | tail -1 |
+  /usr/bin/python3 -c 'import json, sys; print(json.load(sys.stdin)["kernel_path"])')
+filter="^(fma_peak|linear_packed_384x128|gru_cell_hoisted_h128|gmm_heads_6x128)/$path(/250)?\$"
 lines=$(mktemp)
 trap 'rm -f "$lines"' EXIT
 load_before=$(uptime)
@@ -55,9 +59,9 @@ for r in $(seq "$rounds"); do
   done
 done
 load_after=$(uptime)
-/usr/bin/python3 - "$lines" "$json" "$load_before" "$load_after" << 'EOF'
+/usr/bin/python3 - "$lines" "$json" "$load_before" "$load_after" "$path" << 'EOF'
 import collections, json, sys
-lines, out, before, after = sys.argv[1:]
+lines, out, before, after, path = sys.argv[1:]
 runs = [json.loads(l) for l in open(lines)]
 kmin = collections.defaultdict(lambda: collections.defaultdict(list))  # cpu -> kernel -> times
 gflops = collections.defaultdict(lambda: collections.defaultdict(list))  # cpu -> kernel -> rates
@@ -73,8 +77,8 @@ for r in runs:
 names = ["fma_peak", "linear_packed_384x128", "gru_cell_hoisted_h128", "gmm_heads_6x128"]
 for c in kmin:
     missing = [n for n in names if not kmin[c][n]]
-    if missing:  # a CPU without AVX-512 runs other kernel paths
-        sys.exit(f"core_check.sh: no avx512 run of {', '.join(missing)} on CPU {c}")
+    if missing:  # the CPUs differ in the kernel paths they can run
+        sys.exit(f"core_check.sh: no {path} run of {', '.join(missing)} on CPU {c}")
 best = {n: min(min(kmin[c][n]) for c in kmin) for n in names}
 rows = []
 for c in sorted(kmin):
@@ -84,8 +88,8 @@ for c in sorted(kmin):
     share = max(gflops[c]["linear_packed_384x128"]) / max(gflops[c]["fma_peak"])
     rows.append({"cpu": c, "min_ns": t, "vs_fastest": {n: t[n] / best[n] for n in names},
                  "product_vs_probe": share, "one_thread_floor_ratio": sorted(ratio[c])})
-json.dump({"load_before": before, "load_after": after, "cpus": rows}, open(out, "w"), indent=1)
-print(f"Load at the start: `{before.strip()}`; at the end: `{after.strip()}`.\n")
+json.dump({"load_before": before, "load_after": after, "kernel_path": path, "cpus": rows}, open(out, "w"), indent=1)
+print(f"Kernel path {path}. Load at the start: `{before.strip()}`; at the end: `{after.strip()}`.\n")
 print("| CPU | FMA probe | recurrent product | GRU cell | heads | product / probe, GFLOP/s | one-thread floor_ratio |")
 print("|---|---|---|---|---|---|---|")
 for row in rows:

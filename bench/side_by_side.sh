@@ -58,7 +58,10 @@ fi
 # Two threads everywhere; the BLAS behind PyTorch reads these at load time.
 export OPENBLAS_NUM_THREADS=2 OMP_NUM_THREADS=2 MKL_NUM_THREADS=2
 # Debian's OpenBLAS takes Zen 5 for Haswell (AVX2 kernels) unless told its AVX-512 core type.
-export OPENBLAS_CORETYPE=${OPENBLAS_CORETYPE:-SkylakeX}
+# A CPU without AVX-512 keeps OpenBLAS's own choice (SkylakeX's kernels would not run there).
+if grep -qw avx512f /proc/cpuinfo; then
+  export OPENBLAS_CORETYPE=${OPENBLAS_CORETYPE:-SkylakeX}
+fi
 export TRAJRT_ORT_DIR=$build/ort
 # Only the Python process gets the OpenBLAS path (its trajrt and node children run without it).
 [[ -n $blas_dir ]] && export LD_LIBRARY_PATH=$blas_dir${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
