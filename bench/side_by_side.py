@@ -137,6 +137,7 @@ def main():
     torch_modules = {o: build_module(ckpt, config, "eth_ucy", "plain", o, args.samples) for o in outputs}
 
     info = {"model": args.model, "samples": args.samples, "threads": args.threads,
+            "started": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),
             "machine": {"cpu": platform.processor() or "", "nproc": os.cpu_count(),
                         "loadavg_start": os.getloadavg()},
             "env": {k: os.environ.get(k) for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_CORETYPE")},
