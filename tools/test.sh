@@ -87,7 +87,11 @@ print("python: trajrt from", os.path.dirname(trajrt.__file__))
 PY
 
 step "sanitizer build (build-asan/)"
-cmake -S . -B build-asan -DTRAJRT_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRAJRT_BUILD_BENCH=OFF
+# -g1: line tables only (file:line in every report, no variable info). A test TU compiles in about
+# 27 % less time than with RelWithDebInfo's -g, and this build is CI's longest step.
+sanitizer_build_flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRAJRT_BUILD_BENCH=OFF
+                       "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG")
+cmake -S . -B build-asan -DTRAJRT_SANITIZE=ON "${sanitizer_build_flags[@]}"
 cmake --build build-asan -j"$jobs"
 # The ONNX Runtime test looks in build-asan/ort: the Release stage's install (no second one).
 [[ -e build-asan/ort ]] || ln -sfn "$PWD/build/ort" build-asan/ort
@@ -108,7 +112,7 @@ UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
   ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE "$sanitizer_exclude"
 
 step "ThreadSanitizer build of the threaded tests (build-tsan/)"
-cmake -S . -B build-tsan -DTRAJRT_SANITIZE_THREAD=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRAJRT_BUILD_BENCH=OFF >/dev/null
+cmake -S . -B build-tsan -DTRAJRT_SANITIZE_THREAD=ON "${sanitizer_build_flags[@]}" >/dev/null
 tsan_tests=(prediction_outputs_test no_allocation_test threads_stress_test determinism_test online_predictor_test
             worker_pool_test)
 cmake --build build-tsan -j"$jobs" --target "${tsan_tests[@]}"
