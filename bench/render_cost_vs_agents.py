@@ -115,6 +115,12 @@ def main():
     import json
     path, svg_path, md_path = sys.argv[1:4]
     j = json.load(open(path))
+    # A series run with --precision bf16 on a CPU without avx512_bf16 ran fp32: its curve would
+    # carry the bf16 name. Refuse before the docs are touched.
+    fell_back = sorted({r["series"] for r in j["results"] if r.get("precision_requested", r["precision"]) != r["precision"]})
+    if fell_back:
+        sys.exit(f"render_cost_vs_agents.py: series {', '.join(fell_back)} asked for a precision this CPU "
+                 "does not run (bf16 without avx512_bf16 runs fp32); nothing written")
     data = curves(j["results"])
     open(svg_path, "w").write(svg(data, f"{j['model']}: cost per agent against agents"))
     md = open(md_path).read()

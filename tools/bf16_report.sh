@@ -23,6 +23,12 @@ shared=${TRAJRT_SHARED_DIR:-../shared}
 out=build/bf16_report
 bin=build/bin/trajrt
 cmake --build build -j2 --target trajrt > /dev/null
+# On a CPU without avx512_bf16 every bf16 run falls back to fp32: the page would report fp32
+# against itself as bf16's error and speed.
+if ! grep -qw avx512_bf16 /proc/cpuinfo; then
+  echo "bf16_report.sh: this CPU has no avx512_bf16, so --precision bf16 runs fp32; run it on one that has" >&2
+  exit 2
+fi
 tests/convert_all.sh build "$shared" > /dev/null
 mkdir -p "$out"
 
