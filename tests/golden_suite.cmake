@@ -34,8 +34,8 @@ foreach(set goldens goldens_online goldens_config)
         elseif(path STREQUAL "scalar")
           list(APPEND labels golden_other_path_long)
         endif()
-        # A path this CPU lacks is a skip, not a failure: check-golden says so and exits 2
-        # before it reads the golden (the same binary then tests the paths the CPU has).
+        # A path this CPU lacks is a skip, not a failure: check-golden exits 2 with this message
+        # when it builds the predictor on that path. Any other exit 2 still fails.
         set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED convert_models LABELS "${labels}"
                              SKIP_REGULAR_EXPRESSION "kernel path '${path}' is not available on this CPU")
         if("${set}/${model}" IN_LIST TRAJRT_GOLDEN_PENDING)

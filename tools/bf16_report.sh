@@ -23,13 +23,15 @@ shared=${TRAJRT_SHARED_DIR:-../shared}
 out=build/bf16_report
 bin=build/bin/trajrt
 cmake --build build -j2 --target trajrt > /dev/null
+tests/convert_all.sh build "$shared" > /dev/null
 # On a CPU without avx512_bf16 every bf16 run falls back to fp32: the page would report fp32
-# against itself as bf16's error and speed.
-if ! grep -qw avx512_bf16 /proc/cpuinfo; then
-  echo "bf16_report.sh: this CPU has no avx512_bf16, so --precision bf16 runs fp32; run it on one that has" >&2
+# against itself as bf16's error and speed. The runtime's own dispatch says what a bf16 run runs.
+ran=$("$bin" bench --model build/models/eth_vel.trajrt --agents 1 --threads 1 --iterations 1 --precision bf16 \
+  --json 2> /dev/null | tail -n 1 | /usr/bin/python3 -c 'import json, sys; print(json.load(sys.stdin)["precision"])')
+if [[ $ran != bf16 ]]; then
+  echo "bf16_report.sh: --precision bf16 runs $ran on this CPU (no avx512_bf16); run it on one that has" >&2
   exit 2
 fi
-tests/convert_all.sh build "$shared" > /dev/null
 mkdir -p "$out"
 
 # 3. One bench run (first: it is the part a busy machine spoils).
